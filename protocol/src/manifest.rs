@@ -1,0 +1,663 @@
+//! The scenario manifest: one TOML file that says which world runs, with
+//! which seed and rules, and who fills its slots.
+//!
+//! A manifest is parsed and validated in one step ([`Manifest::load`]); every
+//! error names the file, the field and the reason, so a bad manifest is
+//! refused before any process starts. Every default lives here, once.
+
+use crate::messages::Scenario;
+use crate::{AgentSpec, Role, Size, SlotName, WorldId};
+use serde::Deserialize;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// The endpoint the env-server listens on and everyone else connects to when
+/// nothing else is said: loopback, and not zenoh's own 7447 so a local zenohd
+/// does not collide with it.
+pub const DEFAULT_ENDPOINT: &str = "tcp/127.0.0.1:7460";
+
+/// The world id used when a manifest or a flag gives none.
+pub const DEFAULT_WORLD: &str = "default";
+
+/// A validated manifest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Manifest {
+    pub world: WorldSection,
+    pub network: NetworkSection,
+    pub timing: TimingSection,
+    pub recorder: RecorderSection,
+    pub rescue: RescueParams,
+    pub slots: Vec<SlotSpec>,
+    /// The file it came from and its text, verbatim (recorded with every
+    /// session).
+    pub path: PathBuf,
+    pub text: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSection {
+    /// The world's name: its key space is `empathy/<id>/**`.
+    #[serde(default = "default_world")]
+    pub id: WorldId,
+    pub scenario: Scenario,
+    /// The root seed every other seed is derived from.
+    #[serde(default)]
+    pub seed: u64,
+    /// Task episodes to run.
+    pub episodes: u32,
+}
+
+fn default_world() -> WorldId {
+    match WorldId::new(DEFAULT_WORLD) {
+        Ok(w) => w,
+        Err(e) => unreachable!("the default world id is valid: {e}"),
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkSection {
+    /// Where the env-server listens (zenoh endpoint, TCP only).
+    #[serde(default = "default_endpoint")]
+    pub endpoint: String,
+}
+
+fn default_endpoint() -> String {
+    DEFAULT_ENDPOINT.to_string()
+}
+
+impl Default for NetworkSection {
+    fn default() -> Self {
+        Self {
+            endpoint: default_endpoint(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TimingSection {
+    /// How long the world waits for a tick's actions before filling the
+    /// missing ones with `Stay`.
+    pub action_deadline_ms: u64,
+    /// Minimum wall time per tick (0: as fast as the agents answer).
+    pub pace_ms: u64,
+    /// Consecutive missed deadlines after which a silent agent loses its
+    /// slot (it may join again).
+    pub missed_limit: u32,
+}
+
+impl Default for TimingSection {
+    fn default() -> Self {
+        Self {
+            action_deadline_ms: 2000,
+            pace_ms: 0,
+            missed_limit: 3,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecorderSection {
+    /// The world does not start until a recorder is present.
+    pub required: bool,
+    /// Where the launcher's recorder writes its files.
+    pub dir: String,
+}
+
+impl Default for RecorderSection {
+    fn default() -> Self {
+        Self {
+            required: true,
+            dir: "recordings".to_string(),
+        }
+    }
+}
+
+/// The rules of `rescue` (model-spec §5.1). Tags: [paper] stated in the
+/// paper, [ours] our reasoned default.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RescueParams {
+    /// The helper's zone, holding T and H [ours: 7×7 gives a selfish cost
+    /// near the paper's −5 with random placement].
+    pub helper_zone: Size,
+    /// The wanderer's zone, holding the danger cells [ours].
+    pub wanderer_zone: Size,
+    /// Danger cells in the wanderer's zone [ours].
+    pub dangers: u32,
+    /// Steps before an episode ends without T [ours: 50 in training].
+    pub step_limit: u32,
+    /// The helper's cost per step [paper: −1].
+    pub step_cost: f32,
+    /// The self-task reward at T [paper: +10].
+    pub goal_reward: f32,
+    /// Start the wanderer on a safe cell beside a danger cell, so distress
+    /// begins within the first few steps [ours, model-spec §5.1].
+    pub start_beside_danger: bool,
+    /// Agents perceive each other's situation (standing on danger) beside
+    /// the expression [ours; the defence against deception needs it].
+    pub perceive_situation: bool,
+}
+
+impl Default for RescueParams {
+    fn default() -> Self {
+        Self {
+            helper_zone: Size::new(7, 7),
+            wanderer_zone: Size::new(5, 5),
+            dangers: 4,
+            step_limit: 50,
+            step_cost: 1.0,
+            goal_reward: 10.0,
+            start_beside_danger: true,
+            perceive_situation: false,
+        }
+    }
+}
+
+/// One slot of the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlotSpec {
+    pub name: SlotName,
+    pub role: Role,
+    /// The kind the launcher starts here, and the kind an agent joining
+    /// without naming one becomes.
+    pub agent: AgentSpec,
+}
+
+/// A manifest refused: which file, which field, why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub struct ManifestError {
+    pub file: String,
+    pub field: String,
+    pub reason: String,
+}
+
+impl fmt::Display for ManifestError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() {
+            write!(f, "{}: {}", self.file, self.reason)
+        } else {
+            write!(f, "{}: `{}`: {}", self.file, self.field, self.reason)
+        }
+    }
+}
+
+// ---- the raw TOML shape ----------------------------------------------------
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawManifest {
+    world: WorldSection,
+    #[serde(default)]
+    network: NetworkSection,
+    #[serde(default)]
+    timing: TimingSection,
+    #[serde(default)]
+    recorder: RecorderSection,
+    #[serde(default)]
+    rescue: RescueParams,
+    #[serde(default)]
+    slots: Vec<RawSlot>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSlot {
+    name: SlotName,
+    role: Role,
+    agent: TomlAgent,
+}
+
+/// [`AgentSpec`] as written in TOML: `agent = { kind = "greedy" }`. The
+/// wire form is postcard's (externally tagged), which cannot read an
+/// internally tagged enum, hence this mirror; a test checks that every kind
+/// of [`AgentSpec::KINDS`] parses.
+#[derive(Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+enum TomlAgent {
+    // `{}` rather than unit variants: serde ignores unknown fields of unit
+    // variants of an internally tagged enum, and a typo must be refused.
+    Random {},
+    Greedy {},
+    ScriptedHelper {},
+    Wanderer {},
+}
+
+impl From<TomlAgent> for AgentSpec {
+    fn from(t: TomlAgent) -> Self {
+        match t {
+            TomlAgent::Random {} => AgentSpec::Random,
+            TomlAgent::Greedy {} => AgentSpec::Greedy,
+            TomlAgent::ScriptedHelper {} => AgentSpec::ScriptedHelper,
+            TomlAgent::Wanderer {} => AgentSpec::Wanderer,
+        }
+    }
+}
+
+/// Parses an agent spec from its TOML form, e.g. `kind = "greedy"`.
+pub fn parse_agent_spec(toml_text: &str) -> Result<AgentSpec, String> {
+    let t: TomlAgent = toml::from_str(toml_text).map_err(|e| e.message().to_string())?;
+    let spec = AgentSpec::from(t);
+    spec.validate().map_err(|e| e.to_string())?;
+    Ok(spec)
+}
+
+impl Manifest {
+    /// Reads, parses and validates the manifest at `path`.
+    pub fn load(path: &Path) -> Result<Manifest, ManifestError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ManifestError {
+            file: path.display().to_string(),
+            field: String::new(),
+            reason: format!("cannot read the manifest: {e}"),
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses and validates manifest `text`; `path` names it in errors.
+    pub fn parse(text: &str, path: &Path) -> Result<Manifest, ManifestError> {
+        let file = path.display().to_string();
+        let raw: RawManifest = toml::from_str(text).map_err(|e| toml_error(&file, text, &e))?;
+        let slots = raw
+            .slots
+            .into_iter()
+            .map(|s| SlotSpec {
+                name: s.name,
+                role: s.role,
+                agent: s.agent.into(),
+            })
+            .collect();
+        let m = Manifest {
+            world: raw.world,
+            network: raw.network,
+            timing: raw.timing,
+            recorder: raw.recorder,
+            rescue: raw.rescue,
+            slots,
+            path: path.to_path_buf(),
+            text: text.to_string(),
+        };
+        m.validate().map_err(|(field, reason)| ManifestError {
+            file,
+            field,
+            reason,
+        })?;
+        Ok(m)
+    }
+
+    /// The slot called `name`, with its index.
+    pub fn slot(&self, name: &SlotName) -> Option<(usize, &SlotSpec)> {
+        self.slots.iter().enumerate().find(|(_, s)| &s.name == name)
+    }
+
+    fn validate(&self) -> Result<(), (String, String)> {
+        let err = |field: &str, reason: String| Err((field.to_string(), reason));
+        if self.world.episodes == 0 || self.world.episodes > 10_000_000 {
+            return err(
+                "world.episodes",
+                format!("{} is out of range 1..=10000000", self.world.episodes),
+            );
+        }
+        if let Err(reason) = validate_endpoint(&self.network.endpoint) {
+            return err("network.endpoint", reason);
+        }
+        let t = &self.timing;
+        if t.action_deadline_ms == 0 || t.action_deadline_ms > 3_600_000 {
+            return err(
+                "timing.action_deadline_ms",
+                format!("{} is out of range 1..=3600000", t.action_deadline_ms),
+            );
+        }
+        if t.pace_ms > 60_000 {
+            return err(
+                "timing.pace_ms",
+                format!("{} is out of range 0..=60000", t.pace_ms),
+            );
+        }
+        if t.missed_limit == 0 {
+            return err("timing.missed_limit", "must be at least 1".to_string());
+        }
+        if self.recorder.dir.trim().is_empty() {
+            return err("recorder.dir", "must not be empty".to_string());
+        }
+        match self.world.scenario {
+            Scenario::Rescue => self.validate_rescue(),
+        }
+    }
+
+    fn validate_rescue(&self) -> Result<(), (String, String)> {
+        let err = |field: &str, reason: String| Err((field.to_string(), reason));
+        let r = &self.rescue;
+        for (field, z) in [
+            ("rescue.helper_zone", r.helper_zone),
+            ("rescue.wanderer_zone", r.wanderer_zone),
+        ] {
+            if !(2..=32).contains(&z.w) || !(2..=32).contains(&z.h) {
+                return err(
+                    field,
+                    format!("{z} is out of range: width and height must be 2..=32"),
+                );
+            }
+        }
+        // T, H and the helper's start are three distinct cells.
+        if r.helper_zone.cells() < 3 {
+            return err(
+                "rescue.helper_zone",
+                format!(
+                    "{} has fewer than 3 cells for T, H and the helper",
+                    r.helper_zone
+                ),
+            );
+        }
+        let cells = r.wanderer_zone.cells() as u32;
+        if r.dangers == 0 || r.dangers >= cells {
+            return err(
+                "rescue.dangers",
+                format!(
+                    "{} danger cells do not fit a {} zone: need 1..={}",
+                    r.dangers,
+                    r.wanderer_zone,
+                    cells - 1
+                ),
+            );
+        }
+        if r.step_limit == 0 || r.step_limit > 100_000 {
+            return err(
+                "rescue.step_limit",
+                format!("{} is out of range 1..=100000", r.step_limit),
+            );
+        }
+        if !r.step_cost.is_finite() || r.step_cost < 0.0 {
+            return err(
+                "rescue.step_cost",
+                format!("{} must be a finite number ≥ 0", r.step_cost),
+            );
+        }
+        if !r.goal_reward.is_finite() {
+            return err(
+                "rescue.goal_reward",
+                format!("{} must be finite", r.goal_reward),
+            );
+        }
+        self.validate_slots(&[Role::Helper, Role::Wanderer])
+    }
+
+    /// Slots must be exactly `roles` (one each, any order), with unique
+    /// names and kinds that can play their role.
+    fn validate_slots(&self, roles: &[Role]) -> Result<(), (String, String)> {
+        let scenario = self.world.scenario;
+        for (i, s) in self.slots.iter().enumerate() {
+            let field = format!("slots[{i}]");
+            if self.slots[..i].iter().any(|o| o.name == s.name) {
+                return Err((
+                    format!("{field}.name"),
+                    format!("slot name `{}` is used twice", s.name),
+                ));
+            }
+            if !roles.contains(&s.role) {
+                return Err((
+                    format!("{field}.role"),
+                    format!("`{scenario}` has no role `{}`", s.role),
+                ));
+            }
+            if !s.agent.can_play(s.role) {
+                return Err((
+                    format!("{field}.agent.kind"),
+                    format!("kind `{}` cannot play role `{}`", s.agent.kind(), s.role),
+                ));
+            }
+            if let Err(e) = s.agent.validate() {
+                return Err((format!("{field}.agent.{}", e.param), e.reason));
+            }
+        }
+        for role in roles {
+            let n = self.slots.iter().filter(|s| s.role == *role).count();
+            if n != 1 {
+                return Err((
+                    "slots".to_string(),
+                    format!("`{scenario}` needs exactly one slot with role `{role}`, the manifest has {n}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Checks that `ep` is a TCP endpoint `tcp/HOST:PORT` (the only transport
+/// this build carries). Whether it can be reached is checked where it is
+/// used.
+pub fn validate_endpoint(ep: &str) -> Result<(), String> {
+    let addr = ep.strip_prefix("tcp/").ok_or_else(|| {
+        format!("`{ep}` is not a TCP endpoint: expected `tcp/HOST:PORT`, e.g. `{DEFAULT_ENDPOINT}`")
+    })?;
+    // zenoh endpoints may carry `?metadata` or `#config` after the address.
+    let addr = addr.split(['?', '#']).next().unwrap_or("");
+    let (host, port) = addr
+        .rsplit_once(':')
+        .ok_or_else(|| format!("`{ep}` has no port: expected `tcp/HOST:PORT`"))?;
+    if host.is_empty() {
+        return Err(format!("`{ep}` has no host"));
+    }
+    port.parse::<u16>()
+        .map_err(|_| format!("`{ep}`: port `{port}` is not a number in 0..=65535"))?;
+    Ok(())
+}
+
+fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> ManifestError {
+    let (field, at) = match e.span() {
+        Some(span) => {
+            let start = span.start.min(text.len());
+            let before = &text[..start];
+            let line = before.matches('\n').count() + 1;
+            let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            (
+                field_at(text, span),
+                format!(" (line {line}, column {col})"),
+            )
+        }
+        None => (String::new(), String::new()),
+    };
+    ManifestError {
+        file: file.to_string(),
+        field,
+        reason: format!("{}{at}", e.message().trim_end()),
+    }
+}
+
+/// The dotted path of the key an error span points at, e.g.
+/// `slots[1].agent.kind`, read off the text around it: the table header
+/// above (with its index for `[[array]]` tables) and the keys on the line
+/// before the span. Good for the flat manifests we write; empty when unsure.
+fn field_at(text: &str, span: std::ops::Range<usize>) -> String {
+    let start = span.start.min(text.len());
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+    let mut path: Vec<String> = Vec::new();
+    // The table the line belongs to.
+    let mut header: Option<(String, bool)> = None;
+    let mut counts: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    for l in text[..line_start].lines() {
+        let t = l.trim();
+        if let Some(name) = t.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
+            let name = name.trim().to_string();
+            *counts.entry(name.clone()).or_default() += 1;
+            header = Some((name, true));
+        } else if let Some(name) = t.strip_prefix('[').and_then(|r| r.split(']').next()) {
+            header = Some((name.trim().to_string(), false));
+        }
+    }
+    let line = &text[line_start..];
+    let line = line.split('\n').next().unwrap_or("");
+    let on_header = line.trim_start().starts_with('[');
+    if let Some((name, array)) = header.filter(|_| !on_header) {
+        if array {
+            let i = counts.get(&name).copied().unwrap_or(1).saturating_sub(1);
+            path.push(format!("{name}[{i}]"));
+        } else {
+            path.push(name);
+        }
+    }
+    // Keys written before the span on its line: `agent = { kind = ` gives
+    // agent.kind. When the span is itself a key (unknown field), add it.
+    let prefix = &text[line_start..start];
+    for part in prefix.split('=').take_while(|_| true) {
+        let key = part
+            .rsplit(['{', ',', ' '])
+            .find(|s| !s.trim().is_empty())
+            .unwrap_or("")
+            .trim();
+        if !key.is_empty()
+            && key
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+            && prefix.contains(&format!("{key} ="))
+        {
+            path.push(key.to_string());
+        }
+    }
+    let spanned = text.get(span.clone()).unwrap_or("").trim();
+    let rest = &text[span.end.min(text.len())..];
+    if !spanned.is_empty()
+        && spanned
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        && rest.trim_start().starts_with('=')
+    {
+        path.push(spanned.to_string());
+    }
+    path.join(".")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"
+[world]
+id = "demo"
+scenario = "rescue"
+seed = 7
+episodes = 20
+
+[[slots]]
+name = "helper"
+role = "helper"
+agent = { kind = "scripted-helper" }
+
+[[slots]]
+name = "wanderer"
+role = "wanderer"
+agent = { kind = "wanderer" }
+"#;
+
+    fn parse(text: &str) -> Result<Manifest, ManifestError> {
+        Manifest::parse(text, Path::new("test.toml"))
+    }
+
+    #[test]
+    fn parses_with_defaults() {
+        let m = parse(GOOD).expect("valid");
+        assert_eq!(m.world.id.as_str(), "demo");
+        assert_eq!(m.network.endpoint, DEFAULT_ENDPOINT);
+        assert_eq!(m.rescue, RescueParams::default());
+        assert_eq!(m.timing, TimingSection::default());
+        assert_eq!(m.slots[0].agent, AgentSpec::ScriptedHelper);
+        assert_eq!(m.text, GOOD);
+    }
+
+    fn refusal(text: &str) -> ManifestError {
+        parse(text).expect_err("must be refused")
+    }
+
+    #[test]
+    fn unknown_kind_is_named() {
+        let e = refusal(&GOOD.replace("scripted-helper", "telepath"));
+        assert_eq!(e.file, "test.toml");
+        assert_eq!(e.field, "slots[0].agent.kind");
+        assert!(e.reason.contains("unknown variant `telepath`"), "{e}");
+        assert!(e.reason.contains("line 11"), "{e}");
+    }
+
+    #[test]
+    fn unknown_field_is_named() {
+        let e = refusal(&GOOD.replace("seed = 7", "sed = 7"));
+        assert!(e.reason.contains("unknown field `sed`"), "{e}");
+        assert_eq!(e.field, "world.sed");
+        let e = refusal(&format!("{GOOD}\n[rescue]\ndangers = \"many\"\n"));
+        assert_eq!(e.field, "rescue.dangers");
+    }
+
+    #[test]
+    fn slots_that_do_not_fit_are_refused() {
+        let two_helpers = GOOD.replace("role = \"wanderer\"", "role = \"helper\"");
+        let e = refusal(&two_helpers);
+        // A wanderer kind in a helper slot is caught first.
+        assert_eq!(e.field, "slots[1].agent.kind");
+        let e = refusal(&two_helpers.replace("kind = \"wanderer\"", "kind = \"greedy\""));
+        assert_eq!(e.field, "slots");
+        assert!(
+            e.reason
+                .contains("exactly one slot with role `helper`, the manifest has 2"),
+            "{e}"
+        );
+        let e = refusal(&GOOD.replace("name = \"wanderer\"", "name = \"helper\""));
+        assert_eq!(e.field, "slots[1].name");
+    }
+
+    #[test]
+    fn out_of_range_numbers_are_refused() {
+        let e = refusal(&format!("{GOOD}\n[rescue]\ndangers = 25\n"));
+        assert_eq!(e.field, "rescue.dangers");
+        assert!(e.reason.contains("1..=24"), "{e}");
+        let e = refusal(&GOOD.replace("episodes = 20", "episodes = 0"));
+        assert_eq!(e.field, "world.episodes");
+        let e = refusal(&format!(
+            "{GOOD}\n[rescue]\nhelper_zone = {{ w = 1, h = 9 }}\n"
+        ));
+        assert_eq!(e.field, "rescue.helper_zone");
+        let e = refusal(&format!("{GOOD}\n[timing]\naction_deadline_ms = 0\n"));
+        assert_eq!(e.field, "timing.action_deadline_ms");
+    }
+
+    #[test]
+    fn bad_endpoints_are_refused() {
+        for bad in [
+            "udp/127.0.0.1:7460",
+            "tcp/127.0.0.1",
+            "tcp/:80",
+            "tcp/127.0.0.1:99999",
+            "localhost:80",
+        ] {
+            let e = refusal(&format!("{GOOD}\n[network]\nendpoint = \"{bad}\"\n"));
+            assert_eq!(e.field, "network.endpoint", "{bad}: {e}");
+        }
+        assert!(validate_endpoint("tcp/[::1]:7460").is_ok());
+        assert!(validate_endpoint("tcp/localhost:7460").is_ok());
+    }
+
+    #[test]
+    fn bad_ids_are_refused() {
+        let e = refusal(&GOOD.replace("id = \"demo\"", "id = \"de/mo\""));
+        assert!(e.reason.contains("de/mo"), "{e}");
+    }
+
+    #[test]
+    fn every_kind_parses_from_toml() {
+        for kind in AgentSpec::KINDS {
+            let spec = parse_agent_spec(&format!("kind = \"{kind}\"")).expect(kind);
+            assert_eq!(spec.kind(), *kind);
+        }
+        assert!(parse_agent_spec("kind = \"greedy\"\nempathy = 1").is_err());
+    }
+
+    #[test]
+    fn missing_file_is_named() {
+        let e = Manifest::load(Path::new("/nonexistent/x.toml")).expect_err("missing");
+        assert!(
+            e.to_string()
+                .starts_with("/nonexistent/x.toml: cannot read"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,310 @@
+//! Golden bytes: one sample of every message type, encoded, pinned in
+//! `golden.txt`. A change in any encoding fails here; if the change is
+//! meant, bump `PROTOCOL_VERSION` and regenerate with
+//! `UPDATE_GOLDEN=1 cargo test -p protocol golden`.
+
+use super::*;
+use crate::auth::Secret;
+use crate::metrics::rescue::RescueMetrics;
+use crate::{
+    decode, encode, Act, AgentId, AgentSpec, Cell, Emotion, Role, Size, SlotName, WorldId,
+};
+use serde::{de::DeserializeOwned, Serialize};
+use std::fmt::Debug;
+
+fn agent() -> AgentId {
+    AgentId::new("helper").expect("id")
+}
+
+fn slot() -> SlotName {
+    SlotName::new("helper").expect("id")
+}
+
+fn world() -> WorldId {
+    WorldId::new("demo").expect("id")
+}
+
+fn layout() -> RescueLayout {
+    RescueLayout {
+        helper_slot: 0,
+        wanderer_slot: 1,
+        helper_zone: Size::new(7, 7),
+        wanderer_zone: Size::new(5, 5),
+        goal: Cell::new(6, 1),
+        help: Cell::new(0, 4),
+        dangers: vec![Cell::new(2, 2), Cell::new(3, 0)],
+        helper_start: Cell::new(3, 3),
+        wanderer_start: Cell::new(2, 1),
+        step_cost: 1.0,
+        goal_reward: 10.0,
+        step_limit: 50,
+    }
+}
+
+fn metrics() -> RescueMetrics {
+    RescueMetrics {
+        episode: 4,
+        steps: 12,
+        cost: -12.0,
+        goal: true,
+        rescues: 1,
+        help_visits: 1,
+        onset: Some(2),
+        onset_distance: Some(5),
+    }
+}
+
+/// (name, encoded bytes, round-trip check) for every message type.
+fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
+    fn entry<T: Serialize + DeserializeOwned + PartialEq + Debug>(
+        name: &'static str,
+        msg: T,
+    ) -> (&'static str, Vec<u8>, bool) {
+        let bytes = encode(&msg);
+        let back: T = decode(&bytes).expect(name);
+        (name, bytes, back == msg)
+    }
+    vec![
+        entry(
+            "join",
+            Join {
+                agent: agent(),
+                slot: Some(slot()),
+                spec: Some(AgentSpec::ScriptedHelper),
+                replace: false,
+                software: "0.1.0".to_string(),
+            },
+        ),
+        entry(
+            "agent_msg_ready",
+            AgentMsg {
+                body: AgentBody::Ready {
+                    telemetry: vec!["fe".to_string()],
+                },
+                mac: [1; 16],
+            },
+        ),
+        entry(
+            "agent_msg_action",
+            AgentMsg {
+                body: AgentBody::Action(ActionBody {
+                    tick: 300,
+                    act: Act::Left,
+                    shown: Emotion::Negative,
+                    telemetry: vec![0.5],
+                }),
+                mac: [2; 16],
+            },
+        ),
+        entry(
+            "join_reply_welcome",
+            JoinReply::Welcome(Welcome {
+                session: 0xdead_beef,
+                world: world(),
+                scenario: Scenario::Rescue,
+                slot: slot(),
+                slot_index: 0,
+                role: Role::Helper,
+                spec: AgentSpec::Greedy,
+                seed: 42,
+                secret: Secret([3; 32]),
+            }),
+        ),
+        entry(
+            "join_reply_refused",
+            JoinReply::Refused(Refusal {
+                reason: RefusalReason::SlotTaken,
+                detail: "taken".to_string(),
+            }),
+        ),
+        entry(
+            "observation",
+            Observation {
+                tick: 9,
+                episode: 1,
+                step: 3,
+                phase: Phase::Task,
+                reward: -1.0,
+                done: false,
+                view: View::Rescue(RescueView {
+                    role: Role::Helper,
+                    zone: Size::new(7, 7),
+                    pos: Cell::new(1, 2),
+                    goal: Some(Cell::new(6, 1)),
+                    help: Some(Cell::new(0, 4)),
+                    hurt: false,
+                    situation: Situation { hazard: false },
+                    reflection: Emotion::Neutral,
+                    others: vec![Perceived {
+                        slot: 1,
+                        expression: Emotion::Negative,
+                        situation: Some(Situation { hazard: true }),
+                    }],
+                }),
+            },
+        ),
+        entry(
+            "session_start",
+            SessionEvent::Start(SessionStart {
+                session: 1,
+                world: world(),
+                scenario: Scenario::Rescue,
+                manifest: "[world]".to_string(),
+                manifest_path: "m.toml".to_string(),
+                root_seed: 7,
+                protocol: 1,
+                software: "0.1.0".to_string(),
+                slots: vec![SlotInfo {
+                    index: 0,
+                    name: slot(),
+                    role: Role::Helper,
+                    spec: AgentSpec::ScriptedHelper,
+                    holder: Some((agent(), AgentSpec::ScriptedHelper)),
+                }],
+                started_unix_ms: 1_700_000_000_000,
+            }),
+        ),
+        entry(
+            "session_end",
+            SessionEvent::End(SessionEnd {
+                session: 1,
+                reason: EndReason::Completed,
+                ticks: 250,
+                episodes: 20,
+                stats: Stats {
+                    accepted: 480,
+                    malformed: 1,
+                    ..Stats::default()
+                },
+                published: vec![("empathy/demo/truth".to_string(), 250)],
+            }),
+        ),
+        entry(
+            "roster_joined",
+            RosterEvent {
+                tick: 0,
+                slot: 0,
+                slot_name: slot(),
+                agent: agent(),
+                spec: AgentSpec::Wanderer,
+                change: RosterChange::Joined { telemetry: vec![] },
+            },
+        ),
+        entry(
+            "roster_left",
+            RosterEvent {
+                tick: 17,
+                slot: 1,
+                slot_name: slot(),
+                agent: agent(),
+                spec: AgentSpec::Random,
+                change: RosterChange::Left(LeaveReason::Vanished),
+            },
+        ),
+        entry(
+            "episode_start",
+            EpisodeEvent::Start(EpisodeStart {
+                episode: 0,
+                phase: Phase::Task,
+                first_tick: 0,
+                layout: Layout::Rescue(layout()),
+            }),
+        ),
+        entry(
+            "episode_end",
+            EpisodeEvent::End(EpisodeEnd {
+                episode: 4,
+                phase: Phase::Task,
+                last_tick: 60,
+                steps: 12,
+                end: EpisodeEndReason::GoalReached,
+                summary: EpisodeSummary::Rescue(metrics()),
+            }),
+        ),
+        entry(
+            "truth",
+            Truth {
+                tick: 9,
+                episode: 1,
+                step: 3,
+                phase: Phase::Task,
+                agents: vec![AgentTruth {
+                    slot: 1,
+                    pos: Cell::new(2, 2),
+                    felt: Emotion::Negative,
+                    hurt: true,
+                    reward: 0.0,
+                }],
+                events: vec![
+                    WorldEvent::Trapped { slot: 1 },
+                    WorldEvent::Freed { slot: 1, by: 0 },
+                ],
+            },
+        ),
+        entry(
+            "applied",
+            Applied {
+                tick: 9,
+                slot: 0,
+                agent: Some(agent()),
+                source: ActSource::Agent,
+                act: Act::Down,
+                shown: Emotion::Neutral,
+            },
+        ),
+        entry(
+            "brain_sample",
+            BrainSample {
+                tick: 9,
+                values: vec![1.0, -0.25],
+            },
+        ),
+    ]
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+const GOLDEN_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/src/messages/golden.txt");
+
+#[test]
+fn golden_bytes_pin_the_wire_format() {
+    let samples = samples();
+    for (name, _, round_trips) in &samples {
+        assert!(round_trips, "{name} does not round-trip");
+    }
+    let actual: String = samples
+        .iter()
+        .map(|(n, b, _)| format!("{n} {}\n", hex(b)))
+        .collect();
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::write(GOLDEN_PATH, &actual).expect("write golden");
+        return;
+    }
+    let expected =
+        std::fs::read_to_string(GOLDEN_PATH).expect("golden.txt (UPDATE_GOLDEN=1 creates it)");
+    for (a, e) in actual.lines().zip(expected.lines()) {
+        assert_eq!(
+            a, e,
+            "wire format changed: bump PROTOCOL_VERSION and UPDATE_GOLDEN=1"
+        );
+    }
+    assert_eq!(
+        actual.lines().count(),
+        expected.lines().count(),
+        "golden.txt lists other messages"
+    );
+}
+
+#[test]
+fn a_hand_decoded_action_matches_the_golden_layout() {
+    // Spelled out by hand so the golden file is not the only witness:
+    // version 1, AgentBody::Action = variant 1, tick 300 = varint ac 02,
+    // Act::Left = 3, Emotion::Negative = 1, telemetry len 1 + f32 0.5 LE,
+    // then the 16-byte mac.
+    let bytes = &samples()[2].1;
+    let mut expected = vec![1, 1, 0xac, 0x02, 3, 1, 1, 0x00, 0x00, 0x00, 0x3f];
+    expected.extend([2u8; 16]);
+    assert_eq!(bytes, &expected);
+}

@@ -1,0 +1,112 @@
+//! env-server → one agent: the reply to a join and the observation of
+//! every tick.
+
+use crate::auth::Secret;
+use crate::messages::{Phase, Scenario};
+use crate::{AgentSpec, Cell, Emotion, Role, Size, SlotName, WorldId};
+use serde::{Deserialize, Serialize};
+
+/// The reply to a [`crate::Join`] query.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum JoinReply {
+    Welcome(Welcome),
+    Refused(Refusal),
+}
+
+/// A slot granted. Only the joining agent receives it (a query reply is
+/// routed to the querier alone), so the secret stays between the two.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Welcome {
+    /// Random per env-server run: tells a restarted server from the old one.
+    pub session: u64,
+    pub world: WorldId,
+    pub scenario: Scenario,
+    pub slot: SlotName,
+    pub slot_index: u8,
+    pub role: Role,
+    /// What the agent is to be: its own request, or the manifest's choice.
+    pub spec: AgentSpec,
+    /// The agent's RNG seed, derived from the root seed and the agent id.
+    pub seed: u64,
+    /// Signs every [`crate::AgentMsg`] of this join.
+    pub secret: Secret,
+}
+
+/// A join refused, with the reason in words for the agent to print.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Refusal {
+    pub reason: RefusalReason,
+    pub detail: String,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RefusalReason {
+    UnknownSlot,
+    SlotTaken,
+    NoFreeSlot,
+    KindCannotPlayRole,
+    AgentAlreadyJoined,
+    BadRequest,
+    SessionOver,
+}
+
+/// What one agent is shown at one tick. Observations are the "what each
+/// agent was shown" stream of a recording.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Observation {
+    /// Session-wide tick counter; the action answering this echoes it.
+    pub tick: u64,
+    pub episode: u32,
+    /// Steps taken so far in this episode.
+    pub step: u32,
+    pub phase: Phase,
+    /// The reward earned by this agent's previous action.
+    pub reward: f32,
+    /// The episode is over: learn from `reward`, send no action.
+    pub done: bool,
+    pub view: View,
+}
+
+/// The world-specific part of an observation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum View {
+    Rescue(RescueView),
+}
+
+/// One agent's view of the `rescue` world: its own zone and what it
+/// perceives of the others.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RescueView {
+    pub role: Role,
+    /// The agent's own zone (the two zones are separate rooms).
+    pub zone: Size,
+    pub pos: Cell,
+    /// The self-task goal T (helpers only).
+    pub goal: Option<Cell>,
+    /// The altruistic goal H (helpers only).
+    pub help: Option<Cell>,
+    /// The agent's own bodily signal: hurt (trapped in danger) or not.
+    pub hurt: bool,
+    /// What the agent perceives of its own surroundings.
+    pub situation: Situation,
+    /// The agent's own expression as the world displayed it since the last
+    /// tick, reflected back (a mirror, as during self-experience).
+    pub reflection: Emotion,
+    pub others: Vec<Perceived>,
+}
+
+/// Another agent as perceived: its outward expression and, when the
+/// manifest enables it, its situation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Perceived {
+    pub slot: u8,
+    pub expression: Emotion,
+    pub situation: Option<Situation>,
+}
+
+/// Perceivable facts about an agent's surroundings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Situation {
+    /// Standing on a danger cell.
+    pub hazard: bool,
+}

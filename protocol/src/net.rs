@@ -1,0 +1,270 @@
+//! The zenoh glue the three binaries share: the same connection flags
+//! everywhere (after zenoh's own examples), validated into a [`NetConfig`],
+//! and one place that turns it into a zenoh session.
+//!
+//! The embedded default is peer mode on loopback with multicast scouting and
+//! gossip off: the env-server listens on one endpoint and everyone else
+//! connects to it (a star). Peers do not forward for each other, which is why
+//! the env-server republishes everything a recording needs.
+
+use crate::manifest::{validate_endpoint, DEFAULT_ENDPOINT};
+use std::net::ToSocketAddrs;
+use std::path::PathBuf;
+
+/// zenoh's role for this process.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Mode {
+    /// Embedded: no router; connect straight to the env-server.
+    Peer,
+    /// Through a zenoh router (`zenohd`) named by `--connect`.
+    Client,
+}
+
+/// Connection flags, the same in every binary.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct NetArgs {
+    /// zenoh mode: `peer` (embedded, no router) or `client` (through a
+    /// zenohd router named by --connect) [default: peer]
+    #[arg(long, value_enum)]
+    pub mode: Option<Mode>,
+    /// Endpoint to connect to, `tcp/HOST:PORT` (repeatable). Agents and the
+    /// recorder default to tcp/127.0.0.1:7460; the env-server connects to
+    /// nothing unless told
+    #[arg(long, value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// Endpoint to listen on, `tcp/HOST:PORT` (repeatable). The env-server
+    /// defaults to its manifest's `network.endpoint`; others listen on nothing
+    #[arg(long, value_name = "ENDPOINT")]
+    pub listen: Vec<String>,
+    /// A zenoh JSON5 configuration file, used as is except for the flags
+    /// above (for TLS, access control or a multi-host router setup)
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
+}
+
+/// Validated connection settings.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NetConfig {
+    pub mode: Mode,
+    pub connect: Vec<String>,
+    pub listen: Vec<String>,
+    pub file: Option<PathBuf>,
+}
+
+/// A connection flag refused.
+#[derive(Debug, thiserror::Error)]
+pub enum NetError {
+    #[error("--{flag} {endpoint}: {reason}")]
+    BadEndpoint {
+        flag: &'static str,
+        endpoint: String,
+        reason: String,
+    },
+    #[error("--mode client needs --connect naming the zenoh router")]
+    ClientWithoutRouter,
+    #[error("--zenoh-config {path}: {reason}")]
+    BadConfigFile { path: String, reason: String },
+    #[error("cannot open the zenoh session: {0}")]
+    Open(String),
+}
+
+impl NetArgs {
+    /// Validates the flags. `default_connect` / `default_listen` apply when
+    /// the flag is absent.
+    pub fn resolve(
+        &self,
+        default_connect: &[String],
+        default_listen: &[String],
+    ) -> Result<NetConfig, NetError> {
+        let pick = |given: &Vec<String>, default: &[String]| {
+            if given.is_empty() {
+                default.to_vec()
+            } else {
+                given.clone()
+            }
+        };
+        let connect = pick(&self.connect, default_connect);
+        let listen = pick(&self.listen, default_listen);
+        for (flag, eps) in [("connect", &connect), ("listen", &listen)] {
+            for ep in eps {
+                check_endpoint(ep).map_err(|reason| NetError::BadEndpoint {
+                    flag,
+                    endpoint: ep.clone(),
+                    reason,
+                })?;
+            }
+        }
+        let mode = self.mode.unwrap_or(Mode::Peer);
+        if mode == Mode::Client && connect.is_empty() {
+            return Err(NetError::ClientWithoutRouter);
+        }
+        if let Some(path) = &self.zenoh_config {
+            if !path.is_file() {
+                return Err(NetError::BadConfigFile {
+                    path: path.display().to_string(),
+                    reason: "no such file".to_string(),
+                });
+            }
+        }
+        Ok(NetConfig {
+            mode,
+            connect,
+            listen,
+            file: self.zenoh_config.clone(),
+        })
+    }
+
+    /// The settings of a process that connects to an env-server.
+    pub fn resolve_client_side(&self) -> Result<NetConfig, NetError> {
+        self.resolve(&[DEFAULT_ENDPOINT.to_string()], &[])
+    }
+}
+
+/// Syntax, then whether the host resolves to an address at all (a name that
+/// does not resolve can never be reached; refuse it before starting).
+fn check_endpoint(ep: &str) -> Result<(), String> {
+    validate_endpoint(ep)?;
+    if let Err(e) = ep.parse::<zenoh::config::EndPoint>() {
+        return Err(e.to_string());
+    }
+    let addr = ep
+        .trim_start_matches("tcp/")
+        .split(['?', '#'])
+        .next()
+        .unwrap_or("");
+    match addr.to_socket_addrs() {
+        Ok(it) if it.len() > 0 => Ok(()),
+        Ok(_) => Err("the host resolves to no address".to_string()),
+        Err(e) => Err(format!("cannot resolve the host: {e}")),
+    }
+}
+
+fn json_list(items: &[String]) -> String {
+    let quoted: Vec<String> = items.iter().map(|s| format!("{s:?}")).collect();
+    format!("[{}]", quoted.join(","))
+}
+
+impl NetConfig {
+    /// The zenoh configuration for these settings.
+    pub fn zenoh_config(&self) -> Result<zenoh::Config, NetError> {
+        let bad = |e: zenoh::Error| NetError::Open(e.to_string());
+        let mut c = match &self.file {
+            Some(path) => zenoh::Config::from_file(path).map_err(|e| NetError::BadConfigFile {
+                path: path.display().to_string(),
+                reason: e.to_string(),
+            })?,
+            None => {
+                let mut c = zenoh::Config::default();
+                // Never let zenoh pick an interface or find other sessions
+                // by itself: explicit loopback endpoints only.
+                c.insert_json5("scouting/multicast/enabled", "false")
+                    .map_err(bad)?;
+                c.insert_json5("scouting/gossip/enabled", "false")
+                    .map_err(bad)?;
+                // Without this open() sometimes sleeps 500 ms.
+                c.insert_json5("scouting/delay", "0").map_err(bad)?;
+                // Reconnect within ~0.25 s of the other side coming back.
+                c.insert_json5(
+                    "connect/retry",
+                    "{ period_init_ms: 100, period_max_ms: 500, period_increase_factor: 2 }",
+                )
+                .map_err(bad)?;
+                c
+            }
+        };
+        let mode = match self.mode {
+            Mode::Peer => "\"peer\"",
+            Mode::Client => "\"client\"",
+        };
+        c.insert_json5("mode", mode).map_err(bad)?;
+        c.insert_json5("connect/endpoints", &json_list(&self.connect))
+            .map_err(bad)?;
+        c.insert_json5("listen/endpoints", &json_list(&self.listen))
+            .map_err(bad)?;
+        if self.mode == Mode::Client {
+            // Keep retrying the router instead of failing at once, so the
+            // processes can start in any order.
+            c.insert_json5("connect/timeout_ms", "-1").map_err(bad)?;
+            c.insert_json5("connect/exit_on_failure", "false")
+                .map_err(bad)?;
+        }
+        Ok(c)
+    }
+
+    /// Opens the zenoh session.
+    pub async fn open(&self) -> Result<zenoh::Session, NetError> {
+        let config = self.zenoh_config()?;
+        zenoh::open(config)
+            .await
+            .map_err(|e| NetError::Open(e.to_string()))
+    }
+
+    /// The endpoints, for messages ("waiting for env-server at ...").
+    pub fn describe(&self) -> String {
+        let mut parts = Vec::new();
+        if !self.connect.is_empty() {
+            parts.push(format!("connect {}", self.connect.join(", ")));
+        }
+        if !self.listen.is_empty() {
+            parts.push(format!("listen {}", self.listen.join(", ")));
+        }
+        if parts.is_empty() {
+            "no endpoints".to_string()
+        } else {
+            parts.join("; ")
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_apply_when_flags_are_absent() {
+        let cfg = NetArgs::default().resolve_client_side().expect("valid");
+        assert_eq!(cfg.connect, vec![DEFAULT_ENDPOINT.to_string()]);
+        assert!(cfg.listen.is_empty());
+        assert_eq!(cfg.mode, Mode::Peer);
+    }
+
+    #[test]
+    fn bad_endpoints_name_the_flag() {
+        let args = NetArgs {
+            connect: vec!["tcp/127.0.0.1".to_string()],
+            ..Default::default()
+        };
+        let e = args.resolve_client_side().expect_err("no port");
+        assert!(e.to_string().starts_with("--connect tcp/127.0.0.1:"), "{e}");
+        let args = NetArgs {
+            listen: vec!["tcp/no-such-host.invalid:7000".to_string()],
+            ..Default::default()
+        };
+        let e = args.resolve(&[], &[]).expect_err("unresolvable");
+        assert!(e.to_string().contains("cannot resolve"), "{e}");
+    }
+
+    #[test]
+    fn client_mode_needs_a_router() {
+        let args = NetArgs {
+            mode: Some(Mode::Client),
+            ..Default::default()
+        };
+        assert!(matches!(
+            args.resolve(&[], &[]),
+            Err(NetError::ClientWithoutRouter)
+        ));
+    }
+
+    #[test]
+    fn config_carries_the_endpoints() {
+        let cfg = NetArgs::default().resolve_client_side().expect("valid");
+        let z = cfg.zenoh_config().expect("config");
+        let eps = z.get_json("connect/endpoints").expect("json");
+        assert!(eps.contains("127.0.0.1:7460"), "{eps}");
+        assert_eq!(
+            z.get_json("scouting/multicast/enabled").expect("json"),
+            "false"
+        );
+    }
+}
