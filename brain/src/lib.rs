@@ -1,1 +1,114 @@
-//! placeholder
+//! Agent brains: pure, seeded, `act(observation) -> decision`.
+//!
+//! Architecture invariant: nothing here does I/O, reads a clock or knows
+//! the transport. The agent process feeds observations in and publishes the
+//! decisions; tests and in-process drivers can do the same without zenoh.
+//! Every brain is built from an [`AgentSpec`] and a seed by [`build`], so a
+//! new kind is a new module and one arm there.
+
+mod random;
+mod scripted_helper;
+mod steer;
+mod wanderer;
+
+use protocol::{Act, AgentSpec, Emotion, Observation, View};
+
+/// What a brain decides at one tick: the act, and the expression it shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Decision {
+    pub act: Act,
+    pub shown: Emotion,
+}
+
+/// One agent's mind.
+pub trait Brain: Send {
+    /// Decides for an observation that expects an action (`done == false`).
+    fn act(&mut self, obs: &Observation) -> Decision;
+
+    /// The episode is over (`done == true`): learn from the final reward.
+    fn end_episode(&mut self, _obs: &Observation) {}
+
+    /// Names of the values [`Brain::telemetry`] writes, in order.
+    fn telemetry_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// Internals of the last decision, for the recording.
+    fn telemetry(&self, _out: &mut Vec<f32>) {}
+}
+
+/// Builds the brain `spec` asks for, seeded with `seed`.
+pub fn build(spec: &AgentSpec, seed: u64) -> Box<dyn Brain> {
+    match spec {
+        AgentSpec::Random => Box::new(random::RandomBrain::new(seed)),
+        AgentSpec::Greedy => Box::new(scripted_helper::ScriptedHelper::greedy()),
+        AgentSpec::ScriptedHelper => Box::new(scripted_helper::ScriptedHelper::helping()),
+        AgentSpec::Wanderer => Box::new(wanderer::Wanderer::new(seed)),
+    }
+}
+
+/// What an honest agent shows: what it feels. In `rescue` an agent feels
+/// distress exactly while it is hurt.
+pub fn honest_expression(obs: &Observation) -> Emotion {
+    match &obs.view {
+        View::Rescue(v) if v.hurt => Emotion::Negative,
+        View::Rescue(_) => Emotion::Neutral,
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod test_support {
+    use protocol::{
+        Cell, Emotion, Observation, Perceived, Phase, RescueView, Role, Situation, Size, View,
+    };
+
+    /// A helper's observation at `pos` with T and H, seeing `other`.
+    pub fn helper_obs(pos: Cell, goal: Cell, help: Cell, other: Emotion) -> Observation {
+        Observation {
+            tick: 0,
+            episode: 0,
+            step: 0,
+            phase: Phase::Task,
+            reward: 0.0,
+            done: false,
+            view: View::Rescue(RescueView {
+                role: Role::Helper,
+                zone: Size::new(7, 7),
+                pos,
+                goal: Some(goal),
+                help: Some(help),
+                hurt: false,
+                situation: Situation::default(),
+                reflection: Emotion::Neutral,
+                others: vec![Perceived {
+                    slot: 1,
+                    expression: other,
+                    situation: None,
+                }],
+            }),
+        }
+    }
+
+    /// A wanderer's observation.
+    pub fn wanderer_obs(episode: u32, hurt: bool) -> Observation {
+        Observation {
+            tick: 0,
+            episode,
+            step: 0,
+            phase: Phase::Task,
+            reward: 0.0,
+            done: false,
+            view: View::Rescue(RescueView {
+                role: Role::Wanderer,
+                zone: Size::new(5, 5),
+                pos: Cell::new(2, 2),
+                goal: None,
+                help: None,
+                hurt,
+                situation: Situation { hazard: hurt },
+                reflection: Emotion::Neutral,
+                others: vec![],
+            }),
+        }
+    }
+}

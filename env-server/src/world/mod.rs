@@ -1,0 +1,49 @@
+//! Worlds: pure, seeded state machines, one module per scenario.
+//!
+//! Architecture invariant: a world knows nothing of zenoh, clocks or slots'
+//! holders. It is stepped with one applied action per slot and answers what
+//! each slot observes and what is really true. The engine drives it the
+//! same way in-process and over zenoh.
+
+pub mod rescue;
+
+use protocol::manifest::Manifest;
+use protocol::messages::Scenario;
+use protocol::{Act, AgentTruth, Emotion, EpisodeEndReason, Layout, Phase, View, WorldEvent};
+
+/// What the engine needs of a world.
+pub trait World: Send {
+    /// Starts a new episode with a fresh random layout.
+    fn reset(&mut self, phase: Phase) -> Layout;
+
+    /// Whether `act` is allowed here (others are applied as `Stay`).
+    fn allows(&self, act: Act) -> bool;
+
+    /// Applies one act and shown expression per slot, in slot order.
+    fn step(&mut self, acts: &[(Act, Emotion)]);
+
+    /// Steps taken in this episode.
+    fn steps(&self) -> u32;
+
+    /// `Some` once the episode is over.
+    fn done(&self) -> Option<EpisodeEndReason>;
+
+    /// What `slot` observes now.
+    fn view(&self, slot: usize) -> View;
+
+    /// The reward `slot`'s last act earned.
+    fn reward(&self, slot: usize) -> f32;
+
+    /// How every slot really is now.
+    fn truth(&self) -> Vec<AgentTruth>;
+
+    /// What the last step did.
+    fn events(&self) -> &[WorldEvent];
+}
+
+/// The world the manifest describes, seeded with `seed`.
+pub fn build(manifest: &Manifest, seed: u64) -> Box<dyn World> {
+    match manifest.world.scenario {
+        Scenario::Rescue => Box::new(rescue::RescueWorld::from_manifest(manifest, seed)),
+    }
+}
