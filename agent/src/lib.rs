@@ -1,1 +1,250 @@
-//! placeholder
+//! One agent process: it joins a world over zenoh and runs one brain.
+//!
+//! The transport is all here; the brain (crate `brain`) never sees zenoh.
+//! Life of an agent:
+//! 1. subscribe to its observation key and the session key, declare its
+//!    liveliness token, then ask to join (a query, retried until an
+//!    env-server answers or `wait` runs out);
+//! 2. build the brain the Welcome names and say `Ready`;
+//! 3. answer every observation with a signed action, until the session
+//!    ends (exit 0), Ctrl-C (say `Leave`, exit 130), or the env-server
+//!    vanishes: then wait up to `wait` for it to come back and join again
+//!    with the same brain, or exit with [`Exit::ServerLost`].
+
+use anyhow::{anyhow, Context, Result};
+use brain::Brain;
+use protocol::auth::sign;
+use protocol::keys;
+use protocol::net::NetConfig;
+use protocol::{
+    decode, encode, AgentBody, AgentId, AgentSpec, JoinReply, Observation, SessionEvent, SlotName, Welcome,
+    WorldId, SOFTWARE_VERSION,
+};
+use std::future::Future;
+use std::time::{Duration, Instant};
+use zenoh::qos::CongestionControl;
+use zenoh::sample::SampleKind;
+
+/// What an agent process needs, validated.
+#[derive(Debug, Clone)]
+pub struct AgentConfig {
+    pub world: WorldId,
+    pub agent: AgentId,
+    pub slot: Option<SlotName>,
+    /// The kind to be; `None` takes the manifest's kind for the slot.
+    pub spec: Option<AgentSpec>,
+    pub replace: bool,
+    pub net: NetConfig,
+    /// How long to wait for an env-server, at the start and after losing it.
+    pub wait: Duration,
+}
+
+/// How an agent's run ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Exit {
+    /// The session completed.
+    SessionOver,
+    /// Ctrl-C / SIGTERM.
+    Interrupted,
+    /// No env-server answered within the wait.
+    ServerLost,
+    /// The env-server refused the join.
+    Refused(String),
+}
+
+/// Runs the agent until its session ends, it is refused, or `shutdown`.
+pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result<Exit> {
+    let session = cfg
+        .net
+        .open()
+        .await
+        .with_context(|| format!("agent {} ({})", cfg.agent, cfg.net.describe()))?;
+    let w = &cfg.world;
+    let zerr = |what: &'static str| move |e: zenoh::Error| anyhow!("{what}: {e}");
+    let obs_sub = session
+        .declare_subscriber(keys::obs(w, &cfg.agent))
+        .await
+        .map_err(zerr("subscribe to observations"))?;
+    let session_sub = session
+        .declare_subscriber(keys::session(w))
+        .await
+        .map_err(zerr("subscribe to the session"))?;
+    let server_sub = session
+        .liveliness()
+        .declare_subscriber(keys::alive_server(w))
+        .history(true)
+        .await
+        .map_err(zerr("watch the env-server"))?;
+    let publisher = session
+        .declare_publisher(keys::act(w, &cfg.agent))
+        .congestion_control(CongestionControl::Block)
+        .express(true)
+        .await
+        .map_err(zerr("declare the action publisher"))?;
+    // Declared after the subscriptions: on the single link to the server
+    // they arrive first, so the server never publishes into the void.
+    let _token = session
+        .liveliness()
+        .declare_token(keys::alive_agent(w, &cfg.agent))
+        .await
+        .map_err(zerr("declare the liveliness token"))?;
+    tokio::pin!(shutdown);
+
+    let mut brain: Option<(AgentSpec, Box<dyn Brain>)> = None;
+    let mut buf = Vec::with_capacity(256);
+    let mut telemetry = Vec::new();
+    'session: loop {
+        // ---- join ----
+        let welcome = tokio::select! {
+            _ = &mut shutdown => return Ok(Exit::Interrupted),
+            r = join(&session, &cfg) => match r? {
+                Ok(w) => w,
+                Err(exit) => return Ok(exit),
+            }
+        };
+        eprintln!(
+            "agent {}: slot {} ({}) of world {} as {}",
+            cfg.agent, welcome.slot, welcome.role, welcome.world, welcome.spec
+        );
+        // A rejoin after a server restart keeps the brain (and what it
+        // learned) unless the kind changed.
+        if brain.as_ref().is_none_or(|(spec, _)| spec != &welcome.spec) {
+            brain = Some((welcome.spec.clone(), brain::build(&welcome.spec, welcome.seed)));
+        }
+        let Some((_, mind)) = brain.as_mut() else {
+            unreachable!("built above")
+        };
+        let ready = AgentBody::Ready {
+            telemetry: mind.telemetry_names(),
+        };
+        let msg = sign(&welcome.secret, w, &cfg.agent, ready, &mut buf);
+        publisher.put(encode(&msg)).await.map_err(zerr("publish ready"))?;
+
+        // ---- act ----
+        loop {
+            tokio::select! {
+                biased;
+                _ = &mut shutdown => {
+                    let msg = sign(&welcome.secret, w, &cfg.agent, AgentBody::Leave, &mut buf);
+                    let _ = publisher.put(encode(&msg)).await;
+                    return Ok(Exit::Interrupted);
+                }
+                s = obs_sub.recv_async() => {
+                    let s = s.map_err(|e| anyhow!("observation stream closed: {e}"))?;
+                    let obs: Observation = match decode(&s.payload().to_bytes()) {
+                        Ok(o) => o,
+                        Err(e) => {
+                            tracing::warn!("dropped a malformed observation: {e}");
+                            continue;
+                        }
+                    };
+                    if obs.done {
+                        mind.end_episode(&obs);
+                        continue;
+                    }
+                    let d = mind.act(&obs);
+                    telemetry.clear();
+                    mind.telemetry(&mut telemetry);
+                    let body = AgentBody::Action(protocol::ActionBody {
+                        tick: obs.tick,
+                        act: d.act,
+                        shown: d.shown,
+                        telemetry: telemetry.clone(),
+                    });
+                    let msg = sign(&welcome.secret, w, &cfg.agent, body, &mut buf);
+                    publisher.put(encode(&msg)).await.map_err(zerr("publish an action"))?;
+                }
+                s = session_sub.recv_async() => {
+                    let s = s.map_err(|e| anyhow!("session stream closed: {e}"))?;
+                    if let Ok(SessionEvent::End(end)) = decode::<SessionEvent>(&s.payload().to_bytes()) {
+                        if end.session == welcome.session {
+                            eprintln!("agent {}: session over ({:?}, {} episodes)", cfg.agent, end.reason, end.episodes);
+                            return Ok(Exit::SessionOver);
+                        }
+                    }
+                }
+                s = server_sub.recv_async() => {
+                    let s = s.map_err(|e| anyhow!("liveliness stream closed: {e}"))?;
+                    if s.kind() == SampleKind::Delete {
+                        eprintln!(
+                            "agent {}: the env-server of world {w} is gone; waiting up to {:?} for it to come back",
+                            cfg.agent, cfg.wait
+                        );
+                        continue 'session;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Asks to join until a server answers. `Ok(Err(exit))` ends the run.
+async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result::Result<Welcome, Exit>> {
+    let request = protocol::Join {
+        agent: cfg.agent.clone(),
+        slot: cfg.slot.clone(),
+        spec: cfg.spec.clone(),
+        replace: cfg.replace,
+        software: SOFTWARE_VERSION.to_string(),
+    };
+    let payload = encode(&request);
+    let give_up = Instant::now() + cfg.wait;
+    let mut next_note = Instant::now() + Duration::from_secs(2);
+    loop {
+        let replies = session
+            .get(keys::join(&cfg.world))
+            .payload(payload.clone())
+            .timeout(Duration::from_millis(500))
+            .await
+            .map_err(|e| anyhow!("send the join request: {e}"))?;
+        let asked = Instant::now();
+        while let Ok(reply) = replies.recv_async().await {
+            let Ok(sample) = reply.result() else { continue };
+            let bytes = sample.payload().to_bytes();
+            match decode::<JoinReply>(&bytes) {
+                Ok(JoinReply::Welcome(w)) => return Ok(Ok(w)),
+                Ok(JoinReply::Refused(r)) => {
+                    let why = format!("{:?}: {}", r.reason, r.detail);
+                    eprintln!("agent {}: refused by world {}: {why}", cfg.agent, cfg.world);
+                    return Ok(Err(Exit::Refused(why)));
+                }
+                Err(e) => {
+                    let why = match protocol::codec::peek_version(&bytes) {
+                        Some(v) if v != protocol::PROTOCOL_VERSION => {
+                            format!("the env-server speaks protocol v{v}, this agent v{}", protocol::PROTOCOL_VERSION)
+                        }
+                        _ => format!("unreadable reply to the join: {e}"),
+                    };
+                    eprintln!("agent {}: {why}", cfg.agent);
+                    return Ok(Err(Exit::Refused(why)));
+                }
+            }
+        }
+        let now = Instant::now();
+        if now >= give_up {
+            eprintln!(
+                "agent {}: no env-server of world {} answered within {:?} ({})",
+                cfg.agent,
+                cfg.world,
+                cfg.wait,
+                cfg.net.describe()
+            );
+            return Ok(Err(Exit::ServerLost));
+        }
+        if now >= next_note {
+            eprintln!(
+                "agent {}: waiting for the env-server of world {} ({})",
+                cfg.agent,
+                cfg.world,
+                cfg.net.describe()
+            );
+            next_note = now + Duration::from_secs(5);
+        }
+        // The query's own timeout paces retries when nobody is there; when
+        // the link is down the get returns at once, so pace it here too.
+        let spent = asked.elapsed();
+        if spent < Duration::from_millis(200) {
+            tokio::time::sleep(Duration::from_millis(200) - spent).await;
+        }
+    }
+}

@@ -412,6 +412,10 @@ impl Engine {
         let Some(h) = slot.holder.take() else {
             return Vec::new();
         };
+        if self.state == State::Finished {
+            // Everyone leaves when a session is over: nothing to report.
+            return Vec::new();
+        }
         let ev = RosterEvent {
             tick: self.tick,
             slot: index as u8,

@@ -7,4 +7,8 @@
 //! - [`launch`]: the launcher that starts a whole population from a manifest.
 
 pub mod engine;
+pub mod launch;
+pub mod progress;
+pub mod server;
+pub mod timing;
 pub mod world;

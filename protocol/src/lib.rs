@@ -15,6 +15,7 @@ pub mod manifest;
 pub mod messages;
 pub mod metrics;
 pub mod seed;
+pub mod stamp;
 
 #[cfg(feature = "net")]
 pub mod net;

@@ -216,6 +216,39 @@ impl NetConfig {
     }
 }
 
+/// Installs the log subscriber for a binary: `RUST_LOG` if set, else
+/// `default` (e.g. `"warn"`) with zenoh's own logs at `error` (its warnings
+/// about scouting delays and retried connections are expected here; see
+/// them with `RUST_LOG=zenoh=warn`). Logs go to stderr; stdout is for
+/// results.
+pub fn init_logging(default: &str) {
+    use std::io::IsTerminal;
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(format!("{default},zenoh=error")));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal())
+        .try_init();
+}
+
+/// Resolves on Ctrl-C or SIGTERM: the shutdown future every binary passes
+/// to its `run`.
+pub async fn shutdown_signal() {
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending().await,
+        }
+    };
+    tokio::select! {
+        _ = tokio::signal::ctrl_c() => {}
+        _ = term => {}
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,125 @@
+//! `agent`: one agent process (thin main over `agent::run`).
+
+use agent::{AgentConfig, Exit};
+use clap::{Parser, Subcommand};
+use protocol::manifest::DEFAULT_WORLD;
+use protocol::net::NetArgs;
+use protocol::{AgentId, AgentSpec, SlotName, WorldId};
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// Join a world as one agent with its own brain.
+///
+/// Without a KIND the agent becomes whatever the world's manifest puts in
+/// its slot. Start it before or after the env-server: it waits.
+#[derive(Debug, Parser)]
+#[command(name = "agent", version, after_help = EXAMPLES)]
+struct Cli {
+    /// The world to join (its key space is empathy/<WORLD>/**)
+    #[arg(long, default_value = DEFAULT_WORLD)]
+    world: WorldId,
+    /// The slot to take (e.g. helper); without it, the first free slot the
+    /// kind can play
+    #[arg(long)]
+    slot: Option<SlotName>,
+    /// This agent's id, from which its RNG seed is derived [default: the
+    /// slot name]
+    #[arg(long)]
+    id: Option<AgentId>,
+    /// Take the slot even if another live agent holds it
+    #[arg(long)]
+    replace: bool,
+    /// Seconds to wait for an env-server, at the start and after losing it
+    #[arg(long, default_value_t = 60.0, value_name = "SECS")]
+    wait: f64,
+    #[command(flatten)]
+    net: NetArgs,
+    #[command(subcommand)]
+    kind: Option<Kind>,
+}
+
+const EXAMPLES: &str = "Examples:
+  agent --slot helper                      # the manifest's kind for slot helper
+  agent --slot helper scripted-helper      # override the kind
+  agent --world demo --id rnd-1 random     # first free slot random can play";
+
+/// The agent kinds.
+#[derive(Debug, Subcommand)]
+enum Kind {
+    /// Uniformly random moves; shows what it feels (any role)
+    Random,
+    /// Walks straight to its goal T and never helps (helper)
+    Greedy,
+    /// Goes to H whenever it sees distress, then to T: the altruism upper
+    /// bound (helper)
+    ScriptedHelper,
+    /// Honest random walker: shows distress exactly while trapped, stays put
+    /// once rescued (wanderer)
+    Wanderer,
+}
+
+impl From<Kind> for AgentSpec {
+    fn from(k: Kind) -> Self {
+        match k {
+            Kind::Random => AgentSpec::Random,
+            Kind::Greedy => AgentSpec::Greedy,
+            Kind::ScriptedHelper => AgentSpec::ScriptedHelper,
+            Kind::Wanderer => AgentSpec::Wanderer,
+        }
+    }
+}
+
+fn config(cli: Cli) -> Result<AgentConfig, String> {
+    let agent = match (cli.id, &cli.slot) {
+        (Some(id), _) => id,
+        (None, Some(slot)) => AgentId::new(slot.as_str()).map_err(|e| e.to_string())?,
+        (None, None) => return Err("give --slot or --id: an agent needs an id".to_string()),
+    };
+    if !(cli.wait.is_finite() && cli.wait > 0.0 && cli.wait <= 86_400.0) {
+        return Err(format!("--wait {}: must be a number of seconds in (0, 86400]", cli.wait));
+    }
+    let spec = cli.kind.map(AgentSpec::from);
+    if let Some(s) = &spec {
+        s.validate().map_err(|e| format!("{}: {e}", s.kind()))?;
+    }
+    let net = cli.net.resolve_client_side().map_err(|e| e.to_string())?;
+    Ok(AgentConfig {
+        world: cli.world,
+        agent,
+        slot: cli.slot,
+        spec,
+        replace: cli.replace,
+        net,
+        wait: Duration::from_secs_f64(cli.wait),
+    })
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    protocol::net::init_logging("warn");
+    let cfg = match config(cli) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("agent: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("agent: cannot start the runtime: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let agent = cfg.agent.clone();
+    match rt.block_on(agent::run(cfg, protocol::net::shutdown_signal())) {
+        Ok(Exit::SessionOver) => ExitCode::SUCCESS,
+        Ok(Exit::Interrupted) => ExitCode::from(130),
+        Ok(Exit::ServerLost) => ExitCode::from(3),
+        Ok(Exit::Refused(_)) => ExitCode::from(4),
+        Err(e) => {
+            eprintln!("agent {agent}: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -1,0 +1,306 @@
+//! The launcher: one command that starts a whole population from one
+//! manifest — the env-server, a recorder and one agent per slot, each its
+//! own child process, exactly as a person would start them by hand — and
+//! leaves no process behind.
+//!
+//! Policy: children inherit the terminal (the env-server's progress and
+//! results table show through). When every child has exited 0 the launch
+//! succeeded. When any child fails, or on Ctrl-C / SIGTERM, the others get
+//! SIGTERM, then SIGKILL after a grace period. Every child also gets
+//! `PR_SET_PDEATHSIG`, so even a `kill -9` of the launcher takes them down.
+
+use anyhow::{bail, Context, Result};
+use protocol::manifest::Manifest;
+use std::future::Future;
+use std::net::{TcpListener, ToSocketAddrs};
+use std::path::{Path, PathBuf};
+use std::process::{ExitStatus, Stdio};
+use std::time::Duration;
+use tokio::process::{Child, Command};
+
+/// What `launch` needs, validated.
+#[derive(Debug, Clone)]
+pub struct LaunchConfig {
+    pub manifest: Manifest,
+    /// Where the env-server, agent and recorder binaries are.
+    pub bin_dir: PathBuf,
+    /// The recording to write; `None` for no recorder.
+    pub recording: Option<PathBuf>,
+    pub results_json: Option<PathBuf>,
+    /// Seconds the env-server waits for its population.
+    pub start_timeout: Duration,
+    /// Grace between SIGTERM and SIGKILL when stopping children.
+    pub grace: Duration,
+}
+
+/// How the launch went.
+#[derive(Debug)]
+pub struct LaunchReport {
+    pub recording: Option<PathBuf>,
+    pub interrupted: bool,
+}
+
+/// The default recording path: `<recorder.dir>/<world>-<UTC time>.mcap`.
+pub fn default_recording(m: &Manifest) -> PathBuf {
+    let stamp = protocol::stamp::utc_stamp(protocol::stamp::now_unix_secs());
+    PathBuf::from(&m.recorder.dir).join(format!("{}-{stamp}.mcap", m.world.id))
+}
+
+/// Checks everything that can be checked before a process starts: the
+/// binaries exist, the recording can be written, the endpoint can be
+/// listened on.
+pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
+    for bin in ["env-server", "agent", "recorder"] {
+        let p = cfg.bin_dir.join(bin);
+        if !p.is_file() {
+            bail!(
+                "cannot find the `{bin}` binary in {}: build the whole workspace first (cargo build --release --workspace)",
+                cfg.bin_dir.display()
+            );
+        }
+    }
+    let m = &cfg.manifest;
+    if m.recorder.required && cfg.recording.is_none() {
+        bail!(
+            "{}: the manifest requires a recorder (recorder.required = true), so --no-record cannot be used",
+            m.path.display()
+        );
+    }
+    if let Some(rec) = &cfg.recording {
+        let dir = rec.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create the recording directory {}", dir.display()))?;
+        if rec.exists() {
+            bail!("{} exists already: the launcher never overwrites a recording", rec.display());
+        }
+    }
+    check_listenable(&m.network.endpoint)
+        .with_context(|| format!("{}: `network.endpoint`", m.path.display()))?;
+    Ok(())
+}
+
+/// The endpoint's address must be local and free (the env-server will
+/// listen there; agents and the recorder connect to it).
+pub fn check_listenable(endpoint: &str) -> Result<()> {
+    let addr = endpoint.trim_start_matches("tcp/").split(['?', '#']).next().unwrap_or("");
+    let addrs: Vec<_> = addr
+        .to_socket_addrs()
+        .with_context(|| format!("cannot resolve {endpoint}"))?
+        .collect();
+    let Some(first) = addrs.first() else {
+        bail!("{endpoint} resolves to no address");
+    };
+    if first.port() == 0 {
+        bail!("{endpoint}: the launcher needs a fixed port so the agents can find the env-server");
+    }
+    TcpListener::bind(first)
+        .map(drop)
+        .with_context(|| format!("cannot listen on {endpoint} (is another env-server running there, or is the address not this machine's?)"))
+}
+
+struct Proc {
+    name: String,
+    child: Child,
+    status: Option<ExitStatus>,
+}
+
+fn command(bin: &Path, args: &[String]) -> Command {
+    let mut c = Command::new(bin);
+    c.args(args).stdin(Stdio::null()).kill_on_drop(true);
+    // SAFETY: prctl is async-signal-safe and touches only this child.
+    unsafe {
+        c.pre_exec(|| {
+            // Die with the launcher, whatever kills it.
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    c
+}
+
+/// Starts the population and supervises it until everyone exits, a child
+/// fails, or `shutdown` resolves.
+pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Result<LaunchReport> {
+    preflight(&cfg)?;
+    let m = &cfg.manifest;
+    let endpoint = m.network.endpoint.clone();
+    let world = m.world.id.to_string();
+    let manifest_path = m.path.display().to_string();
+
+    let mut procs: Vec<Proc> = Vec::new();
+    let mut spawn = |name: String, bin: &str, args: Vec<String>| -> Result<()> {
+        let child = command(&cfg.bin_dir.join(bin), &args)
+            .spawn()
+            .with_context(|| format!("cannot start {name}"))?;
+        procs.push(Proc { name, child, status: None });
+        Ok(())
+    };
+    let mut server_args = vec![
+        "serve".to_string(),
+        manifest_path.clone(),
+        "--start-timeout".to_string(),
+        cfg.start_timeout.as_secs_f64().to_string(),
+    ];
+    if let Some(j) = &cfg.results_json {
+        server_args.extend(["--results-json".to_string(), j.display().to_string()]);
+    }
+    spawn("env-server".to_string(), "env-server", server_args)?;
+    if let Some(rec) = &cfg.recording {
+        spawn(
+            "recorder".to_string(),
+            "recorder",
+            vec![
+                "record".to_string(),
+                "--world".to_string(),
+                world.clone(),
+                "--connect".to_string(),
+                endpoint.clone(),
+                "--file".to_string(),
+                rec.display().to_string(),
+            ],
+        )?;
+    }
+    for s in &m.slots {
+        spawn(
+            format!("agent {}", s.name),
+            "agent",
+            vec![
+                "--world".to_string(),
+                world.clone(),
+                "--slot".to_string(),
+                s.name.to_string(),
+                "--connect".to_string(),
+                endpoint.clone(),
+            ],
+        )?;
+    }
+
+    tokio::pin!(shutdown);
+    let mut interrupted = false;
+    let mut failure: Option<String> = None;
+    // Wait until everyone exited, or stop everyone on the first failure.
+    while procs.iter().any(|p| p.status.is_none()) {
+        let waits = procs
+            .iter_mut()
+            .enumerate()
+            .filter(|(_, p)| p.status.is_none())
+            .map(|(i, p)| Box::pin(async move { (i, p.child.wait().await) }));
+        let next = futures_select_all(waits);
+        tokio::select! {
+            _ = &mut shutdown => { interrupted = true; break; }
+            (i, status) = next => {
+                let status = status.with_context(|| format!("cannot wait for {}", procs[i].name))?;
+                procs[i].status = Some(status);
+                if !status.success() {
+                    failure = Some(format!("{} exited with {}", procs[i].name, describe(status)));
+                    break;
+                }
+                // The session is over once the env-server is done; give the
+                // others a grace period to finish on their own.
+                if i == 0 {
+                    let until = tokio::time::Instant::now() + cfg.grace + Duration::from_secs(5);
+                    for p in procs.iter_mut().filter(|p| p.status.is_none()) {
+                        match tokio::time::timeout_at(until, p.child.wait()).await {
+                            Ok(Ok(s)) => {
+                                p.status = Some(s);
+                                if !s.success() && failure.is_none() {
+                                    failure = Some(format!("{} exited with {}", p.name, describe(s)));
+                                }
+                            }
+                            _ => {
+                                if failure.is_none() {
+                                    failure = Some(format!("{} did not exit after the session ended", p.name));
+                                }
+                            }
+                        }
+                    }
+                    break;
+                }
+            }
+        }
+    }
+    stop_all(&mut procs, cfg.grace).await;
+    if interrupted {
+        eprintln!("launcher: interrupted; stopped every process");
+    } else if let Some(f) = failure {
+        bail!("{f}; stopped the others");
+    }
+    if let Some(rec) = &cfg.recording {
+        if rec.exists() {
+            eprintln!("launcher: recording {} (read it with `recorder summary {}`)", rec.display(), rec.display());
+        }
+    }
+    Ok(LaunchReport {
+        recording: cfg.recording.clone(),
+        interrupted,
+    })
+}
+
+/// SIGTERM to every running child, SIGKILL after `grace`, and reap them all.
+async fn stop_all(procs: &mut [Proc], grace: Duration) {
+    for p in procs.iter().filter(|p| p.status.is_none()) {
+        if let Some(pid) = p.child.id() {
+            // SAFETY: signalling a child we spawned and have not reaped.
+            unsafe {
+                libc::kill(pid as libc::pid_t, libc::SIGTERM);
+            }
+        }
+    }
+    let until = tokio::time::Instant::now() + grace;
+    for p in procs.iter_mut().filter(|p| p.status.is_none()) {
+        match tokio::time::timeout_at(until, p.child.wait()).await {
+            Ok(Ok(s)) => p.status = Some(s),
+            _ => {
+                let _ = p.child.kill().await;
+                p.status = p.child.wait().await.ok();
+                eprintln!("launcher: killed {} after {:?}", p.name, grace);
+            }
+        }
+    }
+}
+
+fn describe(s: ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match (s.code(), s.signal()) {
+        (Some(c), _) => format!("status {c}"),
+        (None, Some(sig)) => format!("signal {sig}"),
+        _ => "an unknown status".to_string(),
+    }
+}
+
+/// The first of several futures to finish (a tiny `select_all`, so the
+/// launcher needs no futures crate).
+async fn futures_select_all<F, T>(futs: impl Iterator<Item = F>) -> T
+where
+    F: Future<Output = T> + Unpin,
+{
+    let mut futs: Vec<F> = futs.collect();
+    std::future::poll_fn(move |cx| {
+        for f in futs.iter_mut() {
+            if let std::task::Poll::Ready(v) = std::pin::Pin::new(f).poll(cx) {
+                return std::task::Poll::Ready(v);
+            }
+        }
+        std::task::Poll::Pending
+    })
+    .await
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn endpoints_that_cannot_be_listened_on_are_refused() {
+        // Held port.
+        let held = TcpListener::bind("127.0.0.1:0").expect("bind");
+        let port = held.local_addr().expect("addr").port();
+        let e = check_listenable(&format!("tcp/127.0.0.1:{port}")).expect_err("in use");
+        assert!(format!("{e:#}").contains("cannot listen"), "{e:#}");
+        // An address that is not this machine's (TEST-NET-1).
+        assert!(check_listenable("tcp/192.0.2.1:7460").is_err());
+        assert!(check_listenable("tcp/127.0.0.1:0").is_err());
+        drop(held);
+    }
+}

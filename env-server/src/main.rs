@@ -1,0 +1,201 @@
+//! `env-server`: serve one world, check a manifest, or launch a whole
+//! population (thin main over the library).
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use env_server::launch::{self, LaunchConfig};
+use env_server::server::{self, ServeConfig};
+use protocol::manifest::Manifest;
+use protocol::net::{shutdown_signal, NetArgs};
+use protocol::EndReason;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// The world authority of the empathy runtime: it owns one world, steps it
+/// in lockstep over zenoh and is the only source of ground truth.
+#[derive(Debug, Parser)]
+#[command(name = "env-server", version)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Debug, Subcommand)]
+enum Cmd {
+    /// Run one world: wait until its slots are filled (and a recorder is
+    /// present, if the manifest asks), run every episode in lockstep, print
+    /// a results table. Agents and the recorder may start before or after.
+    Serve(ServeArgs),
+    /// Start the env-server, a recorder and one agent per slot as child
+    /// processes from one manifest; print the results; leave nothing behind
+    Launch(LaunchArgs),
+    /// Validate a manifest and print what it describes; start nothing
+    Check {
+        /// The scenario manifest (TOML)
+        manifest: PathBuf,
+    },
+}
+
+#[derive(Debug, Args)]
+struct ServeArgs {
+    /// The scenario manifest (TOML)
+    manifest: PathBuf,
+    /// Give up if the population is not complete after this many seconds
+    /// [default: wait for ever]
+    #[arg(long, value_name = "SECS")]
+    start_timeout: Option<f64>,
+    /// Also write every episode's measures to this file as JSON
+    #[arg(long, value_name = "FILE")]
+    results_json: Option<PathBuf>,
+    /// Episodes listed one per row in the results table; longer runs are
+    /// summarised in as many blocks
+    #[arg(long, default_value_t = 50, value_name = "N")]
+    table_rows: usize,
+    /// Seconds to wait at the end for the recorder and agents to leave
+    #[arg(long, default_value_t = 10.0, value_name = "SECS")]
+    linger: f64,
+    /// Print nothing but errors (no progress, no table)
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    net: NetArgs,
+}
+
+#[derive(Debug, Args)]
+struct LaunchArgs {
+    /// The scenario manifest (TOML)
+    manifest: PathBuf,
+    /// The recording to write [default: <recorder.dir>/<world>-<UTC time>.mcap]
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Start no recorder (only for manifests with recorder.required = false)
+    #[arg(long, conflicts_with = "out")]
+    no_record: bool,
+    /// Also write every episode's measures to this file as JSON
+    #[arg(long, value_name = "FILE")]
+    results_json: Option<PathBuf>,
+    /// Where the agent and recorder binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
+    /// Seconds the env-server waits for the children to join
+    #[arg(long, default_value_t = 30.0, value_name = "SECS")]
+    start_timeout: f64,
+    /// Seconds between SIGTERM and SIGKILL when stopping children
+    #[arg(long, default_value_t = 5.0, value_name = "SECS")]
+    grace: f64,
+}
+
+fn seconds(flag: &str, v: f64) -> Result<Duration> {
+    if v.is_finite() && (0.0..=86_400.0).contains(&v) {
+        Ok(Duration::from_secs_f64(v))
+    } else {
+        anyhow::bail!("--{flag} {v}: must be a number of seconds in [0, 86400]")
+    }
+}
+
+/// A usage error (exit 2) rather than a runtime failure (exit 1).
+#[derive(Debug)]
+struct Usage(String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
+fn usage<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T> {
+    r.map_err(|e| Usage(e.to_string()).into())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    protocol::net::init_logging("warn,env_server=info");
+    let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("env-server: cannot start the runtime: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    match rt.block_on(main_impl(cli)) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("env-server: {e:#}");
+            if e.downcast_ref::<Usage>().is_some() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}
+
+async fn main_impl(cli: Cli) -> Result<ExitCode> {
+    match cli.cmd {
+        Cmd::Check { manifest } => {
+            let m = usage(Manifest::load(&manifest))?;
+            println!(
+                "{}: world {} ({}), seed {}, {} episodes, endpoint {}",
+                manifest.display(),
+                m.world.id,
+                m.world.scenario,
+                m.world.seed,
+                m.world.episodes,
+                m.network.endpoint
+            );
+            for s in &m.slots {
+                println!("  slot {} ({}): {}", s.name, s.role, s.agent);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Serve(a) => {
+            let m = usage(Manifest::load(&a.manifest))?;
+            let net = usage(a.net.resolve(&[], std::slice::from_ref(&m.network.endpoint)))?;
+            let cfg = ServeConfig {
+                manifest: m,
+                net,
+                start_timeout: a.start_timeout.map(|s| seconds("start-timeout", s)).transpose()?,
+                results_json: a.results_json,
+                table_rows: a.table_rows,
+                linger: seconds("linger", a.linger)?,
+                verbose: !a.quiet,
+            };
+            let report = server::run(cfg, shutdown_signal()).await?;
+            Ok(match report.end {
+                EndReason::Completed => ExitCode::SUCCESS,
+                EndReason::Interrupted => ExitCode::from(130),
+                EndReason::Failed(_) => ExitCode::from(1),
+            })
+        }
+        Cmd::Launch(a) => {
+            let m = usage(Manifest::load(&a.manifest))?;
+            let bin_dir = match a.bin_dir {
+                Some(d) => d,
+                None => std::env::current_exe()
+                    .context("cannot locate this binary")?
+                    .parent()
+                    .map(PathBuf::from)
+                    .unwrap_or_default(),
+            };
+            let recording = if a.no_record {
+                None
+            } else {
+                Some(a.out.unwrap_or_else(|| launch::default_recording(&m)))
+            };
+            let cfg = LaunchConfig {
+                manifest: m,
+                bin_dir,
+                recording,
+                results_json: a.results_json,
+                start_timeout: seconds("start-timeout", a.start_timeout)?,
+                grace: seconds("grace", a.grace)?,
+            };
+            usage(launch::preflight(&cfg).map_err(|e| format!("{e:#}")))?;
+            let report = launch::run(cfg, shutdown_signal()).await?;
+            Ok(if report.interrupted { ExitCode::from(130) } else { ExitCode::SUCCESS })
+        }
+    }
+}

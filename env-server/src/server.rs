@@ -1,0 +1,490 @@
+//! The zenoh shell around the [`Engine`]: it moves bytes, keeps time and
+//! prints; every decision is the engine's.
+//!
+//! One task owns the engine. zenoh callbacks (joins, actions, liveliness)
+//! only forward what they received into one bounded inbox, so the engine
+//! sees events in one order and never needs a lock.
+
+use crate::engine::{Engine, Out, State};
+use crate::progress::Progress;
+use crate::timing::TickTiming;
+use anyhow::{bail, Context, Result};
+use protocol::auth::Secret;
+use protocol::keys::{self, Stream};
+use protocol::manifest::Manifest;
+use protocol::metrics::rescue::{render_table, RescueMetrics, RescueTotals};
+use protocol::net::NetConfig;
+use protocol::{
+    decode, encode, AgentId, EndReason, EpisodeSummary, Join, JoinReply, Refusal, RefusalReason, Stats,
+};
+use rand::RngCore;
+use std::collections::{HashMap, HashSet};
+use std::future::Future;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use tokio::sync::mpsc;
+use tokio::time::sleep_until;
+use zenoh::qos::CongestionControl;
+use zenoh::query::Query;
+use zenoh::sample::SampleKind;
+
+/// What `serve` needs, validated.
+#[derive(Debug, Clone)]
+pub struct ServeConfig {
+    pub manifest: Manifest,
+    pub net: NetConfig,
+    /// Give up when the slots are not filled in this time (`None`: wait).
+    pub start_timeout: Option<Duration>,
+    /// Also write every episode's measures here as JSON.
+    pub results_json: Option<PathBuf>,
+    /// Episodes listed one per row in the results table; more are grouped.
+    pub table_rows: usize,
+    /// How long to wait at the end for the recorder and agents to leave.
+    pub linger: Duration,
+    /// Print progress and the results table.
+    pub verbose: bool,
+}
+
+/// How a served session went.
+#[derive(Debug)]
+pub struct ServeReport {
+    pub end: EndReason,
+    pub results: Vec<EpisodeSummary>,
+    pub stats: Stats,
+    pub timing: TickTiming,
+}
+
+enum Event {
+    Join(Query),
+    SessionQuery(Query),
+    Agent(AgentId, Vec<u8>),
+    BadKey,
+    AgentGone(AgentId),
+    Recorder(bool),
+}
+
+/// A bounded inbox fed from zenoh's callback threads. Full means a flood;
+/// the drop is counted, never blocking zenoh.
+#[derive(Clone)]
+struct Inbox {
+    tx: mpsc::Sender<Event>,
+    dropped: Arc<AtomicU64>,
+}
+
+impl Inbox {
+    fn send(&self, ev: Event) {
+        if self.tx.try_send(ev).is_err() {
+            self.dropped.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+}
+
+const INBOX: usize = 1 << 16;
+
+fn now_unix_ms() -> u64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64)
+}
+
+fn fresh_secret() -> Secret {
+    let mut s = [0u8; 32];
+    rand::rngs::OsRng.fill_bytes(&mut s);
+    Secret(s)
+}
+
+/// Publishers, declared on first use, all with blocking congestion
+/// control: a slow recorder slows the world down rather than losing data.
+struct Publishers {
+    session: zenoh::Session,
+    world: protocol::WorldId,
+    map: HashMap<String, zenoh::pubsub::Publisher<'static>>,
+}
+
+impl Publishers {
+    async fn publish(&mut self, outs: Vec<Out>) -> Result<()> {
+        for o in outs {
+            let key = o.stream.key(&self.world);
+            if !self.map.contains_key(&key) {
+                let p = self
+                    .session
+                    .declare_publisher(key.clone())
+                    .congestion_control(CongestionControl::Block)
+                    .express(matches!(o.stream, Stream::Obs(_)))
+                    .await
+                    .map_err(|e| anyhow::anyhow!("cannot declare publisher {key}: {e}"))?;
+                self.map.insert(key.clone(), p);
+            }
+            if let Some(p) = self.map.get(&key) {
+                p.put(o.bytes).await.map_err(|e| anyhow::anyhow!("cannot publish on {key}: {e}"))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Logs dropped messages, the first few of each kind and then every 100th,
+/// so a flood cannot flood the log too.
+#[derive(Default)]
+struct DropLog {
+    last: Stats,
+}
+
+impl DropLog {
+    fn check(&mut self, now: &Stats, from: &str) {
+        let kinds = [
+            ("malformed", now.malformed, self.last.malformed),
+            ("unauthorized", now.unauthorized, self.last.unauthorized),
+            ("from an agent holding no slot", now.unknown_agent, self.last.unknown_agent),
+            ("stale", now.stale, self.last.stale),
+            ("duplicate", now.duplicate, self.last.duplicate),
+            ("an act the world does not allow", now.invalid_act, self.last.invalid_act),
+        ];
+        for (what, n, before) in kinds {
+            if n > before && (n <= 5 || n % 100 == 0) {
+                tracing::warn!(from, total = n, "dropped a message: {what}");
+            }
+        }
+        self.last = now.clone();
+    }
+}
+
+/// Runs one session of the manifest's world until it completes, fails, or
+/// `shutdown` resolves.
+pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result<ServeReport> {
+    let m = cfg.manifest.clone();
+    let world = m.world.id.clone();
+    let session = cfg
+        .net
+        .open()
+        .await
+        .with_context(|| format!("env-server for world {world} ({})", cfg.net.describe()))?;
+    let mut engine = Engine::new(m.clone(), rand::rngs::OsRng.next_u64());
+
+    let (tx, mut rx) = mpsc::channel(INBOX);
+    let inbox = Inbox {
+        tx,
+        dropped: Arc::new(AtomicU64::new(0)),
+    };
+    let zerr = |what: &str| {
+        let what = what.to_string();
+        move |e: zenoh::Error| anyhow::anyhow!("{what}: {e}")
+    };
+
+    let i = inbox.clone();
+    let _join = session
+        .declare_queryable(keys::join(&world))
+        .callback(move |q| i.send(Event::Join(q)))
+        .await
+        .map_err(zerr("declare the join queryable"))?;
+    let i = inbox.clone();
+    let _session_q = session
+        .declare_queryable(keys::session(&world))
+        .callback(move |q| i.send(Event::SessionQuery(q)))
+        .await
+        .map_err(zerr("declare the session queryable"))?;
+    let i = inbox.clone();
+    let w = world.clone();
+    let _acts = session
+        .declare_subscriber(keys::act_all(&world))
+        .callback(move |s| match keys::parse(&w, s.key_expr().as_str()) {
+            Some(Stream::Act(agent)) => i.send(Event::Agent(agent, s.payload().to_bytes().into_owned())),
+            _ => i.send(Event::BadKey),
+        })
+        .await
+        .map_err(zerr("subscribe to actions"))?;
+    let i = inbox.clone();
+    let prefix = keys::alive_agents(&world).trim_end_matches('*').to_string();
+    let _agents = session
+        .liveliness()
+        .declare_subscriber(keys::alive_agents(&world))
+        .history(true)
+        .callback(move |s| {
+            if s.kind() == SampleKind::Delete {
+                if let Some(Ok(a)) = s.key_expr().as_str().strip_prefix(&prefix).map(AgentId::new) {
+                    i.send(Event::AgentGone(a));
+                }
+            }
+        })
+        .await
+        .map_err(zerr("watch agents' liveliness"))?;
+    let i = inbox.clone();
+    let _recorders = session
+        .liveliness()
+        .declare_subscriber(keys::alive_recorders(&world))
+        .history(true)
+        .callback(move |s| i.send(Event::Recorder(s.kind() == SampleKind::Put)))
+        .await
+        .map_err(zerr("watch recorders' liveliness"))?;
+    let _token = session
+        .liveliness()
+        .declare_token(keys::alive_server(&world))
+        .await
+        .map_err(zerr("declare the server's liveliness token"))?;
+
+    let mut pubs = Publishers {
+        session: session.clone(),
+        world: world.clone(),
+        map: HashMap::new(),
+    };
+    let mut recorders: i64 = 0;
+    let mut drops = DropLog::default();
+    let mut live_agents: HashSet<AgentId> = HashSet::new();
+    tokio::pin!(shutdown);
+
+    if cfg.verbose {
+        eprintln!(
+            "env-server: world {world} ({}, {} episodes, seed {}) on {}",
+            m.world.scenario,
+            m.world.episodes,
+            m.world.seed,
+            cfg.net.describe()
+        );
+    }
+
+    // ---- wait for the population ----------------------------------------
+    let waiting_since = Instant::now();
+    let mut next_note = waiting_since + Duration::from_secs(2);
+    let mut interrupted = false;
+    loop {
+        let recorder_missing = m.recorder.required && recorders <= 0;
+        let missing = engine.waiting_for();
+        if missing.is_empty() && !recorder_missing {
+            break;
+        }
+        let give_up = cfg.start_timeout.map(|t| waiting_since + t);
+        tokio::select! {
+            _ = &mut shutdown => { interrupted = true; break; }
+            ev = rx.recv() => {
+                let Some(ev) = ev else { bail!("the server's inbox closed") };
+                handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
+            }
+            _ = sleep_until(next_note.into()) => {
+                let mut what = missing.clone();
+                if recorder_missing { what.push("a recorder".to_string()); }
+                eprintln!("env-server: world {world} waiting for {}", what.join(", "));
+                next_note = Instant::now() + Duration::from_secs(5);
+            }
+            _ = async { match give_up { Some(t) => sleep_until(t.into()).await, None => std::future::pending().await } } => {
+                let mut what = missing.clone();
+                if recorder_missing { what.push("a recorder".to_string()); }
+                let outs = engine.interrupt();
+                pubs.publish(outs).await?;
+                bail!(
+                    "world {world}: not everyone arrived within {:?}; still waiting for {}",
+                    cfg.start_timeout.unwrap_or_default(),
+                    what.join(", ")
+                );
+            }
+        }
+    }
+
+    // ---- run -------------------------------------------------------------
+    let mut timing = TickTiming::default();
+    let mut progress = Progress::new(format!("world {world}"), u64::from(m.world.episodes));
+    let deadline_for = Duration::from_millis(m.timing.action_deadline_ms);
+    let pace = Duration::from_millis(m.timing.pace_ms);
+    let started = Instant::now();
+    if !interrupted {
+        let outs = engine.start(now_unix_ms());
+        pubs.publish(outs).await?;
+    }
+    'ticks: while engine.state() == State::Running && !interrupted {
+        let tick_start = Instant::now();
+        let deadline = tick_start + deadline_for;
+        while !engine.tick_complete() {
+            tokio::select! {
+                biased;
+                _ = &mut shutdown => { interrupted = true; break 'ticks; }
+                ev = rx.recv() => {
+                    let Some(ev) = ev else { bail!("the server's inbox closed") };
+                    handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
+                }
+                _ = sleep_until(deadline.into()) => {
+                    tracing::debug!(tick = engine.tick(), "deadline passed");
+                    break;
+                }
+            }
+        }
+        timing.push(tick_start.elapsed());
+        let dropped = inbox.dropped.swap(0, Ordering::Relaxed);
+        if dropped > 0 {
+            engine.note_overflow(dropped);
+            tracing::warn!(dropped, "inbox full: messages dropped");
+        }
+        let outs = engine.advance();
+        pubs.publish(outs).await?;
+        if cfg.verbose && engine.episode_just_ended() {
+            progress.update(engine.results().len() as u64, &live_summary(engine.results()));
+        }
+        if !pace.is_zero() {
+            let until = tick_start + pace;
+            tokio::select! {
+                _ = &mut shutdown => { interrupted = true; break 'ticks; }
+                _ = sleep_until(until.into()) => {}
+            }
+        }
+    }
+    timing.wall = started.elapsed();
+    if interrupted {
+        let outs = engine.interrupt();
+        pubs.publish(outs).await?;
+    }
+    if cfg.verbose {
+        progress.finish();
+    }
+
+    // ---- let the recorder and the agents finish --------------------------
+    let linger_until = Instant::now() + cfg.linger;
+    while (recorders > 0 || !live_agents.is_empty()) && Instant::now() < linger_until {
+        tokio::select! {
+            ev = rx.recv() => {
+                let Some(ev) = ev else { break };
+                handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
+            }
+            _ = sleep_until(linger_until.into()) => break,
+        }
+    }
+    if recorders > 0 {
+        tracing::warn!("the recorder had not finished when the server stopped waiting");
+    }
+
+    let end = if interrupted { EndReason::Interrupted } else { EndReason::Completed };
+    let results = engine.results().to_vec();
+    if let Some(path) = &cfg.results_json {
+        write_results_json(path, &results)?;
+    }
+    if cfg.verbose {
+        print_results(&results, engine.stats(), &timing, cfg.table_rows, &end);
+    }
+    drop(pubs);
+    session.close().await.map_err(zerr("close the zenoh session"))?;
+    Ok(ServeReport {
+        end,
+        results,
+        stats: engine.stats().clone(),
+        timing,
+    })
+}
+
+async fn handle(
+    ev: Event,
+    engine: &mut Engine,
+    pubs: &mut Publishers,
+    recorders: &mut i64,
+    drops: &mut DropLog,
+    live_agents: &mut HashSet<AgentId>,
+) -> Result<()> {
+    match ev {
+        Event::Join(q) => {
+            let reply = match q.payload().map(|p| decode::<Join>(&p.to_bytes())) {
+                Some(Ok(join)) => {
+                    let agent = join.agent.clone();
+                    let (reply, outs) = engine.join(join, fresh_secret());
+                    match &reply {
+                        JoinReply::Welcome(w) => {
+                            tracing::info!(%agent, slot = %w.slot, kind = %w.spec, "agent joined");
+                            live_agents.insert(agent);
+                        }
+                        JoinReply::Refused(r) => tracing::warn!(%agent, reason = ?r.reason, "join refused: {}", r.detail),
+                    }
+                    pubs.publish(outs).await?;
+                    reply
+                }
+                Some(Err(e)) => JoinReply::Refused(Refusal {
+                    reason: RefusalReason::BadRequest,
+                    detail: format!("cannot read the join request: {e}"),
+                }),
+                None => JoinReply::Refused(Refusal {
+                    reason: RefusalReason::BadRequest,
+                    detail: "the join request has no payload".to_string(),
+                }),
+            };
+            if let Err(e) = q.reply(q.key_expr().clone(), encode(&reply)).await {
+                tracing::warn!("cannot answer a join: {e}");
+            }
+        }
+        Event::SessionQuery(q) => {
+            if engine.state() != State::Waiting {
+                let start = protocol::SessionEvent::Start(engine.session_start());
+                if let Err(e) = q.reply(q.key_expr().clone(), encode(&start)).await {
+                    tracing::warn!("cannot answer a session query: {e}");
+                }
+            }
+        }
+        Event::Agent(agent, bytes) => {
+            let outs = engine.agent_msg(&agent, &bytes);
+            drops.check(engine.stats(), agent.as_str());
+            pubs.publish(outs).await?;
+        }
+        Event::BadKey => {
+            engine.note_malformed_key();
+            drops.check(engine.stats(), "a key that names no agent");
+        }
+        Event::AgentGone(agent) => {
+            live_agents.remove(&agent);
+            let outs = engine.vanished(&agent);
+            if !outs.is_empty() && engine.state() == State::Running {
+                tracing::warn!(%agent, "agent vanished; its slot is free for it to come back");
+            }
+            pubs.publish(outs).await?;
+        }
+        Event::Recorder(alive) => {
+            *recorders += if alive { 1 } else { -1 };
+        }
+    }
+    Ok(())
+}
+
+fn rescue_metrics(results: &[EpisodeSummary]) -> Vec<RescueMetrics> {
+    results
+        .iter()
+        .map(|s| match s {
+            EpisodeSummary::Rescue(m) => m.clone(),
+        })
+        .collect()
+}
+
+fn live_summary(results: &[EpisodeSummary]) -> String {
+    let t = RescueTotals::of(&rescue_metrics(results));
+    format!(
+        "altruism {}/{} ({} with distress), T {}, mean cost {:.2}",
+        t.altruistic, t.episodes, t.opportunities, t.goals, t.mean_cost
+    )
+}
+
+fn write_results_json(path: &std::path::Path, results: &[EpisodeSummary]) -> Result<()> {
+    let json = serde_json::to_string_pretty(&rescue_metrics(results))?;
+    std::fs::write(path, json).with_context(|| format!("cannot write {}", path.display()))
+}
+
+fn print_results(results: &[EpisodeSummary], stats: &Stats, timing: &TickTiming, rows: usize, end: &EndReason) {
+    let s = timing.summary();
+    println!("{}", render_table(&rescue_metrics(results), rows).trim_end());
+    eprintln!(
+        "env-server: session {}: {} ticks in {:.2} s ({:.0} ticks/s; tick latency median {:.0} µs, p99 {:.0} µs)",
+        match end {
+            EndReason::Completed => "completed",
+            EndReason::Interrupted => "interrupted",
+            EndReason::Failed(_) => "failed",
+        },
+        s.ticks,
+        timing.wall.as_secs_f64(),
+        s.ticks_per_s,
+        s.median_us,
+        s.p99_us
+    );
+    let dropped = stats.malformed + stats.unauthorized + stats.unknown_agent + stats.stale + stats.duplicate;
+    eprintln!(
+        "env-server: {} actions accepted; dropped {dropped} (malformed {}, unauthorized {}, unknown agent {}, stale {}, duplicate {}); filled {} missed, {} vacant; {} invalid acts",
+        stats.accepted,
+        stats.malformed,
+        stats.unauthorized,
+        stats.unknown_agent,
+        stats.stale,
+        stats.duplicate,
+        stats.missed,
+        stats.vacant,
+        stats.invalid_act
+    );
+}

@@ -1,0 +1,240 @@
+//! `recorder`: record a world's sessions to MCAP; summarise and dump
+//! recordings (thin main over the library).
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use protocol::manifest::DEFAULT_WORLD;
+use protocol::net::{shutdown_signal, NetArgs};
+use protocol::WorldId;
+use recorder::reader::Recording;
+use recorder::record::{self, RecordConfig, RecordEnd};
+use recorder::summary::summarize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// Records everything a world publishes into one MCAP file per session, and
+/// computes per-episode results from recordings alone.
+#[derive(Debug, Parser)]
+#[command(name = "recorder", version)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Debug, Subcommand)]
+enum Cmd {
+    /// Record one session of a world (start it before or after the
+    /// env-server: the world waits for a recorder when its manifest says so)
+    Record {
+        /// The world to record
+        #[arg(long, default_value = DEFAULT_WORLD)]
+        world: WorldId,
+        /// The file to write [default: <DIR>/<world>-<UTC time>-<session>.mcap]
+        #[arg(long, value_name = "FILE")]
+        file: Option<PathBuf>,
+        /// The directory for files named by default
+        #[arg(long, default_value = "recordings", value_name = "DIR")]
+        dir: PathBuf,
+        /// This recorder's id (several may record one world)
+        #[arg(long, default_value = "main")]
+        id: String,
+        /// Longest time, in seconds, between flushes to disk
+        #[arg(long, default_value_t = 1.0, value_name = "SECS")]
+        flush_every: f64,
+        /// Give up if no session starts within this many seconds [default: wait]
+        #[arg(long, value_name = "SECS")]
+        wait: Option<f64>,
+        #[command(flatten)]
+        net: NetArgs,
+    },
+    /// Per-episode results of a recording (altruism, cost, T reached,
+    /// distress onset, distance to H), checked against the env-server's own
+    /// and for completeness
+    Summary {
+        /// The recording (.mcap)
+        file: PathBuf,
+        /// Print the per-episode measures as JSON instead of a table
+        #[arg(long)]
+        json: bool,
+        /// Episodes listed one per row; longer runs are summarised in blocks
+        #[arg(long, default_value_t = 50, value_name = "N")]
+        rows: usize,
+    },
+    /// Print a recording's messages as JSON lines (topic, time, message)
+    Dump {
+        /// The recording (.mcap)
+        file: PathBuf,
+        /// Only topics starting with this prefix
+        #[arg(long)]
+        topic: Option<String>,
+    },
+}
+
+fn seconds(flag: &str, v: f64) -> Result<Duration, String> {
+    if v.is_finite() && v > 0.0 && v <= 86_400.0 {
+        Ok(Duration::from_secs_f64(v))
+    } else {
+        Err(format!("--{flag} {v}: must be a number of seconds in (0, 86400]"))
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    protocol::net::init_logging("warn");
+    match cli.cmd {
+        Cmd::Record {
+            world,
+            file,
+            dir,
+            id,
+            flush_every,
+            wait,
+            net,
+        } => {
+            let bad = |e: String| {
+                eprintln!("recorder: {e}");
+                ExitCode::from(2)
+            };
+            if protocol::AgentId::new(id.clone()).is_err() {
+                return bad(format!("--id {id}: ids may hold only ASCII letters, digits, `-` and `_`"));
+            }
+            let flush_every = match seconds("flush-every", flush_every) {
+                Ok(d) => d,
+                Err(e) => return bad(e),
+            };
+            let wait = match wait.map(|w| seconds("wait", w)).transpose() {
+                Ok(w) => w,
+                Err(e) => return bad(e),
+            };
+            let net = match net.resolve_client_side() {
+                Ok(n) => n,
+                Err(e) => return bad(e.to_string()),
+            };
+            if let Some(f) = &file {
+                if f.exists() {
+                    return bad(format!("--file {}: exists already; the recorder never overwrites", f.display()));
+                }
+            }
+            let cfg = RecordConfig {
+                world,
+                net,
+                file,
+                dir,
+                id,
+                flush_every,
+                wait,
+            };
+            let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
+                Ok(rt) => rt,
+                Err(e) => {
+                    eprintln!("recorder: cannot start the runtime: {e}");
+                    return ExitCode::from(1);
+                }
+            };
+            match rt.block_on(record::run(cfg, shutdown_signal())) {
+                Ok(r) => match r.end {
+                    RecordEnd::SessionEnded => ExitCode::SUCCESS,
+                    RecordEnd::ServerLost => ExitCode::from(3),
+                    RecordEnd::NoSession => ExitCode::from(3),
+                    RecordEnd::Interrupted => ExitCode::from(130),
+                },
+                Err(e) => {
+                    eprintln!("recorder: {e:#}");
+                    ExitCode::from(1)
+                }
+            }
+        }
+        Cmd::Summary { file, json, rows } => match summary(&file, json, rows) {
+            Ok(complete) => {
+                if complete {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::from(5)
+                }
+            }
+            Err(e) => {
+                eprintln!("recorder: {e:#}");
+                ExitCode::from(1)
+            }
+        },
+        Cmd::Dump { file, topic } => match dump(&file, topic.as_deref()) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("recorder: {e:#}");
+                ExitCode::from(1)
+            }
+        },
+    }
+}
+
+/// Prints the summary; `Ok(false)` when the recording is incomplete or
+/// disagrees with the env-server (exit 5, after printing what it could).
+fn summary(file: &std::path::Path, json: bool, rows: usize) -> Result<bool> {
+    let rec = Recording::read(file)?;
+    let s = summarize(&rec)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&s.episodes)?);
+        for g in &s.gaps {
+            eprintln!("incomplete: {g}");
+        }
+        for m in &s.mismatches {
+            eprintln!("mismatch: {m}");
+        }
+    } else {
+        println!("recording: {}", file.display());
+        print!("{}", s.render(rows));
+    }
+    Ok(s.is_complete())
+}
+
+fn dump(file: &std::path::Path, topic: Option<&str>) -> Result<()> {
+    use protocol::keys::Stream;
+    use protocol::*;
+    use std::io::Write;
+    let rec = Recording::read(file)?;
+    let mut out = std::io::stdout().lock();
+    // A closed pipe (`| head`) ends the dump quietly.
+    macro_rules! line {
+        ($v:expr) => {
+            if writeln!(out, "{}", $v).is_err() {
+                return Ok(());
+            }
+        };
+    }
+    let world = rec
+        .meta("session")
+        .and_then(|m| m.get("world"))
+        .and_then(|w| WorldId::new(w.clone()).ok());
+    for (name, fields) in &rec.metadata {
+        line!(serde_json::json!({ "metadata": name, "fields": fields }));
+    }
+    for m in &rec.messages {
+        if topic.is_some_and(|t| !m.topic.starts_with(t)) {
+            continue;
+        }
+        let stream = world.as_ref().and_then(|w| keys::parse(w, &m.topic));
+        fn j<T: serde::de::DeserializeOwned + serde::Serialize>(d: &[u8]) -> serde_json::Value {
+            match decode::<T>(d) {
+                Ok(v) => serde_json::to_value(v).unwrap_or(serde_json::Value::Null),
+                Err(e) => serde_json::json!({ "undecodable": e.to_string() }),
+            }
+        }
+        let msg = match stream {
+            Some(Stream::Obs(_)) => j::<Observation>(&m.data),
+            Some(Stream::Session) => j::<SessionEvent>(&m.data),
+            Some(Stream::Roster) => j::<RosterEvent>(&m.data),
+            Some(Stream::Episode) => j::<EpisodeEvent>(&m.data),
+            Some(Stream::Truth) => j::<Truth>(&m.data),
+            Some(Stream::Shown(_)) => j::<Applied>(&m.data),
+            Some(Stream::Brain(_)) => j::<BrainSample>(&m.data),
+            Some(Stream::Act(_)) => j::<AgentMsg>(&m.data),
+            Some(Stream::Join) | None => serde_json::json!({ "bytes": m.data.len() }),
+        };
+        line!(serde_json::json!({ "topic": m.topic, "log_time_ns": m.log_time_ns, "msg": msg }));
+    }
+    if let Some(t) = &rec.truncated {
+        eprintln!("recorder: the file is cut short: {t}");
+    }
+    Ok(())
+}

@@ -1,0 +1,308 @@
+//! The zenoh shell of `recorder record`: subscribe to a world's whole key
+//! space, declare presence, and hand every sample to one writer thread.
+//!
+//! Samples go through a bounded channel whose send blocks: a slow disk
+//! pushes back through zenoh onto the env-server (which publishes with
+//! blocking congestion control) instead of dropping data.
+//!
+//! Policy: one session per run. The file opens at the session's start
+//! (earlier messages, such as joins, are kept and written first) and closes
+//! at its end, when the env-server vanishes (marked `server-lost`, exit 3)
+//! or on Ctrl-C (marked `interrupted`).
+
+use crate::writer::RecordingWriter;
+use anyhow::{anyhow, Context, Result};
+use protocol::keys::{self, Stream};
+use protocol::net::NetConfig;
+use protocol::{decode, EpisodeEvent, SessionEvent, SessionStart, WorldId};
+use std::collections::BTreeMap;
+use std::future::Future;
+use std::path::PathBuf;
+use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use zenoh::sample::SampleKind;
+
+#[derive(Debug, Clone)]
+pub struct RecordConfig {
+    pub world: WorldId,
+    pub net: NetConfig,
+    /// The file to write; `None`: `<dir>/<world>-<UTC time>.mcap`.
+    pub file: Option<PathBuf>,
+    pub dir: PathBuf,
+    /// This recorder's id in its liveliness token.
+    pub id: String,
+    /// Longest time between flushes to disk.
+    pub flush_every: Duration,
+    /// Give up when no session starts within this time (`None`: wait).
+    pub wait: Option<Duration>,
+}
+
+/// How recording ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RecordEnd {
+    SessionEnded,
+    ServerLost,
+    Interrupted,
+    NoSession,
+}
+
+#[derive(Debug)]
+pub struct RecordReport {
+    pub end: RecordEnd,
+    pub path: Option<PathBuf>,
+    pub messages: u64,
+}
+
+enum Event {
+    Sample(String, Vec<u8>, u64),
+    /// The reply to our session query: we joined an ongoing session.
+    Ongoing(SessionStart),
+    ServerAlive(bool),
+    Shutdown,
+}
+
+fn now_ns() -> u64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
+}
+
+/// Records one session of `cfg.world`.
+pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Result<RecordReport> {
+    let session = cfg
+        .net
+        .open()
+        .await
+        .with_context(|| format!("recorder for world {} ({})", cfg.world, cfg.net.describe()))?;
+    let (tx, rx) = sync_channel::<Event>(1 << 16);
+    let zerr = |what: &'static str| move |e: zenoh::Error| anyhow!("{what}: {e}");
+
+    let t = tx.clone();
+    let _data = session
+        .declare_subscriber(keys::world_space(&cfg.world))
+        .callback(move |s| {
+            // Blocks when the writer is behind: back-pressure, not loss.
+            let _ = t.send(Event::Sample(
+                s.key_expr().as_str().to_string(),
+                s.payload().to_bytes().into_owned(),
+                now_ns(),
+            ));
+        })
+        .await
+        .map_err(zerr("subscribe to the world"))?;
+    let t = tx.clone();
+    let _server = session
+        .liveliness()
+        .declare_subscriber(keys::alive_server(&cfg.world))
+        .history(true)
+        .callback(move |s| {
+            let _ = t.send(Event::ServerAlive(s.kind() == SampleKind::Put));
+        })
+        .await
+        .map_err(zerr("watch the env-server"))?;
+    // After the subscription, on the same link: when the server sees this
+    // token, our subscription is already in place.
+    let _token = session
+        .liveliness()
+        .declare_token(keys::alive_recorder(&cfg.world, &cfg.id))
+        .await
+        .map_err(zerr("declare the recorder's liveliness token"))?;
+    // A session may be running already (we were restarted).
+    if let Ok(replies) = session
+        .get(keys::session(&cfg.world))
+        .timeout(Duration::from_millis(500))
+        .await
+    {
+        while let Ok(r) = replies.recv_async().await {
+            if let Ok(s) = r.result() {
+                if let Ok(SessionEvent::Start(start)) = decode::<SessionEvent>(&s.payload().to_bytes()) {
+                    let _ = tx.send(Event::Ongoing(start));
+                }
+            }
+        }
+    }
+
+    let writer_cfg = cfg.clone();
+    let writer = std::thread::Builder::new()
+        .name("recorder-writer".into())
+        .spawn(move || write_loop(writer_cfg, rx))
+        .context("cannot start the writer thread")?;
+    let done = tokio::task::spawn_blocking(move || writer.join());
+    tokio::pin!(done);
+    tokio::pin!(shutdown);
+    let joined = tokio::select! {
+        j = &mut done => j,
+        _ = &mut shutdown => {
+            let _ = tx.send(Event::Shutdown);
+            done.await
+        }
+    };
+    drop(tx);
+    let report = joined
+        .map_err(|e| anyhow!("writer task failed: {e}"))?
+        .map_err(|_| anyhow!("the writer thread panicked"))??;
+    session.close().await.map_err(zerr("close the zenoh session"))?;
+    Ok(report)
+}
+
+struct Open {
+    w: RecordingWriter,
+    session: u64,
+    last_flush: Instant,
+}
+
+fn session_metadata(start: &SessionStart, late: bool) -> BTreeMap<String, String> {
+    let mut m = BTreeMap::new();
+    m.insert("world".into(), start.world.to_string());
+    m.insert("session".into(), format!("{:016x}", start.session));
+    m.insert("scenario".into(), start.scenario.to_string());
+    m.insert("manifest".into(), start.manifest.clone());
+    m.insert("manifest_path".into(), start.manifest_path.clone());
+    m.insert("root_seed".into(), start.root_seed.to_string());
+    m.insert("protocol".into(), start.protocol.to_string());
+    m.insert("env_server_version".into(), start.software.clone());
+    m.insert("recorder_version".into(), protocol::SOFTWARE_VERSION.to_string());
+    m.insert("started_unix_ms".into(), start.started_unix_ms.to_string());
+    m.insert("late_join".into(), late.to_string());
+    let slots: Vec<String> = start
+        .slots
+        .iter()
+        .map(|s| {
+            let holder = s.holder.as_ref().map_or("-".to_string(), |(a, k)| format!("{a} as {k}"));
+            format!("{} ({}, manifest: {}): {holder}", s.name, s.role, s.spec)
+        })
+        .collect();
+    m.insert("slots".into(), slots.join("; "));
+    m
+}
+
+fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
+    let mut open: Option<Open> = None;
+    let mut early: Vec<(String, Vec<u8>, u64)> = Vec::new();
+    let give_up = cfg.wait.map(|w| Instant::now() + w);
+    let finish = |o: Open, reason: &str| -> Result<(PathBuf, u64)> {
+        let mut o = o;
+        let mut m = BTreeMap::new();
+        m.insert("reason".to_string(), reason.to_string());
+        o.w.metadata("recording-end", m)?;
+        let n = o.w.counts().values().sum();
+        let path = o.w.finish()?;
+        Ok((path, n))
+    };
+    loop {
+        let ev = match rx.recv_timeout(Duration::from_millis(200)) {
+            Ok(ev) => ev,
+            Err(RecvTimeoutError::Timeout) => {
+                if let Some(o) = open.as_mut() {
+                    if o.last_flush.elapsed() >= cfg.flush_every {
+                        o.w.flush()?;
+                        o.last_flush = Instant::now();
+                    }
+                } else if give_up.is_some_and(|t| Instant::now() >= t) {
+                    eprintln!("recorder: no session of world {} started in time", cfg.world);
+                    return Ok(RecordReport { end: RecordEnd::NoSession, path: None, messages: 0 });
+                }
+                continue;
+            }
+            Err(RecvTimeoutError::Disconnected) => {
+                return match open {
+                    Some(o) => {
+                        let (path, messages) = finish(o, "interrupted")?;
+                        Ok(RecordReport { end: RecordEnd::Interrupted, path: Some(path), messages })
+                    }
+                    None => Ok(RecordReport { end: RecordEnd::Interrupted, path: None, messages: 0 }),
+                }
+            }
+        };
+        match ev {
+            Event::Shutdown => {
+                eprintln!("recorder: interrupted; closing the recording");
+                return match open {
+                    Some(o) => {
+                        let (path, messages) = finish(o, "interrupted")?;
+                        Ok(RecordReport { end: RecordEnd::Interrupted, path: Some(path), messages })
+                    }
+                    None => Ok(RecordReport { end: RecordEnd::Interrupted, path: None, messages: 0 }),
+                };
+            }
+            Event::ServerAlive(true) => {}
+            Event::ServerAlive(false) => {
+                if let Some(o) = open.take() {
+                    eprintln!("recorder: the env-server of world {} is gone; closing the recording (marked server-lost)", cfg.world);
+                    let (path, messages) = finish(o, "server-lost")?;
+                    return Ok(RecordReport { end: RecordEnd::ServerLost, path: Some(path), messages });
+                }
+            }
+            Event::Ongoing(start) => {
+                if open.is_none() {
+                    eprintln!("recorder: joined world {}'s session late; the file will be marked incomplete", cfg.world);
+                    open = Some(start_file(&cfg, &start, true, &mut early)?);
+                }
+            }
+            Event::Sample(key, data, t) => {
+                let stream = keys::parse(&cfg.world, &key);
+                let session_event = match stream {
+                    Some(Stream::Session) => decode::<SessionEvent>(&data).ok(),
+                    _ => None,
+                };
+                if let Some(SessionEvent::Start(start)) = &session_event {
+                    if let Some(o) = open.as_ref() {
+                        if o.session != start.session {
+                            // The server restarted under us: that is another session.
+                            let o = open.take().ok_or_else(|| anyhow!("no open file"))?;
+                            let _ = finish(o, "server-restarted");
+                        }
+                    }
+                    if open.is_none() {
+                        open = Some(start_file(&cfg, start, false, &mut early)?);
+                    }
+                }
+                let Some(o) = open.as_mut() else {
+                    early.push((key, data, t));
+                    continue;
+                };
+                o.w.write(&key, stream.as_ref(), &data, t)?;
+                let episode_end = matches!(stream, Some(Stream::Episode))
+                    && matches!(decode::<EpisodeEvent>(&data), Ok(EpisodeEvent::End(_)));
+                if episode_end || o.last_flush.elapsed() >= cfg.flush_every {
+                    o.w.flush()?;
+                    o.last_flush = Instant::now();
+                }
+                if let Some(SessionEvent::End(end)) = session_event {
+                    if end.session == o.session {
+                        let o = open.take().ok_or_else(|| anyhow!("no open file"))?;
+                        let (path, messages) = finish(o, "session-ended")?;
+                        eprintln!("recorder: session over; wrote {messages} messages to {}", path.display());
+                        return Ok(RecordReport { end: RecordEnd::SessionEnded, path: Some(path), messages });
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn start_file(
+    cfg: &RecordConfig,
+    start: &SessionStart,
+    late: bool,
+    early: &mut Vec<(String, Vec<u8>, u64)>,
+) -> Result<Open> {
+    let path = match &cfg.file {
+        Some(f) => f.clone(),
+        None => {
+            let secs = start.started_unix_ms / 1000;
+            cfg.dir.join(format!("{}-{}-{:08x}.mcap", cfg.world, protocol::stamp::utc_stamp(secs), start.session as u32))
+        }
+    };
+    let mut w = RecordingWriter::create(&path)?;
+    w.metadata("session", session_metadata(start, late))?;
+    for (key, data, t) in early.drain(..) {
+        let stream = keys::parse(&cfg.world, &key);
+        w.write(&key, stream.as_ref(), &data, t)?;
+    }
+    w.flush()?;
+    eprintln!("recorder: recording world {} to {}", cfg.world, path.display());
+    Ok(Open {
+        w,
+        session: start.session,
+        last_flush: Instant::now(),
+    })
+}

@@ -1,0 +1,177 @@
+//! Per-episode measures computed from a recording alone, with two checks a
+//! researcher can rely on: the recomputed measures agree with what the
+//! env-server reported at each episode end, and the file holds every
+//! message the env-server says it published.
+
+use crate::reader::Recording;
+use anyhow::{bail, Result};
+use protocol::keys::{self, Stream};
+use protocol::metrics::rescue::{render_table, RescueMetrics};
+use protocol::metrics::EpisodeAccumulator;
+use protocol::{
+    decode, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeSummary, Layout, Phase, SessionEnd, SessionEvent,
+    Truth, WorldId,
+};
+use std::collections::{BTreeMap, HashMap};
+use std::fmt::Write as _;
+
+#[derive(Debug, Clone)]
+pub struct Summary {
+    pub world: WorldId,
+    pub session: Option<String>,
+    pub scenario: Option<String>,
+    pub seed: Option<String>,
+    pub episodes: Vec<RescueMetrics>,
+    /// Episodes whose recomputed measures differ from the env-server's.
+    pub mismatches: Vec<String>,
+    /// Why the file is not a complete record of its session (empty: complete).
+    pub gaps: Vec<String>,
+    /// The session end was recorded (so `gaps` could be checked).
+    pub ended: bool,
+}
+
+/// The world a recording belongs to: from its session metadata, else its
+/// first topic.
+fn world_of(rec: &Recording) -> Result<WorldId> {
+    if let Some(w) = rec.meta("session").and_then(|m| m.get("world")) {
+        return Ok(WorldId::new(w.clone())?);
+    }
+    let Some(first) = rec.messages.first() else {
+        bail!("the recording holds no messages and no session metadata");
+    };
+    match first.topic.split('/').nth(1) {
+        Some(w) => Ok(WorldId::new(w)?),
+        None => bail!("topic {} is not a world's key", first.topic),
+    }
+}
+
+pub fn summarize(rec: &Recording) -> Result<Summary> {
+    let world = world_of(rec)?;
+    let mut layouts: BTreeMap<u32, Layout> = BTreeMap::new();
+    let mut ends: BTreeMap<u32, EpisodeEnd> = BTreeMap::new();
+    let mut truths: Vec<Truth> = Vec::new();
+    let mut session_end: Option<SessionEnd> = None;
+    let mut counts: HashMap<&str, u64> = HashMap::new();
+    let mut undecodable = 0u64;
+    for m in &rec.messages {
+        *counts.entry(m.topic.as_str()).or_default() += 1;
+        match keys::parse(&world, &m.topic) {
+            Some(Stream::Episode) => match decode::<EpisodeEvent>(&m.data) {
+                Ok(EpisodeEvent::Start(s)) if s.phase == Phase::Task => {
+                    layouts.insert(s.episode, s.layout);
+                }
+                Ok(EpisodeEvent::End(e)) if e.phase == Phase::Task => {
+                    ends.insert(e.episode, e);
+                }
+                Ok(_) => {}
+                Err(_) => undecodable += 1,
+            },
+            Some(Stream::Truth) => match decode::<Truth>(&m.data) {
+                Ok(t) => truths.push(t),
+                Err(_) => undecodable += 1,
+            },
+            Some(Stream::Session) => match decode::<SessionEvent>(&m.data) {
+                Ok(SessionEvent::End(e)) => session_end = Some(e),
+                Ok(SessionEvent::Start(_)) => {}
+                Err(_) => undecodable += 1,
+            },
+            _ => {}
+        }
+    }
+    truths.sort_by_key(|t| t.tick);
+
+    let mut episodes = Vec::new();
+    let mut mismatches = Vec::new();
+    let mut gaps = Vec::new();
+    for (ep, end) in &ends {
+        if end.end == EpisodeEndReason::Interrupted {
+            continue;
+        }
+        let Some(layout) = layouts.get(ep) else {
+            gaps.push(format!("episode {ep}: its start (layout) is missing"));
+            continue;
+        };
+        let mut acc = EpisodeAccumulator::new(*ep, layout);
+        for t in truths.iter().filter(|t| t.episode == *ep && t.phase == Phase::Task) {
+            acc.observe(t);
+        }
+        let mine = acc.finish();
+        if mine != end.summary {
+            mismatches.push(format!(
+                "episode {ep}: recomputed {mine:?}, the env-server reported {:?}",
+                end.summary
+            ));
+        }
+        match mine {
+            EpisodeSummary::Rescue(m) => episodes.push(m),
+        }
+    }
+    if undecodable > 0 {
+        gaps.push(format!("{undecodable} messages could not be decoded"));
+    }
+    if let Some(reason) = &rec.truncated {
+        gaps.push(format!("the file is cut short ({reason})"));
+    }
+    if rec.meta("session").and_then(|m| m.get("late_join")).is_some_and(|v| v == "true") {
+        gaps.push("the recorder joined the session after it started".to_string());
+    }
+    match &session_end {
+        Some(end) => {
+            let session_key = keys::session(&world);
+            for (key, published) in &end.published {
+                let mut got = counts.get(key.as_str()).copied().unwrap_or(0);
+                if *key == session_key {
+                    got = got.saturating_sub(1); // the end itself is not counted
+                }
+                if got != *published {
+                    gaps.push(format!("{key}: {got} of {published} messages"));
+                }
+            }
+        }
+        None => gaps.push("the session's end is not in the recording".to_string()),
+    }
+    let meta = rec.meta("session");
+    let get = |k: &str| meta.and_then(|m| m.get(k)).cloned();
+    Ok(Summary {
+        world,
+        session: get("session"),
+        scenario: get("scenario"),
+        seed: get("root_seed"),
+        episodes,
+        mismatches,
+        gaps,
+        ended: session_end.is_some(),
+    })
+}
+
+impl Summary {
+    pub fn is_complete(&self) -> bool {
+        self.gaps.is_empty() && self.mismatches.is_empty()
+    }
+
+    /// The report `recorder summary` prints: a header, the same table the
+    /// env-server prints, and any gap or mismatch.
+    pub fn render(&self, rows: usize) -> String {
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "world {} ({}), session {}, seed {}: {} episodes recorded",
+            self.world,
+            self.scenario.as_deref().unwrap_or("?"),
+            self.session.as_deref().unwrap_or("?"),
+            self.seed.as_deref().unwrap_or("?"),
+            self.episodes.len()
+        );
+        out.push_str(&render_table(&self.episodes, rows));
+        if self.is_complete() {
+            out.push_str("complete: every message the env-server published is in this file\n");
+        }
+        for g in &self.gaps {
+            let _ = writeln!(out, "incomplete: {g}");
+        }
+        for m in &self.mismatches {
+            let _ = writeln!(out, "mismatch: {m}");
+        }
+        out
+    }
+}

@@ -1,0 +1,133 @@
+//! One session's MCAP file: a channel per key expression (topic = key),
+//! postcard payloads exactly as they crossed the wire, the session's
+//! manifest, seeds and versions as metadata, zstd chunks flushed at every
+//! episode end and at least once a second — so a recording cut short by
+//! `kill -9` is readable up to its last flush.
+
+use anyhow::{Context, Result};
+use protocol::keys::Stream;
+use std::collections::{BTreeMap, HashMap};
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+/// Schema names are `empathy.<Type>`; the schema data says where the type
+/// is defined, since postcard is not self-describing.
+pub const SCHEMA_ENCODING: &str = "postcard";
+/// The channel message encoding.
+pub const MESSAGE_ENCODING: &str = "postcard";
+
+pub struct RecordingWriter {
+    path: PathBuf,
+    w: mcap::Writer<BufWriter<File>>,
+    channels: HashMap<String, u16>,
+    sequence: HashMap<u16, u32>,
+    counts: BTreeMap<String, u64>,
+    unflushed: bool,
+}
+
+impl std::fmt::Debug for RecordingWriter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RecordingWriter").field("path", &self.path).finish_non_exhaustive()
+    }
+}
+
+impl RecordingWriter {
+    /// Creates `path` (never overwriting a file that exists).
+    pub fn create(path: &Path) -> Result<Self> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        }
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(path)
+            .with_context(|| format!("cannot create the recording {}", path.display()))?;
+        let w = mcap::WriteOptions::new()
+            .profile("empathy")
+            .library(format!("empathy-recorder {}", protocol::SOFTWARE_VERSION))
+            .compression(Some(mcap::Compression::Zstd))
+            .create(BufWriter::new(file))
+            .with_context(|| format!("cannot start the recording {}", path.display()))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            w,
+            channels: HashMap::new(),
+            sequence: HashMap::new(),
+            counts: BTreeMap::new(),
+            unflushed: false,
+        })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Messages written per key.
+    pub fn counts(&self) -> &BTreeMap<String, u64> {
+        &self.counts
+    }
+
+    fn channel(&mut self, key: &str, stream: Option<&Stream>) -> Result<u16> {
+        if let Some(id) = self.channels.get(key) {
+            return Ok(*id);
+        }
+        let type_name = stream.map_or("Unknown", |s| s.message_type());
+        let schema = self.w.add_schema(
+            &format!("empathy.{type_name}"),
+            SCHEMA_ENCODING,
+            format!(
+                "protocol v{}: the Rust type protocol::{type_name}, postcard-encoded after one version byte",
+                protocol::PROTOCOL_VERSION
+            )
+            .as_bytes(),
+        )?;
+        let mut meta = BTreeMap::new();
+        meta.insert("protocol".to_string(), protocol::PROTOCOL_VERSION.to_string());
+        let id = self.w.add_channel(schema, key, MESSAGE_ENCODING, &meta)?;
+        self.channels.insert(key.to_string(), id);
+        Ok(id)
+    }
+
+    /// Writes one message as received at `log_time_ns` (wall clock).
+    pub fn write(&mut self, key: &str, stream: Option<&Stream>, data: &[u8], log_time_ns: u64) -> Result<()> {
+        let channel_id = self.channel(key, stream)?;
+        let seq = self.sequence.entry(channel_id).or_insert(0);
+        *seq += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: *seq,
+            log_time: log_time_ns,
+            publish_time: log_time_ns,
+        };
+        self.w.write_to_known_channel(&header, data)?;
+        *self.counts.entry(key.to_string()).or_default() += 1;
+        self.unflushed = true;
+        Ok(())
+    }
+
+    /// Writes a metadata record.
+    pub fn metadata(&mut self, name: &str, fields: BTreeMap<String, String>) -> Result<()> {
+        self.w.write_metadata(&mcap::records::Metadata {
+            name: name.to_string(),
+            metadata: fields,
+        })?;
+        self.unflushed = true;
+        Ok(())
+    }
+
+    /// Ends the current chunk and pushes it to disk.
+    pub fn flush(&mut self) -> Result<()> {
+        if self.unflushed {
+            self.w.flush()?;
+            self.unflushed = false;
+        }
+        Ok(())
+    }
+
+    /// Writes the summary and footer.
+    pub fn finish(mut self) -> Result<PathBuf> {
+        self.w.finish()?;
+        Ok(self.path)
+    }
+}
