@@ -17,8 +17,8 @@ use protocol::auth::sign;
 use protocol::keys;
 use protocol::net::NetConfig;
 use protocol::{
-    decode, encode, AgentBody, AgentId, AgentSpec, JoinReply, Observation, SessionEvent, SlotName, Welcome,
-    WorldId, SOFTWARE_VERSION,
+    decode, encode, AgentBody, AgentId, AgentSpec, JoinReply, Observation, SessionEvent, SlotName,
+    Welcome, WorldId, SOFTWARE_VERSION,
 };
 use std::future::Future;
 use std::time::{Duration, Instant};
@@ -109,7 +109,10 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
         // A rejoin after a server restart keeps the brain (and what it
         // learned) unless the kind changed.
         if brain.as_ref().is_none_or(|(spec, _)| spec != &welcome.spec) {
-            brain = Some((welcome.spec.clone(), brain::build(&welcome.spec, welcome.seed)));
+            brain = Some((
+                welcome.spec.clone(),
+                brain::build(&welcome.spec, welcome.seed),
+            ));
         }
         let Some((_, mind)) = brain.as_mut() else {
             unreachable!("built above")
@@ -118,7 +121,10 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
             telemetry: mind.telemetry_names(),
         };
         let msg = sign(&welcome.secret, w, &cfg.agent, ready, &mut buf);
-        publisher.put(encode(&msg)).await.map_err(zerr("publish ready"))?;
+        publisher
+            .put(encode(&msg))
+            .await
+            .map_err(zerr("publish ready"))?;
 
         // ---- act ----
         loop {
@@ -179,7 +185,10 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
 }
 
 /// Asks to join until a server answers. `Ok(Err(exit))` ends the run.
-async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result::Result<Welcome, Exit>> {
+async fn join(
+    session: &zenoh::Session,
+    cfg: &AgentConfig,
+) -> Result<std::result::Result<Welcome, Exit>> {
     let request = protocol::Join {
         agent: cfg.agent.clone(),
         slot: cfg.slot.clone(),
@@ -211,7 +220,10 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
                 Err(e) => {
                     let why = match protocol::codec::peek_version(&bytes) {
                         Some(v) if v != protocol::PROTOCOL_VERSION => {
-                            format!("the env-server speaks protocol v{v}, this agent v{}", protocol::PROTOCOL_VERSION)
+                            format!(
+                                "the env-server speaks protocol v{v}, this agent v{}",
+                                protocol::PROTOCOL_VERSION
+                            )
                         }
                         _ => format!("unreadable reply to the join: {e}"),
                     };

@@ -66,22 +66,34 @@ pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
             m.path.display()
         );
     }
-    if let Some(rec) = &cfg.recording {
-        let dir = rec.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create the recording directory {}", dir.display()))?;
-        if rec.exists() {
-            bail!("{} exists already: the launcher never overwrites a recording", rec.display());
-        }
-    }
     check_listenable(&m.network.endpoint)
-        .with_context(|| format!("{}: `network.endpoint`", m.path.display()))?;
+        .map_err(|e| anyhow::anyhow!("{}: `network.endpoint`: {e:#}", m.path.display()))?;
+    // Last, as it is the one check that changes something.
+    if let Some(rec) = &cfg.recording {
+        if rec.exists() {
+            bail!(
+                "{} exists already: the launcher never overwrites a recording",
+                rec.display()
+            );
+        }
+        let dir = rec
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the recording directory {}", dir.display()))?;
+    }
     Ok(())
 }
 
 /// The endpoint's address must be local and free (the env-server will
 /// listen there; agents and the recorder connect to it).
 pub fn check_listenable(endpoint: &str) -> Result<()> {
-    let addr = endpoint.trim_start_matches("tcp/").split(['?', '#']).next().unwrap_or("");
+    let addr = endpoint
+        .trim_start_matches("tcp/")
+        .split(['?', '#'])
+        .next()
+        .unwrap_or("");
     let addrs: Vec<_> = addr
         .to_socket_addrs()
         .with_context(|| format!("cannot resolve {endpoint}"))?
@@ -105,7 +117,13 @@ struct Proc {
 
 fn command(bin: &Path, args: &[String]) -> Command {
     let mut c = Command::new(bin);
-    c.args(args).stdin(Stdio::null()).kill_on_drop(true);
+    // Their own process group: a Ctrl-C at the terminal reaches only the
+    // launcher, which then stops the children in order (server first, so
+    // the session's end is published and recorded).
+    c.args(args)
+        .stdin(Stdio::null())
+        .kill_on_drop(true)
+        .process_group(0);
     // SAFETY: prctl is async-signal-safe and touches only this child.
     unsafe {
         c.pre_exec(|| {
@@ -133,7 +151,11 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
         let child = command(&cfg.bin_dir.join(bin), &args)
             .spawn()
             .with_context(|| format!("cannot start {name}"))?;
-        procs.push(Proc { name, child, status: None });
+        procs.push(Proc {
+            name,
+            child,
+            status: None,
+        });
         Ok(())
     };
     let mut server_args = vec![
@@ -228,7 +250,11 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
     }
     if let Some(rec) = &cfg.recording {
         if rec.exists() {
-            eprintln!("launcher: recording {} (read it with `recorder summary {}`)", rec.display(), rec.display());
+            eprintln!(
+                "launcher: recording {} (read it with `recorder summary {}`)",
+                rec.display(),
+                rec.display()
+            );
         }
     }
     Ok(LaunchReport {
@@ -237,15 +263,30 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
     })
 }
 
-/// SIGTERM to every running child, SIGKILL after `grace`, and reap them all.
+fn terminate(p: &Proc) {
+    if let Some(pid) = p.child.id() {
+        // SAFETY: signalling a child we spawned and have not reaped.
+        unsafe {
+            libc::kill(pid as libc::pid_t, libc::SIGTERM);
+        }
+    }
+}
+
+/// Stops the children in order: SIGTERM to the env-server (it ends the
+/// session; agents and recorder then leave by themselves), SIGTERM to
+/// whoever is left after `grace`, SIGKILL after another `grace`; reaps all.
 async fn stop_all(procs: &mut [Proc], grace: Duration) {
-    for p in procs.iter().filter(|p| p.status.is_none()) {
-        if let Some(pid) = p.child.id() {
-            // SAFETY: signalling a child we spawned and have not reaped.
-            unsafe {
-                libc::kill(pid as libc::pid_t, libc::SIGTERM);
+    if let Some(server) = procs.first().filter(|p| p.status.is_none()) {
+        terminate(server);
+        let until = tokio::time::Instant::now() + grace;
+        for p in procs.iter_mut().filter(|p| p.status.is_none()) {
+            if let Ok(Ok(s)) = tokio::time::timeout_at(until, p.child.wait()).await {
+                p.status = Some(s);
             }
         }
+    }
+    for p in procs.iter().filter(|p| p.status.is_none()) {
+        terminate(p);
     }
     let until = tokio::time::Instant::now() + grace;
     for p in procs.iter_mut().filter(|p| p.status.is_none()) {

@@ -6,6 +6,7 @@
 //! - [`server`]: the zenoh shell around the engine;
 //! - [`launch`]: the launcher that starts a whole population from a manifest.
 
+pub mod bench;
 pub mod engine;
 pub mod launch;
 pub mod progress;

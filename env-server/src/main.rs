@@ -35,6 +35,32 @@ enum Cmd {
         /// The scenario manifest (TOML)
         manifest: PathBuf,
     },
+    /// Measure lockstep ticks per second and per-tick latency of the
+    /// two-agent rescue world over zenoh, beside a raw zenoh round trip
+    /// between two processes measured in the same run (use a release build)
+    Bench(BenchArgs),
+    /// The echo side of `bench`'s raw round trip (started by `bench`)
+    #[command(hide = true)]
+    BenchPong { endpoint: String },
+}
+
+#[derive(Debug, Args)]
+struct BenchArgs {
+    /// Round trips timed for the raw figure
+    #[arg(long, default_value_t = 20_000)]
+    pings: usize,
+    /// Rescue episodes to run (about 7 ticks each with the greedy helper)
+    #[arg(long, default_value_t = 3_000)]
+    episodes: u32,
+    /// Also run a recorder, as a real session would
+    #[arg(long)]
+    recorder: bool,
+    /// A free loopback port for the run
+    #[arg(long, default_value_t = 7470)]
+    port: u16,
+    /// Where the agent and recorder binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -86,6 +112,17 @@ struct LaunchArgs {
     grace: f64,
 }
 
+fn bin_dir(given: Option<PathBuf>) -> Result<PathBuf> {
+    match given {
+        Some(d) => Ok(d),
+        None => Ok(std::env::current_exe()
+            .context("cannot locate this binary")?
+            .parent()
+            .map(PathBuf::from)
+            .unwrap_or_default()),
+    }
+}
+
 fn seconds(flag: &str, v: f64) -> Result<Duration> {
     if v.is_finite() && (0.0..=86_400.0).contains(&v) {
         Ok(Duration::from_secs_f64(v))
@@ -113,7 +150,11 @@ fn usage<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     protocol::net::init_logging("warn,env_server=info");
-    let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
+    let rt = match tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+    {
         Ok(rt) => rt,
         Err(e) => {
             eprintln!("env-server: cannot start the runtime: {e}");
@@ -153,14 +194,29 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
         }
         Cmd::Serve(a) => {
             let m = usage(Manifest::load(&a.manifest))?;
-            let net = usage(a.net.resolve(&[], std::slice::from_ref(&m.network.endpoint)))?;
+            if a.net.listen.is_empty() {
+                // Listening on the manifest's endpoint: refuse one that
+                // cannot be listened on before anything starts.
+                usage(
+                    launch::check_listenable(&m.network.endpoint)
+                        .map_err(|e| format!("{}: `network.endpoint`: {e:#}", m.path.display())),
+                )?;
+            }
+            let net = usage(
+                a.net
+                    .resolve(&[], std::slice::from_ref(&m.network.endpoint)),
+            )?;
             let cfg = ServeConfig {
                 manifest: m,
                 net,
-                start_timeout: a.start_timeout.map(|s| seconds("start-timeout", s)).transpose()?,
+                start_timeout: usage(
+                    a.start_timeout
+                        .map(|s| seconds("start-timeout", s))
+                        .transpose(),
+                )?,
                 results_json: a.results_json,
                 table_rows: a.table_rows,
-                linger: seconds("linger", a.linger)?,
+                linger: usage(seconds("linger", a.linger))?,
                 verbose: !a.quiet,
             };
             let report = server::run(cfg, shutdown_signal()).await?;
@@ -170,16 +226,43 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
                 EndReason::Failed(_) => ExitCode::from(1),
             })
         }
+        Cmd::BenchPong { endpoint } => {
+            env_server::bench::pong(&endpoint).await?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Bench(a) => {
+            let cfg = env_server::bench::BenchConfig {
+                bin_dir: bin_dir(a.bin_dir)?,
+                port: a.port,
+                pings: a.pings.max(10),
+                episodes: a.episodes.max(1),
+                recorder: a.recorder,
+            };
+            let r = env_server::bench::run(cfg).await?;
+            println!("| what | median | p99 |");
+            println!("|---|---|---|");
+            println!(
+                "| raw zenoh round trip, peer <-> peer, 28 B | {:.1} µs | {:.1} µs |",
+                r.raw.median_us, r.raw.p99_us
+            );
+            println!(
+                "| lockstep tick, rescue, 2 agents{} | {:.1} µs | {:.1} µs |",
+                if a.recorder { " + recorder" } else { "" },
+                r.tick.median_us,
+                r.tick.p99_us
+            );
+            println!(
+                "ticks: {} at {:.0} ticks/s; tick latency / raw round trip: {:.2}× (median), {:.2}× (p99)",
+                r.ticks,
+                r.ticks_per_s,
+                r.tick.median_us / r.raw.median_us,
+                r.tick.p99_us / r.raw.p99_us
+            );
+            Ok(ExitCode::SUCCESS)
+        }
         Cmd::Launch(a) => {
             let m = usage(Manifest::load(&a.manifest))?;
-            let bin_dir = match a.bin_dir {
-                Some(d) => d,
-                None => std::env::current_exe()
-                    .context("cannot locate this binary")?
-                    .parent()
-                    .map(PathBuf::from)
-                    .unwrap_or_default(),
-            };
+            let bin_dir = bin_dir(a.bin_dir)?;
             let recording = if a.no_record {
                 None
             } else {
@@ -190,12 +273,16 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
                 bin_dir,
                 recording,
                 results_json: a.results_json,
-                start_timeout: seconds("start-timeout", a.start_timeout)?,
-                grace: seconds("grace", a.grace)?,
+                start_timeout: usage(seconds("start-timeout", a.start_timeout))?,
+                grace: usage(seconds("grace", a.grace))?,
             };
             usage(launch::preflight(&cfg).map_err(|e| format!("{e:#}")))?;
             let report = launch::run(cfg, shutdown_signal()).await?;
-            Ok(if report.interrupted { ExitCode::from(130) } else { ExitCode::SUCCESS })
+            Ok(if report.interrupted {
+                ExitCode::from(130)
+            } else {
+                ExitCode::SUCCESS
+            })
         }
     }
 }

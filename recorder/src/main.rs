@@ -75,7 +75,9 @@ fn seconds(flag: &str, v: f64) -> Result<Duration, String> {
     if v.is_finite() && v > 0.0 && v <= 86_400.0 {
         Ok(Duration::from_secs_f64(v))
     } else {
-        Err(format!("--{flag} {v}: must be a number of seconds in (0, 86400]"))
+        Err(format!(
+            "--{flag} {v}: must be a number of seconds in (0, 86400]"
+        ))
     }
 }
 
@@ -97,7 +99,9 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             };
             if protocol::AgentId::new(id.clone()).is_err() {
-                return bad(format!("--id {id}: ids may hold only ASCII letters, digits, `-` and `_`"));
+                return bad(format!(
+                    "--id {id}: ids may hold only ASCII letters, digits, `-` and `_`"
+                ));
             }
             let flush_every = match seconds("flush-every", flush_every) {
                 Ok(d) => d,
@@ -113,7 +117,10 @@ fn main() -> ExitCode {
             };
             if let Some(f) = &file {
                 if f.exists() {
-                    return bad(format!("--file {}: exists already; the recorder never overwrites", f.display()));
+                    return bad(format!(
+                        "--file {}: exists already; the recorder never overwrites",
+                        f.display()
+                    ));
                 }
             }
             let cfg = RecordConfig {
@@ -125,7 +132,11 @@ fn main() -> ExitCode {
                 flush_every,
                 wait,
             };
-            let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
+            let rt = match tokio::runtime::Builder::new_multi_thread()
+                .worker_threads(2)
+                .enable_all()
+                .build()
+            {
                 Ok(rt) => rt,
                 Err(e) => {
                     eprintln!("recorder: cannot start the runtime: {e}");

@@ -5,10 +5,12 @@
 //! pushes back through zenoh onto the env-server (which publishes with
 //! blocking congestion control) instead of dropping data.
 //!
-//! Policy: one session per run. The file opens at the session's start
-//! (earlier messages, such as joins, are kept and written first) and closes
-//! at its end, when the env-server vanishes (marked `server-lost`, exit 3)
-//! or on Ctrl-C (marked `interrupted`).
+//! Policy: one session per run. The file opens at the session's start and
+//! closes at its end, when the env-server vanishes (marked `server-lost`,
+//! exit 3) or on Ctrl-C (marked `interrupted`). What was published before
+//! the start (joins while the world waited) is not recorded: the session
+//! start lists who holds each slot, and the env-server counts messages from
+//! the start on, which is what proves a file complete.
 
 use crate::writer::RecordingWriter;
 use anyhow::{anyhow, Context, Result};
@@ -62,16 +64,17 @@ enum Event {
 }
 
 fn now_ns() -> u64 {
-    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64)
 }
 
 /// Records one session of `cfg.world`.
 pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Result<RecordReport> {
-    let session = cfg
-        .net
-        .open()
-        .await
-        .with_context(|| format!("recorder for world {} ({})", cfg.world, cfg.net.describe()))?;
+    let session =
+        cfg.net.open().await.with_context(|| {
+            format!("recorder for world {} ({})", cfg.world, cfg.net.describe())
+        })?;
     let (tx, rx) = sync_channel::<Event>(1 << 16);
     let zerr = |what: &'static str| move |e: zenoh::Error| anyhow!("{what}: {e}");
 
@@ -113,7 +116,9 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
     {
         while let Ok(r) = replies.recv_async().await {
             if let Ok(s) = r.result() {
-                if let Ok(SessionEvent::Start(start)) = decode::<SessionEvent>(&s.payload().to_bytes()) {
+                if let Ok(SessionEvent::Start(start)) =
+                    decode::<SessionEvent>(&s.payload().to_bytes())
+                {
                     let _ = tx.send(Event::Ongoing(start));
                 }
             }
@@ -139,7 +144,10 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
     let report = joined
         .map_err(|e| anyhow!("writer task failed: {e}"))?
         .map_err(|_| anyhow!("the writer thread panicked"))??;
-    session.close().await.map_err(zerr("close the zenoh session"))?;
+    session
+        .close()
+        .await
+        .map_err(zerr("close the zenoh session"))?;
     Ok(report)
 }
 
@@ -159,14 +167,20 @@ fn session_metadata(start: &SessionStart, late: bool) -> BTreeMap<String, String
     m.insert("root_seed".into(), start.root_seed.to_string());
     m.insert("protocol".into(), start.protocol.to_string());
     m.insert("env_server_version".into(), start.software.clone());
-    m.insert("recorder_version".into(), protocol::SOFTWARE_VERSION.to_string());
+    m.insert(
+        "recorder_version".into(),
+        protocol::SOFTWARE_VERSION.to_string(),
+    );
     m.insert("started_unix_ms".into(), start.started_unix_ms.to_string());
     m.insert("late_join".into(), late.to_string());
     let slots: Vec<String> = start
         .slots
         .iter()
         .map(|s| {
-            let holder = s.holder.as_ref().map_or("-".to_string(), |(a, k)| format!("{a} as {k}"));
+            let holder = s
+                .holder
+                .as_ref()
+                .map_or("-".to_string(), |(a, k)| format!("{a} as {k}"));
             format!("{} ({}, manifest: {}): {holder}", s.name, s.role, s.spec)
         })
         .collect();
@@ -176,7 +190,6 @@ fn session_metadata(start: &SessionStart, late: bool) -> BTreeMap<String, String
 
 fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
     let mut open: Option<Open> = None;
-    let mut early: Vec<(String, Vec<u8>, u64)> = Vec::new();
     let give_up = cfg.wait.map(|w| Instant::now() + w);
     let finish = |o: Open, reason: &str| -> Result<(PathBuf, u64)> {
         let mut o = o;
@@ -197,8 +210,15 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                         o.last_flush = Instant::now();
                     }
                 } else if give_up.is_some_and(|t| Instant::now() >= t) {
-                    eprintln!("recorder: no session of world {} started in time", cfg.world);
-                    return Ok(RecordReport { end: RecordEnd::NoSession, path: None, messages: 0 });
+                    eprintln!(
+                        "recorder: no session of world {} started in time",
+                        cfg.world
+                    );
+                    return Ok(RecordReport {
+                        end: RecordEnd::NoSession,
+                        path: None,
+                        messages: 0,
+                    });
                 }
                 continue;
             }
@@ -206,9 +226,17 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 return match open {
                     Some(o) => {
                         let (path, messages) = finish(o, "interrupted")?;
-                        Ok(RecordReport { end: RecordEnd::Interrupted, path: Some(path), messages })
+                        Ok(RecordReport {
+                            end: RecordEnd::Interrupted,
+                            path: Some(path),
+                            messages,
+                        })
                     }
-                    None => Ok(RecordReport { end: RecordEnd::Interrupted, path: None, messages: 0 }),
+                    None => Ok(RecordReport {
+                        end: RecordEnd::Interrupted,
+                        path: None,
+                        messages: 0,
+                    }),
                 }
             }
         };
@@ -218,9 +246,17 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 return match open {
                     Some(o) => {
                         let (path, messages) = finish(o, "interrupted")?;
-                        Ok(RecordReport { end: RecordEnd::Interrupted, path: Some(path), messages })
+                        Ok(RecordReport {
+                            end: RecordEnd::Interrupted,
+                            path: Some(path),
+                            messages,
+                        })
                     }
-                    None => Ok(RecordReport { end: RecordEnd::Interrupted, path: None, messages: 0 }),
+                    None => Ok(RecordReport {
+                        end: RecordEnd::Interrupted,
+                        path: None,
+                        messages: 0,
+                    }),
                 };
             }
             Event::ServerAlive(true) => {}
@@ -228,13 +264,17 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 if let Some(o) = open.take() {
                     eprintln!("recorder: the env-server of world {} is gone; closing the recording (marked server-lost)", cfg.world);
                     let (path, messages) = finish(o, "server-lost")?;
-                    return Ok(RecordReport { end: RecordEnd::ServerLost, path: Some(path), messages });
+                    return Ok(RecordReport {
+                        end: RecordEnd::ServerLost,
+                        path: Some(path),
+                        messages,
+                    });
                 }
             }
             Event::Ongoing(start) => {
                 if open.is_none() {
                     eprintln!("recorder: joined world {}'s session late; the file will be marked incomplete", cfg.world);
-                    open = Some(start_file(&cfg, &start, true, &mut early)?);
+                    open = Some(start_file(&cfg, &start, true)?);
                 }
             }
             Event::Sample(key, data, t) => {
@@ -252,11 +292,10 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                         }
                     }
                     if open.is_none() {
-                        open = Some(start_file(&cfg, start, false, &mut early)?);
+                        open = Some(start_file(&cfg, start, false)?);
                     }
                 }
                 let Some(o) = open.as_mut() else {
-                    early.push((key, data, t));
                     continue;
                 };
                 o.w.write(&key, stream.as_ref(), &data, t)?;
@@ -270,8 +309,15 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                     if end.session == o.session {
                         let o = open.take().ok_or_else(|| anyhow!("no open file"))?;
                         let (path, messages) = finish(o, "session-ended")?;
-                        eprintln!("recorder: session over; wrote {messages} messages to {}", path.display());
-                        return Ok(RecordReport { end: RecordEnd::SessionEnded, path: Some(path), messages });
+                        eprintln!(
+                            "recorder: session over; wrote {messages} messages to {}",
+                            path.display()
+                        );
+                        return Ok(RecordReport {
+                            end: RecordEnd::SessionEnded,
+                            path: Some(path),
+                            messages,
+                        });
                     }
                 }
             }
@@ -279,27 +325,27 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
     }
 }
 
-fn start_file(
-    cfg: &RecordConfig,
-    start: &SessionStart,
-    late: bool,
-    early: &mut Vec<(String, Vec<u8>, u64)>,
-) -> Result<Open> {
+fn start_file(cfg: &RecordConfig, start: &SessionStart, late: bool) -> Result<Open> {
     let path = match &cfg.file {
         Some(f) => f.clone(),
         None => {
             let secs = start.started_unix_ms / 1000;
-            cfg.dir.join(format!("{}-{}-{:08x}.mcap", cfg.world, protocol::stamp::utc_stamp(secs), start.session as u32))
+            cfg.dir.join(format!(
+                "{}-{}-{:08x}.mcap",
+                cfg.world,
+                protocol::stamp::utc_stamp(secs),
+                start.session as u32
+            ))
         }
     };
     let mut w = RecordingWriter::create(&path)?;
     w.metadata("session", session_metadata(start, late))?;
-    for (key, data, t) in early.drain(..) {
-        let stream = keys::parse(&cfg.world, &key);
-        w.write(&key, stream.as_ref(), &data, t)?;
-    }
     w.flush()?;
-    eprintln!("recorder: recording world {} to {}", cfg.world, path.display());
+    eprintln!(
+        "recorder: recording world {} to {}",
+        cfg.world,
+        path.display()
+    );
     Ok(Open {
         w,
         session: start.session,

@@ -1,1 +1,328 @@
-//! placeholder
+//! Helpers for the end-to-end tests in `tests/it`: the workspace's binaries,
+//! free loopback ports, scratch directories, manifests, child processes
+//! with timeouts, and the Python environment for outside clients.
+//!
+//! Every wait has a timeout; every child is killed when its handle drops.
+
+use std::io::Read;
+use std::net::TcpListener;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+/// The target directory the test binary runs from (`target/<profile>`).
+pub fn target_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("current exe");
+    // target/<profile>/deps/it-<hash>
+    exe.parent()
+        .and_then(Path::parent)
+        .map(PathBuf::from)
+        .expect("the test binary lives in target/<profile>/deps")
+}
+
+/// A workspace binary, built by `cargo test --workspace`.
+pub fn bin(name: &str) -> PathBuf {
+    let p = target_dir().join(name);
+    assert!(
+        p.is_file(),
+        "{} is missing: run the tests with `cargo test --workspace`, which builds every binary",
+        p.display()
+    );
+    p
+}
+
+/// The repository root.
+pub fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("repo root")
+        .to_path_buf()
+}
+
+/// A loopback port nobody listens on right now.
+pub fn free_port() -> u16 {
+    let l = TcpListener::bind("127.0.0.1:0").expect("bind");
+    l.local_addr().expect("addr").port()
+}
+
+static COUNTER: AtomicUsize = AtomicUsize::new(0);
+
+/// A scratch directory under `target/test-scratch`, removed on drop unless
+/// `KEEP_SCRATCH` is set.
+#[derive(Debug)]
+pub struct Scratch(pub PathBuf);
+
+impl Scratch {
+    pub fn new(name: &str) -> Scratch {
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let dir = target_dir()
+            .join("test-scratch")
+            .join(format!("{name}-{}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("scratch dir");
+        Scratch(dir)
+    }
+
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::env::var_os("KEEP_SCRATCH").is_none() && !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// A world id unique to this test run.
+pub fn world(name: &str) -> String {
+    format!(
+        "{name}-{}-{}",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    )
+}
+
+/// The shipped demo manifest, moved to `world` on `port`, with `episodes`
+/// and any extra TOML appended to the `[timing]` table.
+pub fn demo_manifest(
+    scratch: &Scratch,
+    world: &str,
+    port: u16,
+    episodes: u32,
+    timing: &str,
+) -> PathBuf {
+    let text =
+        std::fs::read_to_string(repo().join("scenarios/rescue-demo.toml")).expect("demo manifest");
+    let text = text
+        .replace("[world]\n", &format!("[world]\nid = \"{world}\"\n"))
+        .replace("tcp/127.0.0.1:7460", &format!("tcp/127.0.0.1:{port}"))
+        .replace("episodes = 20", &format!("episodes = {episodes}"))
+        .replace("[timing]\n", &format!("[timing]\n{timing}\n"))
+        .replace("pace_ms = 0\n", "");
+    let text = if timing.contains("pace_ms") {
+        text
+    } else {
+        text.replace("[timing]\n", "[timing]\npace_ms = 0\n")
+    };
+    let path = scratch.path(&format!("{world}.toml"));
+    std::fs::write(&path, text).expect("write manifest");
+    path
+}
+
+/// A child process whose stdout and stderr go to files, killed on drop.
+#[derive(Debug)]
+pub struct Proc {
+    pub name: String,
+    child: Option<Child>,
+    stdout: PathBuf,
+    stderr: PathBuf,
+}
+
+impl Proc {
+    pub fn spawn(scratch: &Scratch, name: &str, bin_name: &str, args: &[&str]) -> Proc {
+        let stdout = scratch.path(&format!("{name}.out"));
+        let stderr = scratch.path(&format!("{name}.err"));
+        let child = Command::new(bin(bin_name))
+            .args(args)
+            .current_dir(&scratch.0)
+            .stdin(Stdio::null())
+            .stdout(std::fs::File::create(&stdout).expect("stdout file"))
+            .stderr(std::fs::File::create(&stderr).expect("stderr file"))
+            .spawn()
+            .unwrap_or_else(|e| panic!("cannot start {name}: {e}"));
+        Proc {
+            name: name.to_string(),
+            child: Some(child),
+            stdout,
+            stderr,
+        }
+    }
+
+    pub fn pid(&self) -> u32 {
+        self.child.as_ref().map_or(0, Child::id)
+    }
+
+    /// Waits for the exit, failing the test after `timeout`.
+    pub fn wait(&mut self, timeout: Duration) -> ExitStatus {
+        let until = Instant::now() + timeout;
+        let child = self.child.as_mut().expect("not yet waited");
+        loop {
+            if let Some(s) = child.try_wait().expect("try_wait") {
+                return s;
+            }
+            if Instant::now() > until {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!(
+                    "{} did not exit within {timeout:?}\nstderr:\n{}",
+                    self.name,
+                    self.stderr()
+                );
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Waits and asserts a zero exit.
+    pub fn succeed(&mut self, timeout: Duration) {
+        let s = self.wait(timeout);
+        assert!(
+            s.success(),
+            "{} failed with {s}\nstderr:\n{}",
+            self.name,
+            self.stderr()
+        );
+    }
+
+    pub fn stdout(&self) -> String {
+        read(&self.stdout)
+    }
+
+    pub fn stderr(&self) -> String {
+        read(&self.stderr)
+    }
+
+    /// Waits until stderr contains `text`.
+    pub fn wait_for_stderr(&self, text: &str, timeout: Duration) {
+        let until = Instant::now() + timeout;
+        while !self.stderr().contains(text) {
+            assert!(
+                Instant::now() < until,
+                "{} never said {text:?}\nstderr:\n{}",
+                self.name,
+                self.stderr()
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// `kill -9`.
+    pub fn kill9(&mut self) {
+        if let Some(c) = self.child.as_mut() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        if let Some(c) = self.child.as_mut() {
+            if c.try_wait().ok().flatten().is_none() {
+                let _ = c.kill();
+                let _ = c.wait();
+            }
+        }
+    }
+}
+
+fn read(p: &Path) -> String {
+    let mut s = String::new();
+    if let Ok(mut f) = std::fs::File::open(p) {
+        let _ = f.read_to_string(&mut s);
+    }
+    s
+}
+
+/// Runs a binary to completion with a timeout; returns (status, stdout, stderr).
+pub fn run(
+    scratch: &Scratch,
+    name: &str,
+    bin_name: &str,
+    args: &[&str],
+    timeout: Duration,
+) -> (ExitStatus, String, String) {
+    let mut p = Proc::spawn(scratch, name, bin_name, args);
+    let s = p.wait(timeout);
+    (s, p.stdout(), p.stderr())
+}
+
+/// Whether any process runs a binary of this workspace with `needle` in its
+/// command line (to prove nothing was left behind).
+pub fn processes_mentioning(needle: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    let Ok(dir) = std::fs::read_dir("/proc") else {
+        return found;
+    };
+    for e in dir.flatten() {
+        let Ok(cmd) = std::fs::read(e.path().join("cmdline")) else {
+            continue;
+        };
+        let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+        if cmd.contains(needle) && !cmd.contains("/deps/it-") {
+            found.push(cmd);
+        }
+    }
+    found
+}
+
+/// A Python with the `mcap` and `eclipse-zenoh` packages, in a virtual
+/// environment under the target directory (created once, pinned versions).
+pub fn python() -> PathBuf {
+    static PY: OnceLock<PathBuf> = OnceLock::new();
+    PY.get_or_init(|| {
+        let venv = target_dir().join("py-env");
+        let py = venv.join("bin/python");
+        let marker = venv.join(".ready-mcap-1.6.0-zenoh-1.10.2");
+        if !marker.exists() {
+            let ok = Command::new("python3")
+                .args(["-m", "venv"])
+                .arg(&venv)
+                .status()
+                .expect("python3 must be installed to run the outside-client tests")
+                .success();
+            assert!(ok, "cannot create a Python virtual environment");
+            let ok = Command::new(&py)
+                .args([
+                    "-m",
+                    "pip",
+                    "install",
+                    "-q",
+                    "mcap==1.6.0",
+                    "eclipse-zenoh==1.10.2",
+                ])
+                .status()
+                .expect("pip")
+                .success();
+            assert!(ok, "cannot install mcap and eclipse-zenoh from PyPI");
+            std::fs::write(&marker, "").expect("marker");
+        }
+        py
+    })
+    .clone()
+}
+
+/// Runs one of the scripts in `tests/py`.
+pub fn run_python(script: &str, args: &[&str], timeout: Duration) -> (ExitStatus, String, String) {
+    let py = python();
+    let out_dir = Scratch::new("py");
+    let stdout = out_dir.path("out");
+    let stderr = out_dir.path("err");
+    let mut child = Command::new(py)
+        .arg(repo().join("tests/py").join(script))
+        .args(args)
+        .stdout(std::fs::File::create(&stdout).expect("file"))
+        .stderr(std::fs::File::create(&stderr).expect("file"))
+        .spawn()
+        .expect("python");
+    let until = Instant::now() + timeout;
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("try_wait") {
+            break s;
+        }
+        if Instant::now() > until {
+            let _ = child.kill();
+            panic!(
+                "{script} did not finish within {timeout:?}: {}",
+                read(&stderr)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    (status, read(&stdout), read(&stderr))
+}

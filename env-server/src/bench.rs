@@ -1,0 +1,247 @@
+//! `env-server bench`: lockstep ticks per second and per-tick latency of the
+//! two-agent rescue world over zenoh, beside a raw zenoh round trip measured
+//! in the same run between the same kind of processes.
+//!
+//! The raw round trip: this process (listening, as the env-server does)
+//! publishes a 28-byte message; a child process (`env-server bench-pong`,
+//! connected like an agent) answers each one; we time the answers. The world:
+//! this process serves a generated manifest (greedy helper, wanderer) while
+//! two agent child processes play it, optionally with a recorder.
+
+use crate::server::{self, ServeConfig};
+use anyhow::{anyhow, bail, Context, Result};
+use protocol::manifest::Manifest;
+use protocol::net::NetArgs;
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+use tokio::process::Command;
+use zenoh::qos::CongestionControl;
+
+const PING: &str = "empathy-bench/ping";
+const PONG: &str = "empathy-bench/pong";
+
+#[derive(Debug, Clone)]
+pub struct BenchConfig {
+    pub bin_dir: PathBuf,
+    pub port: u16,
+    pub pings: usize,
+    pub episodes: u32,
+    pub recorder: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct Quantiles {
+    pub median_us: f64,
+    pub p99_us: f64,
+}
+
+fn quantiles(mut v: Vec<Duration>) -> Quantiles {
+    v.sort_unstable();
+    let q = |p: f64| {
+        v.get(((v.len().max(1) - 1) as f64 * p).round() as usize)
+            .map_or(0.0, |d| d.as_secs_f64() * 1e6)
+    };
+    Quantiles {
+        median_us: q(0.5),
+        p99_us: q(0.99),
+    }
+}
+
+fn net(listen: Option<&str>, connect: Option<&str>) -> Result<protocol::net::NetConfig> {
+    let args = NetArgs {
+        listen: listen.map(|s| vec![s.to_string()]).unwrap_or_default(),
+        connect: connect.map(|s| vec![s.to_string()]).unwrap_or_default(),
+        ..Default::default()
+    };
+    args.resolve(&[], &[]).map_err(|e| anyhow!("{e}"))
+}
+
+/// The child side of the raw round trip: answer every ping.
+pub async fn pong(endpoint: &str) -> Result<()> {
+    let session = net(None, Some(endpoint))?.open().await?;
+    let publisher = session
+        .declare_publisher(PONG)
+        .congestion_control(CongestionControl::Block)
+        .express(std::env::var_os("BENCH_NO_EXPRESS").is_none())
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    let sub = session
+        .declare_subscriber(PING)
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    while let Ok(s) = sub.recv_async().await {
+        let bytes = s.payload().to_bytes();
+        if bytes.first() == Some(&0xff) {
+            break;
+        }
+        publisher
+            .put(bytes.into_owned())
+            .await
+            .map_err(|e| anyhow!("{e}"))?;
+    }
+    Ok(())
+}
+
+async fn raw_round_trip(cfg: &BenchConfig) -> Result<Quantiles> {
+    let endpoint = format!("tcp/127.0.0.1:{}", cfg.port);
+    let session = net(Some(&endpoint), None)?.open().await?;
+    let publisher = session
+        .declare_publisher(PING)
+        .congestion_control(CongestionControl::Block)
+        .express(std::env::var_os("BENCH_NO_EXPRESS").is_none())
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    let sub = session
+        .declare_subscriber(PONG)
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    let mut child = Command::new(cfg.bin_dir.join("env-server"))
+        .args(["bench-pong", &endpoint])
+        .stdin(Stdio::null())
+        .kill_on_drop(true)
+        .spawn()
+        .context("cannot start the pong process")?;
+    // Wait until the child's subscription has arrived.
+    let started = Instant::now();
+    loop {
+        if publisher
+            .matching_status()
+            .await
+            .map_err(|e| anyhow!("{e}"))?
+            .matching()
+        {
+            break;
+        }
+        if started.elapsed() > Duration::from_secs(10) {
+            bail!("the pong process did not connect");
+        }
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    let payload = vec![1u8; 28];
+    let mut rtts = Vec::with_capacity(cfg.pings);
+    for i in 0..cfg.pings + cfg.pings / 10 {
+        let t = Instant::now();
+        publisher
+            .put(payload.clone())
+            .await
+            .map_err(|e| anyhow!("{e}"))?;
+        tokio::time::timeout(Duration::from_secs(5), sub.recv_async())
+            .await
+            .context("no pong within 5 s")?
+            .map_err(|e| anyhow!("{e}"))?;
+        if i >= cfg.pings / 10 {
+            rtts.push(t.elapsed()); // the first tenth warms up
+        }
+    }
+    publisher
+        .put(vec![0xff])
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    let _ = tokio::time::timeout(Duration::from_secs(5), child.wait()).await;
+    session.close().await.map_err(|e| anyhow!("{e}"))?;
+    Ok(quantiles(rtts))
+}
+
+fn bench_manifest(cfg: &BenchConfig, dir: &Path) -> Result<Manifest> {
+    let text = format!(
+        r#"# generated by env-server bench
+[world]
+id = "bench"
+scenario = "rescue"
+seed = 1
+episodes = {episodes}
+[network]
+endpoint = "tcp/127.0.0.1:{port}"
+[recorder]
+required = {recorder}
+[rescue]
+step_limit = 50
+[[slots]]
+name = "helper"
+role = "helper"
+agent = {{ kind = "greedy" }}
+[[slots]]
+name = "wanderer"
+role = "wanderer"
+agent = {{ kind = "wanderer" }}
+"#,
+        episodes = cfg.episodes,
+        port = cfg.port,
+        recorder = cfg.recorder
+    );
+    let path = dir.join("bench.toml");
+    std::fs::write(&path, &text)?;
+    Ok(Manifest::parse(&text, &path)?)
+}
+
+/// What one bench run measured.
+#[derive(Debug, Clone, Copy)]
+pub struct BenchResult {
+    pub raw: Quantiles,
+    pub ticks: u64,
+    pub ticks_per_s: f64,
+    pub tick: Quantiles,
+}
+
+pub async fn run(cfg: BenchConfig) -> Result<BenchResult> {
+    let raw = raw_round_trip(&cfg).await?;
+    let dir = std::env::temp_dir().join(format!("empathy-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let m = bench_manifest(&cfg, &dir)?;
+    let endpoint = m.network.endpoint.clone();
+    let mut children = Vec::new();
+    for slot in ["helper", "wanderer"] {
+        children.push(
+            Command::new(cfg.bin_dir.join("agent"))
+                .args(["--world", "bench", "--slot", slot, "--connect", &endpoint])
+                .stdin(Stdio::null())
+                .kill_on_drop(true)
+                .spawn()
+                .context("cannot start an agent")?,
+        );
+    }
+    if cfg.recorder {
+        let file = dir.join("bench.mcap");
+        children.push(
+            Command::new(cfg.bin_dir.join("recorder"))
+                .args([
+                    "record",
+                    "--world",
+                    "bench",
+                    "--connect",
+                    &endpoint,
+                    "--file",
+                ])
+                .arg(&file)
+                .stdin(Stdio::null())
+                .kill_on_drop(true)
+                .spawn()
+                .context("cannot start the recorder")?,
+        );
+    }
+    let serve = ServeConfig {
+        net: net(Some(&endpoint), None)?,
+        manifest: m,
+        start_timeout: Some(Duration::from_secs(30)),
+        results_json: None,
+        table_rows: 0,
+        linger: Duration::from_secs(5),
+        verbose: false,
+    };
+    let report = server::run(serve, std::future::pending()).await?;
+    for mut c in children {
+        let _ = tokio::time::timeout(Duration::from_secs(5), c.wait()).await;
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = report.timing.summary();
+    Ok(BenchResult {
+        raw,
+        ticks: s.ticks,
+        ticks_per_s: s.ticks_per_s,
+        tick: Quantiles {
+            median_us: s.median_us,
+            p99_us: s.p99_us,
+        },
+    })
+}

@@ -1,0 +1,9 @@
+//! End-to-end tests: real processes, real zenoh on loopback, a unique world
+//! and port per test, a timeout on every wait. One binary, made of modules.
+
+mod bad_input;
+mod by_hand;
+mod determinism;
+mod faults;
+mod launch;
+mod outside_clients;

@@ -1,0 +1,122 @@
+//! Outside clients: the reference MCAP reader (Python `mcap`) reads our
+//! recordings, and the official Python zenoh client, misbehaving in a live
+//! world, is counted and dropped without disturbing it.
+
+use integration_tests::*;
+use protocol::keys;
+use protocol::{decode, EndReason, SessionEvent, WorldId};
+use recorder::reader::Recording;
+use std::collections::BTreeMap;
+use std::time::Duration;
+
+const LONG: Duration = Duration::from_secs(60);
+
+#[test]
+fn the_python_mcap_reader_reads_a_recording() {
+    let s = Scratch::new("py-read");
+    let world = world("pyread");
+    let manifest = demo_manifest(&s, &world, free_port(), 5, "");
+    let rec = s.path("r.mcap");
+    let (status, _, err) = run(
+        &s,
+        "launch",
+        "env-server",
+        &[
+            "launch",
+            manifest.to_str().unwrap_or_default(),
+            "--out",
+            rec.to_str().unwrap_or_default(),
+        ],
+        LONG,
+    );
+    assert!(status.success(), "{err}");
+    let (status, out, err) = run_python(
+        "read_recording.py",
+        &[rec.to_str().unwrap_or_default()],
+        LONG,
+    );
+    assert!(status.success(), "{err}");
+    let py: serde_json::Value = serde_json::from_str(&out).expect("json");
+    let ours = Recording::read(&rec).expect("recording");
+    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+    for m in &ours.messages {
+        *counts.entry(m.topic.clone()).or_default() += 1;
+    }
+    let theirs: BTreeMap<String, u64> =
+        serde_json::from_value(py["topics"].clone()).expect("topics");
+    assert_eq!(theirs, counts);
+    assert_eq!(py["truncated"], false);
+    assert_eq!(
+        py["version_bytes"],
+        serde_json::json!([protocol::PROTOCOL_VERSION])
+    );
+    let w = WorldId::new(world).expect("id");
+    assert_eq!(py["schemas"][keys::truth(&w)], "empathy.Truth");
+    let meta: Vec<String> = serde_json::from_value(py["metadata"].clone()).expect("metadata");
+    assert_eq!(
+        meta,
+        vec!["session".to_string(), "recording-end".to_string()]
+    );
+}
+
+#[test]
+fn a_misbehaving_python_zenoh_client_is_counted_and_dropped() {
+    let s = Scratch::new("py-intruder");
+    let world = world("intruder");
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let manifest = demo_manifest(&s, &world, port, 150, "pace_ms = 5");
+    let rec = s.path("r.mcap");
+    let mut launch = Proc::spawn(
+        &s,
+        "launch",
+        "env-server",
+        &[
+            "launch",
+            manifest.to_str().unwrap_or_default(),
+            "--out",
+            rec.to_str().unwrap_or_default(),
+        ],
+    );
+    launch.wait_for_stderr("recording world", LONG);
+    let (status, out, err) = run_python("intruder.py", &[&endpoint, &world, "helper"], LONG);
+    assert!(status.success(), "{err}");
+    let sent: serde_json::Value = serde_json::from_str(&out).expect("json");
+    launch.succeed(LONG);
+
+    // The bad join was refused with a reason: version 1, JoinReply::Refused
+    // (1), RefusalReason::BadRequest (5).
+    let replies = sent["bad_join_replies"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    assert_eq!(replies.len(), 1, "{sent}");
+    assert!(
+        replies[0]
+            .as_str()
+            .unwrap_or_default()
+            .starts_with("010105"),
+        "{sent}"
+    );
+
+    let w = WorldId::new(world).expect("id");
+    let r = Recording::read(&rec).expect("recording");
+    let end = r
+        .topic(&keys::session(&w))
+        .filter_map(|m| match decode::<SessionEvent>(&m.data) {
+            Ok(SessionEvent::End(e)) => Some(e),
+            _ => None,
+        })
+        .next()
+        .expect("session end");
+    assert_eq!(end.reason, EndReason::Completed, "the world ran to its end");
+    assert_eq!(end.episodes, 150);
+    assert_eq!(end.stats.malformed, 5, "{:?}", end.stats);
+    assert_eq!(end.stats.unauthorized, 3, "{:?}", end.stats);
+    assert_eq!(end.stats.unknown_agent, 2, "{:?}", end.stats);
+    assert!(
+        launch.stderr().contains("dropped a message: unauthorized"),
+        "logged:\n{}",
+        launch.stderr()
+    );
+}
