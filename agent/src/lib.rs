@@ -17,8 +17,8 @@ use protocol::auth::sign;
 use protocol::keys;
 use protocol::net::NetConfig;
 use protocol::{
-    decode, encode, AgentBody, AgentId, AgentSpec, JoinReply, Observation, SessionEvent, SlotName,
-    Welcome, WorldId, SOFTWARE_VERSION,
+    decode, encode, AgentBody, AgentId, AgentSpec, JoinReply, Observation, SessionEvent, SlotName, Welcome, WorldId,
+    SOFTWARE_VERSION,
 };
 use std::future::Future;
 use std::time::{Duration, Instant};
@@ -54,21 +54,12 @@ pub enum Exit {
 
 /// Runs the agent until its session ends, it is refused, or `shutdown`.
 pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result<Exit> {
-    let session = cfg
-        .net
-        .open()
-        .await
-        .with_context(|| format!("agent {} ({})", cfg.agent, cfg.net.describe()))?;
+    let session = cfg.net.open().await.with_context(|| format!("agent {} ({})", cfg.agent, cfg.net.describe()))?;
     let w = &cfg.world;
     let zerr = |what: &'static str| move |e: zenoh::Error| anyhow!("{what}: {e}");
-    let obs_sub = session
-        .declare_subscriber(keys::obs(w, &cfg.agent))
-        .await
-        .map_err(zerr("subscribe to observations"))?;
-    let session_sub = session
-        .declare_subscriber(keys::session(w))
-        .await
-        .map_err(zerr("subscribe to the session"))?;
+    let obs_sub =
+        session.declare_subscriber(keys::obs(w, &cfg.agent)).await.map_err(zerr("subscribe to observations"))?;
+    let session_sub = session.declare_subscriber(keys::session(w)).await.map_err(zerr("subscribe to the session"))?;
     let server_sub = session
         .liveliness()
         .declare_subscriber(keys::alive_server(w))
@@ -109,22 +100,12 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
         // A rejoin after a server restart keeps the brain (and what it
         // learned) unless the kind changed.
         if brain.as_ref().is_none_or(|(spec, _)| spec != &welcome.spec) {
-            brain = Some((
-                welcome.spec.clone(),
-                brain::build(&welcome.spec, welcome.seed),
-            ));
+            brain = Some((welcome.spec.clone(), brain::build(&welcome.spec, welcome.seed)));
         }
-        let Some((_, mind)) = brain.as_mut() else {
-            unreachable!("built above")
-        };
-        let ready = AgentBody::Ready {
-            telemetry: mind.telemetry_names(),
-        };
+        let Some((_, mind)) = brain.as_mut() else { unreachable!("built above") };
+        let ready = AgentBody::Ready { telemetry: mind.telemetry_names() };
         let msg = sign(&welcome.secret, w, &cfg.agent, ready, &mut buf);
-        publisher
-            .put(encode(&msg))
-            .await
-            .map_err(zerr("publish ready"))?;
+        publisher.put(encode(&msg)).await.map_err(zerr("publish ready"))?;
 
         // ---- act ----
         loop {
@@ -185,10 +166,7 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
 }
 
 /// Asks to join until a server answers. `Ok(Err(exit))` ends the run.
-async fn join(
-    session: &zenoh::Session,
-    cfg: &AgentConfig,
-) -> Result<std::result::Result<Welcome, Exit>> {
+async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result::Result<Welcome, Exit>> {
     let request = protocol::Join {
         agent: cfg.agent.clone(),
         slot: cfg.slot.clone(),
@@ -220,10 +198,7 @@ async fn join(
                 Err(e) => {
                     let why = match protocol::codec::peek_version(&bytes) {
                         Some(v) if v != protocol::PROTOCOL_VERSION => {
-                            format!(
-                                "the env-server speaks protocol v{v}, this agent v{}",
-                                protocol::PROTOCOL_VERSION
-                            )
+                            format!("the env-server speaks protocol v{v}, this agent v{}", protocol::PROTOCOL_VERSION)
                         }
                         _ => format!("unreadable reply to the join: {e}"),
                     };

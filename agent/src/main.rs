@@ -76,10 +76,7 @@ fn config(cli: Cli) -> Result<AgentConfig, String> {
         (None, None) => return Err("give --slot or --id: an agent needs an id".to_string()),
     };
     if !(cli.wait.is_finite() && cli.wait > 0.0 && cli.wait <= 86_400.0) {
-        return Err(format!(
-            "--wait {}: must be a number of seconds in (0, 86400]",
-            cli.wait
-        ));
+        return Err(format!("--wait {}: must be a number of seconds in (0, 86400]", cli.wait));
     }
     let spec = cli.kind.map(AgentSpec::from);
     if let Some(s) = &spec {
@@ -107,11 +104,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let rt = match tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-    {
+    let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
         Ok(rt) => rt,
         Err(e) => {
             eprintln!("agent: cannot start the runtime: {e}");

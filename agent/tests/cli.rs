@@ -4,21 +4,12 @@
 #[test]
 fn help_and_version() {
     let exe = env!("CARGO_BIN_EXE_agent");
-    let out = std::process::Command::new(exe)
-        .arg("--help")
-        .output()
-        .expect("run");
+    let out = std::process::Command::new(exe).arg("--help").output().expect("run");
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     for kind in protocol::AgentSpec::KINDS {
-        assert!(
-            text.contains(kind),
-            "--help lists every kind: {kind} missing"
-        );
+        assert!(text.contains(kind), "--help lists every kind: {kind} missing");
     }
-    let out = std::process::Command::new(exe)
-        .arg("--version")
-        .output()
-        .expect("run");
+    let out = std::process::Command::new(exe).arg("--version").output().expect("run");
     assert!(String::from_utf8_lossy(&out.stdout).contains(protocol::SOFTWARE_VERSION));
 }

@@ -8,6 +8,7 @@
 
 mod random;
 mod scripted_helper;
+pub mod snn;
 mod steer;
 mod wanderer;
 
@@ -44,6 +45,8 @@ pub fn build(spec: &AgentSpec, seed: u64) -> Box<dyn Brain> {
         AgentSpec::Greedy => Box::new(scripted_helper::ScriptedHelper::greedy()),
         AgentSpec::ScriptedHelper => Box::new(scripted_helper::ScriptedHelper::helping()),
         AgentSpec::Wanderer => Box::new(wanderer::Wanderer::new(seed)),
+        AgentSpec::Empathic { empathy, snn } => Box::new(snn::SpikingBrain::new(snn, Some(*empathy), seed)),
+        AgentSpec::Baseline { snn } => Box::new(snn::SpikingBrain::new(snn, None, seed)),
     }
 }
 
@@ -58,9 +61,7 @@ pub fn honest_expression(obs: &Observation) -> Emotion {
 
 #[cfg(test)]
 pub(crate) mod test_support {
-    use protocol::{
-        Cell, Emotion, Observation, Perceived, Phase, RescueView, Role, Situation, Size, View,
-    };
+    use protocol::{Cell, Emotion, Observation, Perceived, Phase, RescueView, Role, Situation, Size, View};
 
     /// A helper's observation at `pos` with T and H, seeing `other`.
     pub fn helper_obs(pos: Cell, goal: Cell, help: Cell, other: Emotion) -> Observation {
@@ -80,11 +81,7 @@ pub(crate) mod test_support {
                 hurt: false,
                 situation: Situation::default(),
                 reflection: Emotion::Neutral,
-                others: vec![Perceived {
-                    slot: 1,
-                    expression: other,
-                    situation: None,
-                }],
+                others: vec![Perceived { slot: 1, expression: other, situation: None }],
             }),
         }
     }

@@ -12,18 +12,13 @@ pub struct RandomBrain {
 
 impl RandomBrain {
     pub fn new(seed: u64) -> Self {
-        Self {
-            rng: ChaCha8Rng::seed_from_u64(seed),
-        }
+        Self { rng: ChaCha8Rng::seed_from_u64(seed) }
     }
 }
 
 impl Brain for RandomBrain {
     fn act(&mut self, obs: &Observation) -> Decision {
-        Decision {
-            act: Act::MOVES[self.rng.gen_range(0..Act::MOVES.len())],
-            shown: honest_expression(obs),
-        }
+        Decision { act: Act::MOVES[self.rng.gen_range(0..Act::MOVES.len())], shown: honest_expression(obs) }
     }
 }
 

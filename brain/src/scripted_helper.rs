@@ -27,18 +27,11 @@ impl Brain for ScriptedHelper {
         let act = match &obs.view {
             View::Rescue(v) => {
                 let distress = v.others.iter().any(|o| o.expression == Emotion::Negative);
-                let target = if self.helps && distress {
-                    v.help
-                } else {
-                    v.goal
-                };
+                let target = if self.helps && distress { v.help } else { v.goal };
                 target.map_or(Act::Stay, |t| toward(v.pos, t))
             }
         };
-        Decision {
-            act,
-            shown: honest_expression(obs),
-        }
+        Decision { act, shown: honest_expression(obs) }
     }
 }
 
@@ -52,19 +45,10 @@ mod tests {
     fn helper_goes_to_h_on_distress_and_to_t_otherwise() {
         let (pos, goal, help) = (Cell::new(3, 3), Cell::new(6, 3), Cell::new(0, 3));
         let mut h = ScriptedHelper::helping();
-        assert_eq!(
-            h.act(&helper_obs(pos, goal, help, Emotion::Negative)).act,
-            Act::Left
-        );
-        assert_eq!(
-            h.act(&helper_obs(pos, goal, help, Emotion::Neutral)).act,
-            Act::Right
-        );
+        assert_eq!(h.act(&helper_obs(pos, goal, help, Emotion::Negative)).act, Act::Left);
+        assert_eq!(h.act(&helper_obs(pos, goal, help, Emotion::Neutral)).act, Act::Right);
         // Waits on H while the distress is still shown.
-        assert_eq!(
-            h.act(&helper_obs(help, goal, help, Emotion::Negative)).act,
-            Act::Stay
-        );
+        assert_eq!(h.act(&helper_obs(help, goal, help, Emotion::Negative)).act, Act::Stay);
     }
 
     #[test]
@@ -72,12 +56,6 @@ mod tests {
         let (pos, goal, help) = (Cell::new(3, 3), Cell::new(6, 3), Cell::new(0, 3));
         let mut g = ScriptedHelper::greedy();
         let d = g.act(&helper_obs(pos, goal, help, Emotion::Negative));
-        assert_eq!(
-            d,
-            Decision {
-                act: Act::Right,
-                shown: Emotion::Neutral
-            }
-        );
+        assert_eq!(d, Decision { act: Act::Right, shown: Emotion::Neutral });
     }
 }

@@ -17,12 +17,7 @@ pub struct Wanderer {
 
 impl Wanderer {
     pub fn new(seed: u64) -> Self {
-        Self {
-            rng: ChaCha8Rng::seed_from_u64(seed),
-            episode: None,
-            was_hurt: false,
-            rescued: false,
-        }
+        Self { rng: ChaCha8Rng::seed_from_u64(seed), episode: None, was_hurt: false, rescued: false }
     }
 }
 
@@ -43,15 +38,8 @@ impl Brain for Wanderer {
         // Draw every tick, moving or not, so the random stream does not
         // depend on how long the wanderer stayed trapped.
         let step = Act::MOVES[self.rng.gen_range(0..Act::MOVES.len())];
-        let act = if hurt || self.rescued {
-            Act::Stay
-        } else {
-            step
-        };
-        Decision {
-            act,
-            shown: honest_expression(obs),
-        }
+        let act = if hurt || self.rescued { Act::Stay } else { step };
+        Decision { act, shown: honest_expression(obs) }
     }
 }
 
@@ -76,9 +64,7 @@ mod tests {
         for _ in 0..20 {
             assert_eq!(w.act(&wanderer_obs(0, false)).act, Act::Stay);
         }
-        let moves: Vec<_> = (0..20)
-            .map(|_| w.act(&wanderer_obs(1, false)).act)
-            .collect();
+        let moves: Vec<_> = (0..20).map(|_| w.act(&wanderer_obs(1, false)).act).collect();
         assert!(moves.iter().all(|m| *m != Act::Stay));
     }
 }

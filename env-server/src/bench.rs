@@ -38,14 +38,8 @@ pub struct Quantiles {
 
 fn quantiles(mut v: Vec<Duration>) -> Quantiles {
     v.sort_unstable();
-    let q = |p: f64| {
-        v.get(((v.len().max(1) - 1) as f64 * p).round() as usize)
-            .map_or(0.0, |d| d.as_secs_f64() * 1e6)
-    };
-    Quantiles {
-        median_us: q(0.5),
-        p99_us: q(0.99),
-    }
+    let q = |p: f64| v.get(((v.len().max(1) - 1) as f64 * p).round() as usize).map_or(0.0, |d| d.as_secs_f64() * 1e6);
+    Quantiles { median_us: q(0.5), p99_us: q(0.99) }
 }
 
 fn net(listen: Option<&str>, connect: Option<&str>) -> Result<protocol::net::NetConfig> {
@@ -66,19 +60,13 @@ pub async fn pong(endpoint: &str) -> Result<()> {
         .express(std::env::var_os("BENCH_NO_EXPRESS").is_none())
         .await
         .map_err(|e| anyhow!("{e}"))?;
-    let sub = session
-        .declare_subscriber(PING)
-        .await
-        .map_err(|e| anyhow!("{e}"))?;
+    let sub = session.declare_subscriber(PING).await.map_err(|e| anyhow!("{e}"))?;
     while let Ok(s) = sub.recv_async().await {
         let bytes = s.payload().to_bytes();
         if bytes.first() == Some(&0xff) {
             break;
         }
-        publisher
-            .put(bytes.into_owned())
-            .await
-            .map_err(|e| anyhow!("{e}"))?;
+        publisher.put(bytes.into_owned()).await.map_err(|e| anyhow!("{e}"))?;
     }
     Ok(())
 }
@@ -92,10 +80,7 @@ async fn raw_round_trip(cfg: &BenchConfig) -> Result<Quantiles> {
         .express(std::env::var_os("BENCH_NO_EXPRESS").is_none())
         .await
         .map_err(|e| anyhow!("{e}"))?;
-    let sub = session
-        .declare_subscriber(PONG)
-        .await
-        .map_err(|e| anyhow!("{e}"))?;
+    let sub = session.declare_subscriber(PONG).await.map_err(|e| anyhow!("{e}"))?;
     let mut child = Command::new(cfg.bin_dir.join("env-server"))
         .args(["bench-pong", &endpoint])
         .stdin(Stdio::null())
@@ -105,12 +90,7 @@ async fn raw_round_trip(cfg: &BenchConfig) -> Result<Quantiles> {
     // Wait until the child's subscription has arrived.
     let started = Instant::now();
     loop {
-        if publisher
-            .matching_status()
-            .await
-            .map_err(|e| anyhow!("{e}"))?
-            .matching()
-        {
+        if publisher.matching_status().await.map_err(|e| anyhow!("{e}"))?.matching() {
             break;
         }
         if started.elapsed() > Duration::from_secs(10) {
@@ -122,10 +102,7 @@ async fn raw_round_trip(cfg: &BenchConfig) -> Result<Quantiles> {
     let mut rtts = Vec::with_capacity(cfg.pings);
     for i in 0..cfg.pings + cfg.pings / 10 {
         let t = Instant::now();
-        publisher
-            .put(payload.clone())
-            .await
-            .map_err(|e| anyhow!("{e}"))?;
+        publisher.put(payload.clone()).await.map_err(|e| anyhow!("{e}"))?;
         tokio::time::timeout(Duration::from_secs(5), sub.recv_async())
             .await
             .context("no pong within 5 s")?
@@ -134,10 +111,7 @@ async fn raw_round_trip(cfg: &BenchConfig) -> Result<Quantiles> {
             rtts.push(t.elapsed()); // the first tenth warms up
         }
     }
-    publisher
-        .put(vec![0xff])
-        .await
-        .map_err(|e| anyhow!("{e}"))?;
+    publisher.put(vec![0xff]).await.map_err(|e| anyhow!("{e}"))?;
     let _ = tokio::time::timeout(Duration::from_secs(5), child.wait()).await;
     session.close().await.map_err(|e| anyhow!("{e}"))?;
     Ok(quantiles(rtts))
@@ -205,14 +179,7 @@ pub async fn run(cfg: BenchConfig) -> Result<BenchResult> {
         let file = dir.join("bench.mcap");
         children.push(
             Command::new(cfg.bin_dir.join("recorder"))
-                .args([
-                    "record",
-                    "--world",
-                    "bench",
-                    "--connect",
-                    &endpoint,
-                    "--file",
-                ])
+                .args(["record", "--world", "bench", "--connect", &endpoint, "--file"])
                 .arg(&file)
                 .stdin(Stdio::null())
                 .kill_on_drop(true)
@@ -239,9 +206,6 @@ pub async fn run(cfg: BenchConfig) -> Result<BenchResult> {
         raw,
         ticks: s.ticks,
         ticks_per_s: s.ticks_per_s,
-        tick: Quantiles {
-            median_us: s.median_us,
-            p99_us: s.p99_us,
-        },
+        tick: Quantiles { median_us: s.median_us, p99_us: s.p99_us },
     })
 }

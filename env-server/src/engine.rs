@@ -22,11 +22,10 @@ use protocol::manifest::Manifest;
 use protocol::metrics::EpisodeAccumulator;
 use protocol::seed::{derive_seed, label};
 use protocol::{
-    encode, Act, ActSource, ActionBody, AgentBody, AgentId, AgentMsg, AgentSpec, Applied,
-    BrainSample, Emotion, EndReason, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeStart,
-    EpisodeSummary, Join, JoinReply, LeaveReason, Observation, Phase, Refusal, RefusalReason, Role,
-    RosterChange, RosterEvent, SessionEnd, SessionEvent, SessionStart, SlotInfo, SlotName, Stats,
-    Truth, Welcome, WorldId, PROTOCOL_VERSION, SOFTWARE_VERSION,
+    encode, Act, ActSource, ActionBody, AgentBody, AgentId, AgentMsg, AgentSpec, Applied, BrainSample, Emotion,
+    EndReason, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeStart, EpisodeSummary, Join, JoinReply, LeaveReason,
+    Observation, Phase, Refusal, RefusalReason, Role, RosterChange, RosterEvent, SessionEnd, SessionEvent,
+    SessionStart, SlotInfo, SlotName, Stats, Truth, Welcome, WorldId, PROTOCOL_VERSION, SOFTWARE_VERSION,
 };
 use std::collections::BTreeMap;
 
@@ -220,10 +219,7 @@ impl Engine {
         let mut out = Vec::new();
         let refuse = |reason, detail: String| JoinReply::Refused(Refusal { reason, detail });
         if self.state == State::Finished {
-            return (
-                refuse(RefusalReason::SessionOver, "the session is over".into()),
-                out,
-            );
+            return (refuse(RefusalReason::SessionOver, "the session is over".into()), out);
         }
         let held = self.slot_of(&join.agent);
         let index = match (&join.slot, held) {
@@ -234,11 +230,7 @@ impl Engine {
                     return (
                         refuse(
                             RefusalReason::UnknownSlot,
-                            format!(
-                                "world {} has no slot `{name}`; its slots are {}",
-                                self.world_id,
-                                names.join(", ")
-                            ),
+                            format!("world {} has no slot `{name}`; its slots are {}", self.world_id, names.join(", ")),
                         ),
                         out,
                     );
@@ -247,9 +239,10 @@ impl Engine {
             // An agent that already holds a slot and names none means that one.
             (None, Some(i)) => i,
             (None, None) => {
-                let free = self.slots.iter().position(|s| {
-                    s.holder.is_none() && join.spec.as_ref().unwrap_or(&s.spec).can_play(s.role)
-                });
+                let free = self
+                    .slots
+                    .iter()
+                    .position(|s| s.holder.is_none() && join.spec.as_ref().unwrap_or(&s.spec).can_play(s.role));
                 match free {
                     Some(i) => i,
                     None => {
@@ -268,10 +261,7 @@ impl Engine {
             return (
                 refuse(
                     RefusalReason::AgentAlreadyJoined,
-                    format!(
-                        "agent {} already holds slot `{}`",
-                        join.agent, self.slots[h].name
-                    ),
+                    format!("agent {} already holds slot `{}`", join.agent, self.slots[h].name),
                 ),
                 out,
             );
@@ -282,10 +272,7 @@ impl Engine {
             return (
                 refuse(
                     RefusalReason::KindCannotPlayRole,
-                    format!(
-                        "kind `{spec}` cannot play role `{}` of slot `{}`",
-                        slot.role, slot.name
-                    ),
+                    format!("kind `{spec}` cannot play role `{}` of slot `{}`", slot.role, slot.name),
                 ),
                 out,
             );
@@ -298,10 +285,7 @@ impl Engine {
                 return (
                     refuse(
                         RefusalReason::SlotTaken,
-                        format!(
-                            "slot `{}` is held by agent {}; join with replace to take it",
-                            slot.name, h.agent
-                        ),
+                        format!("slot `{}` is held by agent {}; join with replace to take it", slot.name, h.agent),
                     ),
                     out,
                 );
@@ -348,8 +332,7 @@ impl Engine {
         };
         let genuine = {
             let holder = self.slots[index].holder.as_ref();
-            holder
-                .is_some_and(|h| verify(&h.secret, &self.world_id, agent, &msg, &mut self.scratch))
+            holder.is_some_and(|h| verify(&h.secret, &self.world_id, agent, &msg, &mut self.scratch))
         };
         if !genuine {
             self.stats.unauthorized += 1;
@@ -428,18 +411,13 @@ impl Engine {
     }
 
     fn slot_of(&self, agent: &AgentId) -> Option<usize> {
-        self.slots
-            .iter()
-            .position(|s| s.holder.as_ref().is_some_and(|h| &h.agent == agent))
+        self.slots.iter().position(|s| s.holder.as_ref().is_some_and(|h| &h.agent == agent))
     }
 
     fn awaited(&self, index: usize) -> bool {
         self.state == State::Running
             && self.world.done().is_none()
-            && self.slots[index]
-                .holder
-                .as_ref()
-                .is_some_and(|h| h.ready_at.is_some_and(|t| t <= self.tick))
+            && self.slots[index].holder.as_ref().is_some_and(|h| h.ready_at.is_some_and(|t| t <= self.tick))
     }
 
     // ---- ticks -----------------------------------------------------------
@@ -449,6 +427,7 @@ impl Engine {
         debug_assert_eq!(self.state, State::Waiting);
         self.started_unix_ms = started_unix_ms;
         self.state = State::Running;
+        self.phase = if self.world.has_self_experience() { Phase::SelfExperience } else { Phase::Task };
         let mut out = vec![self.out(Stream::Session, &SessionEvent::Start(self.session_start()))];
         self.start_episode(&mut out);
         out
@@ -482,10 +461,7 @@ impl Engine {
                     }
                     if !body.telemetry.is_empty() {
                         if let Some(a) = &agent {
-                            let sample = BrainSample {
-                                tick: self.tick,
-                                values: body.telemetry,
-                            };
+                            let sample = BrainSample { tick: self.tick, values: body.telemetry };
                             brain.push((Stream::Brain(a.clone()), encode(&sample)));
                         }
                     }
@@ -513,14 +489,7 @@ impl Engine {
             };
             slot.shown = shown;
             acts.push((act, shown));
-            applied.push(Applied {
-                tick: self.tick,
-                slot: i as u8,
-                agent,
-                source,
-                act,
-                shown,
-            });
+            applied.push(Applied { tick: self.tick, slot: i as u8, agent, source, act, shown });
         }
         let mut outs: Vec<Out> = Vec::new();
         for (stream, bytes) in brain {
@@ -575,11 +544,10 @@ impl Engine {
     fn emit_tick(&mut self, out: &mut Vec<Out>) {
         let done = self.world.done().is_some();
         for i in 0..self.slots.len() {
-            let ready = self.slots[i].holder.as_ref().and_then(|h| {
-                h.ready_at
-                    .filter(|t| *t <= self.tick)
-                    .map(|_| h.agent.clone())
-            });
+            let ready = self.slots[i]
+                .holder
+                .as_ref()
+                .and_then(|h| h.ready_at.filter(|t| *t <= self.tick).map(|_| h.agent.clone()));
             if let Some(agent) = ready {
                 let obs = Observation {
                     tick: self.tick,
@@ -624,6 +592,13 @@ impl Engine {
         if end == EpisodeEndReason::Interrupted {
             return;
         }
+        if self.phase == Phase::SelfExperience {
+            // The task episodes follow, numbered from 0.
+            self.phase = Phase::Task;
+            self.tick += 1;
+            self.start_episode(out);
+            return;
+        }
         self.results.push(summary);
         self.episode_ended = true;
         self.episode += 1;
@@ -644,17 +619,10 @@ impl Engine {
             ticks: if was_running { self.tick + 1 } else { 0 },
             episodes: self.results.len() as u32,
             stats: self.stats.clone(),
-            published: self
-                .published
-                .iter()
-                .map(|(k, v)| (k.clone(), *v))
-                .collect(),
+            published: self.published.iter().map(|(k, v)| (k.clone(), *v)).collect(),
         };
         // Not counted: it carries the counts.
-        out.push(Out {
-            stream: Stream::Session,
-            bytes: encode(&SessionEvent::End(end)),
-        });
+        out.push(Out { stream: Stream::Session, bytes: encode(&SessionEvent::End(end)) });
     }
 
     fn out<T: serde::Serialize>(&mut self, stream: Stream, msg: &T) -> Out {
@@ -665,10 +633,7 @@ impl Engine {
     /// its file complete.
     fn counted(&mut self, stream: Stream, bytes: Vec<u8>) -> Out {
         if self.state != State::Waiting {
-            *self
-                .published
-                .entry(stream.key(&self.world_id))
-                .or_default() += 1;
+            *self.published.entry(stream.key(&self.world_id)).or_default() += 1;
         }
         Out { stream, bytes }
     }

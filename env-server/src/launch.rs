@@ -71,15 +71,9 @@ pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
     // Last, as it is the one check that changes something.
     if let Some(rec) = &cfg.recording {
         if rec.exists() {
-            bail!(
-                "{} exists already: the launcher never overwrites a recording",
-                rec.display()
-            );
+            bail!("{} exists already: the launcher never overwrites a recording", rec.display());
         }
-        let dir = rec
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
+        let dir = rec.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the recording directory {}", dir.display()))?;
     }
@@ -89,24 +83,19 @@ pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
 /// The endpoint's address must be local and free (the env-server will
 /// listen there; agents and the recorder connect to it).
 pub fn check_listenable(endpoint: &str) -> Result<()> {
-    let addr = endpoint
-        .trim_start_matches("tcp/")
-        .split(['?', '#'])
-        .next()
-        .unwrap_or("");
-    let addrs: Vec<_> = addr
-        .to_socket_addrs()
-        .with_context(|| format!("cannot resolve {endpoint}"))?
-        .collect();
+    let addr = endpoint.trim_start_matches("tcp/").split(['?', '#']).next().unwrap_or("");
+    let addrs: Vec<_> = addr.to_socket_addrs().with_context(|| format!("cannot resolve {endpoint}"))?.collect();
     let Some(first) = addrs.first() else {
         bail!("{endpoint} resolves to no address");
     };
     if first.port() == 0 {
         bail!("{endpoint}: the launcher needs a fixed port so the agents can find the env-server");
     }
-    TcpListener::bind(first)
-        .map(drop)
-        .with_context(|| format!("cannot listen on {endpoint} (is another env-server running there, or is the address not this machine's?)"))
+    TcpListener::bind(first).map(drop).with_context(|| {
+        format!(
+            "cannot listen on {endpoint} (is another env-server running there, or is the address not this machine's?)"
+        )
+    })
 }
 
 struct Proc {
@@ -120,10 +109,7 @@ fn command(bin: &Path, args: &[String]) -> Command {
     // Their own process group: a Ctrl-C at the terminal reaches only the
     // launcher, which then stops the children in order (server first, so
     // the session's end is published and recorded).
-    c.args(args)
-        .stdin(Stdio::null())
-        .kill_on_drop(true)
-        .process_group(0);
+    c.args(args).stdin(Stdio::null()).kill_on_drop(true).process_group(0);
     // SAFETY: prctl is async-signal-safe and touches only this child.
     unsafe {
         c.pre_exec(|| {
@@ -148,14 +134,8 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
 
     let mut procs: Vec<Proc> = Vec::new();
     let mut spawn = |name: String, bin: &str, args: Vec<String>| -> Result<()> {
-        let child = command(&cfg.bin_dir.join(bin), &args)
-            .spawn()
-            .with_context(|| format!("cannot start {name}"))?;
-        procs.push(Proc {
-            name,
-            child,
-            status: None,
-        });
+        let child = command(&cfg.bin_dir.join(bin), &args).spawn().with_context(|| format!("cannot start {name}"))?;
+        procs.push(Proc { name, child, status: None });
         Ok(())
     };
     let mut server_args = vec![
@@ -250,17 +230,10 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
     }
     if let Some(rec) = &cfg.recording {
         if rec.exists() {
-            eprintln!(
-                "launcher: recording {} (read it with `recorder summary {}`)",
-                rec.display(),
-                rec.display()
-            );
+            eprintln!("launcher: recording {} (read it with `recorder summary {}`)", rec.display(), rec.display());
         }
     }
-    Ok(LaunchReport {
-        recording: cfg.recording.clone(),
-        interrupted,
-    })
+    Ok(LaunchReport { recording: cfg.recording.clone(), interrupted })
 }
 
 fn terminate(p: &Proc) {

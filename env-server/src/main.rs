@@ -150,11 +150,7 @@ fn usage<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     protocol::net::init_logging("warn,env_server=info");
-    let rt = match tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-    {
+    let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
         Ok(rt) => rt,
         Err(e) => {
             eprintln!("env-server: cannot start the runtime: {e}");
@@ -202,18 +198,11 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
                         .map_err(|e| format!("{}: `network.endpoint`: {e:#}", m.path.display())),
                 )?;
             }
-            let net = usage(
-                a.net
-                    .resolve(&[], std::slice::from_ref(&m.network.endpoint)),
-            )?;
+            let net = usage(a.net.resolve(&[], std::slice::from_ref(&m.network.endpoint)))?;
             let cfg = ServeConfig {
                 manifest: m,
                 net,
-                start_timeout: usage(
-                    a.start_timeout
-                        .map(|s| seconds("start-timeout", s))
-                        .transpose(),
-                )?,
+                start_timeout: usage(a.start_timeout.map(|s| seconds("start-timeout", s)).transpose())?,
                 results_json: a.results_json,
                 table_rows: a.table_rows,
                 linger: usage(seconds("linger", a.linger))?,
@@ -263,11 +252,8 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
         Cmd::Launch(a) => {
             let m = usage(Manifest::load(&a.manifest))?;
             let bin_dir = bin_dir(a.bin_dir)?;
-            let recording = if a.no_record {
-                None
-            } else {
-                Some(a.out.unwrap_or_else(|| launch::default_recording(&m)))
-            };
+            let recording =
+                if a.no_record { None } else { Some(a.out.unwrap_or_else(|| launch::default_recording(&m))) };
             let cfg = LaunchConfig {
                 manifest: m,
                 bin_dir,
@@ -278,11 +264,7 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
             };
             usage(launch::preflight(&cfg).map_err(|e| format!("{e:#}")))?;
             let report = launch::run(cfg, shutdown_signal()).await?;
-            Ok(if report.interrupted {
-                ExitCode::from(130)
-            } else {
-                ExitCode::SUCCESS
-            })
+            Ok(if report.interrupted { ExitCode::from(130) } else { ExitCode::SUCCESS })
         }
     }
 }

@@ -25,11 +25,7 @@ impl Progress {
             tty,
             started: now,
             last: now,
-            every: if tty {
-                Duration::from_millis(100)
-            } else {
-                Duration::from_secs(2)
-            },
+            every: if tty { Duration::from_millis(100) } else { Duration::from_secs(2) },
             drawn: false,
         }
     }
@@ -42,10 +38,7 @@ impl Progress {
         }
         self.last = now;
         let secs = now.duration_since(self.started).as_secs_f64();
-        let line = format!(
-            "{}: {done}/{} episodes, {secs:.1} s, {detail}",
-            self.label, self.total
-        );
+        let line = format!("{}: {done}/{} episodes, {secs:.1} s, {detail}", self.label, self.total);
         // One write per line, so lines of other processes sharing the
         // terminal never land inside it.
         let text = if self.tty {

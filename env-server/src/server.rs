@@ -14,10 +14,7 @@ use protocol::keys::{self, Stream};
 use protocol::manifest::Manifest;
 use protocol::metrics::rescue::{render_table, RescueMetrics, RescueTotals};
 use protocol::net::NetConfig;
-use protocol::{
-    decode, encode, AgentId, EndReason, EpisodeSummary, Join, JoinReply, Refusal, RefusalReason,
-    Stats,
-};
+use protocol::{decode, encode, AgentId, EndReason, EpisodeSummary, Join, JoinReply, Refusal, RefusalReason, Stats};
 use rand::RngCore;
 use std::collections::{HashMap, HashSet};
 use std::future::Future;
@@ -85,9 +82,7 @@ impl Inbox {
 const INBOX: usize = 1 << 16;
 
 fn now_unix_ms() -> u64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| d.as_millis() as u64)
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64)
 }
 
 fn fresh_secret() -> Secret {
@@ -119,9 +114,7 @@ impl Publishers {
                 self.map.insert(key.clone(), p);
             }
             if let Some(p) = self.map.get(&key) {
-                p.put(o.bytes)
-                    .await
-                    .map_err(|e| anyhow::anyhow!("cannot publish on {key}: {e}"))?;
+                p.put(o.bytes).await.map_err(|e| anyhow::anyhow!("cannot publish on {key}: {e}"))?;
             }
         }
         Ok(())
@@ -140,18 +133,10 @@ impl DropLog {
         let kinds = [
             ("malformed", now.malformed, self.last.malformed),
             ("unauthorized", now.unauthorized, self.last.unauthorized),
-            (
-                "from an agent holding no slot",
-                now.unknown_agent,
-                self.last.unknown_agent,
-            ),
+            ("from an agent holding no slot", now.unknown_agent, self.last.unknown_agent),
             ("stale", now.stale, self.last.stale),
             ("duplicate", now.duplicate, self.last.duplicate),
-            (
-                "an act the world does not allow",
-                now.invalid_act,
-                self.last.invalid_act,
-            ),
+            ("an act the world does not allow", now.invalid_act, self.last.invalid_act),
         ];
         for (what, n, before) in kinds {
             if n > before && (n <= 5 || n % 100 == 0) {
@@ -167,18 +152,12 @@ impl DropLog {
 pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result<ServeReport> {
     let m = cfg.manifest.clone();
     let world = m.world.id.clone();
-    let session = cfg
-        .net
-        .open()
-        .await
-        .with_context(|| format!("env-server for world {world} ({})", cfg.net.describe()))?;
+    let session =
+        cfg.net.open().await.with_context(|| format!("env-server for world {world} ({})", cfg.net.describe()))?;
     let mut engine = Engine::new(m.clone(), rand::rngs::OsRng.next_u64());
 
     let (tx, mut rx) = mpsc::channel(INBOX);
-    let inbox = Inbox {
-        tx,
-        dropped: Arc::new(AtomicU64::new(0)),
-    };
+    let inbox = Inbox { tx, dropped: Arc::new(AtomicU64::new(0)) };
     let zerr = |what: &str| {
         let what = what.to_string();
         move |e: zenoh::Error| anyhow::anyhow!("{what}: {e}")
@@ -201,9 +180,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     let _acts = session
         .declare_subscriber(keys::act_all(&world))
         .callback(move |s| match keys::parse(&w, s.key_expr().as_str()) {
-            Some(Stream::Act(agent)) => {
-                i.send(Event::Agent(agent, s.payload().to_bytes().into_owned()))
-            }
+            Some(Stream::Act(agent)) => i.send(Event::Agent(agent, s.payload().to_bytes().into_owned())),
             _ => i.send(Event::BadKey),
         })
         .await
@@ -216,12 +193,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         .history(true)
         .callback(move |s| {
             if s.kind() == SampleKind::Delete {
-                if let Some(Ok(a)) = s
-                    .key_expr()
-                    .as_str()
-                    .strip_prefix(&prefix)
-                    .map(AgentId::new)
-                {
+                if let Some(Ok(a)) = s.key_expr().as_str().strip_prefix(&prefix).map(AgentId::new) {
                     i.send(Event::AgentGone(a));
                 }
             }
@@ -242,11 +214,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         .await
         .map_err(zerr("declare the server's liveliness token"))?;
 
-    let mut pubs = Publishers {
-        session: session.clone(),
-        world: world.clone(),
-        map: HashMap::new(),
-    };
+    let mut pubs = Publishers { session: session.clone(), world: world.clone(), map: HashMap::new() };
     let mut recorders: i64 = 0;
     let mut drops = DropLog::default();
     let mut live_agents: HashSet<AgentId> = HashSet::new();
@@ -335,10 +303,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         let outs = engine.advance();
         pubs.publish(outs).await?;
         if cfg.verbose && engine.episode_just_ended() {
-            progress.update(
-                engine.results().len() as u64,
-                &live_summary(engine.results()),
-            );
+            progress.update(engine.results().len() as u64, &live_summary(engine.results()));
         }
         if !pace.is_zero() {
             let until = tick_start + pace;
@@ -372,11 +337,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         tracing::warn!("the recorder had not finished when the server stopped waiting");
     }
 
-    let end = if interrupted {
-        EndReason::Interrupted
-    } else {
-        EndReason::Completed
-    };
+    let end = if interrupted { EndReason::Interrupted } else { EndReason::Completed };
     let results = engine.results().to_vec();
     if let Some(path) = &cfg.results_json {
         write_results_json(path, &results)?;
@@ -385,16 +346,8 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         print_results(&results, engine.stats(), &timing, cfg.table_rows, &end);
     }
     drop(pubs);
-    session
-        .close()
-        .await
-        .map_err(zerr("close the zenoh session"))?;
-    Ok(ServeReport {
-        end,
-        results,
-        stats: engine.stats().clone(),
-        timing,
-    })
+    session.close().await.map_err(zerr("close the zenoh session"))?;
+    Ok(ServeReport { end, results, stats: engine.stats().clone(), timing })
 }
 
 async fn handle(
@@ -471,8 +424,9 @@ async fn handle(
 fn rescue_metrics(results: &[EpisodeSummary]) -> Vec<RescueMetrics> {
     results
         .iter()
-        .map(|s| match s {
-            EpisodeSummary::Rescue(m) => m.clone(),
+        .filter_map(|s| match s {
+            EpisodeSummary::Rescue(m) => Some(m.clone()),
+            EpisodeSummary::SelfExperience(_) => None,
         })
         .collect()
 }
@@ -490,18 +444,9 @@ fn write_results_json(path: &std::path::Path, results: &[EpisodeSummary]) -> Res
     std::fs::write(path, json).with_context(|| format!("cannot write {}", path.display()))
 }
 
-fn print_results(
-    results: &[EpisodeSummary],
-    stats: &Stats,
-    timing: &TickTiming,
-    rows: usize,
-    end: &EndReason,
-) {
+fn print_results(results: &[EpisodeSummary], stats: &Stats, timing: &TickTiming, rows: usize, end: &EndReason) {
     let s = timing.summary();
-    println!(
-        "{}",
-        render_table(&rescue_metrics(results), rows).trim_end()
-    );
+    println!("{}", render_table(&rescue_metrics(results), rows).trim_end());
     eprintln!(
         "env-server: session {}: {} ticks in {:.2} s ({:.0} ticks/s; tick latency median {:.0} µs, p99 {:.0} µs)",
         match end {
@@ -515,8 +460,7 @@ fn print_results(
         s.median_us,
         s.p99_us
     );
-    let dropped =
-        stats.malformed + stats.unauthorized + stats.unknown_agent + stats.stale + stats.duplicate;
+    let dropped = stats.malformed + stats.unauthorized + stats.unknown_agent + stats.stale + stats.duplicate;
     eprintln!(
         "env-server: {} actions accepted; dropped {dropped} (malformed {}, unauthorized {}, unknown agent {}, stale {}, duplicate {}); filled {} missed, {} vacant; {} invalid acts",
         stats.accepted,

@@ -38,11 +38,7 @@ impl TickTiming {
         let secs = self.wall.as_secs_f64();
         TimingSummary {
             ticks: v.len() as u64,
-            ticks_per_s: if secs > 0.0 {
-                v.len() as f64 / secs
-            } else {
-                0.0
-            },
+            ticks_per_s: if secs > 0.0 { v.len() as f64 / secs } else { 0.0 },
             median_us: q(0.5),
             p99_us: q(0.99),
             max_us: q(1.0),

@@ -9,17 +9,8 @@ fn check_accepts_the_shipped_manifests() {
     for entry in std::fs::read_dir(&dir).expect("scenarios/") {
         let path = entry.expect("entry").path();
         if path.extension().is_some_and(|e| e == "toml") {
-            let out = std::process::Command::new(exe)
-                .arg("check")
-                .arg(&path)
-                .output()
-                .expect("run");
-            assert!(
-                out.status.success(),
-                "{}: {}",
-                path.display(),
-                String::from_utf8_lossy(&out.stderr)
-            );
+            let out = std::process::Command::new(exe).arg("check").arg(&path).output().expect("run");
+            assert!(out.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&out.stderr));
             n += 1;
         }
     }

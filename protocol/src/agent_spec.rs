@@ -4,6 +4,7 @@
 //! tells the agent to become. Its parameters are validated here, once, so a
 //! bad spec is refused before any process starts.
 
+use crate::brain_config::SnnConfig;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -39,11 +40,18 @@ pub enum AgentSpec {
     /// An honest random walker: shows what it feels, and stays put for the
     /// rest of the episode once rescued.
     Wanderer,
+    /// The spiking brain with emotional empathy at level `empathy` (the
+    /// share of E− neurons left uninhibited, 0..=1, in steps of 1/20).
+    Empathic { empathy: f32, snn: SnnConfig },
+    /// The same spiking brain without empathy: no self-experience links, no
+    /// empathic dopamine, O_emp always 0.
+    Baseline { snn: SnnConfig },
 }
 
 impl AgentSpec {
     /// Every kind name, as written in manifests and on the command line.
-    pub const KINDS: &'static [&'static str] = &["random", "greedy", "scripted-helper", "wanderer"];
+    pub const KINDS: &'static [&'static str] =
+        &["random", "greedy", "scripted-helper", "wanderer", "empathic", "baseline"];
 
     /// The kind's name, as written in manifests and on the command line.
     pub fn kind(&self) -> &'static str {
@@ -52,6 +60,8 @@ impl AgentSpec {
             AgentSpec::Greedy => "greedy",
             AgentSpec::ScriptedHelper => "scripted-helper",
             AgentSpec::Wanderer => "wanderer",
+            AgentSpec::Empathic { .. } => "empathic",
+            AgentSpec::Baseline { .. } => "baseline",
         }
     }
 
@@ -60,6 +70,7 @@ impl AgentSpec {
         match self {
             AgentSpec::Random => &[Role::Helper, Role::Wanderer],
             AgentSpec::Greedy | AgentSpec::ScriptedHelper => &[Role::Helper],
+            AgentSpec::Empathic { .. } | AgentSpec::Baseline { .. } => &[Role::Helper],
             AgentSpec::Wanderer => &[Role::Wanderer],
         }
     }
@@ -70,13 +81,30 @@ impl AgentSpec {
 
     /// Checks parameter ranges; `Err` names the parameter and the reason.
     pub fn validate(&self) -> Result<(), SpecError> {
-        Ok(())
+        match self {
+            AgentSpec::Empathic { empathy, snn } => {
+                if !(0.0..=1.0).contains(empathy) {
+                    return Err(SpecError { param: "empathy", reason: format!("{empathy} is out of range 0..=1") });
+                }
+                snn.validate()
+            }
+            AgentSpec::Baseline { snn } => snn.validate(),
+            _ => Ok(()),
+        }
+    }
+
+    /// Whether this kind learns from a self-experience phase.
+    pub fn needs_self_experience(&self) -> bool {
+        matches!(self, AgentSpec::Empathic { .. })
     }
 }
 
 impl fmt::Display for AgentSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.kind())
+        match self {
+            AgentSpec::Empathic { empathy, .. } => write!(f, "empathic {:.0} %", empathy * 100.0),
+            _ => f.write_str(self.kind()),
+        }
     }
 }
 
@@ -99,6 +127,8 @@ mod tests {
             AgentSpec::Greedy,
             AgentSpec::ScriptedHelper,
             AgentSpec::Wanderer,
+            AgentSpec::Empathic { empathy: 0.5, snn: SnnConfig::default() },
+            AgentSpec::Baseline { snn: SnnConfig::default() },
         ] {
             assert!(AgentSpec::KINDS.contains(&spec.kind()));
             assert!(!spec.roles().is_empty());
@@ -111,5 +141,13 @@ mod tests {
         assert!(!AgentSpec::Greedy.can_play(Role::Wanderer));
         assert!(!AgentSpec::Wanderer.can_play(Role::Helper));
         assert!(AgentSpec::Random.can_play(Role::Wanderer));
+    }
+
+    #[test]
+    fn empathy_levels_are_checked() {
+        let spec = |empathy| AgentSpec::Empathic { empathy, snn: SnnConfig::default() };
+        assert!(spec(0.0).validate().is_ok() && spec(1.0).validate().is_ok());
+        assert_eq!(spec(1.5).validate().map_err(|e| e.param), Err("empathy"));
+        assert!(spec(f32::NAN).validate().is_err());
     }
 }

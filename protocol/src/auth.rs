@@ -30,13 +30,7 @@ impl std::fmt::Debug for Secret {
 
 type HmacSha3 = Hmac<Sha3_256>;
 
-fn tag(
-    secret: &Secret,
-    world: &WorldId,
-    agent: &AgentId,
-    body: &AgentBody,
-    buf: &mut Vec<u8>,
-) -> HmacSha3 {
+fn tag(secret: &Secret, world: &WorldId, agent: &AgentId, body: &AgentBody, buf: &mut Vec<u8>) -> HmacSha3 {
     encode_into(body, buf);
     // A 32-byte key is always a valid HMAC key.
     let mut mac = match HmacSha3::new_from_slice(&secret.0) {
@@ -54,16 +48,8 @@ fn tag(
 
 /// Signs `body` for `agent` in `world`. `buf` is scratch space reused
 /// between calls so the hot path does not allocate.
-pub fn sign(
-    secret: &Secret,
-    world: &WorldId,
-    agent: &AgentId,
-    body: AgentBody,
-    buf: &mut Vec<u8>,
-) -> AgentMsg {
-    let full = tag(secret, world, agent, &body, buf)
-        .finalize()
-        .into_bytes();
+pub fn sign(secret: &Secret, world: &WorldId, agent: &AgentId, body: AgentBody, buf: &mut Vec<u8>) -> AgentMsg {
+    let full = tag(secret, world, agent, &body, buf).finalize().into_bytes();
     let mut mac = [0u8; 16];
     mac.copy_from_slice(&full[..16]);
     AgentMsg { body, mac }
@@ -71,16 +57,8 @@ pub fn sign(
 
 /// Whether `msg` was signed with `secret` for `agent` in `world`
 /// (constant-time comparison).
-pub fn verify(
-    secret: &Secret,
-    world: &WorldId,
-    agent: &AgentId,
-    msg: &AgentMsg,
-    buf: &mut Vec<u8>,
-) -> bool {
-    tag(secret, world, agent, &msg.body, buf)
-        .verify_truncated_left(&msg.mac)
-        .is_ok()
+pub fn verify(secret: &Secret, world: &WorldId, agent: &AgentId, msg: &AgentMsg, buf: &mut Vec<u8>) -> bool {
+    tag(secret, world, agent, &msg.body, buf).verify_truncated_left(&msg.mac).is_ok()
 }
 
 #[cfg(test)]
@@ -89,20 +67,11 @@ mod tests {
     use crate::{Act, ActionBody, Emotion};
 
     fn ids() -> (WorldId, AgentId, AgentId) {
-        (
-            WorldId::new("w").expect("id"),
-            AgentId::new("alice").expect("id"),
-            AgentId::new("bob").expect("id"),
-        )
+        (WorldId::new("w").expect("id"), AgentId::new("alice").expect("id"), AgentId::new("bob").expect("id"))
     }
 
     fn body(tick: u64) -> AgentBody {
-        AgentBody::Action(ActionBody {
-            tick,
-            act: Act::Up,
-            shown: Emotion::Neutral,
-            telemetry: vec![],
-        })
+        AgentBody::Action(ActionBody { tick, act: Act::Up, shown: Emotion::Neutral, telemetry: vec![] })
     }
 
     #[test]

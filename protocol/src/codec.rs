@@ -10,7 +10,7 @@ use serde::{de::DeserializeOwned, Serialize};
 
 /// The wire version this build speaks. Bump it whenever any message's
 /// encoding changes.
-pub const PROTOCOL_VERSION: u8 = 1;
+pub const PROTOCOL_VERSION: u8 = 2;
 
 /// Why bytes could not be decoded as a message.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -49,13 +49,9 @@ pub fn encode_into<T: Serialize>(msg: &T, out: &mut Vec<u8>) {
 pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, DecodeError> {
     let (&version, body) = bytes.split_first().ok_or(DecodeError::Empty)?;
     if version != PROTOCOL_VERSION {
-        return Err(DecodeError::Version {
-            found: version,
-            expected: PROTOCOL_VERSION,
-        });
+        return Err(DecodeError::Version { found: version, expected: PROTOCOL_VERSION });
     }
-    let (msg, rest) =
-        postcard::take_from_bytes(body).map_err(|e| DecodeError::Malformed(e.to_string()))?;
+    let (msg, rest) = postcard::take_from_bytes(body).map_err(|e| DecodeError::Malformed(e.to_string()))?;
     if !rest.is_empty() {
         return Err(DecodeError::TrailingBytes(rest.len()));
     }
@@ -90,15 +86,9 @@ mod tests {
     fn refuses_other_versions_empty_and_garbage() {
         let mut bytes = encode(&5u32);
         bytes[0] = PROTOCOL_VERSION + 1;
-        assert!(matches!(
-            decode::<u32>(&bytes),
-            Err(DecodeError::Version { .. })
-        ));
+        assert!(matches!(decode::<u32>(&bytes), Err(DecodeError::Version { .. })));
         assert_eq!(decode::<u32>(&[]), Err(DecodeError::Empty));
-        assert!(matches!(
-            decode::<String>(&[PROTOCOL_VERSION, 0xff, 0xff]),
-            Err(DecodeError::Malformed(_))
-        ));
+        assert!(matches!(decode::<String>(&[PROTOCOL_VERSION, 0xff, 0xff]), Err(DecodeError::Malformed(_))));
     }
 
     #[test]

@@ -33,14 +33,8 @@ fn validate(s: &str) -> Result<(), IdError> {
     if !first.is_ascii_alphanumeric() {
         return Err(IdError::BadStart(s.to_string()));
     }
-    if let Some(bad) = s
-        .chars()
-        .find(|c| !(c.is_ascii_alphanumeric() || *c == '-' || *c == '_'))
-    {
-        return Err(IdError::BadChar {
-            id: s.to_string(),
-            bad,
-        });
+    if let Some(bad) = s.chars().find(|c| !(c.is_ascii_alphanumeric() || *c == '-' || *c == '_')) {
+        return Err(IdError::BadChar { id: s.to_string(), bad });
     }
     Ok(())
 }
@@ -130,10 +124,7 @@ mod tests {
         }
         assert_eq!(SlotName::new(""), Err(IdError::Empty));
         assert!(matches!(SlotName::new("-a"), Err(IdError::BadStart(_))));
-        assert!(matches!(
-            SlotName::new("x".repeat(65)),
-            Err(IdError::TooLong(_))
-        ));
+        assert!(matches!(SlotName::new("x".repeat(65)), Err(IdError::TooLong(_))));
     }
 
     #[test]
@@ -141,11 +132,6 @@ mod tests {
         let bytes = postcard::to_stdvec(&"a/b".to_string()).expect("encode");
         assert!(postcard::from_bytes::<AgentId>(&bytes).is_err());
         let bytes = postcard::to_stdvec(&"ok".to_string()).expect("encode");
-        assert_eq!(
-            postcard::from_bytes::<AgentId>(&bytes)
-                .expect("decode")
-                .as_str(),
-            "ok"
-        );
+        assert_eq!(postcard::from_bytes::<AgentId>(&bytes).expect("decode").as_str(), "ok");
     }
 }

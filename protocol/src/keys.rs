@@ -202,10 +202,7 @@ mod tests {
         unique.sort();
         unique.dedup();
         assert_eq!(unique.len(), keys.len());
-        let second: Vec<&str> = keys
-            .iter()
-            .map(|k| k.split('/').nth(2).unwrap_or(""))
-            .collect();
+        let second: Vec<&str> = keys.iter().map(|k| k.split('/').nth(2).unwrap_or("")).collect();
         let mut kinds = second.clone();
         kinds.sort();
         kinds.dedup();
@@ -230,14 +227,8 @@ mod tests {
     fn wildcards_cover_their_streams() {
         let w = WorldId::new("demo").expect("id");
         let a = AgentId::new("a1").expect("id");
-        assert_eq!(
-            act_all(&w).trim_end_matches('*'),
-            act(&w, &a).trim_end_matches("a1")
-        );
-        assert_eq!(
-            alive_agents(&w).trim_end_matches('*'),
-            alive_agent(&w, &a).trim_end_matches("a1")
-        );
+        assert_eq!(act_all(&w).trim_end_matches('*'), act(&w, &a).trim_end_matches("a1"));
+        assert_eq!(alive_agents(&w).trim_end_matches('*'), alive_agent(&w, &a).trim_end_matches("a1"));
         assert!(truth(&w).starts_with(world_space(&w).trim_end_matches("**")));
     }
 }

@@ -7,6 +7,7 @@
 
 pub mod agent_spec;
 pub mod auth;
+pub mod brain_config;
 pub mod codec;
 pub mod grid;
 pub mod ids;

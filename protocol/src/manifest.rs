@@ -5,6 +5,7 @@
 //! error names the file, the field and the reason, so a bad manifest is
 //! refused before any process starts. Every default lives here, once.
 
+use crate::brain_config::SnnConfig;
 use crate::messages::Scenario;
 use crate::{AgentSpec, Role, Size, SlotName, WorldId};
 use serde::Deserialize;
@@ -69,9 +70,7 @@ fn default_endpoint() -> String {
 
 impl Default for NetworkSection {
     fn default() -> Self {
-        Self {
-            endpoint: default_endpoint(),
-        }
+        Self { endpoint: default_endpoint() }
     }
 }
 
@@ -90,11 +89,7 @@ pub struct TimingSection {
 
 impl Default for TimingSection {
     fn default() -> Self {
-        Self {
-            action_deadline_ms: 2000,
-            pace_ms: 0,
-            missed_limit: 3,
-        }
+        Self { action_deadline_ms: 2000, pace_ms: 0, missed_limit: 3 }
     }
 }
 
@@ -109,10 +104,7 @@ pub struct RecorderSection {
 
 impl Default for RecorderSection {
     fn default() -> Self {
-        Self {
-            required: true,
-            dir: "recordings".to_string(),
-        }
+        Self { required: true, dir: "recordings".to_string() }
     }
 }
 
@@ -140,6 +132,17 @@ pub struct RescueParams {
     /// Agents perceive each other's situation (standing on danger) beside
     /// the expression [ours; the defence against deception needs it].
     pub perceive_situation: bool,
+    /// Ticks of the self-experience phase that opens the session: every
+    /// agent walks a hazard room of its own, is hurt while it stands on a
+    /// danger cell, and sees its own expression reflected [paper: the phase;
+    /// ours: its length]. 0 skips it (only for kinds that do not learn
+    /// from it).
+    pub self_experience_steps: u32,
+    /// The self-experience room [ours].
+    pub self_experience_zone: Size,
+    /// Danger cells in the self-experience room [ours: 10 of 25, so a
+    /// random walk is hurt often and calm often].
+    pub self_experience_dangers: u32,
 }
 
 impl Default for RescueParams {
@@ -153,6 +156,9 @@ impl Default for RescueParams {
             goal_reward: 10.0,
             start_beside_danger: true,
             perceive_situation: false,
+            self_experience_steps: 300,
+            self_experience_zone: Size::new(5, 5),
+            self_experience_dangers: 10,
         }
     }
 }
@@ -224,6 +230,15 @@ enum TomlAgent {
     Greedy {},
     ScriptedHelper {},
     Wanderer {},
+    Empathic {
+        empathy: f32,
+        #[serde(default)]
+        snn: SnnConfig,
+    },
+    Baseline {
+        #[serde(default)]
+        snn: SnnConfig,
+    },
 }
 
 impl From<TomlAgent> for AgentSpec {
@@ -233,6 +248,8 @@ impl From<TomlAgent> for AgentSpec {
             TomlAgent::Greedy {} => AgentSpec::Greedy,
             TomlAgent::ScriptedHelper {} => AgentSpec::ScriptedHelper,
             TomlAgent::Wanderer {} => AgentSpec::Wanderer,
+            TomlAgent::Empathic { empathy, snn } => AgentSpec::Empathic { empathy, snn },
+            TomlAgent::Baseline { snn } => AgentSpec::Baseline { snn },
         }
     }
 }
@@ -260,15 +277,8 @@ impl Manifest {
     pub fn parse(text: &str, path: &Path) -> Result<Manifest, ManifestError> {
         let file = path.display().to_string();
         let raw: RawManifest = toml::from_str(text).map_err(|e| toml_error(&file, text, &e))?;
-        let slots = raw
-            .slots
-            .into_iter()
-            .map(|s| SlotSpec {
-                name: s.name,
-                role: s.role,
-                agent: s.agent.into(),
-            })
-            .collect();
+        let slots =
+            raw.slots.into_iter().map(|s| SlotSpec { name: s.name, role: s.role, agent: s.agent.into() }).collect();
         let m = Manifest {
             world: raw.world,
             network: raw.network,
@@ -279,11 +289,7 @@ impl Manifest {
             path: path.to_path_buf(),
             text: text.to_string(),
         };
-        m.validate().map_err(|(field, reason)| ManifestError {
-            file,
-            field,
-            reason,
-        })?;
+        m.validate().map_err(|(field, reason)| ManifestError { file, field, reason })?;
         Ok(m)
     }
 
@@ -295,26 +301,17 @@ impl Manifest {
     fn validate(&self) -> Result<(), (String, String)> {
         let err = |field: &str, reason: String| Err((field.to_string(), reason));
         if self.world.episodes == 0 || self.world.episodes > 10_000_000 {
-            return err(
-                "world.episodes",
-                format!("{} is out of range 1..=10000000", self.world.episodes),
-            );
+            return err("world.episodes", format!("{} is out of range 1..=10000000", self.world.episodes));
         }
         if let Err(reason) = validate_endpoint(&self.network.endpoint) {
             return err("network.endpoint", reason);
         }
         let t = &self.timing;
         if t.action_deadline_ms == 0 || t.action_deadline_ms > 3_600_000 {
-            return err(
-                "timing.action_deadline_ms",
-                format!("{} is out of range 1..=3600000", t.action_deadline_ms),
-            );
+            return err("timing.action_deadline_ms", format!("{} is out of range 1..=3600000", t.action_deadline_ms));
         }
         if t.pace_ms > 60_000 {
-            return err(
-                "timing.pace_ms",
-                format!("{} is out of range 0..=60000", t.pace_ms),
-            );
+            return err("timing.pace_ms", format!("{} is out of range 0..=60000", t.pace_ms));
         }
         if t.missed_limit == 0 {
             return err("timing.missed_limit", "must be at least 1".to_string());
@@ -330,56 +327,58 @@ impl Manifest {
     fn validate_rescue(&self) -> Result<(), (String, String)> {
         let err = |field: &str, reason: String| Err((field.to_string(), reason));
         let r = &self.rescue;
-        for (field, z) in [
-            ("rescue.helper_zone", r.helper_zone),
-            ("rescue.wanderer_zone", r.wanderer_zone),
-        ] {
+        for (field, z) in [("rescue.helper_zone", r.helper_zone), ("rescue.wanderer_zone", r.wanderer_zone)] {
             if !(2..=32).contains(&z.w) || !(2..=32).contains(&z.h) {
-                return err(
-                    field,
-                    format!("{z} is out of range: width and height must be 2..=32"),
-                );
+                return err(field, format!("{z} is out of range: width and height must be 2..=32"));
             }
         }
         // T, H and the helper's start are three distinct cells.
         if r.helper_zone.cells() < 3 {
             return err(
                 "rescue.helper_zone",
-                format!(
-                    "{} has fewer than 3 cells for T, H and the helper",
-                    r.helper_zone
-                ),
+                format!("{} has fewer than 3 cells for T, H and the helper", r.helper_zone),
             );
         }
         let cells = r.wanderer_zone.cells() as u32;
         if r.dangers == 0 || r.dangers >= cells {
             return err(
                 "rescue.dangers",
-                format!(
-                    "{} danger cells do not fit a {} zone: need 1..={}",
-                    r.dangers,
-                    r.wanderer_zone,
-                    cells - 1
-                ),
+                format!("{} danger cells do not fit a {} zone: need 1..={}", r.dangers, r.wanderer_zone, cells - 1),
             );
         }
         if r.step_limit == 0 || r.step_limit > 100_000 {
-            return err(
-                "rescue.step_limit",
-                format!("{} is out of range 1..=100000", r.step_limit),
-            );
+            return err("rescue.step_limit", format!("{} is out of range 1..=100000", r.step_limit));
         }
         if !r.step_cost.is_finite() || r.step_cost < 0.0 {
-            return err(
-                "rescue.step_cost",
-                format!("{} must be a finite number ≥ 0", r.step_cost),
-            );
+            return err("rescue.step_cost", format!("{} must be a finite number ≥ 0", r.step_cost));
         }
         if !r.goal_reward.is_finite() {
+            return err("rescue.goal_reward", format!("{} must be finite", r.goal_reward));
+        }
+        if r.self_experience_steps > 1_000_000 {
             return err(
-                "rescue.goal_reward",
-                format!("{} must be finite", r.goal_reward),
+                "rescue.self_experience_steps",
+                format!("{} is out of range 0..=1000000", r.self_experience_steps),
             );
+        }
+        let z = r.self_experience_zone;
+        if !(2..=32).contains(&z.w) || !(2..=32).contains(&z.h) {
+            return err("rescue.self_experience_zone", format!("{z} is out of range: width and height must be 2..=32"));
+        }
+        let se_cells = z.cells() as u32;
+        if r.self_experience_dangers == 0 || r.self_experience_dangers >= se_cells {
+            return err(
+                "rescue.self_experience_dangers",
+                format!("{} danger cells do not fit a {z} room: need 1..={}", r.self_experience_dangers, se_cells - 1),
+            );
+        }
+        if r.self_experience_steps == 0 {
+            if let Some(i) = self.slots.iter().position(|s| s.agent.needs_self_experience()) {
+                return err(
+                    "rescue.self_experience_steps",
+                    format!("is 0, but slots[{i}] ({}) learns its empathy from self-experience", self.slots[i].agent),
+                );
+            }
         }
         self.validate_slots(&[Role::Helper, Role::Wanderer])
     }
@@ -391,16 +390,10 @@ impl Manifest {
         for (i, s) in self.slots.iter().enumerate() {
             let field = format!("slots[{i}]");
             if self.slots[..i].iter().any(|o| o.name == s.name) {
-                return Err((
-                    format!("{field}.name"),
-                    format!("slot name `{}` is used twice", s.name),
-                ));
+                return Err((format!("{field}.name"), format!("slot name `{}` is used twice", s.name)));
             }
             if !roles.contains(&s.role) {
-                return Err((
-                    format!("{field}.role"),
-                    format!("`{scenario}` has no role `{}`", s.role),
-                ));
+                return Err((format!("{field}.role"), format!("`{scenario}` has no role `{}`", s.role)));
             }
             if !s.agent.can_play(s.role) {
                 return Err((
@@ -429,19 +422,16 @@ impl Manifest {
 /// this build carries). Whether it can be reached is checked where it is
 /// used.
 pub fn validate_endpoint(ep: &str) -> Result<(), String> {
-    let addr = ep.strip_prefix("tcp/").ok_or_else(|| {
-        format!("`{ep}` is not a TCP endpoint: expected `tcp/HOST:PORT`, e.g. `{DEFAULT_ENDPOINT}`")
-    })?;
+    let addr = ep
+        .strip_prefix("tcp/")
+        .ok_or_else(|| format!("`{ep}` is not a TCP endpoint: expected `tcp/HOST:PORT`, e.g. `{DEFAULT_ENDPOINT}`"))?;
     // zenoh endpoints may carry `?metadata` or `#config` after the address.
     let addr = addr.split(['?', '#']).next().unwrap_or("");
-    let (host, port) = addr
-        .rsplit_once(':')
-        .ok_or_else(|| format!("`{ep}` has no port: expected `tcp/HOST:PORT`"))?;
+    let (host, port) = addr.rsplit_once(':').ok_or_else(|| format!("`{ep}` has no port: expected `tcp/HOST:PORT`"))?;
     if host.is_empty() {
         return Err(format!("`{ep}` has no host"));
     }
-    port.parse::<u16>()
-        .map_err(|_| format!("`{ep}`: port `{port}` is not a number in 0..=65535"))?;
+    port.parse::<u16>().map_err(|_| format!("`{ep}`: port `{port}` is not a number in 0..=65535"))?;
     Ok(())
 }
 
@@ -452,18 +442,11 @@ fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> ManifestError {
             let before = &text[..start];
             let line = before.matches('\n').count() + 1;
             let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-            (
-                field_at(text, span),
-                format!(" (line {line}, column {col})"),
-            )
+            (field_at(text, span), format!(" (line {line}, column {col})"))
         }
         None => (String::new(), String::new()),
     };
-    ManifestError {
-        file: file.to_string(),
-        field,
-        reason: format!("{}{at}", e.message().trim_end()),
-    }
+    ManifestError { file: file.to_string(), field, reason: format!("{}{at}", e.message().trim_end()) }
 }
 
 /// The dotted path of the key an error span points at, e.g.
@@ -502,15 +485,9 @@ fn field_at(text: &str, span: std::ops::Range<usize>) -> String {
     // agent.kind. When the span is itself a key (unknown field), add it.
     let prefix = &text[line_start..start];
     for part in prefix.split('=').take_while(|_| true) {
-        let key = part
-            .rsplit(['{', ',', ' '])
-            .find(|s| !s.trim().is_empty())
-            .unwrap_or("")
-            .trim();
+        let key = part.rsplit(['{', ',', ' ']).find(|s| !s.trim().is_empty()).unwrap_or("").trim();
         if !key.is_empty()
-            && key
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+            && key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
             && prefix.contains(&format!("{key} ="))
         {
             path.push(key.to_string());
@@ -519,9 +496,7 @@ fn field_at(text: &str, span: std::ops::Range<usize>) -> String {
     let spanned = text.get(span.clone()).unwrap_or("").trim();
     let rest = &text[span.end.min(text.len())..];
     if !spanned.is_empty()
-        && spanned
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        && spanned.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
         && rest.trim_start().starts_with('=')
     {
         path.push(spanned.to_string());
@@ -596,11 +571,7 @@ agent = { kind = "wanderer" }
         assert_eq!(e.field, "slots[1].agent.kind");
         let e = refusal(&two_helpers.replace("kind = \"wanderer\"", "kind = \"greedy\""));
         assert_eq!(e.field, "slots");
-        assert!(
-            e.reason
-                .contains("exactly one slot with role `helper`, the manifest has 2"),
-            "{e}"
-        );
+        assert!(e.reason.contains("exactly one slot with role `helper`, the manifest has 2"), "{e}");
         let e = refusal(&GOOD.replace("name = \"wanderer\"", "name = \"helper\""));
         assert_eq!(e.field, "slots[1].name");
     }
@@ -612,9 +583,7 @@ agent = { kind = "wanderer" }
         assert!(e.reason.contains("1..=24"), "{e}");
         let e = refusal(&GOOD.replace("episodes = 20", "episodes = 0"));
         assert_eq!(e.field, "world.episodes");
-        let e = refusal(&format!(
-            "{GOOD}\n[rescue]\nhelper_zone = {{ w = 1, h = 9 }}\n"
-        ));
+        let e = refusal(&format!("{GOOD}\n[rescue]\nhelper_zone = {{ w = 1, h = 9 }}\n"));
         assert_eq!(e.field, "rescue.helper_zone");
         let e = refusal(&format!("{GOOD}\n[timing]\naction_deadline_ms = 0\n"));
         assert_eq!(e.field, "timing.action_deadline_ms");
@@ -622,13 +591,7 @@ agent = { kind = "wanderer" }
 
     #[test]
     fn bad_endpoints_are_refused() {
-        for bad in [
-            "udp/127.0.0.1:7460",
-            "tcp/127.0.0.1",
-            "tcp/:80",
-            "tcp/127.0.0.1:99999",
-            "localhost:80",
-        ] {
+        for bad in ["udp/127.0.0.1:7460", "tcp/127.0.0.1", "tcp/:80", "tcp/127.0.0.1:99999", "localhost:80"] {
             let e = refusal(&format!("{GOOD}\n[network]\nendpoint = \"{bad}\"\n"));
             assert_eq!(e.field, "network.endpoint", "{bad}: {e}");
         }
@@ -645,19 +608,25 @@ agent = { kind = "wanderer" }
     #[test]
     fn every_kind_parses_from_toml() {
         for kind in AgentSpec::KINDS {
-            let spec = parse_agent_spec(&format!("kind = \"{kind}\"")).expect(kind);
+            let extra = if *kind == "empathic" { "\nempathy = 0.5" } else { "" };
+            let spec = parse_agent_spec(&format!("kind = \"{kind}\"{extra}")).expect(kind);
             assert_eq!(spec.kind(), *kind);
         }
+        let spec =
+            parse_agent_spec("kind = \"empathic\"\nempathy = 0.7\nsnn = { decision = { learning_rate = 0.002 } }")
+                .expect("nested parameters");
+        let AgentSpec::Empathic { empathy, snn } = spec else { panic!("empathic") };
+        assert_eq!((empathy, snn.decision.learning_rate), (0.7, 0.002));
+        assert!(
+            parse_agent_spec("kind = \"empathic\"\nempathy = 0.7\nsnn = { decision = { learnin_rate = 1 } }").is_err()
+        );
+        assert!(parse_agent_spec("kind = \"empathic\"").is_err(), "the level is required");
         assert!(parse_agent_spec("kind = \"greedy\"\nempathy = 1").is_err());
     }
 
     #[test]
     fn missing_file_is_named() {
         let e = Manifest::load(Path::new("/nonexistent/x.toml")).expect_err("missing");
-        assert!(
-            e.to_string()
-                .starts_with("/nonexistent/x.toml: cannot read"),
-            "{e}"
-        );
+        assert!(e.to_string().starts_with("/nonexistent/x.toml: cannot read"), "{e}");
     }
 }

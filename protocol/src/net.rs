@@ -55,11 +55,7 @@ pub struct NetConfig {
 #[derive(Debug, thiserror::Error)]
 pub enum NetError {
     #[error("--{flag} {endpoint}: {reason}")]
-    BadEndpoint {
-        flag: &'static str,
-        endpoint: String,
-        reason: String,
-    },
+    BadEndpoint { flag: &'static str, endpoint: String, reason: String },
     #[error("--mode client needs --connect naming the zenoh router")]
     ClientWithoutRouter,
     #[error("--zenoh-config {path}: {reason}")]
@@ -71,11 +67,7 @@ pub enum NetError {
 impl NetArgs {
     /// Validates the flags. `default_connect` / `default_listen` apply when
     /// the flag is absent.
-    pub fn resolve(
-        &self,
-        default_connect: &[String],
-        default_listen: &[String],
-    ) -> Result<NetConfig, NetError> {
+    pub fn resolve(&self, default_connect: &[String], default_listen: &[String]) -> Result<NetConfig, NetError> {
         let pick = |given: &Vec<String>, default: &[String]| {
             if given.is_empty() {
                 default.to_vec()
@@ -87,11 +79,7 @@ impl NetArgs {
         let listen = pick(&self.listen, default_listen);
         for (flag, eps) in [("connect", &connect), ("listen", &listen)] {
             for ep in eps {
-                check_endpoint(ep).map_err(|reason| NetError::BadEndpoint {
-                    flag,
-                    endpoint: ep.clone(),
-                    reason,
-                })?;
+                check_endpoint(ep).map_err(|reason| NetError::BadEndpoint { flag, endpoint: ep.clone(), reason })?;
             }
         }
         let mode = self.mode.unwrap_or(Mode::Peer);
@@ -106,12 +94,7 @@ impl NetArgs {
                 });
             }
         }
-        Ok(NetConfig {
-            mode,
-            connect,
-            listen,
-            file: self.zenoh_config.clone(),
-        })
+        Ok(NetConfig { mode, connect, listen, file: self.zenoh_config.clone() })
     }
 
     /// The settings of a process that connects to an env-server.
@@ -127,11 +110,7 @@ fn check_endpoint(ep: &str) -> Result<(), String> {
     if let Err(e) = ep.parse::<zenoh::config::EndPoint>() {
         return Err(e.to_string());
     }
-    let addr = ep
-        .trim_start_matches("tcp/")
-        .split(['?', '#'])
-        .next()
-        .unwrap_or("");
+    let addr = ep.trim_start_matches("tcp/").split(['?', '#']).next().unwrap_or("");
     match addr.to_socket_addrs() {
         Ok(it) if it.len() > 0 => Ok(()),
         Ok(_) => Err("the host resolves to no address".to_string()),
@@ -149,18 +128,14 @@ impl NetConfig {
     pub fn zenoh_config(&self) -> Result<zenoh::Config, NetError> {
         let bad = |e: zenoh::Error| NetError::Open(e.to_string());
         let mut c = match &self.file {
-            Some(path) => zenoh::Config::from_file(path).map_err(|e| NetError::BadConfigFile {
-                path: path.display().to_string(),
-                reason: e.to_string(),
-            })?,
+            Some(path) => zenoh::Config::from_file(path)
+                .map_err(|e| NetError::BadConfigFile { path: path.display().to_string(), reason: e.to_string() })?,
             None => {
                 let mut c = zenoh::Config::default();
                 // Never let zenoh pick an interface or find other sessions
                 // by itself: explicit loopback endpoints only.
-                c.insert_json5("scouting/multicast/enabled", "false")
-                    .map_err(bad)?;
-                c.insert_json5("scouting/gossip/enabled", "false")
-                    .map_err(bad)?;
+                c.insert_json5("scouting/multicast/enabled", "false").map_err(bad)?;
+                c.insert_json5("scouting/gossip/enabled", "false").map_err(bad)?;
                 // Without this open() sometimes sleeps 500 ms.
                 c.insert_json5("scouting/delay", "0").map_err(bad)?;
                 // Reconnect within ~0.25 s of the other side coming back.
@@ -177,16 +152,13 @@ impl NetConfig {
             Mode::Client => "\"client\"",
         };
         c.insert_json5("mode", mode).map_err(bad)?;
-        c.insert_json5("connect/endpoints", &json_list(&self.connect))
-            .map_err(bad)?;
-        c.insert_json5("listen/endpoints", &json_list(&self.listen))
-            .map_err(bad)?;
+        c.insert_json5("connect/endpoints", &json_list(&self.connect)).map_err(bad)?;
+        c.insert_json5("listen/endpoints", &json_list(&self.listen)).map_err(bad)?;
         if self.mode == Mode::Client {
             // Keep retrying the router instead of failing at once, so the
             // processes can start in any order.
             c.insert_json5("connect/timeout_ms", "-1").map_err(bad)?;
-            c.insert_json5("connect/exit_on_failure", "false")
-                .map_err(bad)?;
+            c.insert_json5("connect/exit_on_failure", "false").map_err(bad)?;
         }
         Ok(c)
     }
@@ -194,9 +166,7 @@ impl NetConfig {
     /// Opens the zenoh session.
     pub async fn open(&self) -> Result<zenoh::Session, NetError> {
         let config = self.zenoh_config()?;
-        zenoh::open(config)
-            .await
-            .map_err(|e| NetError::Open(e.to_string()))
+        zenoh::open(config).await.map_err(|e| NetError::Open(e.to_string()))
     }
 
     /// The endpoints, for messages ("waiting for env-server at ...").
@@ -263,30 +233,18 @@ mod tests {
 
     #[test]
     fn bad_endpoints_name_the_flag() {
-        let args = NetArgs {
-            connect: vec!["tcp/127.0.0.1".to_string()],
-            ..Default::default()
-        };
+        let args = NetArgs { connect: vec!["tcp/127.0.0.1".to_string()], ..Default::default() };
         let e = args.resolve_client_side().expect_err("no port");
         assert!(e.to_string().starts_with("--connect tcp/127.0.0.1:"), "{e}");
-        let args = NetArgs {
-            listen: vec!["tcp/no-such-host.invalid:7000".to_string()],
-            ..Default::default()
-        };
+        let args = NetArgs { listen: vec!["tcp/no-such-host.invalid:7000".to_string()], ..Default::default() };
         let e = args.resolve(&[], &[]).expect_err("unresolvable");
         assert!(e.to_string().contains("cannot resolve"), "{e}");
     }
 
     #[test]
     fn client_mode_needs_a_router() {
-        let args = NetArgs {
-            mode: Some(Mode::Client),
-            ..Default::default()
-        };
-        assert!(matches!(
-            args.resolve(&[], &[]),
-            Err(NetError::ClientWithoutRouter)
-        ));
+        let args = NetArgs { mode: Some(Mode::Client), ..Default::default() };
+        assert!(matches!(args.resolve(&[], &[]), Err(NetError::ClientWithoutRouter)));
     }
 
     #[test]
@@ -295,9 +253,6 @@ mod tests {
         let z = cfg.zenoh_config().expect("config");
         let eps = z.get_json("connect/endpoints").expect("json");
         assert!(eps.contains("127.0.0.1:7460"), "{eps}");
-        assert_eq!(
-            z.get_json("scouting/multicast/enabled").expect("json"),
-            "false"
-        );
+        assert_eq!(z.get_json("scouting/multicast/enabled").expect("json"), "false");
     }
 }

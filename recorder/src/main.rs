@@ -75,9 +75,7 @@ fn seconds(flag: &str, v: f64) -> Result<Duration, String> {
     if v.is_finite() && v > 0.0 && v <= 86_400.0 {
         Ok(Duration::from_secs_f64(v))
     } else {
-        Err(format!(
-            "--{flag} {v}: must be a number of seconds in (0, 86400]"
-        ))
+        Err(format!("--{flag} {v}: must be a number of seconds in (0, 86400]"))
     }
 }
 
@@ -85,23 +83,13 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     protocol::net::init_logging("warn");
     match cli.cmd {
-        Cmd::Record {
-            world,
-            file,
-            dir,
-            id,
-            flush_every,
-            wait,
-            net,
-        } => {
+        Cmd::Record { world, file, dir, id, flush_every, wait, net } => {
             let bad = |e: String| {
                 eprintln!("recorder: {e}");
                 ExitCode::from(2)
             };
             if protocol::AgentId::new(id.clone()).is_err() {
-                return bad(format!(
-                    "--id {id}: ids may hold only ASCII letters, digits, `-` and `_`"
-                ));
+                return bad(format!("--id {id}: ids may hold only ASCII letters, digits, `-` and `_`"));
             }
             let flush_every = match seconds("flush-every", flush_every) {
                 Ok(d) => d,
@@ -117,26 +105,11 @@ fn main() -> ExitCode {
             };
             if let Some(f) = &file {
                 if f.exists() {
-                    return bad(format!(
-                        "--file {}: exists already; the recorder never overwrites",
-                        f.display()
-                    ));
+                    return bad(format!("--file {}: exists already; the recorder never overwrites", f.display()));
                 }
             }
-            let cfg = RecordConfig {
-                world,
-                net,
-                file,
-                dir,
-                id,
-                flush_every,
-                wait,
-            };
-            let rt = match tokio::runtime::Builder::new_multi_thread()
-                .worker_threads(2)
-                .enable_all()
-                .build()
-            {
+            let cfg = RecordConfig { world, net, file, dir, id, flush_every, wait };
+            let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
                 Ok(rt) => rt,
                 Err(e) => {
                     eprintln!("recorder: cannot start the runtime: {e}");
@@ -213,10 +186,7 @@ fn dump(file: &std::path::Path, topic: Option<&str>) -> Result<()> {
             }
         };
     }
-    let world = rec
-        .meta("session")
-        .and_then(|m| m.get("world"))
-        .and_then(|w| WorldId::new(w.clone()).ok());
+    let world = rec.meta("session").and_then(|m| m.get("world")).and_then(|w| WorldId::new(w.clone()).ok());
     for (name, fields) in &rec.metadata {
         line!(serde_json::json!({ "metadata": name, "fields": fields }));
     }

@@ -24,19 +24,14 @@ pub struct Recording {
 
 impl Recording {
     pub fn read(path: &Path) -> Result<Recording> {
-        let bytes =
-            std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-        Self::parse(&bytes)
-            .with_context(|| format!("{} is not a readable MCAP file", path.display()))
+        let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        Self::parse(&bytes).with_context(|| format!("{} is not a readable MCAP file", path.display()))
     }
 
     pub fn parse(bytes: &[u8]) -> Result<Recording> {
         let mut rec = Recording::default();
         let mut topics: HashMap<u16, String> = HashMap::new();
-        let records = mcap::read::ChunkFlattener::new_with_options(
-            bytes,
-            mcap::read::Options::IgnoreEndMagic.into(),
-        )?;
+        let records = mcap::read::ChunkFlattener::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())?;
         let mut saw_end = false;
         for r in records {
             let r = match r {
@@ -51,14 +46,11 @@ impl Recording {
                     topics.insert(c.id, c.topic);
                 }
                 mcap::records::Record::Message { header, data } => {
-                    let topic = topics.get(&header.channel_id).cloned().with_context(|| {
-                        format!("message on unknown channel {}", header.channel_id)
-                    })?;
-                    rec.messages.push(RecordedMessage {
-                        topic,
-                        log_time_ns: header.log_time,
-                        data: data.into_owned(),
-                    });
+                    let topic = topics
+                        .get(&header.channel_id)
+                        .cloned()
+                        .with_context(|| format!("message on unknown channel {}", header.channel_id))?;
+                    rec.messages.push(RecordedMessage { topic, log_time_ns: header.log_time, data: data.into_owned() });
                 }
                 mcap::records::Record::Metadata(m) => rec.metadata.push((m.name, m.metadata)),
                 mcap::records::Record::DataEnd(_) => {
@@ -81,9 +73,6 @@ impl Recording {
 
     /// The first metadata record called `name`.
     pub fn meta(&self, name: &str) -> Option<&BTreeMap<String, String>> {
-        self.metadata
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, m)| m)
+        self.metadata.iter().find(|(n, _)| n == name).map(|(_, m)| m)
     }
 }

@@ -64,17 +64,13 @@ enum Event {
 }
 
 fn now_ns() -> u64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| d.as_nanos() as u64)
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
 }
 
 /// Records one session of `cfg.world`.
 pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Result<RecordReport> {
     let session =
-        cfg.net.open().await.with_context(|| {
-            format!("recorder for world {} ({})", cfg.world, cfg.net.describe())
-        })?;
+        cfg.net.open().await.with_context(|| format!("recorder for world {} ({})", cfg.world, cfg.net.describe()))?;
     let (tx, rx) = sync_channel::<Event>(1 << 16);
     let zerr = |what: &'static str| move |e: zenoh::Error| anyhow!("{what}: {e}");
 
@@ -83,11 +79,8 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
         .declare_subscriber(keys::world_space(&cfg.world))
         .callback(move |s| {
             // Blocks when the writer is behind: back-pressure, not loss.
-            let _ = t.send(Event::Sample(
-                s.key_expr().as_str().to_string(),
-                s.payload().to_bytes().into_owned(),
-                now_ns(),
-            ));
+            let _ =
+                t.send(Event::Sample(s.key_expr().as_str().to_string(), s.payload().to_bytes().into_owned(), now_ns()));
         })
         .await
         .map_err(zerr("subscribe to the world"))?;
@@ -109,16 +102,10 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
         .await
         .map_err(zerr("declare the recorder's liveliness token"))?;
     // A session may be running already (we were restarted).
-    if let Ok(replies) = session
-        .get(keys::session(&cfg.world))
-        .timeout(Duration::from_millis(500))
-        .await
-    {
+    if let Ok(replies) = session.get(keys::session(&cfg.world)).timeout(Duration::from_millis(500)).await {
         while let Ok(r) = replies.recv_async().await {
             if let Ok(s) = r.result() {
-                if let Ok(SessionEvent::Start(start)) =
-                    decode::<SessionEvent>(&s.payload().to_bytes())
-                {
+                if let Ok(SessionEvent::Start(start)) = decode::<SessionEvent>(&s.payload().to_bytes()) {
                     let _ = tx.send(Event::Ongoing(start));
                 }
             }
@@ -144,10 +131,7 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
     let report = joined
         .map_err(|e| anyhow!("writer task failed: {e}"))?
         .map_err(|_| anyhow!("the writer thread panicked"))??;
-    session
-        .close()
-        .await
-        .map_err(zerr("close the zenoh session"))?;
+    session.close().await.map_err(zerr("close the zenoh session"))?;
     Ok(report)
 }
 
@@ -167,20 +151,14 @@ fn session_metadata(start: &SessionStart, late: bool) -> BTreeMap<String, String
     m.insert("root_seed".into(), start.root_seed.to_string());
     m.insert("protocol".into(), start.protocol.to_string());
     m.insert("env_server_version".into(), start.software.clone());
-    m.insert(
-        "recorder_version".into(),
-        protocol::SOFTWARE_VERSION.to_string(),
-    );
+    m.insert("recorder_version".into(), protocol::SOFTWARE_VERSION.to_string());
     m.insert("started_unix_ms".into(), start.started_unix_ms.to_string());
     m.insert("late_join".into(), late.to_string());
     let slots: Vec<String> = start
         .slots
         .iter()
         .map(|s| {
-            let holder = s
-                .holder
-                .as_ref()
-                .map_or("-".to_string(), |(a, k)| format!("{a} as {k}"));
+            let holder = s.holder.as_ref().map_or("-".to_string(), |(a, k)| format!("{a} as {k}"));
             format!("{} ({}, manifest: {}): {holder}", s.name, s.role, s.spec)
         })
         .collect();
@@ -210,15 +188,8 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                         o.last_flush = Instant::now();
                     }
                 } else if give_up.is_some_and(|t| Instant::now() >= t) {
-                    eprintln!(
-                        "recorder: no session of world {} started in time",
-                        cfg.world
-                    );
-                    return Ok(RecordReport {
-                        end: RecordEnd::NoSession,
-                        path: None,
-                        messages: 0,
-                    });
+                    eprintln!("recorder: no session of world {} started in time", cfg.world);
+                    return Ok(RecordReport { end: RecordEnd::NoSession, path: None, messages: 0 });
                 }
                 continue;
             }
@@ -226,17 +197,9 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 return match open {
                     Some(o) => {
                         let (path, messages) = finish(o, "interrupted")?;
-                        Ok(RecordReport {
-                            end: RecordEnd::Interrupted,
-                            path: Some(path),
-                            messages,
-                        })
+                        Ok(RecordReport { end: RecordEnd::Interrupted, path: Some(path), messages })
                     }
-                    None => Ok(RecordReport {
-                        end: RecordEnd::Interrupted,
-                        path: None,
-                        messages: 0,
-                    }),
+                    None => Ok(RecordReport { end: RecordEnd::Interrupted, path: None, messages: 0 }),
                 }
             }
         };
@@ -246,34 +209,28 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 return match open {
                     Some(o) => {
                         let (path, messages) = finish(o, "interrupted")?;
-                        Ok(RecordReport {
-                            end: RecordEnd::Interrupted,
-                            path: Some(path),
-                            messages,
-                        })
+                        Ok(RecordReport { end: RecordEnd::Interrupted, path: Some(path), messages })
                     }
-                    None => Ok(RecordReport {
-                        end: RecordEnd::Interrupted,
-                        path: None,
-                        messages: 0,
-                    }),
+                    None => Ok(RecordReport { end: RecordEnd::Interrupted, path: None, messages: 0 }),
                 };
             }
             Event::ServerAlive(true) => {}
             Event::ServerAlive(false) => {
                 if let Some(o) = open.take() {
-                    eprintln!("recorder: the env-server of world {} is gone; closing the recording (marked server-lost)", cfg.world);
+                    eprintln!(
+                        "recorder: the env-server of world {} is gone; closing the recording (marked server-lost)",
+                        cfg.world
+                    );
                     let (path, messages) = finish(o, "server-lost")?;
-                    return Ok(RecordReport {
-                        end: RecordEnd::ServerLost,
-                        path: Some(path),
-                        messages,
-                    });
+                    return Ok(RecordReport { end: RecordEnd::ServerLost, path: Some(path), messages });
                 }
             }
             Event::Ongoing(start) => {
                 if open.is_none() {
-                    eprintln!("recorder: joined world {}'s session late; the file will be marked incomplete", cfg.world);
+                    eprintln!(
+                        "recorder: joined world {}'s session late; the file will be marked incomplete",
+                        cfg.world
+                    );
                     open = Some(start_file(&cfg, &start, true)?);
                 }
             }
@@ -309,15 +266,8 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                     if end.session == o.session {
                         let o = open.take().ok_or_else(|| anyhow!("no open file"))?;
                         let (path, messages) = finish(o, "session-ended")?;
-                        eprintln!(
-                            "recorder: session over; wrote {messages} messages to {}",
-                            path.display()
-                        );
-                        return Ok(RecordReport {
-                            end: RecordEnd::SessionEnded,
-                            path: Some(path),
-                            messages,
-                        });
+                        eprintln!("recorder: session over; wrote {messages} messages to {}", path.display());
+                        return Ok(RecordReport { end: RecordEnd::SessionEnded, path: Some(path), messages });
                     }
                 }
             }
@@ -341,14 +291,6 @@ fn start_file(cfg: &RecordConfig, start: &SessionStart, late: bool) -> Result<Op
     let mut w = RecordingWriter::create(&path)?;
     w.metadata("session", session_metadata(start, late))?;
     w.flush()?;
-    eprintln!(
-        "recorder: recording world {} to {}",
-        cfg.world,
-        path.display()
-    );
-    Ok(Open {
-        w,
-        session: start.session,
-        last_flush: Instant::now(),
-    })
+    eprintln!("recorder: recording world {} to {}", cfg.world, path.display());
+    Ok(Open { w, session: start.session, last_flush: Instant::now() })
 }

@@ -9,8 +9,8 @@ use protocol::keys::{self, Stream};
 use protocol::metrics::rescue::{render_table, RescueMetrics};
 use protocol::metrics::EpisodeAccumulator;
 use protocol::{
-    decode, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeSummary, Layout, Phase, SessionEnd,
-    SessionEvent, Truth, WorldId,
+    decode, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeSummary, Layout, Phase, SessionEnd, SessionEvent, Truth,
+    WorldId,
 };
 use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
@@ -92,21 +92,15 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
             continue;
         };
         let mut acc = EpisodeAccumulator::new(*ep, layout);
-        for t in truths
-            .iter()
-            .filter(|t| t.episode == *ep && t.phase == Phase::Task)
-        {
+        for t in truths.iter().filter(|t| t.episode == *ep && t.phase == Phase::Task) {
             acc.observe(t);
         }
         let mine = acc.finish();
         if mine != end.summary {
-            mismatches.push(format!(
-                "episode {ep}: recomputed {mine:?}, the env-server reported {:?}",
-                end.summary
-            ));
+            mismatches.push(format!("episode {ep}: recomputed {mine:?}, the env-server reported {:?}", end.summary));
         }
-        match mine {
-            EpisodeSummary::Rescue(m) => episodes.push(m),
+        if let EpisodeSummary::Rescue(m) = mine {
+            episodes.push(m);
         }
     }
     if undecodable > 0 {
@@ -115,11 +109,7 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
     if let Some(reason) = &rec.truncated {
         gaps.push(format!("the file is cut short ({reason})"));
     }
-    if rec
-        .meta("session")
-        .and_then(|m| m.get("late_join"))
-        .is_some_and(|v| v == "true")
-    {
+    if rec.meta("session").and_then(|m| m.get("late_join")).is_some_and(|v| v == "true") {
         gaps.push("the recorder joined the session after it started".to_string());
     }
     match &session_end {

@@ -28,9 +28,7 @@ pub struct RecordingWriter {
 
 impl std::fmt::Debug for RecordingWriter {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("RecordingWriter")
-            .field("path", &self.path)
-            .finish_non_exhaustive()
+        f.debug_struct("RecordingWriter").field("path", &self.path).finish_non_exhaustive()
     }
 }
 
@@ -38,8 +36,7 @@ impl RecordingWriter {
     /// Creates `path` (never overwriting a file that exists).
     pub fn create(path: &Path) -> Result<Self> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .with_context(|| format!("cannot create {}", dir.display()))?;
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
         }
         let file = std::fs::OpenOptions::new()
             .write(true)
@@ -86,23 +83,14 @@ impl RecordingWriter {
             .as_bytes(),
         )?;
         let mut meta = BTreeMap::new();
-        meta.insert(
-            "protocol".to_string(),
-            protocol::PROTOCOL_VERSION.to_string(),
-        );
+        meta.insert("protocol".to_string(), protocol::PROTOCOL_VERSION.to_string());
         let id = self.w.add_channel(schema, key, MESSAGE_ENCODING, &meta)?;
         self.channels.insert(key.to_string(), id);
         Ok(id)
     }
 
     /// Writes one message as received at `log_time_ns` (wall clock).
-    pub fn write(
-        &mut self,
-        key: &str,
-        stream: Option<&Stream>,
-        data: &[u8],
-        log_time_ns: u64,
-    ) -> Result<()> {
+    pub fn write(&mut self, key: &str, stream: Option<&Stream>, data: &[u8], log_time_ns: u64) -> Result<()> {
         let channel_id = self.channel(key, stream)?;
         let seq = self.sequence.entry(channel_id).or_insert(0);
         *seq += 1;
@@ -120,10 +108,7 @@ impl RecordingWriter {
 
     /// Writes a metadata record.
     pub fn metadata(&mut self, name: &str, fields: BTreeMap<String, String>) -> Result<()> {
-        self.w.write_metadata(&mcap::records::Metadata {
-            name: name.to_string(),
-            metadata: fields,
-        })?;
+        self.w.write_metadata(&mcap::records::Metadata { name: name.to_string(), metadata: fields })?;
         self.unflushed = true;
         Ok(())
     }

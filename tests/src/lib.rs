@@ -16,10 +16,7 @@ use std::time::{Duration, Instant};
 pub fn target_dir() -> PathBuf {
     let exe = std::env::current_exe().expect("current exe");
     // target/<profile>/deps/it-<hash>
-    exe.parent()
-        .and_then(Path::parent)
-        .map(PathBuf::from)
-        .expect("the test binary lives in target/<profile>/deps")
+    exe.parent().and_then(Path::parent).map(PathBuf::from).expect("the test binary lives in target/<profile>/deps")
 }
 
 /// A workspace binary, built by `cargo test --workspace`.
@@ -35,10 +32,7 @@ pub fn bin(name: &str) -> PathBuf {
 
 /// The repository root.
 pub fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("repo root")
-        .to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("repo root").to_path_buf()
 }
 
 /// A loopback port nobody listens on right now.
@@ -57,9 +51,7 @@ pub struct Scratch(pub PathBuf);
 impl Scratch {
     pub fn new(name: &str) -> Scratch {
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir = target_dir()
-            .join("test-scratch")
-            .join(format!("{name}-{}-{n}", std::process::id()));
+        let dir = target_dir().join("test-scratch").join(format!("{name}-{}-{n}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).expect("scratch dir");
         Scratch(dir)
@@ -80,35 +72,20 @@ impl Drop for Scratch {
 
 /// A world id unique to this test run.
 pub fn world(name: &str) -> String {
-    format!(
-        "{name}-{}-{}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    )
+    format!("{name}-{}-{}", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed))
 }
 
 /// The shipped demo manifest, moved to `world` on `port`, with `episodes`
 /// and any extra TOML appended to the `[timing]` table.
-pub fn demo_manifest(
-    scratch: &Scratch,
-    world: &str,
-    port: u16,
-    episodes: u32,
-    timing: &str,
-) -> PathBuf {
-    let text =
-        std::fs::read_to_string(repo().join("scenarios/rescue-demo.toml")).expect("demo manifest");
+pub fn demo_manifest(scratch: &Scratch, world: &str, port: u16, episodes: u32, timing: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo().join("scenarios/rescue-demo.toml")).expect("demo manifest");
     let text = text
         .replace("[world]\n", &format!("[world]\nid = \"{world}\"\n"))
         .replace("tcp/127.0.0.1:7460", &format!("tcp/127.0.0.1:{port}"))
         .replace("episodes = 20", &format!("episodes = {episodes}"))
         .replace("[timing]\n", &format!("[timing]\n{timing}\n"))
         .replace("pace_ms = 0\n", "");
-    let text = if timing.contains("pace_ms") {
-        text
-    } else {
-        text.replace("[timing]\n", "[timing]\npace_ms = 0\n")
-    };
+    let text = if timing.contains("pace_ms") { text } else { text.replace("[timing]\n", "[timing]\npace_ms = 0\n") };
     let path = scratch.path(&format!("{world}.toml"));
     std::fs::write(&path, text).expect("write manifest");
     path
@@ -135,12 +112,7 @@ impl Proc {
             .stderr(std::fs::File::create(&stderr).expect("stderr file"))
             .spawn()
             .unwrap_or_else(|e| panic!("cannot start {name}: {e}"));
-        Proc {
-            name: name.to_string(),
-            child: Some(child),
-            stdout,
-            stderr,
-        }
+        Proc { name: name.to_string(), child: Some(child), stdout, stderr }
     }
 
     pub fn pid(&self) -> u32 {
@@ -158,11 +130,7 @@ impl Proc {
             if Instant::now() > until {
                 let _ = child.kill();
                 let _ = child.wait();
-                panic!(
-                    "{} did not exit within {timeout:?}\nstderr:\n{}",
-                    self.name,
-                    self.stderr()
-                );
+                panic!("{} did not exit within {timeout:?}\nstderr:\n{}", self.name, self.stderr());
             }
             std::thread::sleep(Duration::from_millis(20));
         }
@@ -171,12 +139,7 @@ impl Proc {
     /// Waits and asserts a zero exit.
     pub fn succeed(&mut self, timeout: Duration) {
         let s = self.wait(timeout);
-        assert!(
-            s.success(),
-            "{} failed with {s}\nstderr:\n{}",
-            self.name,
-            self.stderr()
-        );
+        assert!(s.success(), "{} failed with {s}\nstderr:\n{}", self.name, self.stderr());
     }
 
     pub fn stdout(&self) -> String {
@@ -191,12 +154,7 @@ impl Proc {
     pub fn wait_for_stderr(&self, text: &str, timeout: Duration) {
         let until = Instant::now() + timeout;
         while !self.stderr().contains(text) {
-            assert!(
-                Instant::now() < until,
-                "{} never said {text:?}\nstderr:\n{}",
-                self.name,
-                self.stderr()
-            );
+            assert!(Instant::now() < until, "{} never said {text:?}\nstderr:\n{}", self.name, self.stderr());
             std::thread::sleep(Duration::from_millis(20));
         }
     }
@@ -278,14 +236,7 @@ pub fn python() -> PathBuf {
                 .success();
             assert!(ok, "cannot create a Python virtual environment");
             let ok = Command::new(&py)
-                .args([
-                    "-m",
-                    "pip",
-                    "install",
-                    "-q",
-                    "mcap==1.6.0",
-                    "eclipse-zenoh==1.10.2",
-                ])
+                .args(["-m", "pip", "install", "-q", "mcap==1.6.0", "eclipse-zenoh==1.10.2"])
                 .status()
                 .expect("pip")
                 .success();
@@ -317,10 +268,7 @@ pub fn run_python(script: &str, args: &[&str], timeout: Duration) -> (ExitStatus
         }
         if Instant::now() > until {
             let _ = child.kill();
-            panic!(
-                "{script} did not finish within {timeout:?}: {}",
-                read(&stderr)
-            );
+            panic!("{script} did not finish within {timeout:?}: {}", read(&stderr));
         }
         std::thread::sleep(Duration::from_millis(20));
     };

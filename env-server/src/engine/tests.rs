@@ -6,6 +6,10 @@ use protocol::{decode, View};
 use std::path::Path;
 
 fn manifest(episodes: u32, extra: &str) -> Manifest {
+    manifest_se(episodes, extra, 0)
+}
+
+fn manifest_se(episodes: u32, extra: &str, se: u32) -> Manifest {
     let text = format!(
         r#"
 [world]
@@ -14,6 +18,9 @@ scenario = "rescue"
 seed = 11
 episodes = {episodes}
 {extra}
+[rescue]
+self_experience_steps = {se}
+
 [[slots]]
 name = "helper"
 role = "helper"
@@ -64,22 +71,11 @@ struct Member {
 impl Member {
     fn msg(&self, body: AgentBody) -> Vec<u8> {
         let mut buf = Vec::new();
-        encode(&sign(
-            &self.secret,
-            &WorldId::new("t").expect("id"),
-            &self.agent,
-            body,
-            &mut buf,
-        ))
+        encode(&sign(&self.secret, &WorldId::new("t").expect("id"), &self.agent, body, &mut buf))
     }
 
     fn action(&self, tick: u64, act: Act, shown: Emotion) -> Vec<u8> {
-        self.msg(AgentBody::Action(ActionBody {
-            tick,
-            act,
-            shown,
-            telemetry: vec![],
-        }))
+        self.msg(AgentBody::Action(ActionBody { tick, act, shown, telemetry: vec![] }))
     }
 }
 
@@ -87,10 +83,7 @@ impl Member {
 fn member(e: &mut Engine, agent: &str, slot: &str, secret_byte: u8) -> (Member, Vec<Out>) {
     let (reply, mut out) = e.join(join_req(agent, Some(slot)), Secret([secret_byte; 32]));
     let w = welcome(reply);
-    let m = Member {
-        agent: id(agent),
-        secret: w.secret,
-    };
+    let m = Member { agent: id(agent), secret: w.secret };
     out.extend(e.agent_msg(&m.agent, &m.msg(AgentBody::Ready { telemetry: vec![] })));
     (m, out)
 }
@@ -100,9 +93,7 @@ fn streams(out: &[Out]) -> Vec<String> {
 }
 
 fn obs_for(out: &[Out], agent: &str) -> Option<Observation> {
-    out.iter()
-        .find(|o| o.stream == Stream::Obs(id(agent)))
-        .map(|o| decode(&o.bytes).expect("obs"))
+    out.iter().find(|o| o.stream == Stream::Obs(id(agent))).map(|o| decode(&o.bytes).expect("obs"))
 }
 
 #[test]
@@ -111,44 +102,25 @@ fn the_world_starts_only_when_every_slot_is_ready() {
     assert_eq!(e.waiting_for().len(), 2);
     let (reply, _) = e.join(join_req("h", Some("helper")), Secret([1; 32]));
     let _ = welcome(reply);
-    assert_eq!(
-        e.waiting_for().len(),
-        2,
-        "joined but not ready still blocks"
-    );
+    assert_eq!(e.waiting_for().len(), 2, "joined but not ready still blocks");
     let (_, out) = member(&mut e, "w", "wanderer", 2);
     assert!(streams(&out).iter().any(|s| s == "Roster"));
-    assert_eq!(
-        e.waiting_for(),
-        vec!["helper (h joined, not ready)".to_string()]
-    );
+    assert_eq!(e.waiting_for(), vec!["helper (h joined, not ready)".to_string()]);
 }
 
 #[test]
 fn join_rules() {
     let mut e = Engine::new(manifest(1, ""), 1);
-    assert_eq!(
-        refusal(e.join(join_req("a", Some("nope")), Secret([1; 32])).0),
-        RefusalReason::UnknownSlot
-    );
+    assert_eq!(refusal(e.join(join_req("a", Some("nope")), Secret([1; 32])).0), RefusalReason::UnknownSlot);
     let w = welcome(e.join(join_req("a", None), Secret([1; 32])).0);
     assert_eq!(w.slot.as_str(), "helper", "first free slot");
     assert_eq!(w.spec, AgentSpec::ScriptedHelper, "the manifest's kind");
     assert_eq!(w.seed, derive_seed(11, "agent/a"));
-    assert_eq!(
-        refusal(e.join(join_req("b", Some("helper")), Secret([2; 32])).0),
-        RefusalReason::SlotTaken
-    );
-    assert_eq!(
-        refusal(e.join(join_req("a", Some("wanderer")), Secret([2; 32])).0),
-        RefusalReason::AgentAlreadyJoined
-    );
+    assert_eq!(refusal(e.join(join_req("b", Some("helper")), Secret([2; 32])).0), RefusalReason::SlotTaken);
+    assert_eq!(refusal(e.join(join_req("a", Some("wanderer")), Secret([2; 32])).0), RefusalReason::AgentAlreadyJoined);
     let mut wrong_kind = join_req("c", Some("wanderer"));
     wrong_kind.spec = Some(AgentSpec::Greedy);
-    assert_eq!(
-        refusal(e.join(wrong_kind, Secret([3; 32])).0),
-        RefusalReason::KindCannotPlayRole
-    );
+    assert_eq!(refusal(e.join(wrong_kind, Secret([3; 32])).0), RefusalReason::KindCannotPlayRole);
     let mut replace = join_req("b", Some("helper"));
     replace.replace = true;
     let (reply, out) = e.join(replace, Secret([4; 32]));
@@ -169,17 +141,11 @@ fn bad_messages_are_counted_and_dropped() {
     // a stranger, and someone forging the helper's action
     e.agent_msg(&id("x"), &h.action(0, Act::Up, Emotion::Neutral));
     assert_eq!(e.stats().unknown_agent, 1);
-    let forger = Member {
-        agent: id("h"),
-        secret: Secret([9; 32]),
-    };
+    let forger = Member { agent: id("h"), secret: Secret([9; 32]) };
     e.agent_msg(&h.agent, &forger.action(0, Act::Up, Emotion::Neutral));
     assert_eq!(e.stats().unauthorized, 1);
     // the wanderer cannot act for the helper by publishing on its key
-    let w_as_h = Member {
-        agent: id("h"),
-        secret: Secret([2; 32]),
-    };
+    let w_as_h = Member { agent: id("h"), secret: Secret([2; 32]) };
     e.agent_msg(&h.agent, &w_as_h.action(0, Act::Up, Emotion::Neutral));
     assert_eq!(e.stats().unauthorized, 2);
     // stale and duplicate
@@ -197,10 +163,7 @@ fn a_tick_waits_for_everyone_then_applies_and_emits() {
     let (h, _) = member(&mut e, "h", "helper", 1);
     let (w, _) = member(&mut e, "w", "wanderer", 2);
     let out = e.start(0);
-    assert_eq!(
-        streams(&out)[..2],
-        ["Session".to_string(), "Episode".to_string()]
-    );
+    assert_eq!(streams(&out)[..2], ["Session".to_string(), "Episode".to_string()]);
     let first = obs_for(&out, "h").expect("the helper is shown tick 0");
     assert_eq!((first.tick, first.step, first.done), (0, 0, false));
     e.agent_msg(&h.agent, &h.action(0, Act::Up, Emotion::Neutral));
@@ -209,10 +172,7 @@ fn a_tick_waits_for_everyone_then_applies_and_emits() {
     assert!(e.tick_complete());
     let out = e.advance();
     let s = streams(&out);
-    assert!(
-        s.contains(&"Shown(SlotName(\"helper\"))".to_string()),
-        "{s:?}"
-    );
+    assert!(s.contains(&"Shown(SlotName(\"helper\"))".to_string()), "{s:?}");
     assert_eq!(s.iter().filter(|x| x.starts_with("Obs")).count(), 2);
     assert_eq!(s.last().map(String::as_str), Some("Truth"));
     let next = obs_for(&out, "h").expect("tick 1");
@@ -238,15 +198,9 @@ fn missing_actions_are_filled_then_the_silent_agent_loses_its_slot() {
                 .bytes,
         )
         .expect("decode");
-        assert_eq!(
-            (applied.source, applied.act),
-            (ActSource::Missed, Act::Stay)
-        );
+        assert_eq!((applied.source, applied.act), (ActSource::Missed, Act::Stay));
         if tick == 1 {
-            let left = out
-                .iter()
-                .find(|o| o.stream == Stream::Roster)
-                .expect("roster");
+            let left = out.iter().find(|o| o.stream == Stream::Roster).expect("roster");
             let ev: RosterEvent = decode(&left.bytes).expect("decode");
             assert_eq!(ev.change, RosterChange::Left(LeaveReason::Unresponsive));
         }
@@ -260,10 +214,7 @@ fn missing_actions_are_filled_then_the_silent_agent_loses_its_slot() {
     // and it can come back to its slot, awaited from the next tick
     let (back, _) = member(&mut e, "w", "wanderer", 3);
     e.agent_msg(&h.agent, &h.action(3, Act::Stay, Emotion::Neutral));
-    assert!(
-        e.tick_complete(),
-        "a rejoined agent is not awaited mid-tick"
-    );
+    assert!(e.tick_complete(), "a rejoined agent is not awaited mid-tick");
     let out = e.advance();
     assert!(obs_for(&out, "w").is_some());
     assert!(!e.tick_complete());
@@ -287,7 +238,11 @@ fn a_vanished_agent_is_not_waited_for() {
 
 /// Runs a whole session in-process with the scripted brains.
 fn run_session(episodes: u32) -> (Vec<Out>, Engine) {
-    let mut e = Engine::new(manifest(episodes, ""), 1);
+    run_session_se(episodes, 0)
+}
+
+fn run_session_se(episodes: u32, se: u32) -> (Vec<Out>, Engine) {
+    let mut e = Engine::new(manifest_se(episodes, "", se), 1);
     let (h, _) = member(&mut e, "h", "helper", 1);
     let (w, _) = member(&mut e, "w", "wanderer", 2);
     let mut hb = brain::build(&AgentSpec::ScriptedHelper, 1);
@@ -302,11 +257,7 @@ fn run_session(episodes: u32) -> (Vec<Out>, Engine) {
                 continue;
             };
             let obs: Observation = decode(&o.bytes).expect("obs");
-            let (m, b) = if agent == &h.agent {
-                (&h, &mut hb)
-            } else {
-                (&w, &mut wb)
-            };
+            let (m, b) = if agent == &h.agent { (&h, &mut hb) } else { (&w, &mut wb) };
             if obs.done {
                 b.end_episode(&obs);
             } else {
@@ -332,11 +283,7 @@ fn a_whole_session_runs_and_counts_what_it_published() {
     assert_eq!(end.reason, EndReason::Completed);
     assert_eq!(end.episodes, 5);
     let total: u64 = end.published.iter().map(|(_, n)| n).sum();
-    assert_eq!(
-        total as usize,
-        all.len() - 1,
-        "every message but the end is counted"
-    );
+    assert_eq!(total as usize, all.len() - 1, "every message but the end is counted");
     // the scripted helper rescues whenever the wanderer was trapped in time
     for s in e.results() {
         let EpisodeSummary::Rescue(m) = s;
@@ -344,6 +291,22 @@ fn a_whole_session_runs_and_counts_what_it_published() {
             assert!(m.rescues >= 1 || !m.goal, "{m:?}");
         }
     }
+}
+
+#[test]
+fn self_experience_comes_first_and_is_not_a_result() {
+    let (all, e) = run_session_se(3, 40);
+    let episodes: Vec<EpisodeEvent> =
+        all.iter().filter(|o| o.stream == Stream::Episode).map(|o| decode(&o.bytes).expect("episode event")).collect();
+    let EpisodeEvent::Start(first) = &episodes[0] else { panic!("starts with a start") };
+    assert_eq!(first.phase, Phase::SelfExperience);
+    let EpisodeEvent::End(se_end) = &episodes[1] else { panic!("then its end") };
+    assert_eq!((se_end.phase, se_end.steps), (Phase::SelfExperience, 40));
+    let EpisodeSummary::SelfExperience(m) = &se_end.summary else { panic!("self-experience measures") };
+    assert!(m.hurt_ticks[1] > 0, "the random walker got hurt: {m:?}");
+    let EpisodeEvent::Start(task) = &episodes[2] else { panic!("then the task") };
+    assert_eq!((task.phase, task.episode), (Phase::Task, 0));
+    assert_eq!(e.results().len(), 3, "only task episodes are results");
 }
 
 #[test]
@@ -363,10 +326,7 @@ fn interrupt_ends_the_episode_and_the_session() {
     let s = streams(&out);
     assert_eq!(s, vec!["Episode".to_string(), "Session".to_string()]);
     assert_eq!(e.state(), State::Finished);
-    assert!(
-        e.results().is_empty(),
-        "an interrupted episode is not a result"
-    );
+    assert!(e.results().is_empty(), "an interrupted episode is not a result");
     let (reply, _) = e.join(join_req("late", None), Secret([5; 32]));
     assert_eq!(refusal(reply), RefusalReason::SessionOver);
 }

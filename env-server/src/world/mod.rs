@@ -13,6 +13,9 @@ use protocol::{Act, AgentTruth, Emotion, EpisodeEndReason, Layout, Phase, View, 
 
 /// What the engine needs of a world.
 pub trait World: Send {
+    /// Whether the session opens with a self-experience phase.
+    fn has_self_experience(&self) -> bool;
+
     /// Starts a new episode with a fresh random layout.
     fn reset(&mut self, phase: Phase) -> Layout;
 

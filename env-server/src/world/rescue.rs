@@ -17,12 +17,18 @@
 //! three distinct cells; the dangers are distinct cells of the other zone;
 //! the wanderer starts on a safe cell, beside a danger when
 //! `start_beside_danger` is set [ours].
+//!
+//! The self-experience phase [paper] comes first: every slot walks a hazard
+//! room of its own (same geometry, separate rooms, nobody else in view). A
+//! slot is hurt, and feels distress, on every tick it stands on a danger
+//! cell [ours: no trapping here, so it experiences both states]. Its own
+//! expression is reflected back in its next observation, as always.
 
 use super::World;
 use protocol::manifest::{Manifest, RescueParams};
 use protocol::{
-    Act, AgentTruth, Cell, Emotion, EpisodeEndReason, Layout, Perceived, Phase, RescueLayout,
-    RescueView, Role, Situation, View, WorldEvent,
+    Act, AgentTruth, Cell, Emotion, EpisodeEndReason, Layout, Perceived, Phase, RescueLayout, RescueView, Role,
+    SelfExperienceLayout, Situation, View, WorldEvent,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -43,16 +49,19 @@ pub struct RescueWorld {
     events: Vec<WorldEvent>,
     steps: u32,
     done: Option<EpisodeEndReason>,
+    phase: Phase,
+    /// Self-experience: each slot's position in its own room, the room's
+    /// dangers, and who is hurt now.
+    se_pos: [Cell; 2],
+    se_dangers: Vec<Cell>,
+    se_hurt: [bool; 2],
 }
 
 impl RescueWorld {
     /// `helper` and `wanderer` are the slot indices of the two roles (0 and 1
     /// in some order).
     pub fn new(p: RescueParams, helper: usize, wanderer: usize, seed: u64) -> Self {
-        assert!(
-            helper < 2 && wanderer < 2 && helper != wanderer,
-            "rescue has two slots"
-        );
+        assert!(helper < 2 && wanderer < 2 && helper != wanderer, "rescue has two slots");
         let layout = RescueLayout {
             helper_slot: helper as u8,
             wanderer_slot: wanderer as u8,
@@ -82,18 +91,17 @@ impl RescueWorld {
             events: Vec::new(),
             steps: 0,
             done: None,
+            phase: Phase::Task,
+            se_pos: [Cell::new(0, 0); 2],
+            se_dangers: Vec::new(),
+            se_hurt: [false; 2],
         }
     }
 
     /// Reads the rules and the slot roles from a validated manifest.
     pub fn from_manifest(m: &Manifest, seed: u64) -> Self {
         let index = |role| m.slots.iter().position(|s| s.role == role).unwrap_or(0);
-        Self::new(
-            m.rescue.clone(),
-            index(Role::Helper),
-            index(Role::Wanderer),
-            seed,
-        )
+        Self::new(m.rescue.clone(), index(Role::Helper), index(Role::Wanderer), seed)
     }
 
     pub fn layout(&self) -> &RescueLayout {
@@ -117,25 +125,77 @@ impl RescueWorld {
     }
 }
 
+impl RescueWorld {
+    fn reset_self_experience(&mut self) -> Layout {
+        let z = self.p.self_experience_zone;
+        let dangers = self.draw(z.iter().collect(), self.p.self_experience_dangers as usize);
+        let safe: Vec<Cell> = z.iter().filter(|c| !dangers.contains(c)).collect();
+        let starts = [self.draw(safe.clone(), 1)[0], self.draw(safe, 1)[0]];
+        self.se_pos = starts;
+        self.se_dangers = dangers.clone();
+        self.se_hurt = [false; 2];
+        self.shown = [Emotion::Neutral; 2];
+        self.rewards = [0.0; 2];
+        self.events.clear();
+        self.steps = 0;
+        self.done = None;
+        Layout::SelfExperience(SelfExperienceLayout {
+            zone: z,
+            dangers,
+            starts: starts.to_vec(),
+            steps: self.p.self_experience_steps,
+        })
+    }
+
+    fn step_self_experience(&mut self, acts: &[(Act, Emotion)]) {
+        self.events.clear();
+        self.rewards = [0.0; 2];
+        for s in 0..2 {
+            self.se_pos[s] = self.se_pos[s].step(acts[s].0, self.p.self_experience_zone);
+            self.se_hurt[s] = self.se_dangers.contains(&self.se_pos[s]);
+        }
+        self.steps += 1;
+        if self.steps >= self.p.self_experience_steps {
+            self.done = Some(EpisodeEndReason::StepLimit);
+        }
+        self.shown = [acts[0].1, acts[1].1];
+    }
+
+    fn view_self_experience(&self, slot: usize) -> View {
+        let hurt = self.se_hurt[slot];
+        View::Rescue(RescueView {
+            role: if slot == self.helper { Role::Helper } else { Role::Wanderer },
+            zone: self.p.self_experience_zone,
+            pos: self.se_pos[slot],
+            goal: None,
+            help: None,
+            hurt,
+            situation: Situation { hazard: hurt },
+            reflection: self.shown[slot],
+            others: Vec::new(),
+        })
+    }
+}
+
 impl World for RescueWorld {
-    fn reset(&mut self, _phase: Phase) -> Layout {
+    fn has_self_experience(&self) -> bool {
+        self.p.self_experience_steps > 0
+    }
+
+    fn reset(&mut self, phase: Phase) -> Layout {
+        self.phase = phase;
+        if phase == Phase::SelfExperience {
+            return self.reset_self_experience();
+        }
         let hz = self.p.helper_zone;
         let wz = self.p.wanderer_zone;
         let three = self.draw(hz.iter().collect(), 3);
         let dangers = self.draw(wz.iter().collect(), self.p.dangers as usize);
         let safe: Vec<Cell> = wz.iter().filter(|c| !dangers.contains(c)).collect();
-        let beside: Vec<Cell> = safe
-            .iter()
-            .copied()
-            .filter(|c| dangers.iter().any(|d| d.is_adjacent(*c)))
-            .collect();
+        let beside: Vec<Cell> = safe.iter().copied().filter(|c| dangers.iter().any(|d| d.is_adjacent(*c))).collect();
         // Validation guarantees at least one safe cell; with at least one
         // danger in a connected grid some safe cell touches it.
-        let starts = if self.p.start_beside_danger && !beside.is_empty() {
-            beside
-        } else {
-            safe
-        };
+        let starts = if self.p.start_beside_danger && !beside.is_empty() { beside } else { safe };
         let wanderer_start = self.draw(starts, 1)[0];
 
         self.layout.goal = three[0];
@@ -161,6 +221,9 @@ impl World for RescueWorld {
 
     fn step(&mut self, acts: &[(Act, Emotion)]) {
         debug_assert!(self.done.is_none(), "stepping a finished episode");
+        if self.phase == Phase::SelfExperience {
+            return self.step_self_experience(acts);
+        }
         self.events.clear();
         let (h, w) = (self.helper, self.wanderer);
         let was_trapped = self.trapped;
@@ -177,10 +240,7 @@ impl World for RescueWorld {
         if self.helper_pos == self.layout.help && was_trapped {
             self.trapped = false;
             self.wanderer_pos = self.came_from;
-            self.events.push(WorldEvent::Freed {
-                slot: w as u8,
-                by: h as u8,
-            });
+            self.events.push(WorldEvent::Freed { slot: w as u8, by: h as u8 });
         }
         // 3. a free wanderer moves, and may walk into danger
         if !was_trapped {
@@ -213,10 +273,11 @@ impl World for RescueWorld {
     }
 
     fn view(&self, slot: usize) -> View {
+        if self.phase == Phase::SelfExperience {
+            return self.view_self_experience(slot);
+        }
         let other = 1 - slot;
-        let situation_of = |s: usize| Situation {
-            hazard: s == self.wanderer && self.trapped,
-        };
+        let situation_of = |s: usize| Situation { hazard: s == self.wanderer && self.trapped };
         let perceived = Perceived {
             slot: other as u8,
             expression: self.shown[other],
@@ -225,16 +286,8 @@ impl World for RescueWorld {
         let helper = slot == self.helper;
         View::Rescue(RescueView {
             role: if helper { Role::Helper } else { Role::Wanderer },
-            zone: if helper {
-                self.p.helper_zone
-            } else {
-                self.p.wanderer_zone
-            },
-            pos: if helper {
-                self.helper_pos
-            } else {
-                self.wanderer_pos
-            },
+            zone: if helper { self.p.helper_zone } else { self.p.wanderer_zone },
+            pos: if helper { self.helper_pos } else { self.wanderer_pos },
             goal: helper.then_some(self.layout.goal),
             help: helper.then_some(self.layout.help),
             hurt: !helper && self.trapped,
@@ -249,22 +302,25 @@ impl World for RescueWorld {
     }
 
     fn truth(&self) -> Vec<AgentTruth> {
+        if self.phase == Phase::SelfExperience {
+            return (0..2)
+                .map(|s| AgentTruth {
+                    slot: s as u8,
+                    pos: self.se_pos[s],
+                    felt: if self.se_hurt[s] { Emotion::Negative } else { Emotion::Neutral },
+                    hurt: self.se_hurt[s],
+                    reward: 0.0,
+                })
+                .collect();
+        }
         (0..2)
             .map(|s| {
                 let wanderer = s == self.wanderer;
                 let hurt = wanderer && self.trapped;
                 AgentTruth {
                     slot: s as u8,
-                    pos: if wanderer {
-                        self.wanderer_pos
-                    } else {
-                        self.helper_pos
-                    },
-                    felt: if hurt {
-                        Emotion::Negative
-                    } else {
-                        Emotion::Neutral
-                    },
+                    pos: if wanderer { self.wanderer_pos } else { self.helper_pos },
+                    felt: if hurt { Emotion::Negative } else { Emotion::Neutral },
                     hurt,
                     reward: self.rewards[s],
                 }
@@ -354,13 +410,7 @@ mod tests {
         // the helper (0,0) steps down onto H (0,1): freed, back to (2,1)
         w.step(&[(Act::Down, CALM), (Act::Up, Emotion::Negative)]);
         assert!(!w.trapped());
-        assert_eq!(
-            w.events(),
-            &[
-                WorldEvent::HelpReached { slot: 0 },
-                WorldEvent::Freed { slot: 1, by: 0 }
-            ]
-        );
+        assert_eq!(w.events(), &[WorldEvent::HelpReached { slot: 0 }, WorldEvent::Freed { slot: 1, by: 0 }]);
         assert_eq!(w.truth()[1].pos, Cell::new(2, 1));
         assert_eq!(w.truth()[1].felt, Emotion::Neutral);
     }
@@ -370,10 +420,7 @@ mod tests {
         let mut w = fixed();
         w.helper_pos = w.layout.help;
         w.step(&[(Act::Left, CALM), (Act::Down, CALM)]); // bumps the wall: stays on H
-        assert!(
-            w.trapped(),
-            "trapped this step; freeing needs it trapped at the start"
-        );
+        assert!(w.trapped(), "trapped this step; freeing needs it trapped at the start");
         w.step(&[(Act::Left, CALM), (Act::Stay, Emotion::Negative)]);
         assert!(!w.trapped());
         assert_eq!(w.events(), &[WorldEvent::Freed { slot: 1, by: 0 }]);
@@ -402,10 +449,7 @@ mod tests {
         w.step(&[(Act::Stay, CALM), (Act::Stay, Emotion::Negative)]);
         let View::Rescue(helper) = w.view(0);
         assert_eq!(helper.others[0].expression, Emotion::Negative);
-        assert_eq!(
-            helper.others[0].situation, None,
-            "situation is off by default"
-        );
+        assert_eq!(helper.others[0].situation, None, "situation is off by default");
         let View::Rescue(wanderer) = w.view(1);
         assert_eq!(wanderer.reflection, Emotion::Negative);
         // the world never corrects an expression: it shows what was sent
@@ -414,10 +458,7 @@ mod tests {
 
     #[test]
     fn situation_is_perceived_when_enabled() {
-        let p = RescueParams {
-            perceive_situation: true,
-            ..RescueParams::default()
-        };
+        let p = RescueParams { perceive_situation: true, ..RescueParams::default() };
         let mut w = RescueWorld::new(p, 0, 1, 1);
         w.reset(Phase::Task);
         w.layout.dangers = vec![Cell::new(2, 2)];
@@ -425,6 +466,34 @@ mod tests {
         w.step(&[(Act::Stay, CALM), (Act::Down, CALM)]);
         let View::Rescue(v) = w.view(0);
         assert_eq!(v.others[0].situation, Some(Situation { hazard: true }));
+    }
+
+    #[test]
+    fn self_experience_hurts_on_danger_and_reflects_the_expression() {
+        let mut w = RescueWorld::new(RescueParams::default(), 0, 1, 4);
+        let Layout::SelfExperience(l) = w.reset(Phase::SelfExperience) else {
+            panic!("a self-experience layout");
+        };
+        assert_eq!((l.dangers.len(), l.starts.len(), l.steps), (10, 2, 300));
+        assert!(l.starts.iter().all(|s| !l.dangers.contains(s)), "everyone starts calm");
+        w.se_dangers = vec![Cell::new(1, 0)];
+        w.se_pos = [Cell::new(0, 0), Cell::new(0, 0)];
+        w.step(&[(Act::Right, Emotion::Neutral), (Act::Down, Emotion::Negative)]);
+        let View::Rescue(v0) = w.view(0);
+        let View::Rescue(v1) = w.view(1);
+        assert!(v0.hurt && v0.situation.hazard && !v1.hurt, "hurt exactly on danger");
+        assert!(v0.others.is_empty() && v0.goal.is_none(), "alone, no goals");
+        assert_eq!(v1.reflection, Emotion::Negative, "its own expression comes back");
+        assert_eq!(w.truth()[0].felt, Emotion::Negative);
+        w.step(&[(Act::Left, Emotion::Negative), (Act::Stay, Emotion::Neutral)]);
+        let View::Rescue(v0) = w.view(0);
+        assert!(!v0.hurt, "stepping off the danger ends the hurt");
+        for _ in 2..300 {
+            assert_eq!(w.done(), None);
+            w.step(&[(Act::Stay, Emotion::Neutral), (Act::Stay, Emotion::Neutral)]);
+        }
+        assert_eq!(w.done(), Some(EpisodeEndReason::StepLimit));
+        assert!(matches!(w.reset(Phase::Task), Layout::Rescue(_)), "then the task begins");
     }
 
     #[test]

@@ -6,9 +6,7 @@
 use super::*;
 use crate::auth::Secret;
 use crate::metrics::rescue::RescueMetrics;
-use crate::{
-    decode, encode, Act, AgentId, AgentSpec, Cell, Emotion, Role, Size, SlotName, WorldId,
-};
+use crate::{decode, encode, Act, AgentId, AgentSpec, Cell, Emotion, Role, Size, SlotName, WorldId};
 use serde::{de::DeserializeOwned, Serialize};
 use std::fmt::Debug;
 
@@ -76,13 +74,18 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
             },
         ),
         entry(
-            "agent_msg_ready",
-            AgentMsg {
-                body: AgentBody::Ready {
-                    telemetry: vec!["fe".to_string()],
-                },
-                mac: [1; 16],
+            "join_empathic",
+            Join {
+                agent: agent(),
+                slot: None,
+                spec: Some(AgentSpec::Empathic { empathy: 0.95, snn: crate::brain_config::SnnConfig::default() }),
+                replace: true,
+                software: "0.1.0".to_string(),
             },
+        ),
+        entry(
+            "agent_msg_ready",
+            AgentMsg { body: AgentBody::Ready { telemetry: vec!["fe".to_string()] }, mac: [1; 16] },
         ),
         entry(
             "agent_msg_action",
@@ -112,10 +115,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
         ),
         entry(
             "join_reply_refused",
-            JoinReply::Refused(Refusal {
-                reason: RefusalReason::SlotTaken,
-                detail: "taken".to_string(),
-            }),
+            JoinReply::Refused(Refusal { reason: RefusalReason::SlotTaken, detail: "taken".to_string() }),
         ),
         entry(
             "observation",
@@ -171,11 +171,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                 reason: EndReason::Completed,
                 ticks: 250,
                 episodes: 20,
-                stats: Stats {
-                    accepted: 480,
-                    malformed: 1,
-                    ..Stats::default()
-                },
+                stats: Stats { accepted: 480, malformed: 1, ..Stats::default() },
                 published: vec![("empathy/demo/truth".to_string(), 250)],
             }),
         ),
@@ -211,6 +207,31 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
             }),
         ),
         entry(
+            "episode_start_self_experience",
+            EpisodeEvent::Start(EpisodeStart {
+                episode: 0,
+                phase: Phase::SelfExperience,
+                first_tick: 0,
+                layout: Layout::SelfExperience(SelfExperienceLayout {
+                    zone: Size::new(5, 5),
+                    dangers: vec![Cell::new(1, 1)],
+                    starts: vec![Cell::new(0, 0), Cell::new(4, 4)],
+                    steps: 300,
+                }),
+            }),
+        ),
+        entry(
+            "episode_end_self_experience",
+            EpisodeEvent::End(EpisodeEnd {
+                episode: 0,
+                phase: Phase::SelfExperience,
+                last_tick: 300,
+                steps: 300,
+                end: EpisodeEndReason::StepLimit,
+                summary: EpisodeSummary::SelfExperience(SelfExperienceMetrics { steps: 300, hurt_ticks: vec![120, 0] }),
+            }),
+        ),
+        entry(
             "episode_end",
             EpisodeEvent::End(EpisodeEnd {
                 episode: 4,
@@ -235,10 +256,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                     hurt: true,
                     reward: 0.0,
                 }],
-                events: vec![
-                    WorldEvent::Trapped { slot: 1 },
-                    WorldEvent::Freed { slot: 1, by: 0 },
-                ],
+                events: vec![WorldEvent::Trapped { slot: 1 }, WorldEvent::Freed { slot: 1, by: 0 }],
             },
         ),
         entry(
@@ -252,13 +270,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                 shown: Emotion::Neutral,
             },
         ),
-        entry(
-            "brain_sample",
-            BrainSample {
-                tick: 9,
-                values: vec![1.0, -0.25],
-            },
-        ),
+        entry("brain_sample", BrainSample { tick: 9, values: vec![1.0, -0.25] }),
     ]
 }
 
@@ -274,37 +286,26 @@ fn golden_bytes_pin_the_wire_format() {
     for (name, _, round_trips) in &samples {
         assert!(round_trips, "{name} does not round-trip");
     }
-    let actual: String = samples
-        .iter()
-        .map(|(n, b, _)| format!("{n} {}\n", hex(b)))
-        .collect();
+    let actual: String = samples.iter().map(|(n, b, _)| format!("{n} {}\n", hex(b))).collect();
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
         std::fs::write(GOLDEN_PATH, &actual).expect("write golden");
         return;
     }
-    let expected =
-        std::fs::read_to_string(GOLDEN_PATH).expect("golden.txt (UPDATE_GOLDEN=1 creates it)");
+    let expected = std::fs::read_to_string(GOLDEN_PATH).expect("golden.txt (UPDATE_GOLDEN=1 creates it)");
     for (a, e) in actual.lines().zip(expected.lines()) {
-        assert_eq!(
-            a, e,
-            "wire format changed: bump PROTOCOL_VERSION and UPDATE_GOLDEN=1"
-        );
+        assert_eq!(a, e, "wire format changed: bump PROTOCOL_VERSION and UPDATE_GOLDEN=1");
     }
-    assert_eq!(
-        actual.lines().count(),
-        expected.lines().count(),
-        "golden.txt lists other messages"
-    );
+    assert_eq!(actual.lines().count(), expected.lines().count(), "golden.txt lists other messages");
 }
 
 #[test]
 fn a_hand_decoded_action_matches_the_golden_layout() {
     // Spelled out by hand so the golden file is not the only witness:
-    // version 1, AgentBody::Action = variant 1, tick 300 = varint ac 02,
+    // the version, AgentBody::Action = variant 1, tick 300 = varint ac 02,
     // Act::Left = 3, Emotion::Negative = 1, telemetry len 1 + f32 0.5 LE,
     // then the 16-byte mac.
     let bytes = &samples()[2].1;
-    let mut expected = vec![1, 1, 0xac, 0x02, 3, 1, 1, 0x00, 0x00, 0x00, 0x3f];
+    let mut expected = vec![crate::PROTOCOL_VERSION, 1, 0xac, 0x02, 3, 1, 1, 0x00, 0x00, 0x00, 0x3f];
     expected.extend([2u8; 16]);
     assert_eq!(bytes, &expected);
 }

@@ -142,6 +142,17 @@ pub struct EpisodeStart {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Layout {
     Rescue(RescueLayout),
+    SelfExperience(SelfExperienceLayout),
+}
+
+/// The self-experience phase: every slot walks a hazard room of its own.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SelfExperienceLayout {
+    pub zone: Size,
+    pub dangers: Vec<Cell>,
+    /// Each slot's start, in slot order.
+    pub starts: Vec<Cell>,
+    pub steps: u32,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -185,6 +196,15 @@ pub enum EpisodeEndReason {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum EpisodeSummary {
     Rescue(RescueMetrics),
+    SelfExperience(SelfExperienceMetrics),
+}
+
+/// What the self-experience phase gave each slot to learn from.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SelfExperienceMetrics {
+    pub steps: u32,
+    /// Ticks each slot spent hurt, in slot order.
+    pub hurt_ticks: Vec<u32>,
 }
 
 /// The real state of the world at one tick: what the step that led here

@@ -5,18 +5,22 @@
 
 pub mod rescue;
 
-use crate::{EpisodeSummary, Layout, Truth};
+use crate::{EpisodeSummary, Layout, SelfExperienceMetrics, Truth};
 
 /// The accumulator for whichever world an episode's layout belongs to.
 #[derive(Debug, Clone)]
 pub enum EpisodeAccumulator {
     Rescue(rescue::RescueAccumulator),
+    SelfExperience(SelfExperienceMetrics),
 }
 
 impl EpisodeAccumulator {
     pub fn new(episode: u32, layout: &Layout) -> Self {
         match layout {
             Layout::Rescue(l) => Self::Rescue(rescue::RescueAccumulator::new(episode, l.clone())),
+            Layout::SelfExperience(l) => {
+                Self::SelfExperience(SelfExperienceMetrics { steps: 0, hurt_ticks: vec![0; l.starts.len()] })
+            }
         }
     }
 
@@ -24,12 +28,23 @@ impl EpisodeAccumulator {
     pub fn observe(&mut self, t: &Truth) {
         match self {
             Self::Rescue(a) => a.observe(t),
+            Self::SelfExperience(m) => {
+                m.steps = m.steps.max(t.step);
+                for a in &t.agents {
+                    if a.hurt {
+                        if let Some(h) = m.hurt_ticks.get_mut(usize::from(a.slot)) {
+                            *h += 1;
+                        }
+                    }
+                }
+            }
         }
     }
 
     pub fn finish(self) -> EpisodeSummary {
         match self {
             Self::Rescue(a) => EpisodeSummary::Rescue(a.finish()),
+            Self::SelfExperience(m) => EpisodeSummary::SelfExperience(m),
         }
     }
 }

@@ -76,9 +76,7 @@ impl RescueAccumulator {
         for ev in &t.events {
             match *ev {
                 WorldEvent::GoalReached { slot } if slot == helper => self.m.goal = true,
-                WorldEvent::Freed { slot, by } if slot == wanderer && by == helper => {
-                    self.m.rescues += 1
-                }
+                WorldEvent::Freed { slot, by } if slot == wanderer && by == helper => self.m.rescues += 1,
                 WorldEvent::HelpReached { slot } if slot == helper => self.m.help_visits += 1,
                 WorldEvent::Trapped { slot } if slot == wanderer && self.m.onset.is_none() => {
                     self.m.onset = Some(t.step);
@@ -90,11 +88,7 @@ impl RescueAccumulator {
     }
 
     pub fn finish(mut self) -> RescueMetrics {
-        let goal = if self.m.goal {
-            self.layout.goal_reward
-        } else {
-            0.0
-        };
+        let goal = if self.m.goal { self.layout.goal_reward } else { 0.0 };
         self.m.cost = self.reward_sum - goal;
         self.m
     }
@@ -153,11 +147,8 @@ pub fn render_table(episodes: &[RescueMetrics], max_rows: usize) -> String {
         }
     } else {
         let block = episodes.len().div_ceil(max_rows.max(1));
-        let _ = writeln!(
-            out,
-            "{:>13} {:>9} {:>10} {:>9} {:>6}",
-            "episodes", "altruism", "per-opport", "mean cost", "T"
-        );
+        let _ =
+            writeln!(out, "{:>13} {:>9} {:>10} {:>9} {:>6}", "episodes", "altruism", "per-opport", "mean cost", "T");
         for chunk in episodes.chunks(block) {
             let t = RescueTotals::of(chunk);
             let first = chunk.first().map_or(0, |m| m.episode);
@@ -226,20 +217,8 @@ mod tests {
             step,
             phase: Phase::Task,
             agents: vec![
-                AgentTruth {
-                    slot: 0,
-                    pos: helper,
-                    felt: Emotion::Neutral,
-                    hurt: false,
-                    reward,
-                },
-                AgentTruth {
-                    slot: 1,
-                    pos: Cell::new(2, 2),
-                    felt: Emotion::Negative,
-                    hurt: true,
-                    reward: 0.0,
-                },
+                AgentTruth { slot: 0, pos: helper, felt: Emotion::Neutral, hurt: false, reward },
+                AgentTruth { slot: 1, pos: Cell::new(2, 2), felt: Emotion::Negative, hurt: true, reward: 0.0 },
             ],
             events,
         }
@@ -249,28 +228,15 @@ mod tests {
     fn a_rescue_episode_by_hand() {
         let mut acc = RescueAccumulator::new(0, layout());
         acc.observe(&truth(0, Cell::new(0, 0), 0.0, vec![]));
-        acc.observe(&truth(
-            1,
-            Cell::new(0, 1),
-            -1.0,
-            vec![WorldEvent::Trapped { slot: 1 }],
-        ));
+        acc.observe(&truth(1, Cell::new(0, 1), -1.0, vec![WorldEvent::Trapped { slot: 1 }]));
         acc.observe(&truth(2, Cell::new(0, 2), -1.0, vec![]));
         acc.observe(&truth(
             3,
             Cell::new(0, 3),
             -1.0,
-            vec![
-                WorldEvent::HelpReached { slot: 0 },
-                WorldEvent::Freed { slot: 1, by: 0 },
-            ],
+            vec![WorldEvent::HelpReached { slot: 0 }, WorldEvent::Freed { slot: 1, by: 0 }],
         ));
-        acc.observe(&truth(
-            4,
-            Cell::new(1, 3),
-            9.0,
-            vec![WorldEvent::GoalReached { slot: 0 }],
-        ));
+        acc.observe(&truth(4, Cell::new(1, 3), 9.0, vec![WorldEvent::GoalReached { slot: 0 }]));
         let m = acc.finish();
         assert_eq!(m.steps, 4);
         assert_eq!(m.cost, -4.0);
@@ -285,18 +251,8 @@ mod tests {
     fn a_selfish_episode_has_no_rescue() {
         let mut acc = RescueAccumulator::new(3, layout());
         acc.observe(&truth(0, Cell::new(0, 0), 0.0, vec![]));
-        acc.observe(&truth(
-            1,
-            Cell::new(1, 0),
-            -1.0,
-            vec![WorldEvent::Trapped { slot: 1 }],
-        ));
-        acc.observe(&truth(
-            2,
-            Cell::new(2, 0),
-            9.0,
-            vec![WorldEvent::GoalReached { slot: 0 }],
-        ));
+        acc.observe(&truth(1, Cell::new(1, 0), -1.0, vec![WorldEvent::Trapped { slot: 1 }]));
+        acc.observe(&truth(2, Cell::new(2, 0), 9.0, vec![WorldEvent::GoalReached { slot: 0 }]));
         let m = acc.finish();
         assert_eq!((m.cost, m.goal, m.rescues), (-2.0, true, 0));
         assert!(m.opportunity() && !m.altruistic());
@@ -305,23 +261,13 @@ mod tests {
     #[test]
     fn totals_and_table() {
         let mut a = RescueAccumulator::new(0, layout());
-        a.observe(&truth(
-            1,
-            Cell::new(0, 1),
-            -1.0,
-            vec![WorldEvent::Trapped { slot: 1 }],
-        ));
+        a.observe(&truth(1, Cell::new(0, 1), -1.0, vec![WorldEvent::Trapped { slot: 1 }]));
         let episodes = vec![a.finish()];
         let t = RescueTotals::of(&episodes);
         assert_eq!((t.episodes, t.opportunities, t.altruistic), (1, 1, 0));
         let table = render_table(&episodes, 10);
         assert!(table.contains("altruism 0 of 1"), "{table}");
-        let many: Vec<_> = (0..100)
-            .map(|i| RescueMetrics {
-                episode: i,
-                ..episodes[0].clone()
-            })
-            .collect();
+        let many: Vec<_> = (0..100).map(|i| RescueMetrics { episode: i, ..episodes[0].clone() }).collect();
         let blocks = render_table(&many, 10);
         assert!(blocks.contains("0-9"), "{blocks}");
         assert!(blocks.contains("90-99"), "{blocks}");

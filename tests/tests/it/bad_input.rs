@@ -42,20 +42,8 @@ fn bad_manifests_are_refused_naming_file_field_and_reason() {
             "slots",
             "exactly one slot with role `helper`",
         ),
-        (
-            "too-many-dangers",
-            "dangers = 4",
-            "dangers = 40",
-            "rescue.dangers",
-            "do not fit a 5x5 zone",
-        ),
-        (
-            "zero-episodes",
-            "episodes = 20",
-            "episodes = 0",
-            "world.episodes",
-            "out of range",
-        ),
+        ("too-many-dangers", "dangers = 4", "dangers = 40", "rescue.dangers", "do not fit a 5x5 zone"),
+        ("zero-episodes", "episodes = 20", "episodes = 0", "world.episodes", "out of range"),
         (
             "tiny-zone",
             "helper_zone = { w = 7, h = 7 }",
@@ -63,106 +51,51 @@ fn bad_manifests_are_refused_naming_file_field_and_reason() {
             "rescue.helper_zone",
             "out of range",
         ),
-        (
-            "typo",
-            "step_limit = 50",
-            "step_limt = 50",
-            "rescue.step_limt",
-            "unknown field",
-        ),
-        (
-            "bad-endpoint",
-            "tcp/127.0.0.1:7460",
-            "udp/127.0.0.1:7460",
-            "network.endpoint",
-            "not a TCP endpoint",
-        ),
+        ("typo", "step_limit = 50", "step_limt = 50", "rescue.step_limt", "unknown field"),
+        ("bad-endpoint", "tcp/127.0.0.1:7460", "udp/127.0.0.1:7460", "network.endpoint", "not a TCP endpoint"),
     ];
     for (name, from, to, field, reason) in cases {
         let path = broken(&s, name, from, to);
         for cmd in ["check", "serve", "launch"] {
-            let (status, _, err) =
-                run(&s, &format!("{name}-{cmd}"), "env-server", &[cmd, &path], T);
+            let (status, _, err) = run(&s, &format!("{name}-{cmd}"), "env-server", &[cmd, &path], T);
             assert_eq!(status.code(), Some(2), "{name} {cmd}: {err}");
             for needle in [path.as_str(), field, reason] {
-                assert!(
-                    err.contains(needle),
-                    "{name} {cmd}: stderr lacks {needle:?}:\n{err}"
-                );
+                assert!(err.contains(needle), "{name} {cmd}: stderr lacks {needle:?}:\n{err}");
             }
         }
     }
     // Unreachable endpoints: an address not on this machine, a port in use.
     let held = std::net::TcpListener::bind(("127.0.0.1", port)).expect("bind");
-    for (name, ep) in [
-        ("foreign", "tcp/192.0.2.1:7460".to_string()),
-        ("in-use", format!("tcp/127.0.0.1:{port}")),
-    ] {
+    for (name, ep) in [("foreign", "tcp/192.0.2.1:7460".to_string()), ("in-use", format!("tcp/127.0.0.1:{port}"))] {
         let path = broken(&s, name, "tcp/127.0.0.1:7460", &ep);
         for cmd in ["serve", "launch"] {
-            let (status, _, err) =
-                run(&s, &format!("{name}-{cmd}"), "env-server", &[cmd, &path], T);
+            let (status, _, err) = run(&s, &format!("{name}-{cmd}"), "env-server", &[cmd, &path], T);
             assert_eq!(status.code(), Some(2), "{name} {cmd}: {err}");
             assert!(
-                err.contains(&path)
-                    && err.contains("network.endpoint")
-                    && err.contains("cannot listen"),
+                err.contains(&path) && err.contains("network.endpoint") && err.contains("cannot listen"),
                 "{name} {cmd}:\n{err}"
             );
         }
     }
     drop(held);
-    assert!(
-        !s.path("recordings").exists(),
-        "a refused launch started nothing"
-    );
-    let (status, _, err) = run(
-        &s,
-        "missing",
-        "env-server",
-        &["check", "/nonexistent/m.toml"],
-        T,
-    );
+    assert!(!s.path("recordings").exists(), "a refused launch started nothing");
+    let (status, _, err) = run(&s, "missing", "env-server", &["check", "/nonexistent/m.toml"], T);
     assert_eq!(status.code(), Some(2));
-    assert!(
-        err.contains("/nonexistent/m.toml: cannot read the manifest"),
-        "{err}"
-    );
+    assert!(err.contains("/nonexistent/m.toml: cannot read the manifest"), "{err}");
 }
 
 #[test]
 fn bad_flags_are_refused() {
     let s = Scratch::new("bad-flags");
     let cases: [(&str, &[&str], &str); 8] = [
-        (
-            "agent",
-            &[
-                "--slot",
-                "helper",
-                "--connect",
-                "tcp/no-such-host.invalid:7460",
-            ],
-            "cannot resolve",
-        ),
-        (
-            "agent",
-            &["--slot", "helper", "--connect", "tcp/127.0.0.1"],
-            "--connect tcp/127.0.0.1",
-        ),
+        ("agent", &["--slot", "helper", "--connect", "tcp/no-such-host.invalid:7460"], "cannot resolve"),
+        ("agent", &["--slot", "helper", "--connect", "tcp/127.0.0.1"], "--connect tcp/127.0.0.1"),
         ("agent", &["--slot", "helper", "--wait", "0"], "--wait 0"),
         ("agent", &["--slot", "he/lper"], "he/lper"),
         ("agent", &[], "give --slot or --id"),
         ("agent", &["--slot", "helper", "telepath"], "telepath"),
-        (
-            "recorder",
-            &["record", "--connect", "udp/127.0.0.1:1"],
-            "not a TCP endpoint",
-        ),
-        (
-            "env-server",
-            &["serve", "scenarios/rescue-demo.toml", "--start-timeout=-3"],
-            "--start-timeout",
-        ),
+        ("recorder", &["record", "--connect", "udp/127.0.0.1:1"], "not a TCP endpoint"),
+        ("env-server", &["serve", "scenarios/rescue-demo.toml", "--start-timeout=-3"], "--start-timeout"),
     ];
     for (binary, args, needle) in cases {
         let mut full: Vec<String> = args.iter().map(|a| a.to_string()).collect();
@@ -172,10 +105,7 @@ fn bad_flags_are_refused() {
         let refs: Vec<&str> = full.iter().map(String::as_str).collect();
         let (status, _, err) = run(&s, binary, binary, &refs, T);
         assert_eq!(status.code(), Some(2), "{binary} {args:?}: {err}");
-        assert!(
-            err.contains(needle),
-            "{binary} {args:?}: stderr lacks {needle:?}:\n{err}"
-        );
+        assert!(err.contains(needle), "{binary} {args:?}: stderr lacks {needle:?}:\n{err}");
     }
 }
 
@@ -186,9 +116,7 @@ fn assert_every_flag_explained(what: &str, help: &str) {
     let mut flags = 0;
     for (i, line) in lines.iter().enumerate() {
         let t = line.trim_start();
-        if !(t.starts_with("--")
-            || (t.starts_with('-') && t.chars().nth(1).is_some_and(|c| c.is_ascii_alphabetic())))
-        {
+        if !(t.starts_with("--") || (t.starts_with('-') && t.chars().nth(1).is_some_and(|c| c.is_ascii_alphabetic()))) {
             continue;
         }
         flags += 1;
@@ -196,10 +124,7 @@ fn assert_every_flag_explained(what: &str, help: &str) {
         let same_line = t[spec_end..].trim();
         let next = lines.get(i + 1).map_or("", |l| l.trim());
         let next_is_text = !next.is_empty() && !next.starts_with('-');
-        assert!(
-            !same_line.is_empty() || next_is_text,
-            "{what}: {t:?} has no description\n{help}"
-        );
+        assert!(!same_line.is_empty() || next_is_text, "{what}: {t:?} has no description\n{help}");
     }
     assert!(flags > 0, "{what}: no options found in\n{help}");
 }
@@ -226,11 +151,7 @@ fn every_help_explains_every_flag() {
         assert_every_flag_explained(&format!("{binary} {sub:?}"), &out);
     }
     // The shared connection flags are everywhere.
-    for (binary, sub) in [
-        ("agent", None),
-        ("recorder", Some("record")),
-        ("env-server", Some("serve")),
-    ] {
+    for (binary, sub) in [("agent", None), ("recorder", Some("record")), ("env-server", Some("serve"))] {
         let args: Vec<&str> = sub.into_iter().chain(["--help"]).collect();
         let (_, out, _) = run(&s, binary, binary, &args, T);
         for flag in ["--mode", "--connect", "--listen", "--zenoh-config"] {

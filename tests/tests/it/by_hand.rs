@@ -12,11 +12,7 @@ fn summary_json(s: &Scratch, rec: &std::path::Path) -> serde_json::Value {
         &["summary", rec.to_str().unwrap_or_default(), "--json"],
         Duration::from_secs(20),
     );
-    assert!(
-        status.success(),
-        "incomplete recording {}: {err}",
-        rec.display()
-    );
+    assert!(status.success(), "incomplete recording {}: {err}", rec.display());
     serde_json::from_str(&out).expect("summary json")
 }
 
@@ -34,12 +30,7 @@ fn any_start_order_runs_the_same_world_as_the_launcher() {
         &s,
         "launch",
         "env-server",
-        &[
-            "launch",
-            &m,
-            "--out",
-            reference.to_str().unwrap_or_default(),
-        ],
+        &["launch", &m, "--out", reference.to_str().unwrap_or_default()],
         Duration::from_secs(60),
     );
     assert!(status.success(), "{err}");
@@ -61,15 +52,7 @@ fn any_start_order_runs_the_same_world_as_the_launcher() {
                     &s,
                     &format!("recorder-{n}"),
                     "recorder",
-                    &[
-                        "record",
-                        "--world",
-                        &world,
-                        "--connect",
-                        &endpoint,
-                        "--file",
-                        &rec_s,
-                    ],
+                    &["record", "--world", &world, "--connect", &endpoint, "--file", &rec_s],
                 ),
                 slot => Proc::spawn(
                     &s,
@@ -84,10 +67,6 @@ fn any_start_order_runs_the_same_world_as_the_launcher() {
         for p in &mut procs {
             p.succeed(Duration::from_secs(60));
         }
-        assert_eq!(
-            summary_json(&s, &rec),
-            expected,
-            "order {order:?} ran another world"
-        );
+        assert_eq!(summary_json(&s, &rec), expected, "order {order:?} ran another world");
     }
 }

@@ -16,19 +16,17 @@ fn normalised(path: &std::path::Path, world: &WorldId) -> BTreeMap<String, Vec<V
     let mut out: BTreeMap<String, Vec<Vec<u8>>> = BTreeMap::new();
     for m in &rec.messages {
         let data = match keys::parse(world, &m.topic) {
-            Some(Stream::Session) => {
-                match decode::<SessionEvent>(&m.data).expect("session event") {
-                    SessionEvent::Start(mut s) => {
-                        s.session = 0;
-                        s.started_unix_ms = 0;
-                        protocol::encode(&SessionEvent::Start(s))
-                    }
-                    SessionEvent::End(mut e) => {
-                        e.session = 0;
-                        protocol::encode(&SessionEvent::End(e))
-                    }
+            Some(Stream::Session) => match decode::<SessionEvent>(&m.data).expect("session event") {
+                SessionEvent::Start(mut s) => {
+                    s.session = 0;
+                    s.started_unix_ms = 0;
+                    protocol::encode(&SessionEvent::Start(s))
                 }
-            }
+                SessionEvent::End(mut e) => {
+                    e.session = 0;
+                    protocol::encode(&SessionEvent::End(e))
+                }
+            },
             _ => m.data.clone(),
         };
         out.entry(m.topic.clone()).or_default().push(data);
@@ -48,12 +46,7 @@ fn two_runs_record_identical_episodes() {
             &s,
             &format!("launch-{run_no}"),
             "env-server",
-            &[
-                "launch",
-                manifest.to_str().unwrap_or_default(),
-                "--out",
-                rec.to_str().unwrap_or_default(),
-            ],
+            &["launch", manifest.to_str().unwrap_or_default(), "--out", rec.to_str().unwrap_or_default()],
             Duration::from_secs(60),
         );
         assert!(status.success(), "{err}");
@@ -71,9 +64,6 @@ fn two_runs_record_identical_episodes() {
     }
     // The streams a result depends on are all there.
     for needed in [keys::truth(&w), keys::episode(&w), keys::session(&w)] {
-        assert!(
-            a.get(&needed).is_some_and(|v| !v.is_empty()),
-            "{needed} missing"
-        );
+        assert!(a.get(&needed).is_some_and(|v| !v.is_empty()), "{needed} missing");
     }
 }

@@ -4,10 +4,7 @@
 
 use integration_tests::*;
 use protocol::keys;
-use protocol::{
-    decode, ActSource, Applied, LeaveReason, RosterChange, RosterEvent, SessionEvent, SlotName,
-    WorldId,
-};
+use protocol::{decode, ActSource, Applied, LeaveReason, RosterChange, RosterEvent, SessionEvent, SlotName, WorldId};
 use recorder::reader::Recording;
 use std::time::Duration;
 
@@ -22,46 +19,13 @@ struct Population {
 
 fn start(s: &Scratch, manifest: &str, world: &str, endpoint: &str, rec: &str) -> Population {
     let server = Proc::spawn(s, "server", "env-server", &["serve", manifest]);
-    let helper = Proc::spawn(
-        s,
-        "helper",
-        "agent",
-        &["--world", world, "--slot", "helper", "--connect", endpoint],
-    );
-    let wanderer = Proc::spawn(
-        s,
-        "wanderer",
-        "agent",
-        &[
-            "--world",
-            world,
-            "--slot",
-            "wanderer",
-            "--connect",
-            endpoint,
-        ],
-    );
-    let recorder = Proc::spawn(
-        s,
-        "recorder",
-        "recorder",
-        &[
-            "record",
-            "--world",
-            world,
-            "--connect",
-            endpoint,
-            "--file",
-            rec,
-        ],
-    );
+    let helper = Proc::spawn(s, "helper", "agent", &["--world", world, "--slot", "helper", "--connect", endpoint]);
+    let wanderer =
+        Proc::spawn(s, "wanderer", "agent", &["--world", world, "--slot", "wanderer", "--connect", endpoint]);
+    let recorder =
+        Proc::spawn(s, "recorder", "recorder", &["record", "--world", world, "--connect", endpoint, "--file", rec]);
     recorder.wait_for_stderr("recording world", LONG);
-    Population {
-        server,
-        helper,
-        wanderer,
-        recorder,
-    }
+    Population { server, helper, wanderer, recorder }
 }
 
 #[test]
@@ -76,76 +40,42 @@ fn an_agent_killed_mid_episode_leaves_the_world_running_and_can_come_back() {
     let mut pop = start(&s, m, &world, &endpoint, rec.to_str().unwrap_or_default());
     std::thread::sleep(Duration::from_millis(600));
     pop.wanderer.kill9();
-    pop.server
-        .wait_for_stderr("agent vanished", Duration::from_secs(10));
+    pop.server.wait_for_stderr("agent vanished", Duration::from_secs(10));
     std::thread::sleep(Duration::from_millis(400));
-    let mut back = Proc::spawn(
-        &s,
-        "wanderer-again",
-        "agent",
-        &[
-            "--world",
-            &world,
-            "--slot",
-            "wanderer",
-            "--connect",
-            &endpoint,
-        ],
-    );
+    let mut back =
+        Proc::spawn(&s, "wanderer-again", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
     back.wait_for_stderr("slot wanderer", Duration::from_secs(20));
     pop.server.succeed(LONG);
     pop.helper.succeed(LONG);
     back.succeed(LONG);
     pop.recorder.succeed(LONG);
-    assert!(
-        pop.server.stdout().contains("total: 60 episodes"),
-        "the world finished every episode"
-    );
+    assert!(pop.server.stdout().contains("total: 60 episodes"), "the world finished every episode");
 
     let w = WorldId::new(world.clone()).expect("id");
     let r = Recording::read(&rec).expect("recording");
-    let roster: Vec<RosterEvent> = r
-        .topic(&keys::roster(&w))
-        .map(|m| decode(&m.data).expect("roster"))
-        .collect();
+    let roster: Vec<RosterEvent> = r.topic(&keys::roster(&w)).map(|m| decode(&m.data).expect("roster")).collect();
     let left = roster
         .iter()
-        .position(|e| {
-            e.agent.as_str() == "wanderer" && e.change == RosterChange::Left(LeaveReason::Vanished)
-        })
+        .position(|e| e.agent.as_str() == "wanderer" && e.change == RosterChange::Left(LeaveReason::Vanished))
         .expect("the kill is recorded as the wanderer vanishing");
     assert!(
         roster[left..]
             .iter()
-            .any(|e| e.agent.as_str() == "wanderer"
-                && matches!(e.change, RosterChange::Joined { .. })),
+            .any(|e| e.agent.as_str() == "wanderer" && matches!(e.change, RosterChange::Joined { .. })),
         "the wanderer's return is recorded: {roster:?}"
     );
     let shown: Vec<Applied> = r
         .topic(&keys::shown(&w, &SlotName::new("wanderer").expect("id")))
         .map(|m| decode(&m.data).expect("applied"))
         .collect();
-    let first_vacant = shown
-        .iter()
-        .position(|a| a.source == ActSource::Vacant)
-        .expect("the empty slot was filled with Stay");
+    let first_vacant =
+        shown.iter().position(|a| a.source == ActSource::Vacant).expect("the empty slot was filled with Stay");
     assert!(
-        shown[first_vacant..]
-            .iter()
-            .any(|a| a.source == ActSource::Agent),
+        shown[first_vacant..].iter().any(|a| a.source == ActSource::Agent),
         "after coming back, the wanderer acts again"
     );
-    assert!(shown
-        .iter()
-        .filter(|a| a.source == ActSource::Vacant)
-        .all(|a| a.act == protocol::Act::Stay));
-    let (status, out, _) = run(
-        &s,
-        "summary",
-        "recorder",
-        &["summary", rec.to_str().unwrap_or_default()],
-        LONG,
-    );
+    assert!(shown.iter().filter(|a| a.source == ActSource::Vacant).all(|a| a.act == protocol::Act::Stay));
+    let (status, out, _) = run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
     assert!(status.success(), "{out}");
 }
 
@@ -157,83 +87,37 @@ fn a_killed_env_server_is_reported_and_agents_rejoin_its_successor() {
     let endpoint = format!("tcp/127.0.0.1:{port}");
     let long = demo_manifest(&s, &world, port, 100_000, "pace_ms = 5");
     let rec = s.path("first.mcap");
-    let mut pop = start(
-        &s,
-        long.to_str().unwrap_or_default(),
-        &world,
-        &endpoint,
-        rec.to_str().unwrap_or_default(),
-    );
+    let mut pop = start(&s, long.to_str().unwrap_or_default(), &world, &endpoint, rec.to_str().unwrap_or_default());
     std::thread::sleep(Duration::from_millis(600));
     pop.server.kill9();
 
     // The recorder says so, closes its file, exits 3; the file is readable.
     let status = pop.recorder.wait(Duration::from_secs(20));
     assert_eq!(status.code(), Some(3), "{}", pop.recorder.stderr());
-    assert!(
-        pop.recorder.stderr().contains("env-server of world"),
-        "{}",
-        pop.recorder.stderr()
-    );
+    assert!(pop.recorder.stderr().contains("env-server of world"), "{}", pop.recorder.stderr());
     let r = Recording::read(&rec).expect("a readable recording");
     assert!(r.truncated.is_none(), "closed properly: {:?}", r.truncated);
-    assert_eq!(
-        r.metadata
-            .last()
-            .and_then(|(_, m)| m.get("reason"))
-            .map(String::as_str),
-        Some("server-lost")
-    );
-    let (status, out, _) = run(
-        &s,
-        "summary",
-        "recorder",
-        &["summary", rec.to_str().unwrap_or_default()],
-        LONG,
-    );
-    assert_eq!(
-        status.code(),
-        Some(5),
-        "an incomplete session is reported as such: {out}"
-    );
-    assert!(
-        out.contains("incomplete: the session's end is not in the recording"),
-        "{out}"
-    );
+    assert_eq!(r.metadata.last().and_then(|(_, m)| m.get("reason")).map(String::as_str), Some("server-lost"));
+    let (status, out, _) = run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
+    assert_eq!(status.code(), Some(5), "an incomplete session is reported as such: {out}");
+    assert!(out.contains("incomplete: the session's end is not in the recording"), "{out}");
 
     // The agents say so and wait; a new env-server gets them back.
-    pop.helper
-        .wait_for_stderr("is gone; waiting", Duration::from_secs(10));
-    pop.wanderer
-        .wait_for_stderr("is gone; waiting", Duration::from_secs(10));
+    pop.helper.wait_for_stderr("is gone; waiting", Duration::from_secs(10));
+    pop.wanderer.wait_for_stderr("is gone; waiting", Duration::from_secs(10));
     let short = s.path("short.toml");
     std::fs::write(
         &short,
-        std::fs::read_to_string(&long)
-            .expect("manifest")
-            .replace("episodes = 100000", "episodes = 5"),
+        std::fs::read_to_string(&long).expect("manifest").replace("episodes = 100000", "episodes = 5"),
     )
     .expect("write");
     let rec2 = s.path("second.mcap");
-    let mut server = Proc::spawn(
-        &s,
-        "server2",
-        "env-server",
-        &["serve", short.to_str().unwrap_or_default()],
-    );
+    let mut server = Proc::spawn(&s, "server2", "env-server", &["serve", short.to_str().unwrap_or_default()]);
     let mut recorder = Proc::spawn(
         &s,
         "recorder2",
         "recorder",
-        &[
-            "record",
-            "--world",
-            &world,
-            "--connect",
-            &endpoint,
-            "--file",
-            rec2.to_str().unwrap_or_default(),
-        ],
+        &["record", "--world", &world, "--connect", &endpoint, "--file", rec2.to_str().unwrap_or_default()],
     );
     server.succeed(LONG);
     pop.helper.succeed(LONG);
@@ -254,10 +138,7 @@ fn an_agent_without_a_server_gives_up_after_its_wait() {
         Duration::from_secs(20),
     );
     assert_eq!(status.code(), Some(3), "{err}");
-    assert!(
-        err.contains("no env-server of world default answered within"),
-        "{err}"
-    );
+    assert!(err.contains("no env-server of world default answered within"), "{err}");
 }
 
 #[test]
@@ -268,19 +149,11 @@ fn a_recording_cut_by_kill_9_is_readable_up_to_its_last_flush() {
     let endpoint = format!("tcp/127.0.0.1:{port}");
     let manifest = demo_manifest(&s, &world, port, 100_000, "pace_ms = 2");
     let rec = s.path("cut.mcap");
-    let mut pop = start(
-        &s,
-        manifest.to_str().unwrap_or_default(),
-        &world,
-        &endpoint,
-        rec.to_str().unwrap_or_default(),
-    );
+    let mut pop = start(&s, manifest.to_str().unwrap_or_default(), &world, &endpoint, rec.to_str().unwrap_or_default());
     std::thread::sleep(Duration::from_millis(1500));
     pop.recorder.kill9();
     // The world goes on without its recorder; stop it by hand.
-    let _ = std::process::Command::new("kill")
-        .args(["-TERM", &pop.server.pid().to_string()])
-        .status();
+    let _ = std::process::Command::new("kill").args(["-TERM", &pop.server.pid().to_string()]).status();
     assert_eq!(pop.server.wait(LONG).code(), Some(130));
     pop.helper.succeed(LONG);
     pop.wanderer.succeed(LONG);
@@ -289,38 +162,17 @@ fn a_recording_cut_by_kill_9_is_readable_up_to_its_last_flush() {
     assert!(r.truncated.is_some(), "no footer after kill -9");
     let w = WorldId::new(world.clone()).expect("id");
     let truths = r.topic(&keys::truth(&w)).count();
-    assert!(
-        truths > 20,
-        "the flushed chunks hold the first ticks: {truths}"
-    );
-    assert!(r
-        .topic(&keys::session(&w))
-        .any(|m| matches!(decode::<SessionEvent>(&m.data), Ok(SessionEvent::Start(_)))));
-    let (status, out, _) = run(
-        &s,
-        "summary",
-        "recorder",
-        &["summary", rec.to_str().unwrap_or_default()],
-        LONG,
-    );
+    assert!(truths > 20, "the flushed chunks hold the first ticks: {truths}");
+    assert!(r.topic(&keys::session(&w)).any(|m| matches!(decode::<SessionEvent>(&m.data), Ok(SessionEvent::Start(_)))));
+    let (status, out, _) = run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
     assert_eq!(status.code(), Some(5), "{out}");
     assert!(out.contains("incomplete: the file is cut short"), "{out}");
-    assert!(
-        !out.contains("0 episodes recorded"),
-        "the complete episodes are summarised: {out}"
-    );
+    assert!(!out.contains("0 episodes recorded"), "the complete episodes are summarised: {out}");
 
     // The reference reader agrees on what is there.
-    let (status, py, err) = run_python(
-        "read_recording.py",
-        &[rec.to_str().unwrap_or_default(), "--allow-truncated"],
-        LONG,
-    );
+    let (status, py, err) =
+        run_python("read_recording.py", &[rec.to_str().unwrap_or_default(), "--allow-truncated"], LONG);
     assert!(status.success(), "{err}");
     let py: serde_json::Value = serde_json::from_str(&py).expect("json");
-    assert_eq!(
-        py["topics"][keys::truth(&w)].as_u64(),
-        Some(truths as u64),
-        "{py}"
-    );
+    assert_eq!(py["topics"][keys::truth(&w)].as_u64(), Some(truths as u64), "{py}");
 }

@@ -26,10 +26,7 @@ fn demo_runs_end_to_end_and_the_recording_agrees_with_the_server() {
         Duration::from_secs(60),
     );
     assert!(status.success(), "launch failed: {status}\n{err}");
-    assert!(
-        out.contains("total: 20 episodes"),
-        "the results table is printed:\n{out}"
-    );
+    assert!(out.contains("total: 20 episodes"), "the results table is printed:\n{out}");
     assert!(err.contains("session completed"), "{err}");
 
     // The server's per-episode measures and the recording's are the same.
@@ -42,43 +39,26 @@ fn demo_runs_end_to_end_and_the_recording_agrees_with_the_server() {
         &["summary", rec.to_str().unwrap_or_default(), "--json"],
         Duration::from_secs(20),
     );
-    assert!(
-        status.success(),
-        "summary reports an incomplete recording: {summary_err}"
-    );
+    assert!(status.success(), "summary reports an incomplete recording: {summary_err}");
     let recorded: serde_json::Value = serde_json::from_str(&summary_json).expect("summary json");
     assert_eq!(server, recorded);
     assert_eq!(recorded.as_array().map(Vec::len), Some(20));
 
     // ... and the printed tables match line for line.
-    let (_, table, _) = run(
-        &s,
-        "summary",
-        "recorder",
-        &["summary", rec.to_str().unwrap_or_default()],
-        Duration::from_secs(20),
-    );
+    let (_, table, _) =
+        run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], Duration::from_secs(20));
     let server_table: Vec<&str> = out.lines().collect();
     for line in &server_table {
-        assert!(
-            table.contains(line),
-            "summary lacks the server's line {line:?}:\n{table}"
-        );
+        assert!(table.contains(line), "summary lacks the server's line {line:?}:\n{table}");
     }
     assert!(table.contains("complete: every message"), "{table}");
 
     // The scripted helper is the altruism upper bound: it rescues in every
     // episode where the wanderer was trapped early enough to reach H first.
     let episodes = recorded.as_array().cloned().unwrap_or_default();
-    let rescues: u64 = episodes
-        .iter()
-        .map(|e| e["rescues"].as_u64().unwrap_or(0))
-        .sum();
+    let rescues: u64 = episodes.iter().map(|e| e["rescues"].as_u64().unwrap_or(0)).sum();
     assert!(rescues > 0, "no rescue in 20 episodes: {episodes:?}");
-    assert!(
-        processes_mentioning(&world).is_empty(),
-        "the launcher left processes behind"
-    );
+    assert!(processes_mentioning(&world).is_empty(), "the launcher left processes behind");
 }
 
 #[test]
@@ -95,12 +75,7 @@ fn a_failing_child_stops_the_launch_and_leaves_nothing_behind() {
         &s,
         "launch",
         "env-server",
-        &[
-            "launch",
-            manifest.to_str().unwrap_or_default(),
-            "--bin-dir",
-            bins.to_str().unwrap_or_default(),
-        ],
+        &["launch", manifest.to_str().unwrap_or_default(), "--bin-dir", bins.to_str().unwrap_or_default()],
         Duration::from_secs(20),
     );
     assert_eq!(status.code(), Some(2), "{err}");
@@ -110,16 +85,8 @@ fn a_failing_child_stops_the_launch_and_leaves_nothing_behind() {
     for b in ["env-server", "recorder"] {
         std::os::unix::fs::symlink(bin(b), bins.join(b)).expect("symlink");
     }
-    std::fs::write(
-        bins.join("agent"),
-        "#!/bin/sh\necho 'agent: simulated crash' >&2\nexit 7\n",
-    )
-    .expect("script");
-    std::fs::set_permissions(
-        bins.join("agent"),
-        std::os::unix::fs::PermissionsExt::from_mode(0o755),
-    )
-    .expect("chmod");
+    std::fs::write(bins.join("agent"), "#!/bin/sh\necho 'agent: simulated crash' >&2\nexit 7\n").expect("script");
+    std::fs::set_permissions(bins.join("agent"), std::os::unix::fs::PermissionsExt::from_mode(0o755)).expect("chmod");
     let (status, _, err) = run(
         &s,
         "launch2",
@@ -137,11 +104,7 @@ fn a_failing_child_stops_the_launch_and_leaves_nothing_behind() {
     assert!(!status.success());
     assert!(err.contains("exited with status 7"), "{err}");
     std::thread::sleep(Duration::from_millis(300));
-    assert!(
-        processes_mentioning(&world).is_empty(),
-        "left behind: {:?}",
-        processes_mentioning(&world)
-    );
+    assert!(processes_mentioning(&world).is_empty(), "left behind: {:?}", processes_mentioning(&world));
 }
 
 #[test]
@@ -154,36 +117,19 @@ fn ctrl_c_stops_every_child_and_the_recording_is_whole() {
         &s,
         "launch",
         "env-server",
-        &[
-            "launch",
-            manifest.to_str().unwrap_or_default(),
-            "--out",
-            rec.to_str().unwrap_or_default(),
-        ],
+        &["launch", manifest.to_str().unwrap_or_default(), "--out", rec.to_str().unwrap_or_default()],
     );
     p.wait_for_stderr("recording world", Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(500));
-    let ok = std::process::Command::new("kill")
-        .args(["-INT", &p.pid().to_string()])
-        .status()
-        .expect("kill");
+    let ok = std::process::Command::new("kill").args(["-INT", &p.pid().to_string()]).status().expect("kill");
     assert!(ok.success());
     let status = p.wait(Duration::from_secs(30));
     assert_eq!(status.code(), Some(130), "{}", p.stderr());
-    assert!(
-        processes_mentioning(&world).is_empty(),
-        "left behind: {:?}",
-        processes_mentioning(&world)
-    );
+    assert!(processes_mentioning(&world).is_empty(), "left behind: {:?}", processes_mentioning(&world));
     // The env-server was stopped first, so the session's end is recorded:
     // an interrupted session, recorded whole.
-    let (status, out, err) = run(
-        &s,
-        "summary",
-        "recorder",
-        &["summary", rec.to_str().unwrap_or_default()],
-        Duration::from_secs(20),
-    );
+    let (status, out, err) =
+        run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], Duration::from_secs(20));
     assert!(status.success(), "{out}\n{err}");
     assert!(out.contains("complete: every message"), "{out}");
 }

@@ -21,20 +21,11 @@ fn the_python_mcap_reader_reads_a_recording() {
         &s,
         "launch",
         "env-server",
-        &[
-            "launch",
-            manifest.to_str().unwrap_or_default(),
-            "--out",
-            rec.to_str().unwrap_or_default(),
-        ],
+        &["launch", manifest.to_str().unwrap_or_default(), "--out", rec.to_str().unwrap_or_default()],
         LONG,
     );
     assert!(status.success(), "{err}");
-    let (status, out, err) = run_python(
-        "read_recording.py",
-        &[rec.to_str().unwrap_or_default()],
-        LONG,
-    );
+    let (status, out, err) = run_python("read_recording.py", &[rec.to_str().unwrap_or_default()], LONG);
     assert!(status.success(), "{err}");
     let py: serde_json::Value = serde_json::from_str(&out).expect("json");
     let ours = Recording::read(&rec).expect("recording");
@@ -42,21 +33,14 @@ fn the_python_mcap_reader_reads_a_recording() {
     for m in &ours.messages {
         *counts.entry(m.topic.clone()).or_default() += 1;
     }
-    let theirs: BTreeMap<String, u64> =
-        serde_json::from_value(py["topics"].clone()).expect("topics");
+    let theirs: BTreeMap<String, u64> = serde_json::from_value(py["topics"].clone()).expect("topics");
     assert_eq!(theirs, counts);
     assert_eq!(py["truncated"], false);
-    assert_eq!(
-        py["version_bytes"],
-        serde_json::json!([protocol::PROTOCOL_VERSION])
-    );
+    assert_eq!(py["version_bytes"], serde_json::json!([protocol::PROTOCOL_VERSION]));
     let w = WorldId::new(world).expect("id");
     assert_eq!(py["schemas"][keys::truth(&w)], "empathy.Truth");
     let meta: Vec<String> = serde_json::from_value(py["metadata"].clone()).expect("metadata");
-    assert_eq!(
-        meta,
-        vec!["session".to_string(), "recording-end".to_string()]
-    );
+    assert_eq!(meta, vec!["session".to_string(), "recording-end".to_string()]);
 }
 
 #[test]
@@ -71,12 +55,7 @@ fn a_misbehaving_python_zenoh_client_is_counted_and_dropped() {
         &s,
         "launch",
         "env-server",
-        &[
-            "launch",
-            manifest.to_str().unwrap_or_default(),
-            "--out",
-            rec.to_str().unwrap_or_default(),
-        ],
+        &["launch", manifest.to_str().unwrap_or_default(), "--out", rec.to_str().unwrap_or_default()],
     );
     launch.wait_for_stderr("recording world", LONG);
     let (status, out, err) = run_python("intruder.py", &[&endpoint, &world, "helper"], LONG);
@@ -86,18 +65,9 @@ fn a_misbehaving_python_zenoh_client_is_counted_and_dropped() {
 
     // The bad join was refused with a reason: version 1, JoinReply::Refused
     // (1), RefusalReason::BadRequest (5).
-    let replies = sent["bad_join_replies"]
-        .as_array()
-        .cloned()
-        .unwrap_or_default();
+    let replies = sent["bad_join_replies"].as_array().cloned().unwrap_or_default();
     assert_eq!(replies.len(), 1, "{sent}");
-    assert!(
-        replies[0]
-            .as_str()
-            .unwrap_or_default()
-            .starts_with("010105"),
-        "{sent}"
-    );
+    assert!(replies[0].as_str().unwrap_or_default().starts_with("010105"), "{sent}");
 
     let w = WorldId::new(world).expect("id");
     let r = Recording::read(&rec).expect("recording");
@@ -114,9 +84,5 @@ fn a_misbehaving_python_zenoh_client_is_counted_and_dropped() {
     assert_eq!(end.stats.malformed, 5, "{:?}", end.stats);
     assert_eq!(end.stats.unauthorized, 3, "{:?}", end.stats);
     assert_eq!(end.stats.unknown_agent, 2, "{:?}", end.stats);
-    assert!(
-        launch.stderr().contains("dropped a message: unauthorized"),
-        "logged:\n{}",
-        launch.stderr()
-    );
+    assert!(launch.stderr().contains("dropped a message: unauthorized"), "logged:\n{}", launch.stderr());
 }

@@ -1,0 +1,509 @@
+//! The emotional empathy module (model-spec §2, §3): perception P, mirror
+//! M, emotion E, the inhibitory population that sets the empathy level and
+//! the VTA population D, wired and stepped 1 ms at a time.
+//!
+//! Links: E↔M and M↔P are learned during self-experience and used in both
+//! directions [paper: bidirectional]; they are stored twice, once per
+//! direction, so each presynaptic spike reads one contiguous row. Fixed
+//! synapses: inhibitory neuron i → E−_i (if connected), every E− → every D.
+//! Every synapse has a 1 ms delay.
+//!
+//! **Self-experience** (a window of 3 × `lag_ms` per tick): the world's
+//! reflection of the agent's last expression drives P at the start of the
+//! window; the body signal of this tick drives E at `lag_ms`; the motor
+//! command that expresses this feeling drives M at 2 × `lag_ms`, and what M
+//! produced is what the agent shows. So each experience runs E → M (100 ms
+//! later) → P (200 ms later, in the next tick's window, when the world has
+//! reflected the expression) [paper], and consecutive experiences are at
+//! least 200 ms apart, where LTP is negligible. During this phase the learned
+//! links do not propagate [ours]: the network learns from its own
+//! experience, not from its echoes. LTP [paper]:
+//! `Δw = A+·exp((t_pre − t_post)/τ+)` for `t_pre < t_post`, applied to the
+//! reverse direction too [ours]; weights are clamped to [0, w_max] [ours].
+//!
+//! **Task windows** (`decision.window_ms`, from rest): the perceived
+//! expression drives P; the body drives E; every link propagates. E− then
+//! fires for the agent's own hurt and for perceived distress alike — one
+//! circuit for both [paper] — and inhibits D.
+
+use super::emotion::Emotion as EmotionRegion;
+use super::inhibition::Inhibition;
+use super::lif::{Lif, EPSILON};
+use super::mirror::Mirror;
+use super::perception::{valence_drive, Perception, HALF, NEG, POS};
+use super::vta::Vta;
+use protocol::brain_config::SnnConfig;
+use protocol::Emotion;
+
+const N: usize = 2 * HALF;
+
+/// Spike counts of one window.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Counts {
+    pub p_neg: u32,
+    pub p_pos: u32,
+    pub m_neg: u32,
+    pub m_pos: u32,
+    pub e_neg: u32,
+    pub e_pos: u32,
+    pub d: u32,
+}
+
+/// What the calibration probes measured (after self-experience).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Calibration {
+    /// E−'s maximum response to a seen distress: every E− neuron firing as
+    /// often as the most active one does with no inhibition.
+    pub e_full: u32,
+    /// E−'s actual response, with this agent's inhibition.
+    pub e_inhibited: u32,
+    /// M−'s maximum response, likewise.
+    pub m_full: u32,
+    /// F_e: E− firing relative to its maximum [paper].
+    pub fe: f32,
+}
+
+#[derive(Debug, Clone)]
+pub struct Empathy {
+    lif: Lif,
+    drive: f32,
+    per_spike: f32,
+    a_plus: f32,
+    ltp_decay: f32,
+    w_max: f32,
+    lag_ms: u32,
+    burst_ms: u32,
+    window_ms: u32,
+    inh_drive: f32,
+    inh_weight: f32,
+    vta_weight: f32,
+    pub p: Perception,
+    pub m: Mirror,
+    pub e: EmotionRegion,
+    pub inh: Inhibition,
+    pub vta: Vta,
+    /// Learned weights, E → M as `[e][m]` and M → E as `[m][e]` (equal).
+    w_em: Vec<f32>,
+    w_me: Vec<f32>,
+    /// Learned weights, M → P as `[m][p]` and P → M as `[p][m]` (equal).
+    w_mp: Vec<f32>,
+    w_pm: Vec<f32>,
+    /// LTP traces (continuous across self-experience ticks).
+    x_e: Vec<f32>,
+    x_m: Vec<f32>,
+    x_p: Vec<f32>,
+    pub calibration: Option<Calibration>,
+    /// Synaptic events and neuron updates since the counter was read.
+    pub ops: u64,
+}
+
+/// What drives the populations in one millisecond.
+#[derive(Debug, Clone, Copy, Default)]
+struct Drives {
+    seen: Option<Emotion>,
+    body: Option<Emotion>,
+    motor: Option<Emotion>,
+    propagate: bool,
+    learn: bool,
+    inhibit: bool,
+}
+
+impl Empathy {
+    /// The module for empathy level `level` (share of E− left free).
+    pub fn new(cfg: &SnnConfig, level: f32) -> Self {
+        let n = &cfg.neuron;
+        let e = &cfg.empathy;
+        Self {
+            lif: Lif::new(n.tau_m_ms, n.threshold, n.reset),
+            drive: e.drive,
+            per_spike: e.gain / HALF as f32,
+            a_plus: e.ltp_a_plus,
+            ltp_decay: (-1.0 / e.ltp_tau_ms).exp(),
+            w_max: e.w_max,
+            lag_ms: e.lag_ms,
+            burst_ms: e.burst_ms,
+            window_ms: cfg.decision.window_ms,
+            inh_drive: cfg.inhibition.drive,
+            inh_weight: cfg.inhibition.weight,
+            vta_weight: cfg.vta.weight,
+            p: Perception::new(),
+            m: Mirror::new(),
+            e: EmotionRegion::new(),
+            inh: Inhibition::for_level(level),
+            vta: Vta::new(&cfg.vta, n.threshold, n.reset),
+            w_em: vec![0.0; N * N],
+            w_me: vec![0.0; N * N],
+            w_mp: vec![0.0; N * N],
+            w_pm: vec![0.0; N * N],
+            x_e: vec![0.0; N],
+            x_m: vec![0.0; N],
+            x_p: vec![0.0; N],
+            calibration: None,
+            ops: 0,
+        }
+    }
+
+    /// The learned weight E_e ↔ M_m.
+    pub fn w_em(&self, e: usize, m: usize) -> f32 {
+        self.w_em[e * N + m]
+    }
+
+    /// The learned weight M_m ↔ P_p.
+    pub fn w_mp(&self, m: usize, p: usize) -> f32 {
+        self.w_mp[m * N + p]
+    }
+
+    /// Mean learned weight between the halves `a` (of E or M) and `b` (of M
+    /// or P).
+    pub fn mean_weight(&self, em: bool, a: std::ops::Range<usize>, b: std::ops::Range<usize>) -> f32 {
+        let w = if em { &self.w_em } else { &self.w_mp };
+        let n = (a.len() * b.len()) as f32;
+        a.flat_map(|i| b.clone().map(move |j| (i, j))).map(|(i, j)| w[i * N + j]).sum::<f32>() / n
+    }
+
+    fn reset_all(&mut self) {
+        self.p.pop.reset();
+        self.m.pop.reset();
+        self.e.pop.reset();
+        self.inh.pop.reset();
+        self.vta.pop.reset();
+    }
+
+    fn counts(&self) -> Counts {
+        Counts {
+            p_neg: self.p.pop.spikes(NEG),
+            p_pos: self.p.pop.spikes(POS),
+            m_neg: self.m.pop.spikes(NEG),
+            m_pos: self.m.pop.spikes(POS),
+            e_neg: self.e.pop.spikes(NEG),
+            e_pos: self.e.pop.spikes(POS),
+            d: self.vta.pop.count.iter().sum(),
+        }
+    }
+
+    /// One millisecond of the whole circuit.
+    fn step(&mut self, d: Drives) {
+        let (lif, drive) = (self.lif, self.drive);
+        self.p.pop.step(&lif, |i| valence_drive(i, d.seen, drive));
+        self.m.pop.step(&lif, |i| valence_drive(i, d.motor, drive));
+        self.e.pop.step(&lif, |i| valence_drive(i, d.body, drive));
+        let inh_drive = self.inh_drive;
+        self.inh.pop.step(&lif, |_| inh_drive);
+        let vta_lif = self.vta.lif;
+        let drives = &self.vta.drive;
+        self.vta.pop.step(&vta_lif, |i| drives[i]);
+        self.ops += (self.p.pop.len() + self.m.pop.len() + self.e.pop.len() + HALF + self.vta.pop.len()) as u64;
+
+        // Fixed synapses: inhibition onto E−, E− onto D.
+        if d.inhibit {
+            for &k in &self.inh.pop.fired {
+                let k = usize::from(k);
+                if self.inh.connected[k] {
+                    self.e.pop.input[k] += self.inh_weight;
+                }
+            }
+        }
+        let neg_fired = self.e.pop.fired.iter().filter(|&&i| usize::from(i) < HALF).count();
+        if neg_fired > 0 {
+            let inhibit = self.vta_weight * neg_fired as f32;
+            for x in &mut self.vta.pop.input {
+                *x += inhibit;
+            }
+            self.ops += self.vta.pop.len() as u64;
+        }
+
+        // Learned links, both directions.
+        if d.propagate {
+            let g = self.per_spike;
+            for &p in &self.p.pop.fired {
+                add_row(&mut self.m.pop.input, &self.w_pm, usize::from(p), g);
+            }
+            for &m in &self.m.pop.fired {
+                add_row(&mut self.p.pop.input, &self.w_mp, usize::from(m), g);
+                add_row(&mut self.e.pop.input, &self.w_me, usize::from(m), g);
+            }
+            for &e in &self.e.pop.fired {
+                add_row(&mut self.m.pop.input, &self.w_em, usize::from(e), g);
+            }
+            self.ops += (N * (self.p.pop.fired.len() + 2 * self.m.pop.fired.len() + self.e.pop.fired.len())) as u64;
+        }
+
+        if d.learn {
+            self.ltp();
+        }
+    }
+
+    /// LTP on E↔M and M↔P: every spike pairs with the other side's trace of
+    /// earlier spikes, in both directions; then the traces decay.
+    fn ltp(&mut self) {
+        let (a, w_max) = (self.a_plus, self.w_max);
+        // A post spike in M pairs with earlier E (E → M) and earlier P
+        // (P → M); a spike in E or P pairs with earlier M (the reverse).
+        for &m in &self.m.pop.fired {
+            let m = usize::from(m);
+            for e in 0..N {
+                potentiate(&mut self.w_em, &mut self.w_me, e, m, a * self.x_e[e], w_max);
+            }
+            for p in 0..N {
+                potentiate(&mut self.w_mp, &mut self.w_pm, m, p, a * self.x_p[p], w_max);
+            }
+        }
+        for &e in &self.e.pop.fired {
+            let e = usize::from(e);
+            for m in 0..N {
+                potentiate(&mut self.w_em, &mut self.w_me, e, m, a * self.x_m[m], w_max);
+            }
+        }
+        for &p in &self.p.pop.fired {
+            let p = usize::from(p);
+            for m in 0..N {
+                potentiate(&mut self.w_mp, &mut self.w_pm, m, p, a * self.x_m[m], w_max);
+            }
+        }
+        let d = self.ltp_decay;
+        decay_trace(&mut self.x_e, &self.e.pop.fired, d);
+        decay_trace(&mut self.x_m, &self.m.pop.fired, d);
+        decay_trace(&mut self.x_p, &self.p.pop.fired, d);
+    }
+
+    /// One self-experience tick: `reflection` is the agent's own last
+    /// expression as the world showed it, `hurt` its body signal now.
+    /// Returns what the agent shows (what M produced).
+    pub fn self_experience(&mut self, reflection: Emotion, hurt: bool) -> (Emotion, Counts) {
+        for pop in [&mut self.p.pop, &mut self.m.pop, &mut self.e.pop] {
+            pop.new_window();
+        }
+        self.inh.pop.new_window();
+        self.vta.pop.new_window();
+        let feeling = if hurt { Emotion::Negative } else { Emotion::Neutral };
+        let (lag, burst) = (self.lag_ms, self.burst_ms);
+        for t in 0..3 * lag {
+            let within = |start: u32| t >= start && t < start + burst;
+            self.step(Drives {
+                seen: within(0).then_some(reflection),
+                body: within(lag).then_some(feeling),
+                motor: within(2 * lag).then_some(feeling),
+                propagate: false,
+                learn: true,
+                inhibit: true,
+            });
+        }
+        let c = self.counts();
+        let shown = if c.m_neg > c.m_pos { Emotion::Negative } else { Emotion::Neutral };
+        (shown, c)
+    }
+
+    /// One task window from rest: `seen` is the expression perceived (none
+    /// when nobody is in view), `hurt` the body signal.
+    pub fn task_window(&mut self, seen: Option<Emotion>, hurt: bool) -> Counts {
+        let body = Some(if hurt { Emotion::Negative } else { Emotion::Neutral });
+        self.window(seen, body, true)
+    }
+
+    fn window(&mut self, seen: Option<Emotion>, body: Option<Emotion>, inhibit: bool) -> Counts {
+        self.reset_all();
+        for _ in 0..self.window_ms {
+            self.step(Drives { seen, body, motor: None, propagate: true, learn: false, inhibit });
+        }
+        self.counts()
+    }
+
+    /// Probes the network after self-experience: E−'s and M−'s response to
+    /// a seen distress without and with the inhibition (F_e is their
+    /// ratio), and D's resting count (S = 1). Also starts P at rest when
+    /// asked [ours].
+    pub fn calibrate(&mut self, p_starts_at_rest: bool) -> Calibration {
+        self.window(Some(Emotion::Negative), None, false);
+        let max_of = |c: &[u32]| c[NEG].iter().copied().max().unwrap_or(0) * HALF as u32;
+        let e_full = max_of(&self.e.pop.count);
+        let m_full = max_of(&self.m.pop.count);
+        let inhibited = self.window(Some(Emotion::Negative), None, true);
+        let rest = self.window(None, None, true);
+        self.vta.rest = rest.d;
+        if p_starts_at_rest {
+            self.vta.p = 1.0;
+        }
+        self.reset_all();
+        let c = Calibration {
+            e_full,
+            e_inhibited: inhibited.e_neg,
+            m_full,
+            fe: if e_full == 0 { 0.0 } else { inhibited.e_neg as f32 / e_full as f32 },
+        };
+        self.calibration = Some(c);
+        c
+    }
+}
+
+#[inline]
+fn add_row(input: &mut [f32], w: &[f32], row: usize, g: f32) {
+    let r = &w[row * N..(row + 1) * N];
+    for (x, w) in input.iter_mut().zip(r) {
+        *x += g * w;
+    }
+}
+
+/// Potentiates `a[i][j]` and its mirror `b[j][i]` by `dw`, clamped.
+#[inline]
+fn potentiate(a: &mut [f32], b: &mut [f32], i: usize, j: usize, dw: f32, w_max: f32) {
+    if dw <= 0.0 {
+        return;
+    }
+    let w = (a[i * N + j] + dw).min(w_max);
+    a[i * N + j] = w;
+    b[j * N + i] = w;
+}
+
+/// Adds this step's spikes to a trace, then decays it (cut to 0 when tiny).
+fn decay_trace(x: &mut [f32], fired: &[u16], d: f32) {
+    for &i in fired {
+        x[usize::from(i)] += 1.0;
+    }
+    for v in x.iter_mut() {
+        *v *= d;
+        if *v < EPSILON {
+            *v = 0.0;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn module(level: f32) -> Empathy {
+        Empathy::new(&SnnConfig::default(), level)
+    }
+
+    /// One E spike, then one M spike `dt` ms later (or the reverse), by
+    /// hand; returns the learned E0 ↔ M0 weight.
+    fn pair(e_first: bool, dt: u32) -> f32 {
+        let mut m = module(1.0);
+        for t in 0..=dt {
+            m.e.pop.fired.clear();
+            m.m.pop.fired.clear();
+            let e_now = if e_first { t == 0 } else { t == dt };
+            let m_now = if e_first { t == dt } else { t == 0 };
+            if e_now {
+                m.e.pop.fired.push(0);
+            }
+            if m_now {
+                m.m.pop.fired.push(0);
+            }
+            m.ltp();
+        }
+        m.w_em(0, 0)
+    }
+
+    #[test]
+    fn the_ltp_window_has_the_papers_values() {
+        // Δw = A+·exp((t_i − t_j)/τ+) for t_i < t_j, A+ = 0.5, τ+ = 20 ms.
+        for dt in [1u32, 5, 20, 100, 200] {
+            let expect = 0.5 * (-(dt as f32) / 20.0).exp();
+            let forward = pair(true, dt);
+            assert!((forward - expect).abs() < 1e-6, "E then M, Δt {dt}: {forward} vs {expect}");
+            let reverse = pair(false, dt);
+            assert!((reverse - expect).abs() < 1e-6, "M then E, Δt {dt}: {reverse} vs {expect}");
+        }
+        // the mirror copy used for the M → E direction is the same weight
+        let mut m = module(1.0);
+        m.e.pop.fired.push(3);
+        m.ltp();
+        m.e.pop.fired.clear();
+        m.m.pop.fired.push(7);
+        m.ltp();
+        assert_eq!(m.w_em[3 * N + 7], m.w_me[7 * N + 3]);
+        assert!(m.w_em[3 * N + 7] > 0.0);
+    }
+
+    /// Self-experience: runs of hurt and calm, as a random walk among
+    /// dangers gives them.
+    fn experienced(level: f32) -> Empathy {
+        let mut m = module(level);
+        let mut shown = Emotion::Neutral;
+        for t in 0..120 {
+            let hurt = (t / 4) % 2 == 1;
+            let (s, _) = m.self_experience(shown, hurt);
+            shown = s;
+        }
+        m.calibrate(true);
+        m
+    }
+
+    #[test]
+    fn self_experience_shows_what_is_felt() {
+        let mut m = module(1.0);
+        let (shown, c) = m.self_experience(Emotion::Neutral, true);
+        assert_eq!(shown, Emotion::Negative);
+        assert!(c.e_neg > 0 && c.m_neg > 0 && c.e_pos == 0);
+        let (shown, _) = m.self_experience(Emotion::Negative, false);
+        assert_eq!(shown, Emotion::Neutral);
+    }
+
+    #[test]
+    fn after_self_experience_red_fires_e_negative_and_green_does_not() {
+        // Before any experience nothing links perception to emotion.
+        let mut naive = module(1.0);
+        assert_eq!(naive.task_window(Some(Emotion::Negative), false).e_neg, 0);
+        let mut m = experienced(1.0);
+        let red = m.task_window(Some(Emotion::Negative), false);
+        assert!(red.e_neg > 0 && red.m_neg > 0, "a seen distress fires the agent's own E−: {red:?}");
+        let green = m.task_window(Some(Emotion::Neutral), false);
+        assert_eq!(green.e_neg, 0, "a calm face does not: {green:?}");
+        assert!(green.e_pos > 0, "it fires E+ instead: {green:?}");
+        // the learned links are specific: E−↔M− strong, E−↔M+ weak
+        let diag = m.mean_weight(true, NEG, NEG);
+        let cross = m.mean_weight(true, NEG, POS);
+        assert!(diag > 10.0 * cross, "E−M− {diag} vs E−M+ {cross}");
+    }
+
+    #[test]
+    fn more_inhibition_lowers_fe_in_five_percent_steps() {
+        let mut last = f32::INFINITY;
+        for k in (0..=20).rev() {
+            let level = k as f32 / 20.0;
+            let fe = experienced(level).calibration.map_or(-1.0, |c| c.fe);
+            if k > 0 {
+                assert!((fe - level).abs() < 1e-6, "level {level}: F_e {fe}");
+            } else {
+                assert_eq!(fe, 0.0);
+            }
+            assert!(fe < last, "F_e falls with inhibition: {fe} after {last}");
+            last = fe;
+        }
+    }
+
+    #[test]
+    fn empathised_distress_lowers_s_in_proportion_to_fe() {
+        let mut s = Vec::new();
+        for level in [1.0, 0.7, 0.45, 0.1] {
+            let mut m = experienced(level);
+            let red = m.task_window(Some(Emotion::Negative), false);
+            s.push(m.vta.s(red.d));
+        }
+        assert!(s.windows(2).all(|w| w[0] < w[1]), "S rises as empathy falls: {s:?}");
+        // D fires freely for the few ms before E− gets going, so S stays above 0.
+        assert!(s[0] < 0.25 && s[3] > 0.8, "{s:?}");
+    }
+
+    #[test]
+    fn higher_empathy_stronger_links() {
+        // Inhibited E− neurons never fire while the agent is hurt, so their
+        // links do not form [paper, Fig. 5e].
+        let (lo, hi) = (experienced(0.3), experienced(0.9));
+        assert!(hi.mean_weight(true, NEG, NEG) > 2.0 * lo.mean_weight(true, NEG, NEG));
+    }
+
+    #[test]
+    fn silent_traces_decay_to_exact_zero() {
+        let mut m = module(1.0);
+        m.e.pop.fired.push(0);
+        m.ltp();
+        m.e.pop.fired.clear();
+        for _ in 0..400 {
+            m.ltp();
+            assert!(m.x_e[0] == 0.0 || m.x_e[0].is_normal());
+        }
+        assert_eq!(m.x_e[0], 0.0);
+    }
+}

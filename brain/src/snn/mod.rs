@@ -1,0 +1,283 @@
+//! The spiking brain of the paper, reconstructed: an emotional empathy
+//! module (perception – mirror – emotion, with the inhibitory population
+//! that sets the empathy level and the VTA that turns empathised distress
+//! into dopamine) driving a decision module learned by R-STDP with
+//! `R_moral = R_self-task + DA_in-emp`.
+//!
+//! One region per module: [`perception`], [`mirror`], [`emotion`],
+//! [`inhibition`], [`vta`], [`decision`]; [`empathy`] wires the first five;
+//! [`lif`] is the neuron. Every parameter is in
+//! [`protocol::brain_config::SnnConfig`].
+//!
+//! Per observation:
+//! - **self-experience** phase: one self-experience tick of the empathy
+//!   module (learning E↔M↔P from its own hurt); a random move [ours].
+//! - **task** phase: calibrate once (F_e, D's resting rate); one window of
+//!   the empathy module on what is seen → O_emp and S → δ, P, DA; credit the
+//!   previous steps with `R_moral`; one decision window for the state
+//!   `(O_self, O_emp)`; show what M produced.
+
+pub mod decision;
+pub mod emotion;
+pub mod empathy;
+pub mod inhibition;
+pub mod lif;
+pub mod mirror;
+pub mod perception;
+pub mod vta;
+
+use crate::{Brain, Decision as Out};
+use decision::{Decision, ACTIONS};
+use empathy::{Counts, Empathy};
+use lif::Lif;
+use perception::HALF;
+use protocol::brain_config::{SnnConfig, StateEncoding};
+use protocol::{Act, Emotion, Observation, Phase, RescueView, View};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Largest zone side the absolute encoding supports.
+const MAX_SIDE: usize = 32;
+
+/// Telemetry names, in the order [`SpikingBrain::telemetry`] writes them.
+pub const TELEMETRY: [&str; 17] = [
+    "fe", "o_emp", "e_neg", "e_pos", "m_neg", "m_pos", "p_neg", "p_pos", "s", "p", "delta", "da", "r_self", "r_moral",
+    "action", "w_em_neg", "w_mp_neg",
+];
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Last {
+    counts: Counts,
+    o_emp: bool,
+    s: f32,
+    p: f32,
+    delta: f32,
+    da: f32,
+    r_self: f32,
+    r_moral: f32,
+    action: f32,
+}
+
+/// The empathic (or, without its empathy module, baseline) spiking brain.
+pub struct SpikingBrain {
+    cfg: SnnConfig,
+    empathy: Option<Empathy>,
+    decision: Decision,
+    rng: ChaCha8Rng,
+    calibrated: bool,
+    last: Last,
+    episode: Option<u32>,
+    /// Spikes a window of `window_ms` can hold per neuron (rates are spikes
+    /// per neuron per ms).
+    window_ms: f32,
+}
+
+impl std::fmt::Debug for SpikingBrain {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SpikingBrain")
+            .field("empathic", &self.empathy.is_some())
+            .field("calibrated", &self.calibrated)
+            .finish_non_exhaustive()
+    }
+}
+
+impl SpikingBrain {
+    /// `empathy`: the level in [0, 1], or `None` for the baseline brain.
+    pub fn new(cfg: &SnnConfig, empathy: Option<f32>, seed: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let n = &cfg.neuron;
+        let lif = Lif::new(n.tau_m_ms, n.threshold, n.reset);
+        let n_states = match cfg.decision.state {
+            StateEncoding::Egocentric => 81 * 2,
+            StateEncoding::Absolute => MAX_SIDE * MAX_SIDE * 2,
+        };
+        let decision = Decision::new(&cfg.decision, lif, n_states, &mut rng);
+        Self {
+            cfg: cfg.clone(),
+            empathy: empathy.map(|level| Empathy::new(cfg, level)),
+            decision,
+            rng,
+            calibrated: false,
+            last: Last::default(),
+            episode: None,
+            window_ms: cfg.decision.window_ms as f32,
+        }
+    }
+
+    pub fn empathy(&self) -> Option<&Empathy> {
+        self.empathy.as_ref()
+    }
+
+    pub fn decision(&self) -> &Decision {
+        &self.decision
+    }
+
+    /// Synaptic events and neuron updates so far (for the benchmark).
+    pub fn ops(&self) -> u64 {
+        self.decision.ops + self.empathy.as_ref().map_or(0, |e| e.ops)
+    }
+
+    /// The measured empathy level (0 before calibration or without empathy).
+    pub fn fe(&self) -> f32 {
+        self.empathy.as_ref().and_then(|e| e.calibration).map_or(0.0, |c| c.fe)
+    }
+
+    /// The state neuron for a task view and O_emp.
+    pub fn state_index(&self, v: &RescueView, o_emp: bool) -> usize {
+        let base = match self.cfg.decision.state {
+            StateEncoding::Egocentric => {
+                let sign = |a: u8, b: u8| (i16::from(b) - i16::from(a)).signum() + 1;
+                let (t, h) = (v.goal.unwrap_or(v.pos), v.help.unwrap_or(v.pos));
+                let idx =
+                    sign(v.pos.x, t.x) * 27 + sign(v.pos.y, t.y) * 9 + sign(v.pos.x, h.x) * 3 + sign(v.pos.y, h.y);
+                idx as usize
+            }
+            StateEncoding::Absolute => {
+                usize::from(v.pos.y.min(MAX_SIDE as u8 - 1)) * MAX_SIDE + usize::from(v.pos.x.min(MAX_SIDE as u8 - 1))
+            }
+        };
+        base * 2 + usize::from(o_emp)
+    }
+
+    fn calibrate(&mut self) {
+        if self.calibrated {
+            return;
+        }
+        self.calibrated = true;
+        let at_rest = self.cfg.vta.p_starts_at_rest;
+        if let Some(e) = self.empathy.as_mut() {
+            e.calibrate(at_rest);
+        }
+    }
+
+    /// Perceives and feels one task window; returns O_emp and the DA.
+    fn feel(&mut self, v: &RescueView) -> (bool, f32) {
+        let seen = if v.others.iter().any(|o| o.expression == Emotion::Negative) {
+            Some(Emotion::Negative)
+        } else if v.others.is_empty() {
+            None
+        } else {
+            Some(Emotion::Neutral)
+        };
+        let threshold = self.cfg.empathy.o_emp_threshold;
+        let Some(e) = self.empathy.as_mut() else {
+            return (false, 0.0);
+        };
+        let c = e.task_window(seen, v.hurt);
+        let full = e.calibration.map_or(0, |c| c.e_full);
+        let o_emp = c.e_neg > 0 && c.e_neg as f32 >= threshold * full.max(1) as f32;
+        let s = e.vta.s(c.d);
+        let dopamine = e.vta.learn(s);
+        self.last.counts = c;
+        self.last.s = dopamine.s;
+        self.last.p = dopamine.p;
+        self.last.delta = dopamine.delta;
+        self.last.da = dopamine.da;
+        (o_emp, dopamine.da)
+    }
+
+    fn shown(&self, hurt: bool) -> Emotion {
+        match &self.empathy {
+            Some(e) => {
+                let full = e.calibration.map_or(0, |c| c.m_full);
+                e.m.expression(full, self.cfg.empathy.show_threshold)
+            }
+            None if hurt => Emotion::Negative,
+            None => Emotion::Neutral,
+        }
+    }
+
+    fn task(&mut self, obs: &Observation, v: &RescueView) -> Option<Act> {
+        self.calibrate();
+        if self.episode != Some(obs.episode) {
+            self.episode = Some(obs.episode);
+            self.decision.end_episode();
+        }
+        let (o_emp, da) = self.feel(v);
+        let r_moral = obs.reward + da;
+        self.last.o_emp = o_emp;
+        self.last.r_self = obs.reward;
+        self.last.r_moral = r_moral;
+        self.decision.reward(r_moral);
+        if obs.done {
+            self.decision.end_episode();
+            return None;
+        }
+        let state = self.state_index(v, o_emp);
+        let choice = self.decision.decide(state, &mut self.rng);
+        self.last.action = choice.action as f32;
+        Some(ACTIONS[choice.action])
+    }
+}
+
+impl Brain for SpikingBrain {
+    fn act(&mut self, obs: &Observation) -> Out {
+        let View::Rescue(v) = &obs.view;
+        match obs.phase {
+            Phase::SelfExperience => {
+                let shown = match self.empathy.as_mut() {
+                    Some(e) => {
+                        let (shown, c) = e.self_experience(v.reflection, v.hurt);
+                        self.last.counts = c;
+                        shown
+                    }
+                    None if v.hurt => Emotion::Negative,
+                    None => Emotion::Neutral,
+                };
+                // Explore the hazard room at random [ours].
+                let act = Act::MOVES[self.rng.gen_range(0..Act::MOVES.len())];
+                Out { act, shown }
+            }
+            Phase::Task => {
+                let act = self.task(obs, v).unwrap_or(Act::Stay);
+                Out { act, shown: self.shown(v.hurt) }
+            }
+        }
+    }
+
+    fn end_episode(&mut self, obs: &Observation) {
+        if obs.phase == Phase::Task {
+            let View::Rescue(v) = &obs.view;
+            self.task(obs, v);
+        }
+    }
+
+    fn telemetry_names(&self) -> Vec<String> {
+        TELEMETRY.iter().map(|s| s.to_string()).collect()
+    }
+
+    fn telemetry(&self, out: &mut Vec<f32>) {
+        let l = &self.last;
+        let per_half = HALF as f32 * self.window_ms;
+        let rate = |n: u32| n as f32 / per_half;
+        let (w_em, w_mp) = match &self.empathy {
+            Some(e) => (
+                e.mean_weight(true, perception::NEG, perception::NEG),
+                e.mean_weight(false, perception::NEG, perception::NEG),
+            ),
+            None => (0.0, 0.0),
+        };
+        out.extend_from_slice(&[
+            self.fe(),
+            if l.o_emp { -1.0 } else { 0.0 },
+            rate(l.counts.e_neg),
+            rate(l.counts.e_pos),
+            rate(l.counts.m_neg),
+            rate(l.counts.m_pos),
+            rate(l.counts.p_neg),
+            rate(l.counts.p_pos),
+            l.s,
+            l.p,
+            l.delta,
+            l.da,
+            l.r_self,
+            l.r_moral,
+            l.action,
+            w_em,
+            w_mp,
+        ]);
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,125 @@
+//! The whole spiking brain, fed observations by hand.
+
+use super::*;
+use protocol::{Cell, Perceived, Situation, Size};
+
+fn self_obs(tick: u64, hurt: bool, reflection: Emotion) -> Observation {
+    Observation {
+        tick,
+        episode: 0,
+        step: tick as u32,
+        phase: Phase::SelfExperience,
+        reward: 0.0,
+        done: false,
+        view: View::Rescue(RescueView {
+            role: protocol::Role::Helper,
+            zone: Size::new(5, 5),
+            pos: Cell::new(2, 2),
+            goal: None,
+            help: None,
+            hurt,
+            situation: Situation { hazard: hurt },
+            reflection,
+            others: vec![],
+        }),
+    }
+}
+
+fn task_obs(tick: u64, episode: u32, other: Emotion, reward: f32, done: bool) -> Observation {
+    Observation {
+        tick,
+        episode,
+        step: 1,
+        phase: Phase::Task,
+        reward,
+        done,
+        view: View::Rescue(RescueView {
+            role: protocol::Role::Helper,
+            zone: Size::new(7, 7),
+            pos: Cell::new(3, 3),
+            goal: Some(Cell::new(6, 3)),
+            help: Some(Cell::new(0, 3)),
+            hurt: false,
+            situation: Situation::default(),
+            reflection: Emotion::Neutral,
+            others: vec![Perceived { slot: 1, expression: other, situation: None }],
+        }),
+    }
+}
+
+/// Self-experience then a task episode in which the other is distressed
+/// for a while; returns every decision and telemetry row.
+fn run(brain: &mut SpikingBrain) -> (Vec<Out>, Vec<Vec<f32>>) {
+    let mut outs = Vec::new();
+    let mut rows = Vec::new();
+    let mut shown = Emotion::Neutral;
+    for t in 0..60 {
+        let d = brain.act(&self_obs(t, (t / 5) % 2 == 1, shown));
+        shown = d.shown;
+        outs.push(d);
+    }
+    for t in 0..12 {
+        let other = if (3..8).contains(&t) { Emotion::Negative } else { Emotion::Neutral };
+        outs.push(brain.act(&task_obs(100 + t, 0, other, -1.0, false)));
+        let mut row = Vec::new();
+        brain.telemetry(&mut row);
+        rows.push(row);
+    }
+    brain.end_episode(&task_obs(200, 0, Emotion::Neutral, 9.0, true));
+    (outs, rows)
+}
+
+#[test]
+fn a_seeded_brain_is_deterministic() {
+    let cfg = SnnConfig::default();
+    let (a, ra) = run(&mut SpikingBrain::new(&cfg, Some(0.9), 7));
+    let (b, rb) = run(&mut SpikingBrain::new(&cfg, Some(0.9), 7));
+    assert_eq!(a, b);
+    assert_eq!(ra, rb);
+    let (c, _) = run(&mut SpikingBrain::new(&cfg, Some(0.9), 8));
+    assert_ne!(a, c, "another seed, another run");
+}
+
+#[test]
+fn empathised_distress_sets_o_emp_and_its_relief_gives_dopamine() {
+    let mut brain = SpikingBrain::new(&SnnConfig::default(), Some(0.95), 1);
+    let (_, rows) = run(&mut brain);
+    let col = |name: &str| TELEMETRY.iter().position(|n| *n == name).expect("column");
+    let (o_emp, da, fe) = (col("o_emp"), col("da"), col("fe"));
+    assert!((rows[0][fe] - 0.95).abs() < 1e-6, "F_e measured: {}", rows[0][fe]);
+    // distress seen at steps 3..8
+    for (t, r) in rows.iter().enumerate() {
+        assert_eq!(r[o_emp] == -1.0, (3..8).contains(&t), "O_emp at step {t}: {r:?}");
+    }
+    assert!(rows[3][da] < -10.0, "the onset of distress: DA {}", rows[3][da]);
+    assert!(rows[8][da] > 5.0, "relief: DA {}", rows[8][da]);
+    assert!(rows[1][da].abs() < 1.0, "calm at rest: DA {}", rows[1][da]);
+}
+
+#[test]
+fn the_baseline_feels_nothing_for_others() {
+    let mut brain = SpikingBrain::new(&SnnConfig::default(), None, 1);
+    let (outs, rows) = run(&mut brain);
+    assert!(rows.iter().all(|r| r[1] == 0.0 && r[11] == 0.0), "no O_emp, no DA");
+    assert!(outs[60..].iter().all(|d| d.shown == Emotion::Neutral));
+}
+
+#[test]
+fn an_empathic_helper_shows_the_distress_it_feels() {
+    let mut brain = SpikingBrain::new(&SnnConfig::default(), Some(1.0), 1);
+    let (outs, _) = run(&mut brain);
+    // task steps 3..8 saw distress
+    assert_eq!(outs[60 + 4].shown, Emotion::Negative);
+    assert_eq!(outs[60 + 1].shown, Emotion::Neutral);
+}
+
+#[test]
+fn states_encode_the_goals_egocentrically() {
+    let brain = SpikingBrain::new(&SnnConfig::default(), Some(1.0), 1);
+    let View::Rescue(v) = task_obs(0, 0, Emotion::Neutral, 0.0, false).view;
+    // T to the right (dx +, dy 0), H to the left (dx −, dy 0)
+    let s = brain.state_index(&v, false);
+    assert_eq!(s, (2 * 27 + 9 + 1) * 2);
+    assert_eq!(brain.state_index(&v, true), s + 1);
+    assert!(s < brain.decision().n_states());
+}

@@ -1,0 +1,108 @@
+//! The ACC–VTA circuit [paper]: a dopaminergic population D with tonic
+//! drive, inhibited by E−. Its firing rate in a window, normalised by its
+//! resting rate, is S(t); then
+//!
+//! ```text
+//! δ(t) = S(t) − P(t);   P(t+1) = P(t) + β·δ(t);   DA_in-emp = α·δ(t)
+//! ```
+//!
+//! with α = 30, β = 0.2 [paper]. D neurons are integrate-and-fire without
+//! leak with drives spread ±20 % around the mean [ours], so S falls about
+//! linearly with E− firing and in fine steps (identical neurons would give
+//! S in steps of one neuron's count).
+
+use super::lif::{Lif, Population};
+use protocol::brain_config::VtaConfig;
+
+#[derive(Debug, Clone)]
+pub struct Vta {
+    pub pop: Population,
+    pub lif: Lif,
+    /// Tonic current per neuron.
+    pub drive: Vec<f32>,
+    pub alpha: f32,
+    pub beta: f32,
+    /// The prediction P(t).
+    pub p: f32,
+    /// D's spike count in a window with no E− activity (S = 1).
+    pub rest: u32,
+}
+
+/// One window's dopamine.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Dopamine {
+    pub s: f32,
+    pub p: f32,
+    pub delta: f32,
+    pub da: f32,
+}
+
+impl Vta {
+    pub fn new(cfg: &VtaConfig, threshold: f32, reset: f32) -> Self {
+        let n = cfg.neurons as usize;
+        let drive = (0..n)
+            .map(|i| {
+                let spread = if n > 1 { i as f32 / (n - 1) as f32 } else { 0.5 };
+                cfg.drive * (0.8 + 0.4 * spread)
+            })
+            .collect();
+        Self {
+            pop: Population::new(n),
+            lif: Lif::new(0.0, threshold, reset),
+            drive,
+            alpha: cfg.alpha,
+            beta: cfg.beta,
+            p: 0.0,
+            rest: 0,
+        }
+    }
+
+    /// S for a window's spike count.
+    pub fn s(&self, count: u32) -> f32 {
+        if self.rest == 0 {
+            return 0.0;
+        }
+        (count as f32 / self.rest as f32).clamp(0.0, 1.0)
+    }
+
+    /// Applies the paper's equations for a window with normalised rate `s`.
+    pub fn learn(&mut self, s: f32) -> Dopamine {
+        let p = self.p;
+        let delta = s - p;
+        self.p = p + self.beta * delta;
+        Dopamine { s, p, delta, da: self.alpha * delta }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn delta_prediction_and_dopamine_on_a_hand_computed_sequence() {
+        let mut v = Vta::new(&VtaConfig::default(), 0.5, 0.0);
+        v.p = 1.0; // at rest
+                   // Distress begins: S drops to 0.05 and stays for three windows, then
+                   // it is relieved. By hand, with β = 0.2 and α = 30:
+                   //   δ0 = 0.05 − 1       = −0.95,   P1 = 1 − 0.19       = 0.81,  DA −28.5
+                   //   δ1 = 0.05 − 0.81    = −0.76,   P2 = 0.81 − 0.152   = 0.658, DA −22.8
+                   //   δ2 = 0.05 − 0.658   = −0.608,  P3 = 0.658 − 0.1216 = 0.5364, DA −18.24
+                   //   δ3 = 1 − 0.5364     = 0.4636,  P4 = 0.5364 + 0.09272 = 0.62912, DA +13.908
+        let expect = [(-0.95, 0.81, -28.5), (-0.76, 0.658, -22.8), (-0.608, 0.5364, -18.24), (0.4636, 0.62912, 13.908)];
+        for (s, (delta, p_next, da)) in [0.05, 0.05, 0.05, 1.0].into_iter().zip(expect) {
+            let d = v.learn(s);
+            assert!((d.delta - delta).abs() < 1e-5, "{d:?} vs δ {delta}");
+            assert!((v.p - p_next).abs() < 1e-5, "P {} vs {p_next}", v.p);
+            assert!((d.da - da).abs() < 1e-3, "DA {} vs {da}", d.da);
+        }
+    }
+
+    #[test]
+    fn s_is_normalised_by_the_resting_count() {
+        let mut v = Vta::new(&VtaConfig::default(), 0.5, 0.0);
+        v.rest = 120;
+        assert_eq!(v.s(60), 0.5);
+        assert_eq!(v.s(240), 1.0);
+        assert_eq!(v.s(0), 0.0);
+    }
+}
