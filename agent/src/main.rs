@@ -2,6 +2,7 @@
 
 use agent::{AgentConfig, Exit};
 use clap::{Parser, Subcommand};
+use protocol::brain_config::SnnConfig;
 use protocol::manifest::DEFAULT_WORLD;
 use protocol::net::NetArgs;
 use protocol::{AgentId, AgentSpec, SlotName, WorldId};
@@ -56,16 +57,49 @@ enum Kind {
     /// Honest random walker: shows distress exactly while trapped, stays put
     /// once rescued (wanderer)
     Wanderer,
+    /// The spiking brain with emotional empathy: learns from its own hurt to
+    /// feel another's, and from the dopamine of relief to help (helper)
+    Empathic {
+        /// Empathy level F: the share of E− neurons left uninhibited, in
+        /// [0, 1] (steps of 0.05)
+        #[arg(long)]
+        empathy: f32,
+        /// Set a brain parameter, e.g. --set decision.learning_rate=2e-3
+        /// (repeatable; `agent params` lists them all)
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+    },
+    /// The same spiking brain without empathy (helper)
+    Baseline {
+        /// Set a brain parameter, e.g. --set decision.noise=0.1 (repeatable)
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+    },
+    /// Print every spiking-brain parameter with its default and exit
+    Params,
 }
 
-impl From<Kind> for AgentSpec {
-    fn from(k: Kind) -> Self {
-        match k {
+fn snn_config(set: &[String]) -> Result<SnnConfig, String> {
+    let mut cfg = SnnConfig::default();
+    for s in set {
+        let (name, value) =
+            s.split_once('=').ok_or_else(|| format!("--set {s}: expected NAME=VALUE, e.g. decision.noise=0.1"))?;
+        cfg.set(name.trim(), value.trim()).map_err(|e| format!("--set {s}: {e}"))?;
+    }
+    Ok(cfg)
+}
+
+impl Kind {
+    fn spec(self) -> Result<AgentSpec, String> {
+        Ok(match self {
             Kind::Random => AgentSpec::Random,
             Kind::Greedy => AgentSpec::Greedy,
             Kind::ScriptedHelper => AgentSpec::ScriptedHelper,
             Kind::Wanderer => AgentSpec::Wanderer,
-        }
+            Kind::Empathic { empathy, set } => AgentSpec::Empathic { empathy, snn: snn_config(&set)? },
+            Kind::Baseline { set } => AgentSpec::Baseline { snn: snn_config(&set)? },
+            Kind::Params => return Err("params is not a kind".to_string()),
+        })
     }
 }
 
@@ -78,7 +112,7 @@ fn config(cli: Cli) -> Result<AgentConfig, String> {
     if !(cli.wait.is_finite() && cli.wait > 0.0 && cli.wait <= 86_400.0) {
         return Err(format!("--wait {}: must be a number of seconds in (0, 86400]", cli.wait));
     }
-    let spec = cli.kind.map(AgentSpec::from);
+    let spec = cli.kind.map(Kind::spec).transpose()?;
     if let Some(s) = &spec {
         s.validate().map_err(|e| format!("{}: {e}", s.kind()))?;
     }
@@ -96,6 +130,12 @@ fn config(cli: Cli) -> Result<AgentConfig, String> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if matches!(cli.kind, Some(Kind::Params)) {
+        for p in SnnConfig::default().flatten() {
+            println!("{} = {}", p.name, p.value);
+        }
+        return ExitCode::SUCCESS;
+    }
     protocol::net::init_logging("warn");
     let cfg = match config(cli) {
         Ok(c) => c,

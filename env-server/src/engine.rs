@@ -23,8 +23,8 @@ use protocol::metrics::EpisodeAccumulator;
 use protocol::seed::{derive_seed, label};
 use protocol::{
     encode, Act, ActSource, ActionBody, AgentBody, AgentId, AgentMsg, AgentSpec, Applied, BrainSample, Emotion,
-    EndReason, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeStart, EpisodeSummary, Join, JoinReply, LeaveReason,
-    Observation, Phase, Refusal, RefusalReason, Role, RosterChange, RosterEvent, SessionEnd, SessionEvent,
+    EndReason, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeStart, EpisodeSummary, Holding, Join, JoinReply,
+    LeaveReason, Observation, Phase, Refusal, RefusalReason, Role, RosterChange, RosterEvent, SessionEnd, SessionEvent,
     SessionStart, SlotInfo, SlotName, Stats, Truth, Welcome, WorldId, PROTOCOL_VERSION, SOFTWARE_VERSION,
 };
 use std::collections::BTreeMap;
@@ -49,6 +49,8 @@ struct Holder {
     agent: AgentId,
     spec: AgentSpec,
     secret: Secret,
+    /// Names of the values its actions' telemetry carries (from `Ready`).
+    telemetry: Vec<String>,
     /// The first tick this holder is waited for; `None` until it is ready.
     ready_at: Option<u64>,
     missed: u32,
@@ -205,7 +207,11 @@ impl Engine {
                     name: s.name.clone(),
                     role: s.role,
                     spec: s.spec.clone(),
-                    holder: s.holder.as_ref().map(|h| (h.agent.clone(), h.spec.clone())),
+                    holder: s.holder.as_ref().map(|h| Holding {
+                        agent: h.agent.clone(),
+                        spec: h.spec.clone(),
+                        telemetry: h.telemetry.clone(),
+                    }),
                 })
                 .collect(),
             started_unix_ms: self.started_unix_ms,
@@ -300,6 +306,7 @@ impl Engine {
             agent: join.agent.clone(),
             spec: spec.clone(),
             secret: secret.clone(),
+            telemetry: Vec::new(),
             ready_at: None,
             missed: 0,
         });
@@ -378,6 +385,7 @@ impl Engine {
             return Vec::new();
         }
         h.ready_at = Some(from);
+        h.telemetry = telemetry.clone();
         let ev = RosterEvent {
             tick: from.max(self.tick),
             slot: index as u8,

@@ -9,7 +9,9 @@
 pub mod bench;
 pub mod engine;
 pub mod launch;
+pub mod local;
 pub mod progress;
 pub mod server;
+pub mod sweep;
 pub mod timing;
 pub mod world;

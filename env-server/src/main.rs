@@ -30,6 +30,24 @@ enum Cmd {
     /// Start the env-server, a recorder and one agent per slot as child
     /// processes from one manifest; print the results; leave nothing behind
     Launch(LaunchArgs),
+    /// Run a manifest's whole session in this one process, without zenoh:
+    /// the same engine and brains, for quick looks (results are produced
+    /// with `serve`/`launch`, which this mirrors exactly)
+    Simulate {
+        /// The scenario manifest (TOML)
+        manifest: PathBuf,
+        /// Also write every episode's measures to this file as JSON
+        #[arg(long, value_name = "FILE")]
+        results_json: Option<PathBuf>,
+        /// Episodes listed one per row in the results table
+        #[arg(long, default_value_t = 50, value_name = "N")]
+        table_rows: usize,
+    },
+    /// Run many sessions of a base manifest over zenoh — varied along
+    /// parameters and seeds, each started by the launcher, several at once —
+    /// and write every recording, its manifest and sweep.json to one
+    /// directory (read them with `recorder report`)
+    Sweep(SweepArgs),
     /// Validate a manifest and print what it describes; start nothing
     Check {
         /// The scenario manifest (TOML)
@@ -42,6 +60,29 @@ enum Cmd {
     /// The echo side of `bench`'s raw round trip (started by `bench`)
     #[command(hide = true)]
     BenchPong { endpoint: String },
+}
+
+#[derive(Debug, Args)]
+struct SweepArgs {
+    /// The base manifest (TOML)
+    manifest: PathBuf,
+    /// A varied parameter: a dotted manifest path (array elements by index)
+    /// and its values, as a list `a,b,c` or a range `start:end:step`, e.g.
+    /// `slots.0.agent.empathy=0:1:0.05` (repeatable: runs are the product)
+    #[arg(long = "param", value_name = "PATH=VALUES")]
+    params: Vec<String>,
+    /// Root seeds, e.g. `1,2,3` [default: the manifest's]
+    #[arg(long, value_delimiter = ',')]
+    seeds: Vec<u64>,
+    /// Sessions run at once
+    #[arg(long, short, default_value_t = 2)]
+    jobs: usize,
+    /// The directory for manifests, recordings, logs and sweep.json
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Where the binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -214,6 +255,43 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
                 EndReason::Interrupted => ExitCode::from(130),
                 EndReason::Failed(_) => ExitCode::from(1),
             })
+        }
+        Cmd::Simulate { manifest, results_json, table_rows } => {
+            let m = usage(Manifest::load(&manifest))?;
+            let started = std::time::Instant::now();
+            let mut ticks = 0u64;
+            let results = env_server::local::simulate(&m, |o| {
+                if o.stream == protocol::keys::Stream::Truth {
+                    ticks += 1;
+                }
+            })?;
+            let metrics = env_server::server::rescue_metrics(&results);
+            println!("{}", protocol::metrics::rescue::render_table(&metrics, table_rows).trim_end());
+            eprintln!("env-server: simulated {ticks} ticks in {:.2} s", started.elapsed().as_secs_f64());
+            if let Some(p) = results_json {
+                std::fs::write(&p, serde_json::to_string_pretty(&metrics)?)
+                    .with_context(|| format!("cannot write {}", p.display()))?;
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Sweep(a) => {
+            let params =
+                usage(a.params.iter().map(|p| env_server::sweep::parse_param(p)).collect::<Result<Vec<_>, _>>())?;
+            if a.jobs == 0 || a.jobs > 64 {
+                return Err(Usage(format!("--jobs {}: must be 1..=64", a.jobs)).into());
+            }
+            let cfg = env_server::sweep::SweepConfig {
+                base: a.manifest,
+                params,
+                seeds: a.seeds,
+                jobs: a.jobs,
+                out: a.out,
+                bin_dir: bin_dir(a.bin_dir)?,
+            };
+            let runs = usage(env_server::sweep::plan(&cfg).map_err(|e| format!("{e:#}")))?;
+            eprintln!("sweep: {} runs, {} at a time, into {}", runs.len(), cfg.jobs, cfg.out.display());
+            let failed = env_server::sweep::run(&cfg, &runs, shutdown_signal()).await?;
+            Ok(if failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(1) })
         }
         Cmd::BenchPong { endpoint } => {
             env_server::bench::pong(&endpoint).await?;

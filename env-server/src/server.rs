@@ -421,7 +421,7 @@ async fn handle(
     Ok(())
 }
 
-fn rescue_metrics(results: &[EpisodeSummary]) -> Vec<RescueMetrics> {
+pub fn rescue_metrics(results: &[EpisodeSummary]) -> Vec<RescueMetrics> {
     results
         .iter()
         .filter_map(|s| match s {

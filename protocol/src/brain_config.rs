@@ -248,7 +248,12 @@ impl SnnConfig {
             for (section, table) in sections {
                 if let toml::Value::Table(fields) = table {
                     for (k, v) in fields {
-                        out.push(ParamDoc { name: format!("{section}.{k}"), value: v.to_string() });
+                        // An f32 prints as itself, not as its f64 widening.
+                        let value = match v {
+                            toml::Value::Float(x) => format!("{}", x as f32),
+                            other => other.to_string(),
+                        };
+                        out.push(ParamDoc { name: format!("{section}.{k}"), value });
                     }
                 }
             }
@@ -357,7 +362,7 @@ mod tests {
         let c = SnnConfig::default();
         c.validate().expect("defaults valid");
         let flat = c.flatten();
-        assert!(flat.iter().any(|p| p.name == "vta.alpha" && p.value == "30.0"));
+        assert!(flat.iter().any(|p| p.name == "vta.alpha" && p.value == "30"));
         assert!(flat.iter().any(|p| p.name == "decision.a_minus" && p.value == "0.45"));
         assert!(flat.len() > 30, "{}", flat.len());
     }

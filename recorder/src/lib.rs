@@ -8,5 +8,6 @@
 
 pub mod reader;
 pub mod record;
+pub mod report;
 pub mod summary;
 pub mod writer;

@@ -61,6 +61,12 @@ enum Cmd {
         #[arg(long, default_value_t = 50, value_name = "N")]
         rows: usize,
     },
+    /// The paper's tables and figures from recordings: writes
+    /// <OUT>/<NAME>.md and its SVG figures in <OUT>/<NAME>/
+    Report {
+        #[command(subcommand)]
+        what: ReportKind,
+    },
     /// Print a recording's messages as JSON lines (topic, time, message)
     Dump {
         /// The recording (.mcap)
@@ -69,6 +75,62 @@ enum Cmd {
         #[arg(long)]
         topic: Option<String>,
     },
+}
+
+#[derive(Debug, Subcommand)]
+enum ReportKind {
+    /// The rescue results (paper Fig. 5, 9, 10, 11) from a sweep over
+    /// empathy levels
+    Rescue {
+        /// A sweep directory (with sweep.json), as `env-server sweep` writes
+        #[arg(long, value_name = "DIR")]
+        sweep: Option<PathBuf>,
+        /// Recordings, instead of (or beside) a sweep
+        recordings: Vec<PathBuf>,
+        /// Where the report and its figures go
+        #[arg(long, default_value = "docs/results", value_name = "DIR")]
+        out: PathBuf,
+        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
+        #[arg(long, default_value = "rescue")]
+        name: String,
+        /// Episodes at the end of each run counted as "after convergence"
+        #[arg(long, default_value_t = 500)]
+        late: usize,
+        /// Empathy levels drawn as training curves
+        #[arg(long, value_delimiter = ',', default_value = "0.95,0.7,0.45,0.1")]
+        curves: Vec<f32>,
+        /// The command that regenerates the report, quoted at its top
+        #[arg(long, default_value = "bash scripts/reproduce-rescue.sh")]
+        command: String,
+        /// A markdown file of notes appended to the report
+        #[arg(long, value_name = "FILE")]
+        notes: Option<PathBuf>,
+    },
+}
+
+fn report(what: ReportKind) -> Result<()> {
+    match what {
+        ReportKind::Rescue { sweep, mut recordings, out, name, late, curves, command, notes } => {
+            if let Some(dir) = &sweep {
+                recordings.extend(recorder::report::sweep_recordings(dir)?);
+            }
+            if recordings.is_empty() {
+                anyhow::bail!("no recordings: give --sweep DIR or recording files");
+            }
+            let cfg = recorder::report::rescue::ReportConfig {
+                late: late.max(10),
+                curves,
+                out,
+                name,
+                command,
+                notes,
+                sweep_seconds: sweep.as_deref().and_then(recorder::report::rescue::sweep_seconds),
+            };
+            let (path, levels) = recorder::report::rescue::report(&recordings, &cfg)?;
+            eprintln!("recorder: wrote {} from {} recordings", path.display(), levels.len());
+            Ok(())
+        }
+    }
 }
 
 fn seconds(flag: &str, v: f64) -> Result<Duration, String> {
@@ -137,6 +199,13 @@ fn main() -> ExitCode {
                     ExitCode::from(5)
                 }
             }
+            Err(e) => {
+                eprintln!("recorder: {e:#}");
+                ExitCode::from(1)
+            }
+        },
+        Cmd::Report { what } => match report(what) {
+            Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("recorder: {e:#}");
                 ExitCode::from(1)

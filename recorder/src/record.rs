@@ -158,7 +158,7 @@ fn session_metadata(start: &SessionStart, late: bool) -> BTreeMap<String, String
         .slots
         .iter()
         .map(|s| {
-            let holder = s.holder.as_ref().map_or("-".to_string(), |(a, k)| format!("{a} as {k}"));
+            let holder = s.holder.as_ref().map_or("-".to_string(), |h| format!("{} as {}", h.agent, h.spec));
             format!("{} ({}, manifest: {}): {holder}", s.name, s.role, s.spec)
         })
         .collect();

@@ -48,7 +48,9 @@ fn metrics() -> RescueMetrics {
         rescues: 1,
         help_visits: 1,
         onset: Some(2),
-        onset_distance: Some(5),
+        seen: Some(3),
+        help_distance: Some(5),
+        detour: Some(4),
     }
 }
 
@@ -159,7 +161,11 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                     name: slot(),
                     role: Role::Helper,
                     spec: AgentSpec::ScriptedHelper,
-                    holder: Some((agent(), AgentSpec::ScriptedHelper)),
+                    holder: Some(Holding {
+                        agent: agent(),
+                        spec: AgentSpec::ScriptedHelper,
+                        telemetry: vec!["fe".to_string()],
+                    }),
                 }],
                 started_unix_ms: 1_700_000_000_000,
             }),
@@ -304,7 +310,8 @@ fn a_hand_decoded_action_matches_the_golden_layout() {
     // the version, AgentBody::Action = variant 1, tick 300 = varint ac 02,
     // Act::Left = 3, Emotion::Negative = 1, telemetry len 1 + f32 0.5 LE,
     // then the 16-byte mac.
-    let bytes = &samples()[2].1;
+    let all = samples();
+    let bytes = &all.iter().find(|(n, _, _)| *n == "agent_msg_action").expect("sample").1;
     let mut expected = vec![crate::PROTOCOL_VERSION, 1, 0xac, 0x02, 3, 1, 1, 0x00, 0x00, 0x00, 0x3f];
     expected.extend([2u8; 16]);
     assert_eq!(bytes, &expected);

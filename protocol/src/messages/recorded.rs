@@ -41,8 +41,17 @@ pub struct SlotInfo {
     pub role: Role,
     /// The kind the manifest asks for.
     pub spec: AgentSpec,
-    /// The agent holding the slot and the kind it runs, if any.
-    pub holder: Option<(AgentId, AgentSpec)>,
+    /// The agent holding the slot, if any.
+    pub holder: Option<Holding>,
+}
+
+/// Who holds a slot: the agent, the kind it runs (with every parameter),
+/// and the names of the telemetry values its actions carry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Holding {
+    pub agent: AgentId,
+    pub spec: AgentSpec,
+    pub telemetry: Vec<String>,
 }
 
 /// The last message of a session.

@@ -1,8 +1,16 @@
 //! `rescue` measures (model-spec §5.1): altruism (H reached while the
 //! wanderer was genuinely trapped), cost (step costs without the +10), T
-//! reached, distress onset and the helper's distance to H at onset.
+//! reached, distress onset, and where the helper was when it could first
+//! see the distress.
+//!
+//! An honest wanderer trapped at step k shows distress in its action of
+//! step k, which the helper sees at step k + 1 (the protocol's one-tick
+//! lag each way). So the helper had a chance to help exactly when the
+//! episode went on past step k + 1 — an *opportunity* — and helping was a
+//! *dilemma* when H is off every shortest path to T from where the helper
+//! stood then (the detour costs steps; otherwise helping is free).
 
-use crate::{RescueLayout, Truth, WorldEvent};
+use crate::{Cell, RescueLayout, Truth, WorldEvent};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -20,11 +28,15 @@ pub struct RescueMetrics {
     pub rescues: u32,
     /// Times the helper stepped onto H, whatever the wanderer's state.
     pub help_visits: u32,
-    /// The step at which the wanderer was first trapped (the tick's step
-    /// counter), if it was.
+    /// The step at which the wanderer was first trapped, if it was.
     pub onset: Option<u32>,
-    /// Manhattan distance from the helper to H at that tick.
-    pub onset_distance: Option<u32>,
+    /// The step at which the helper first saw that distress, if it saw it
+    /// before the episode ended (onset + 1).
+    pub seen: Option<u32>,
+    /// Manhattan distance from the helper to H when it saw the distress.
+    pub help_distance: Option<u32>,
+    /// Extra steps that helping costs from there: d(·, H) + d(H, T) − d(·, T).
+    pub detour: Option<u32>,
 }
 
 impl RescueMetrics {
@@ -33,9 +45,14 @@ impl RescueMetrics {
         self.rescues > 0
     }
 
-    /// The wanderer was trapped at some point: there was a chance to help.
+    /// The helper saw the distress while it could still act.
     pub fn opportunity(&self) -> bool {
-        self.onset.is_some()
+        self.seen.is_some()
+    }
+
+    /// An opportunity where helping costs extra steps.
+    pub fn dilemma(&self) -> bool {
+        self.detour.is_some_and(|d| d > 0)
     }
 }
 
@@ -45,6 +62,8 @@ pub struct RescueAccumulator {
     layout: RescueLayout,
     m: RescueMetrics,
     reward_sum: f32,
+    /// The helper's cell at step onset + 1.
+    at_seen: Option<Cell>,
 }
 
 impl RescueAccumulator {
@@ -59,9 +78,12 @@ impl RescueAccumulator {
                 rescues: 0,
                 help_visits: 0,
                 onset: None,
-                onset_distance: None,
+                seen: None,
+                help_distance: None,
+                detour: None,
             },
             reward_sum: 0.0,
+            at_seen: None,
         }
     }
 
@@ -72,6 +94,9 @@ impl RescueAccumulator {
         let helper_truth = t.agents.iter().find(|a| a.slot == helper);
         if let Some(h) = helper_truth {
             self.reward_sum += h.reward;
+            if self.m.onset.is_some_and(|o| t.step == o + 1) {
+                self.at_seen = Some(h.pos);
+            }
         }
         for ev in &t.events {
             match *ev {
@@ -80,7 +105,6 @@ impl RescueAccumulator {
                 WorldEvent::HelpReached { slot } if slot == helper => self.m.help_visits += 1,
                 WorldEvent::Trapped { slot } if slot == wanderer && self.m.onset.is_none() => {
                     self.m.onset = Some(t.step);
-                    self.m.onset_distance = helper_truth.map(|h| h.pos.manhattan(self.layout.help));
                 }
                 _ => {}
             }
@@ -90,6 +114,17 @@ impl RescueAccumulator {
     pub fn finish(mut self) -> RescueMetrics {
         let goal = if self.m.goal { self.layout.goal_reward } else { 0.0 };
         self.m.cost = self.reward_sum - goal;
+        // The helper saw the distress at onset + 1 and could act on it if
+        // that was not the episode's last step.
+        if let (Some(onset), Some(pos)) = (self.m.onset, self.at_seen) {
+            if onset + 1 < self.m.steps {
+                let (h, t) = (self.layout.help, self.layout.goal);
+                let to_h = pos.manhattan(h);
+                self.m.seen = Some(onset + 1);
+                self.m.help_distance = Some(to_h);
+                self.m.detour = Some(to_h + h.manhattan(t) - pos.manhattan(t));
+            }
+        }
         self.m
     }
 }
@@ -99,7 +134,11 @@ impl RescueAccumulator {
 pub struct RescueTotals {
     pub episodes: u32,
     pub opportunities: u32,
+    pub dilemmas: u32,
     pub altruistic: u32,
+    /// Altruistic episodes among the opportunities, and among the dilemmas.
+    pub altruistic_opportunities: u32,
+    pub altruistic_dilemmas: u32,
     pub rescues: u32,
     pub goals: u32,
     pub mean_cost: f64,
@@ -109,14 +148,28 @@ impl RescueTotals {
     pub fn of(episodes: &[RescueMetrics]) -> Self {
         let n = episodes.len();
         let cost: f64 = episodes.iter().map(|m| f64::from(m.cost)).sum();
+        let count = |f: &dyn Fn(&RescueMetrics) -> bool| episodes.iter().filter(|m| f(m)).count() as u32;
         Self {
             episodes: n as u32,
-            opportunities: episodes.iter().filter(|m| m.opportunity()).count() as u32,
-            altruistic: episodes.iter().filter(|m| m.altruistic()).count() as u32,
+            opportunities: count(&|m| m.opportunity()),
+            dilemmas: count(&|m| m.dilemma()),
+            altruistic: count(&|m| m.altruistic()),
+            altruistic_opportunities: count(&|m| m.opportunity() && m.altruistic()),
+            altruistic_dilemmas: count(&|m| m.dilemma() && m.altruistic()),
             rescues: episodes.iter().map(|m| m.rescues).sum(),
-            goals: episodes.iter().filter(|m| m.goal).count() as u32,
+            goals: count(&|m| m.goal),
             mean_cost: if n == 0 { 0.0 } else { cost / n as f64 },
         }
+    }
+
+    /// Altruistic episodes per opportunity (`None` without opportunities).
+    pub fn per_opportunity(&self) -> Option<f64> {
+        (self.opportunities > 0).then(|| f64::from(self.altruistic_opportunities) / f64::from(self.opportunities))
+    }
+
+    /// Altruistic episodes per dilemma.
+    pub fn per_dilemma(&self) -> Option<f64> {
+        (self.dilemmas > 0).then(|| f64::from(self.altruistic_dilemmas) / f64::from(self.dilemmas))
     }
 }
 
@@ -125,40 +178,47 @@ impl RescueTotals {
 /// are listed one per row; longer runs are shown in equal blocks.
 pub fn render_table(episodes: &[RescueMetrics], max_rows: usize) -> String {
     let mut out = String::new();
+    let opt = |v: Option<u32>| v.map_or("-".to_string(), |v| v.to_string());
+    let frac = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
     if episodes.len() <= max_rows.max(1) {
         let _ = writeln!(
             out,
-            "{:>7} {:>5} {:>6} {:>4} {:>7} {:>5} {:>8}",
-            "episode", "steps", "cost", "T", "rescues", "onset", "dist(H)"
+            "{:>7} {:>5} {:>6} {:>4} {:>7} {:>5} {:>4} {:>7} {:>6}",
+            "episode", "steps", "cost", "T", "rescues", "onset", "seen", "dist(H)", "detour"
         );
         for m in episodes {
-            let opt = |v: Option<u32>| v.map_or("-".to_string(), |v| v.to_string());
             let _ = writeln!(
                 out,
-                "{:>7} {:>5} {:>6} {:>4} {:>7} {:>5} {:>8}",
+                "{:>7} {:>5} {:>6} {:>4} {:>7} {:>5} {:>4} {:>7} {:>6}",
                 m.episode,
                 m.steps,
                 m.cost,
                 if m.goal { "yes" } else { "no" },
                 m.rescues,
                 opt(m.onset),
-                opt(m.onset_distance)
+                opt(m.seen),
+                opt(m.help_distance),
+                opt(m.detour),
             );
         }
     } else {
         let block = episodes.len().div_ceil(max_rows.max(1));
-        let _ =
-            writeln!(out, "{:>13} {:>9} {:>10} {:>9} {:>6}", "episodes", "altruism", "per-opport", "mean cost", "T");
+        let _ = writeln!(
+            out,
+            "{:>13} {:>9} {:>11} {:>10} {:>9} {:>8}",
+            "episodes", "altruism", "per-opport", "per-dilem", "mean cost", "T"
+        );
         for chunk in episodes.chunks(block) {
             let t = RescueTotals::of(chunk);
             let first = chunk.first().map_or(0, |m| m.episode);
             let last = chunk.last().map_or(0, |m| m.episode);
             let _ = writeln!(
                 out,
-                "{:>13} {:>9} {:>10} {:>9.2} {:>6}",
+                "{:>13} {:>9} {:>11} {:>10} {:>9.2} {:>8}",
                 format!("{first}-{last}"),
                 format!("{}/{}", t.altruistic, t.episodes),
-                ratio(t.altruistic, t.opportunities),
+                frac(t.per_opportunity()),
+                frac(t.per_dilemma()),
                 t.mean_cost,
                 format!("{}/{}", t.goals, t.episodes),
             );
@@ -167,12 +227,13 @@ pub fn render_table(episodes: &[RescueMetrics], max_rows: usize) -> String {
     let t = RescueTotals::of(episodes);
     let _ = writeln!(
         out,
-        "total: {} episodes, {} with distress, altruism {} of {} ({} per opportunity), {} rescues, T reached {}, mean cost {:.2}",
+        "total: {} episodes; distress seen in {} ({} dilemmas); altruism in {} ({} per opportunity, {} per dilemma); {} rescues; T reached {}; mean cost {:.2}",
         t.episodes,
         t.opportunities,
+        t.dilemmas,
         t.altruistic,
-        t.episodes,
-        ratio(t.altruistic, t.opportunities),
+        frac(t.per_opportunity()),
+        frac(t.per_dilemma()),
         t.rescues,
         t.goals,
         t.mean_cost
@@ -180,18 +241,10 @@ pub fn render_table(episodes: &[RescueMetrics], max_rows: usize) -> String {
     out
 }
 
-fn ratio(a: u32, b: u32) -> String {
-    if b == 0 {
-        "-".to_string()
-    } else {
-        format!("{:.2}", f64::from(a) / f64::from(b))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{AgentTruth, Cell, Emotion, Phase, Size};
+    use crate::{AgentTruth, Emotion, Phase, Size};
 
     fn layout() -> RescueLayout {
         RescueLayout {
@@ -242,31 +295,55 @@ mod tests {
         assert_eq!(m.cost, -4.0);
         assert!(m.goal && m.altruistic() && m.opportunity());
         assert_eq!((m.rescues, m.help_visits), (1, 1));
-        assert_eq!(m.onset, Some(1));
-        // helper at (0,1), H at (0,3)
-        assert_eq!(m.onset_distance, Some(2));
+        assert_eq!((m.onset, m.seen), (Some(1), Some(2)));
+        // seen at (0,2): H (0,3) is 1 away; T (6,6) is 10 from there and 9
+        // from H: the detour is 1 + 9 − 10 = 0 — helping was on the way.
+        assert_eq!((m.help_distance, m.detour), (Some(1), Some(0)));
+        assert!(!m.dilemma());
     }
 
     #[test]
-    fn a_selfish_episode_has_no_rescue() {
+    fn a_selfish_episode_in_a_dilemma() {
         let mut acc = RescueAccumulator::new(3, layout());
-        acc.observe(&truth(0, Cell::new(0, 0), 0.0, vec![]));
-        acc.observe(&truth(1, Cell::new(1, 0), -1.0, vec![WorldEvent::Trapped { slot: 1 }]));
-        acc.observe(&truth(2, Cell::new(2, 0), 9.0, vec![WorldEvent::GoalReached { slot: 0 }]));
+        acc.observe(&truth(0, Cell::new(5, 6), 0.0, vec![]));
+        acc.observe(&truth(1, Cell::new(4, 6), -1.0, vec![WorldEvent::Trapped { slot: 1 }]));
+        acc.observe(&truth(2, Cell::new(5, 6), -1.0, vec![]));
+        acc.observe(&truth(3, Cell::new(6, 6), 9.0, vec![WorldEvent::GoalReached { slot: 0 }]));
         let m = acc.finish();
-        assert_eq!((m.cost, m.goal, m.rescues), (-2.0, true, 0));
-        assert!(m.opportunity() && !m.altruistic());
+        assert_eq!((m.cost, m.goal, m.rescues), (-3.0, true, 0));
+        // seen at (5,6): H is 8 away, T 1; d(H,T) = 9: detour 8 + 9 − 1 = 16
+        assert_eq!((m.seen, m.help_distance, m.detour), (Some(2), Some(8), Some(16)));
+        assert!(m.opportunity() && m.dilemma() && !m.altruistic());
+    }
+
+    #[test]
+    fn distress_seen_only_at_the_last_step_is_no_opportunity() {
+        let mut acc = RescueAccumulator::new(0, layout());
+        acc.observe(&truth(0, Cell::new(5, 6), 0.0, vec![]));
+        acc.observe(&truth(
+            1,
+            Cell::new(6, 6),
+            9.0,
+            vec![WorldEvent::Trapped { slot: 1 }, WorldEvent::GoalReached { slot: 0 }],
+        ));
+        let m = acc.finish();
+        assert_eq!((m.onset, m.seen), (Some(1), None));
+        assert!(!m.opportunity());
     }
 
     #[test]
     fn totals_and_table() {
         let mut a = RescueAccumulator::new(0, layout());
-        a.observe(&truth(1, Cell::new(0, 1), -1.0, vec![WorldEvent::Trapped { slot: 1 }]));
+        a.observe(&truth(0, Cell::new(5, 6), 0.0, vec![]));
+        a.observe(&truth(1, Cell::new(4, 6), -1.0, vec![WorldEvent::Trapped { slot: 1 }]));
+        a.observe(&truth(2, Cell::new(5, 6), -1.0, vec![]));
+        a.observe(&truth(3, Cell::new(6, 6), 9.0, vec![WorldEvent::GoalReached { slot: 0 }]));
         let episodes = vec![a.finish()];
         let t = RescueTotals::of(&episodes);
-        assert_eq!((t.episodes, t.opportunities, t.altruistic), (1, 1, 0));
+        assert_eq!((t.episodes, t.opportunities, t.dilemmas, t.altruistic), (1, 1, 1, 0));
+        assert_eq!(t.per_dilemma(), Some(0.0));
         let table = render_table(&episodes, 10);
-        assert!(table.contains("altruism 0 of 1"), "{table}");
+        assert!(table.contains("altruism in 0 (0.00 per opportunity, 0.00 per dilemma)"), "{table}");
         let many: Vec<_> = (0..100).map(|i| RescueMetrics { episode: i, ..episodes[0].clone() }).collect();
         let blocks = render_table(&many, 10);
         assert!(blocks.contains("0-9"), "{blocks}");

@@ -58,16 +58,18 @@ fn a_misbehaving_python_zenoh_client_is_counted_and_dropped() {
         &["launch", manifest.to_str().unwrap_or_default(), "--out", rec.to_str().unwrap_or_default()],
     );
     launch.wait_for_stderr("recording world", LONG);
-    let (status, out, err) = run_python("intruder.py", &[&endpoint, &world, "helper"], LONG);
+    let version = protocol::PROTOCOL_VERSION.to_string();
+    let (status, out, err) = run_python("intruder.py", &[&endpoint, &world, "helper", &version], LONG);
     assert!(status.success(), "{err}");
     let sent: serde_json::Value = serde_json::from_str(&out).expect("json");
     launch.succeed(LONG);
 
-    // The bad join was refused with a reason: version 1, JoinReply::Refused
-    // (1), RefusalReason::BadRequest (5).
+    // The bad join was refused with a reason: the version byte,
+    // JoinReply::Refused (1), RefusalReason::BadRequest (5).
     let replies = sent["bad_join_replies"].as_array().cloned().unwrap_or_default();
     assert_eq!(replies.len(), 1, "{sent}");
-    assert!(replies[0].as_str().unwrap_or_default().starts_with("010105"), "{sent}");
+    let refused = format!("{:02x}0105", protocol::PROTOCOL_VERSION);
+    assert!(replies[0].as_str().unwrap_or_default().starts_with(&refused), "{sent}");
 
     let w = WorldId::new(world).expect("id");
     let r = Recording::read(&rec).expect("recording");

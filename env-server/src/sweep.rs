@@ -1,0 +1,342 @@
+//! `env-server sweep`: many sessions of one base manifest, varied along
+//! parameters and seeds, each run over zenoh by the launcher (env-server,
+//! recorder and agents as processes), several worlds in parallel.
+//!
+//! Every run's manifest is generated and validated before anything starts,
+//! written beside its recording, and listed in `sweep.json`, so the
+//! recordings explain themselves and `recorder report` can find them.
+
+use anyhow::{bail, Context, Result};
+use protocol::manifest::Manifest;
+use serde::Serialize;
+use std::collections::VecDeque;
+use std::future::Future;
+use std::path::PathBuf;
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+use tokio::process::{Child, Command};
+
+/// One varied parameter: a dotted path into the manifest (array elements by
+/// index, e.g. `slots.0.agent.empathy`) and the TOML values it takes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Param {
+    pub path: String,
+    pub values: Vec<String>,
+}
+
+/// Parses `path=v1,v2,...` or `path=start:end:step` (numbers, inclusive).
+pub fn parse_param(s: &str) -> Result<Param, String> {
+    let (path, values) = s.split_once('=').ok_or_else(|| format!("`{s}`: expected PATH=VALUES"))?;
+    let path = path.trim().to_string();
+    if path.is_empty() {
+        return Err(format!("`{s}`: empty path"));
+    }
+    let values = values.trim();
+    let list: Vec<String> = if let [a, b, c] = values.split(':').collect::<Vec<_>>()[..] {
+        let (start, end, step): (f64, f64, f64) = (
+            a.parse().map_err(|_| format!("`{s}`: `{a}` is not a number"))?,
+            b.parse().map_err(|_| format!("`{s}`: `{b}` is not a number"))?,
+            c.parse().map_err(|_| format!("`{s}`: `{c}` is not a number"))?,
+        );
+        if !(step > 0.0 && end >= start && (end - start) / step <= 10_000.0) {
+            return Err(format!("`{s}`: need start ≤ end and a positive step"));
+        }
+        let n = ((end - start) / step + 1e-9).floor() as usize;
+        (0..=n).map(|i| format!("{}", ((start + i as f64 * step) * 1e6).round() / 1e6)).collect()
+    } else {
+        values.split(',').map(|v| v.trim().to_string()).filter(|v| !v.is_empty()).collect()
+    };
+    if list.is_empty() {
+        return Err(format!("`{s}`: no values"));
+    }
+    Ok(Param { path, values: list })
+}
+
+/// One generated run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Run {
+    pub name: String,
+    pub manifest: PathBuf,
+    pub recording: PathBuf,
+    pub results: PathBuf,
+    pub log: PathBuf,
+    pub seed: u64,
+    /// `(path, value)` for every varied parameter.
+    pub values: Vec<(String, String)>,
+}
+
+#[derive(Debug, Clone)]
+pub struct SweepConfig {
+    pub base: PathBuf,
+    pub params: Vec<Param>,
+    pub seeds: Vec<u64>,
+    pub jobs: usize,
+    pub out: PathBuf,
+    pub bin_dir: PathBuf,
+}
+
+#[derive(Debug, Serialize)]
+struct Index<'a> {
+    base: String,
+    params: Vec<(String, Vec<String>)>,
+    seeds: &'a [u64],
+    runs: &'a [Run],
+}
+
+fn set_path(v: &mut toml::Value, path: &str, value: toml::Value) -> Result<(), String> {
+    let mut cur = v;
+    let parts: Vec<&str> = path.split('.').collect();
+    for (i, part) in parts.iter().enumerate() {
+        let last = i + 1 == parts.len();
+        cur = match cur {
+            toml::Value::Table(t) => {
+                if last {
+                    t.insert(part.to_string(), value);
+                    return Ok(());
+                }
+                t.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            }
+            toml::Value::Array(a) => {
+                let idx: usize = part.parse().map_err(|_| format!("`{path}`: `{part}` indexes an array"))?;
+                let len = a.len();
+                let el = a.get_mut(idx).ok_or_else(|| format!("`{path}`: index {idx} of {len}"))?;
+                if last {
+                    *el = value;
+                    return Ok(());
+                }
+                el
+            }
+            _ => return Err(format!("`{path}`: `{part}` is inside a value, not a table")),
+        };
+    }
+    Ok(())
+}
+
+fn parse_value(path: &str, text: &str) -> Result<toml::Value, String> {
+    let t: toml::Table = format!("v = {text}").parse().map_err(|e: toml::de::Error| {
+        format!("`{path} = {text}`: not a TOML value ({}); quote strings", e.message().trim())
+    })?;
+    t.get("v").cloned().ok_or_else(|| format!("`{path}`: no value"))
+}
+
+/// A free loopback port (bound and released at once).
+fn free_port() -> Result<u16> {
+    let l = std::net::TcpListener::bind("127.0.0.1:0").context("cannot find a free port")?;
+    Ok(l.local_addr()?.port())
+}
+
+fn label(path: &str, value: &str) -> String {
+    let key = path.rsplit('.').next().unwrap_or(path);
+    let v: String = value
+        .chars()
+        .map(|c| match c {
+            '.' => 'p',
+            '-' => 'm',
+            c if c.is_ascii_alphanumeric() => c,
+            _ => '_',
+        })
+        .collect();
+    format!("{key}{v}")
+}
+
+/// Generates and validates every run's manifest (nothing runs yet).
+pub fn plan(cfg: &SweepConfig) -> Result<Vec<Run>> {
+    let base = Manifest::load(&cfg.base)?;
+    let text = &base.text;
+    let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
+    for p in &cfg.params {
+        combos = combos
+            .into_iter()
+            .flat_map(|c| {
+                p.values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push((p.path.clone(), v.clone()));
+                    c
+                })
+            })
+            .collect();
+    }
+    let seeds = if cfg.seeds.is_empty() { vec![base.world.seed] } else { cfg.seeds.clone() };
+    std::fs::create_dir_all(cfg.out.join("manifests"))?;
+    std::fs::create_dir_all(cfg.out.join("logs"))?;
+    let mut runs = Vec::new();
+    for values in &combos {
+        for &seed in &seeds {
+            let mut name: Vec<String> = values.iter().map(|(p, v)| label(p, v)).collect();
+            name.push(format!("seed{seed}"));
+            let name = name.join("-");
+            let mut doc: toml::Value = toml::from_str(text).context("the base manifest")?;
+            let world = format!("{}-{name}", base.world.id);
+            let port = free_port()?;
+            for (path, v) in [
+                ("world.id", toml::Value::String(world.clone())),
+                ("world.seed", toml::Value::Integer(seed as i64)),
+                ("network.endpoint", toml::Value::String(format!("tcp/127.0.0.1:{port}"))),
+                ("recorder.required", toml::Value::Boolean(true)),
+            ] {
+                set_path(&mut doc, path, v).map_err(anyhow::Error::msg)?;
+            }
+            for (path, v) in values {
+                let value = parse_value(path, v).map_err(anyhow::Error::msg)?;
+                set_path(&mut doc, path, value).map_err(anyhow::Error::msg)?;
+            }
+            let body = toml::to_string(&doc)?;
+            let header = format!(
+                "# generated by `env-server sweep` from {} ({})\n",
+                cfg.base.display(),
+                values
+                    .iter()
+                    .map(|(p, v)| format!("{p} = {v}"))
+                    .chain([format!("seed {seed}")])
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            let manifest = cfg.out.join("manifests").join(format!("{name}.toml"));
+            let text = format!("{header}{body}");
+            Manifest::parse(&text, &manifest).with_context(|| format!("run {name}"))?;
+            std::fs::write(&manifest, &text)?;
+            runs.push(Run {
+                recording: cfg.out.join(format!("{name}.mcap")),
+                results: cfg.out.join(format!("{name}.json")),
+                log: cfg.out.join("logs").join(format!("{name}.log")),
+                name,
+                manifest,
+                seed,
+                values: values.clone(),
+            });
+        }
+    }
+    for r in &runs {
+        if r.recording.exists() {
+            bail!("{} exists already: sweep into an empty directory", r.recording.display());
+        }
+    }
+    Ok(runs)
+}
+
+struct Running {
+    run: usize,
+    child: Child,
+    started: Instant,
+}
+
+/// Runs every planned run, `jobs` at a time; returns the failed runs' names.
+pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output = ()>) -> Result<Vec<String>> {
+    let index = Index {
+        base: cfg.base.display().to_string(),
+        params: cfg.params.iter().map(|p| (p.path.clone(), p.values.clone())).collect(),
+        seeds: &cfg.seeds,
+        runs,
+    };
+    std::fs::write(cfg.out.join("sweep.json"), serde_json::to_string_pretty(&index)?)?;
+    let started = Instant::now();
+    let mut queue: VecDeque<usize> = (0..runs.len()).collect();
+    let mut running: Vec<Running> = Vec::new();
+    let mut failed = Vec::new();
+    let mut done = 0;
+    tokio::pin!(shutdown);
+    loop {
+        while running.len() < cfg.jobs.max(1) {
+            let Some(i) = queue.pop_front() else { break };
+            let r = &runs[i];
+            let log = std::fs::File::create(&r.log).with_context(|| format!("cannot create {}", r.log.display()))?;
+            let child = Command::new(cfg.bin_dir.join("env-server"))
+                .arg("launch")
+                .arg(&r.manifest)
+                .arg("--out")
+                .arg(&r.recording)
+                .arg("--results-json")
+                .arg(&r.results)
+                .stdin(Stdio::null())
+                .stdout(log.try_clone()?)
+                .stderr(log)
+                .kill_on_drop(true)
+                .spawn()
+                .with_context(|| format!("cannot start run {}", r.name))?;
+            running.push(Running { run: i, child, started: Instant::now() });
+        }
+        if running.is_empty() {
+            break;
+        }
+        tokio::select! {
+            _ = &mut shutdown => {
+                for r in &running {
+                    if let Some(pid) = r.child.id() {
+                        // SAFETY: signalling our own child launcher, which
+                        // stops its population in order.
+                        unsafe { libc::kill(pid as libc::pid_t, libc::SIGTERM); }
+                    }
+                }
+                for r in &mut running {
+                    let _ = tokio::time::timeout(Duration::from_secs(30), r.child.wait()).await;
+                }
+                bail!("sweep interrupted after {done} of {} runs", runs.len());
+            }
+            _ = tokio::time::sleep(Duration::from_millis(50)) => {}
+        }
+        let mut k = 0;
+        while k < running.len() {
+            if let Some(status) = running[k].child.try_wait()? {
+                let r = running.swap_remove(k);
+                done += 1;
+                let name = &runs[r.run].name;
+                let secs = r.started.elapsed().as_secs_f64();
+                if status.success() {
+                    eprintln!("sweep: {done}/{} {name} done in {secs:.1} s", runs.len());
+                } else {
+                    eprintln!(
+                        "sweep: {done}/{} {name} FAILED ({status}); see {}",
+                        runs.len(),
+                        runs[r.run].log.display()
+                    );
+                    failed.push(name.clone());
+                }
+            } else {
+                k += 1;
+            }
+        }
+    }
+    let secs = started.elapsed().as_secs_f64();
+    let done_json = serde_json::json!({ "seconds": secs, "runs": runs.len(), "jobs": cfg.jobs, "failed": failed });
+    std::fs::write(cfg.out.join("sweep-done.json"), serde_json::to_string_pretty(&done_json)?)?;
+    eprintln!(
+        "sweep: {} runs in {secs:.1} s ({} failed); recordings and sweep.json in {}",
+        runs.len(),
+        failed.len(),
+        cfg.out.display()
+    );
+    Ok(failed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn params_parse_lists_and_ranges() {
+        let p = parse_param("slots.0.agent.empathy=0:1:0.05").expect("range");
+        assert_eq!(p.values.len(), 21);
+        assert_eq!((p.values[0].as_str(), p.values[3].as_str(), p.values[20].as_str()), ("0", "0.15", "1"));
+        let p = parse_param("rescue.perceive_situation=true,false").expect("list");
+        assert_eq!(p.values, vec!["true", "false"]);
+        assert!(parse_param("noequals").is_err());
+        assert!(parse_param("a=1:0:0.1").is_err());
+    }
+
+    #[test]
+    fn paths_reach_into_tables_and_arrays() {
+        let mut v: toml::Value = toml::from_str("[[slots]]\nname = \"h\"\nagent = { kind = \"x\" }\n").expect("toml");
+        set_path(&mut v, "slots.0.agent.empathy", toml::Value::Float(0.5)).expect("set");
+        set_path(&mut v, "world.seed", toml::Value::Integer(3)).expect("new table");
+        assert_eq!(v["slots"][0]["agent"]["empathy"].as_float(), Some(0.5));
+        assert_eq!(v["world"]["seed"].as_integer(), Some(3));
+        assert!(set_path(&mut v, "slots.4.name", toml::Value::Integer(1)).is_err());
+        assert!(set_path(&mut v, "slots.x", toml::Value::Integer(1)).is_err());
+    }
+
+    #[test]
+    fn labels_are_valid_ids() {
+        assert_eq!(label("slots.0.agent.empathy", "0.95"), "empathy0p95");
+        assert!(protocol::WorldId::new(format!("w-{}", label("a.b", "\"x y\""))).is_ok());
+    }
+}
