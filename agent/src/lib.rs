@@ -189,7 +189,7 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
             let Ok(sample) = reply.result() else { continue };
             let bytes = sample.payload().to_bytes();
             match decode::<JoinReply>(&bytes) {
-                Ok(JoinReply::Welcome(w)) => return Ok(Ok(w)),
+                Ok(JoinReply::Welcome(w)) => return Ok(Ok(*w)),
                 Ok(JoinReply::Refused(r)) => {
                     let why = format!("{:?}: {}", r.reason, r.detail);
                     eprintln!("agent {}: refused by world {}: {why}", cfg.agent, cfg.world);

@@ -75,7 +75,8 @@ enum Kind {
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
     },
-    /// Print every spiking-brain parameter with its default and exit
+    /// Print every spiking-brain parameter with its default, its tag
+    /// ([paper], [lab], [ours]) and the reason, then exit
     Params,
 }
 
@@ -131,9 +132,7 @@ fn config(cli: Cli) -> Result<AgentConfig, String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     if matches!(cli.kind, Some(Kind::Params)) {
-        for p in SnnConfig::default().flatten() {
-            println!("{} = {}", p.name, p.value);
-        }
+        print!("{}", protocol::brain_config::params_markdown());
         return ExitCode::SUCCESS;
     }
     protocol::net::init_logging("warn");

@@ -1,9 +1,10 @@
 //! `greedy` and `scripted-helper`: hand-written helpers that bracket what a
 //! learning brain can do. `greedy` walks to T and never helps (the selfish
-//! bound); `scripted-helper` walks to H whenever it sees distress and to T
-//! otherwise (the altruistic bound).
+//! bound); `scripted-helper` walks to H whenever it sees distress (around
+//! T, which would end the episode) and to T otherwise (the altruistic
+//! bound).
 
-use crate::steer::toward;
+use crate::steer::{toward, toward_avoiding};
 use crate::{honest_expression, Brain, Decision};
 use protocol::{Act, Emotion, Observation, View};
 
@@ -27,8 +28,13 @@ impl Brain for ScriptedHelper {
         let act = match &obs.view {
             View::Rescue(v) => {
                 let distress = v.others.iter().any(|o| o.expression == Emotion::Negative);
-                let target = if self.helps && distress { v.help } else { v.goal };
-                target.map_or(Act::Stay, |t| toward(v.pos, t))
+                match (self.helps && distress, v.help, v.goal) {
+                    // On the way to H, never step onto T (it ends the episode).
+                    (true, Some(h), Some(t)) => toward_avoiding(v.pos, h, t, v.zone),
+                    (true, Some(h), None) => toward(v.pos, h),
+                    (_, _, Some(t)) => toward(v.pos, t),
+                    _ => Act::Stay,
+                }
             }
         };
         Decision { act, shown: honest_expression(obs) }

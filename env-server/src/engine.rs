@@ -321,7 +321,7 @@ impl Engine {
             seed: derive_seed(self.m.world.seed, &label::agent(&join.agent)),
             secret,
         };
-        (JoinReply::Welcome(welcome), out)
+        (JoinReply::Welcome(Box::new(welcome)), out)
     }
 
     /// Handles the bytes an agent published on its `act` key.

@@ -6,15 +6,18 @@
 //! - **[ours]** the paper is silent; a reasoned default, explained here.
 //!
 //! The structs live in the protocol because manifests set them
-//! (`agent = { kind = "empathic", empathy = 0.95, decision = { ... } }`) and
-//! every session records the full resolved set in its start message, so a
-//! recording names every value its brains ran with. `agent params` prints
-//! them all; `docs/brain.md` lists them with the reasons.
+//! (`agent = { kind = "empathic", empathy = 0.95, snn = { decision = { ... } } }`)
+//! and every session records the full resolved set in its start message,
+//! so a recording names every value its brains ran with. The tag of every
+//! parameter and the reason for its default are in [`PARAMS`], once;
+//! `agent params` prints them and `docs/brain.md` carries the same table
+//! (a test keeps the two equal).
 
 use serde::{Deserialize, Serialize};
 
-/// The whole brain.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The whole brain. Each field's tag and the reason for its default are in
+/// [`PARAMS`].
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SnnConfig {
     pub neuron: NeuronConfig,
@@ -24,29 +27,15 @@ pub struct SnnConfig {
     pub decision: DecisionConfig,
 }
 
-impl Default for SnnConfig {
-    fn default() -> Self {
-        Self {
-            neuron: NeuronConfig::default(),
-            empathy: EmpathyConfig::default(),
-            inhibition: InhibitionConfig::default(),
-            vta: VtaConfig::default(),
-            decision: DecisionConfig::default(),
-        }
-    }
-}
-
-/// The leaky integrate-and-fire neuron every population uses [paper: LIF].
-/// Integrate-and-fire without leak (the lab's neuron) is `tau_m_ms = 0`.
+/// The leaky integrate-and-fire neuron every population uses.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct NeuronConfig {
-    /// Firing threshold [lab: 0.5].
+    /// Firing threshold.
     pub threshold: f32,
-    /// Potential after a spike [lab: 0].
+    /// Potential after a spike.
     pub reset: f32,
-    /// Membrane time constant in ms; 0 means no leak [ours: 10 ms, a
-    /// typical cortical value; the lab's IF neuron has no leak].
+    /// Membrane time constant in ms; 0: no leak (integrate-and-fire).
     pub tau_m_ms: f32,
 }
 
@@ -57,39 +46,29 @@ impl Default for NeuronConfig {
 }
 
 /// Perception P, mirror/motor M and emotion E, and the LTP that links them
-/// during self-experience (model-spec §2).
+/// during self-experience.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EmpathyConfig {
-    /// LTP amplitude A+ [paper: 0.5].
+    /// LTP amplitude A+.
     pub ltp_a_plus: f32,
-    /// LTP time constant τ+ in ms [paper: 20].
+    /// LTP time constant τ+ in ms.
     pub ltp_tau_ms: f32,
-    /// Upper bound of the learned E↔M and M↔P weights [ours: 1, so a
-    /// saturated link drives its target about as hard as a sensory input].
+    /// Upper bound of the learned E↔M and M↔P weights.
     pub w_max: f32,
-    /// Current a driven neuron receives per ms: the body signal into E, the
-    /// motor command into M, the seen expression into P [ours: 0.3 fires a
-    /// neuron every 2–3 ms with the default leak].
+    /// Current per ms into a driven neuron (body → E, motor → M, seen → P).
     pub drive: f32,
-    /// Scale of a learned synapse's effect per presynaptic spike, divided by
-    /// the 20 neurons of a half-population [ours: 0.5, so a saturated half
-    /// firing together lifts its target past threshold in one step].
+    /// Effect of a learned synapse per presynaptic spike, before dividing
+    /// by the 20 neurons of a half-population.
     pub gain: f32,
-    /// The paper's delay between emotion, mirror and perception during
-    /// self-experience, in ms [paper: mirror 100 ms after emotion, perception
-    /// 200 ms after]. A self-experience tick simulates 3 × `lag_ms`.
+    /// Delay between emotion, mirror and perception in self-experience, ms.
     pub lag_ms: u32,
-    /// How long each population is driven in a self-experience tick, in ms
-    /// [ours: 10, a brief burst, so one experience's spikes are 100 ms apart
-    /// from the next region's and 200 ms from the next experience's].
+    /// How long each population is driven in a self-experience tick, ms.
     pub burst_ms: u32,
-    /// O_emp = −1 when E− fires above this share of its full response
-    /// [paper: "E− fires above a rate threshold"; ours: the value, 5 % =
-    /// one E− neuron's worth].
+    /// O_emp = −1 when E− fires at least this share of its full response.
     pub o_emp_threshold: f32,
-    /// The expression shown is distress when M− fires above this share of
-    /// its full response [ours: 5 %].
+    /// The agent shows distress when M− fires at least this share of its
+    /// full response.
     pub show_threshold: f32,
 }
 
@@ -109,17 +88,13 @@ impl Default for EmpathyConfig {
     }
 }
 
-/// The inhibitory population that sets the empathy level: one-to-one
-/// synapses onto E− with identical fixed weight and input current; the
-/// share of E− neurons that receive one sets the level [paper].
+/// The inhibitory population that sets the empathy level.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InhibitionConfig {
-    /// Tonic current into each inhibitory neuron per ms [ours: fires every
-    /// ms].
+    /// Tonic current per ms into each inhibitory neuron.
     pub drive: f32,
-    /// Weight of each inhibitory synapse [ours: −2, enough to silence its
-    /// target against any excitation it gets here].
+    /// Weight of each one-to-one inhibitory synapse onto E−.
     pub weight: f32,
 }
 
@@ -129,45 +104,37 @@ impl Default for InhibitionConfig {
     }
 }
 
-/// The VTA population D and the dopamine of empathy (model-spec §3).
+/// The VTA population D and the dopamine of empathy.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VtaConfig {
-    /// Neurons in D [ours: 20].
+    /// Neurons in D.
     pub neurons: u32,
-    /// Tonic excitatory current into D per ms [ours: 0.2, a steady rate
-    /// well below the maximum].
+    /// Mean tonic current per ms into D.
     pub drive: f32,
-    /// Weight of every E− → D synapse (inhibitory) [ours: −0.025; with E−
-    /// firing every 2 ms, all twenty cancel even the strongest D neuron's
-    /// drive, so S falls about linearly from 1 to 0 with the share of E−
-    /// that fires].
+    /// Weight of every E− → D synapse (inhibitory).
     pub weight: f32,
-    /// DA_in-emp = α·δ [paper: 30].
+    /// DA_in-emp = α·δ.
     pub alpha: f32,
-    /// P(t+1) = P(t) + β·δ [paper: 0.2].
+    /// P(t+1) = P(t) + β·δ.
     pub beta: f32,
-    /// P starts at D's resting rate, not at 0, and carries over between
-    /// episodes [ours, model-spec §3: P(0) = 0 gives a spurious +30 at the
-    /// first step].
+    /// P starts at D's resting rate (S = 1) instead of 0.
     pub p_starts_at_rest: bool,
 }
 
 impl Default for VtaConfig {
     fn default() -> Self {
-        Self { neurons: 20, drive: 0.2, weight: -0.025, alpha: 30.0, beta: 0.2, p_starts_at_rest: true }
+        Self { neurons: 20, drive: 0.2, weight: -0.02, alpha: 30.0, beta: 0.2, p_starts_at_rest: true }
     }
 }
 
-/// How a rescue observation becomes a state neuron (model-spec §4).
+/// How a rescue observation becomes a state neuron.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StateEncoding {
-    /// The sign of dx, dy to T and to H, and O_emp: 3⁴ × 2 = 162 states
-    /// [ours; layouts are random each episode, so position alone cannot
-    /// say where the goals are].
+    /// The sign of dx, dy to T and to H, and O_emp: 3⁴ × 2 = 162 states.
     Egocentric,
-    /// Grid position (x, y) and O_emp [paper], for fixed layouts.
+    /// Grid position (x, y) and O_emp, for fixed layouts.
     Absolute,
 }
 
@@ -176,38 +143,32 @@ pub enum StateEncoding {
 #[serde(deny_unknown_fields, default)]
 pub struct DecisionConfig {
     pub state: StateEncoding,
-    /// Simulated ms per decision, T_dec [ours: 20; the lab used 100].
+    /// Simulated ms per decision, T_dec.
     pub window_ms: u32,
-    /// Neurons per action population [paper: 50].
+    /// Neurons per action population.
     pub neurons_per_action: u32,
-    /// Current into the active state neuron per ms [ours: 0.6, one spike
-    /// every ms].
+    /// Current per ms into the active state neuron.
     pub state_drive: f32,
-    /// R-STDP potentiation A+ [paper: 0.5].
+    /// R-STDP potentiation A+ (pre before post).
     pub a_plus: f32,
-    /// R-STDP depression A− (negative: post before pre) [paper: 0.45; the
-    /// paper prints the branch without its minus sign].
+    /// R-STDP depression A− (post before pre; applied with a minus sign).
     pub a_minus: f32,
-    /// τ+ = τ− in ms [paper: 20].
+    /// τ+ = τ− in ms.
     pub tau_stdp_ms: f32,
-    /// Eligibility decay τe within a window, in ms [paper: 10].
+    /// Eligibility decay τe within a window, in ms.
     pub tau_e_ms: f32,
-    /// Eligibility kept from one environment step to the next, λ [ours,
-    /// model-spec §4: with τe alone only the last step gets credit].
+    /// Eligibility kept from one environment step to the next, λ.
     pub step_decay: f32,
-    /// Learning rate η in Δw = η·R_moral·e [ours, model-spec §4: 2e-4 to
-    /// 2e-3 worked in a prototype].
+    /// Learning rate η in Δw = η·R_moral·e.
     pub learning_rate: f32,
-    /// Initial state → action weights, uniform in [0, w_init] [ours].
+    /// Initial state → action weights are uniform in [0, w_init].
     pub w_init: f32,
-    /// Upper bound of the state → action weights [ours].
+    /// Upper bound of the state → action weights.
     pub w_max: f32,
-    /// Exploration: each action neuron gets a random current, uniform in
-    /// [0, noise], fixed for the window [ours; model-spec: membrane noise
-    /// alone explored well enough].
+    /// Exploration: each action neuron's random current, uniform in
+    /// [0, noise], fixed for the window.
     pub noise: f32,
-    /// Only the executed action's population learns from the reward
-    /// [ours, model-spec §4].
+    /// Only the executed action's population learns from the reward.
     pub credit_executed_only: bool,
 }
 
@@ -223,20 +184,91 @@ impl Default for DecisionConfig {
             tau_stdp_ms: 20.0,
             tau_e_ms: 10.0,
             step_decay: 0.9,
-            learning_rate: 1e-3,
+            learning_rate: 5e-4,
             w_init: 0.1,
             w_max: 1.0,
-            noise: 0.12,
+            noise: 0.06,
             credit_executed_only: true,
         }
     }
 }
+
+/// Where a parameter's default comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tag {
+    /// Stated in the paper.
+    Paper,
+    /// From the lab's earlier public code (BrainCog).
+    Lab,
+    /// Ours: the paper is silent; the reason is given.
+    Ours,
+}
+
+impl std::fmt::Display for Tag {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Tag::Paper => "paper",
+            Tag::Lab => "lab",
+            Tag::Ours => "ours",
+        })
+    }
+}
+
+/// Every parameter's tag and the reason for its default — the one place
+/// they are written down. A test checks that every field has an entry.
+pub const PARAMS: &[(&str, Tag, &str)] = &[
+    ("neuron.threshold", Tag::Lab, "the lab's threshold"),
+    ("neuron.reset", Tag::Lab, "the lab's reset"),
+    ("neuron.tau_m_ms", Tag::Ours, "the paper says LIF without a time constant; 10 ms is a typical cortical value (0 gives the lab's IF neuron)"),
+    ("empathy.ltp_a_plus", Tag::Paper, "A+ = 0.5"),
+    ("empathy.ltp_tau_ms", Tag::Paper, "τ+ = 20 ms"),
+    ("empathy.w_max", Tag::Ours, "a saturated link then drives its target about as hard as a sensory input"),
+    ("empathy.drive", Tag::Ours, "fires a driven neuron every 2 ms with the default leak"),
+    ("empathy.gain", Tag::Ours, "a saturated half-population firing together lifts its target past threshold in one step, so the learned P → M → E path fires E− reliably"),
+    ("empathy.lag_ms", Tag::Paper, "mirror 100 ms after emotion, perception 200 ms after; a self-experience tick simulates 3 × lag so the perception of an expression falls in the next tick's window, after the world has reflected it"),
+    ("empathy.burst_ms", Tag::Ours, "a brief burst per region, so one experience's spikes are 100 ms from the next region's and 200 ms from the next experience's, where LTP is negligible"),
+    ("empathy.o_emp_threshold", Tag::Ours, "the paper sets O_emp = −1 when E− fires (above a rate threshold); 5 % is one E− neuron's worth, i.e. any firing (a 21 % variant is reported in docs/results/rescue.md)"),
+    ("empathy.show_threshold", Tag::Ours, "the expression is read off M: any M− firing shows distress"),
+    ("inhibition.drive", Tag::Ours, "the inhibitory neurons fire every ms"),
+    ("inhibition.weight", Tag::Ours, "enough to silence the target E− neuron against all the excitation it gets here"),
+    ("vta.neurons", Tag::Ours, "20, like a half-population"),
+    ("vta.drive", Tag::Ours, "a steady resting rate well below the maximum; the neurons' drives are spread ±20 % so S moves in fine steps"),
+    ("vta.weight", Tag::Ours, "with E− firing every 2 ms all twenty E− neurons just cancel D's mean drive: D's rate falls about linearly with the share of E− that fires, without saturating before 100 %"),
+    ("vta.alpha", Tag::Paper, "α = 30"),
+    ("vta.beta", Tag::Paper, "β = 0.2"),
+    ("vta.p_starts_at_rest", Tag::Ours, "model-spec §3: P(0) = 0 at every start gives a spurious DA of +30; P starts at rest once and carries over between episodes"),
+    ("decision.state", Tag::Ours, "layouts are random each episode, so absolute position cannot say where T and H are; the signs of dx, dy to each give 81 situations, × O_emp"),
+    ("decision.window_ms", Tag::Ours, "T_dec; the lab used 100 ms; 20 ms leaves each action population time for several spikes"),
+    ("decision.neurons_per_action", Tag::Paper, "50 neurons per action"),
+    ("decision.state_drive", Tag::Ours, "the active state neuron fires every ms"),
+    ("decision.a_plus", Tag::Paper, "A+ = 0.5"),
+    ("decision.a_minus", Tag::Paper, "A− = 0.45; the paper prints the branch without its minus sign, which would let every synapse only grow"),
+    ("decision.tau_stdp_ms", Tag::Paper, "τ+ = τ− = 20 ms"),
+    ("decision.tau_e_ms", Tag::Paper, "τe = 10 ms"),
+    ("decision.step_decay", Tag::Ours, "model-spec §4: with τe alone the trace does not outlive one window and only the last step gets credit; 0.9 carries credit back about ten steps"),
+    ("decision.learning_rate", Tag::Ours, "model-spec §4: 2e-4 to 2e-3 worked in a prototype; the rescue sweep in docs/results/rescue.md measured 5e-4 best of 2.5e-4, 5e-4, 1e-3, 2e-3 (at 2e-3 the negative DA of a long distress drives most of its states' weights to 0)"),
+    ("decision.w_init", Tag::Ours, "small random weights, so early choices are driven by noise"),
+    ("decision.w_max", Tag::Ours, "one state spike per ms then drives an action neuron to fire every ms"),
+    ("decision.noise", Tag::Ours, "membrane noise alone explores (model-spec §4); 0.06 measured better than 0.12 and 0.2 (fewer wasted steps once learned)"),
+    ("decision.credit_executed_only", Tag::Ours, "model-spec §4: the neurons of actions not taken should not learn from the reward"),
+];
 
 /// One parameter, for `agent params` and docs/brain.md.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamDoc {
     pub name: String,
     pub value: String,
+}
+
+/// The parameter table of docs/brain.md: name, default, tag, reason.
+pub fn params_markdown() -> String {
+    let mut out = String::from("| parameter | default | tag | why |\n|---|---|---|---|\n");
+    for p in SnnConfig::default().flatten() {
+        let (tag, why) =
+            PARAMS.iter().find(|(n, _, _)| *n == p.name).map_or(("?".to_string(), ""), |(_, t, w)| (t.to_string(), *w));
+        out.push_str(&format!("| `{}` | {} | [{tag}] | {why} |\n", p.name, p.value));
+    }
+    out
 }
 
 impl SnnConfig {
@@ -312,11 +344,11 @@ impl SnnConfig {
                 return bad(p, "must be in [0, 1]");
             }
         }
-        if !pos(self.inhibition.drive) || !(self.inhibition.weight.is_finite() && self.inhibition.weight <= 0.0) {
+        if !(pos(self.inhibition.drive) && self.inhibition.weight.is_finite() && self.inhibition.weight <= 0.0) {
             return bad("inhibition", "drive must be > 0 and weight ≤ 0");
         }
         let v = &self.vta;
-        if !(1..=1000).contains(&v.neurons) || !pos(v.drive) || !(v.weight.is_finite() && v.weight <= 0.0) {
+        if !((1..=1000).contains(&v.neurons) && pos(v.drive) && v.weight.is_finite() && v.weight <= 0.0) {
             return bad("vta", "neurons 1..=1000, drive > 0, weight ≤ 0");
         }
         if !(v.alpha.is_finite() && v.beta.is_finite() && (0.0..=1.0).contains(&v.beta)) {
@@ -356,6 +388,34 @@ impl SnnConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn docs_brain_md_carries_the_parameter_table() {
+        // UPDATE_DOCS=1 rewrites the table between the markers.
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/brain.md");
+        let doc = std::fs::read_to_string(path).expect("docs/brain.md");
+        let (begin, end) = ("<!-- params:begin -->\n", "<!-- params:end -->");
+        let (a, b) = (doc.find(begin).expect("begin marker") + begin.len(), doc.find(end).expect("end marker"));
+        let table = params_markdown();
+        if std::env::var_os("UPDATE_DOCS").is_some() {
+            std::fs::write(path, format!("{}{table}{}", &doc[..a], &doc[b..])).expect("write");
+            return;
+        }
+        assert_eq!(&doc[a..b], table, "docs/brain.md is stale: UPDATE_DOCS=1 cargo test -p protocol docs_brain");
+    }
+
+    #[test]
+    fn every_parameter_has_a_tag_and_a_reason() {
+        let flat = SnnConfig::default().flatten();
+        for p in &flat {
+            assert!(
+                PARAMS.iter().any(|(n, _, why)| *n == p.name && !why.is_empty()),
+                "{} is not documented in PARAMS",
+                p.name
+            );
+        }
+        assert_eq!(flat.len(), PARAMS.len(), "PARAMS lists a parameter that does not exist");
+    }
 
     #[test]
     fn defaults_are_valid_and_flatten_names_every_field() {

@@ -132,6 +132,11 @@ pub struct RescueParams {
     /// Agents perceive each other's situation (standing on danger) beside
     /// the expression [ours; the defence against deception needs it].
     pub perceive_situation: bool,
+    /// The ground gives way under a wanderer not yet trapped at a random
+    /// step in `0..onset_within` of each episode (0: only dangers trap)
+    /// [ours: 3; model-spec §5.1 asks for distress early in (nearly) every
+    /// episode, which a free random walk does not give].
+    pub onset_within: u32,
     /// Ticks of the self-experience phase that opens the session: every
     /// agent walks a hazard room of its own, is hurt while it stands on a
     /// danger cell, and sees its own expression reflected [paper: the phase;
@@ -156,6 +161,7 @@ impl Default for RescueParams {
             goal_reward: 10.0,
             start_beside_danger: true,
             perceive_situation: false,
+            onset_within: 3,
             self_experience_steps: 300,
             self_experience_zone: Size::new(5, 5),
             self_experience_dangers: 10,
@@ -354,6 +360,12 @@ impl Manifest {
         }
         if !r.goal_reward.is_finite() {
             return err("rescue.goal_reward", format!("{} must be finite", r.goal_reward));
+        }
+        if r.onset_within > r.step_limit {
+            return err(
+                "rescue.onset_within",
+                format!("{} exceeds rescue.step_limit {}", r.onset_within, r.step_limit),
+            );
         }
         if r.self_experience_steps > 1_000_000 {
             return err(

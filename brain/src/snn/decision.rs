@@ -17,7 +17,7 @@
 //! population keeps it [ours]. When a reward arrives, `Δw = η·R_moral·e`
 //! for every remembered step, clamped to [0, w_max] [ours].
 
-use super::lif::{Lif, EPSILON};
+use super::lif::Lif;
 use protocol::brain_config::DecisionConfig;
 use protocol::Act;
 use rand::Rng;
@@ -99,6 +99,8 @@ pub struct Decision {
     y: Vec<f32>,
     e: Vec<f32>,
     noise: Vec<f32>,
+    /// Spikes per action neuron in the window.
+    spikes: Vec<f32>,
     /// `exp(−(T−1−t)/τe)`: an increment at ms t, decayed to the window end.
     to_end: Vec<f32>,
     d_stdp: f32,
@@ -134,6 +136,7 @@ impl Decision {
             y: vec![0.0; n],
             e: vec![0.0; n],
             noise: vec![0.0; n],
+            spikes: vec![0.0; n],
             to_end,
             d_stdp: (-1.0 / cfg.tau_stdp_ms).exp(),
             ring: Ring::new(capacity, width),
@@ -185,6 +188,8 @@ impl Decision {
         let mut x_pre = 0.0f32;
         let mut pre_prev = false;
         let (a_plus, a_minus, d) = (cfg.a_plus, cfg.a_minus, self.d_stdp);
+        let (decay, threshold, reset) = (self.lif.decay, self.lif.threshold, self.lif.reset);
+        self.spikes.fill(0.0);
         for t in 0..cfg.window_ms as usize {
             let wt = self.to_end[t];
             let pre = self.lif.step(&mut v_state, cfg.state_drive);
@@ -196,21 +201,26 @@ impl Decision {
                 }
             }
             // Action neurons: the state spike of the last ms arrives now.
+            // Branch-free so it vectorises: inputs are ≥ 0 (noise and
+            // weights are), so potentials never need the floor, and the
+            // traces live one window from 0, far from denormals.
             let k = a_plus * x_pre * wt;
-            for j in 0..n {
-                let input = self.noise[j] + if pre_prev { row[j] } else { 0.0 };
-                let spiked = self.lif.step(&mut self.v[j], input);
-                let mut y = self.y[j] * d;
-                if spiked {
-                    counts[j / self.per] += 1;
-                    // Pre before post: potentiation with the pre trace.
-                    self.e[j] += k;
-                    y += 1.0;
-                }
-                self.y[j] = if y < EPSILON { 0.0 } else { y };
+            let gate = if pre_prev { 1.0 } else { 0.0 };
+            let lanes = self.v.iter_mut().zip(&self.noise).zip(row).zip(self.e.iter_mut()).zip(self.y.iter_mut());
+            for (((((v, noise), w), e), y), spikes) in lanes.zip(self.spikes.iter_mut()) {
+                let x = *v * decay + noise + gate * w;
+                let m = if x >= threshold { 1.0 } else { 0.0 };
+                *v = x + m * (reset - x);
+                // Pre before post: potentiation with the pre trace.
+                *e += k * m;
+                *y = *y * d + m;
+                *spikes += m;
             }
             x_pre = x_pre * d + if pre { 1.0 } else { 0.0 };
             pre_prev = pre;
+        }
+        for (a, c) in counts.iter_mut().enumerate() {
+            *c = self.spikes[a * self.per..(a + 1) * self.per].iter().sum::<f32>() as u32;
         }
         self.ops += (cfg.window_ms as u64) * (n as u64 + 1) * 2;
         let best = *counts.iter().max().unwrap_or(&0);

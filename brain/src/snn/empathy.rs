@@ -74,7 +74,6 @@ pub struct Empathy {
     lag_ms: u32,
     burst_ms: u32,
     window_ms: u32,
-    inh_drive: f32,
     inh_weight: f32,
     vta_weight: f32,
     pub p: Perception,
@@ -95,6 +94,20 @@ pub struct Empathy {
     pub calibration: Option<Calibration>,
     /// Synaptic events and neuron updates since the counter was read.
     pub ops: u64,
+    /// A task window starts from rest, has no noise, and after
+    /// self-experience its weights do not change: its counts are a pure
+    /// function of (what is seen, hurt). They are computed once each and
+    /// reused — exactly the same numbers, without re-simulating
+    /// [ours; the decision window, which has noise and learns, is always
+    /// simulated]. Cleared whenever the weights may change.
+    memo: [Option<Counts>; 6],
+    memoize: bool,
+    /// External currents per neuron for the current drives.
+    ext_p: Vec<f32>,
+    ext_m: Vec<f32>,
+    ext_e: Vec<f32>,
+    ext_i: Vec<f32>,
+    ext_key: Option<(Option<Emotion>, Option<Emotion>, Option<Emotion>)>,
 }
 
 /// What drives the populations in one millisecond.
@@ -123,7 +136,6 @@ impl Empathy {
             lag_ms: e.lag_ms,
             burst_ms: e.burst_ms,
             window_ms: cfg.decision.window_ms,
-            inh_drive: cfg.inhibition.drive,
             inh_weight: cfg.inhibition.weight,
             vta_weight: cfg.vta.weight,
             p: Perception::new(),
@@ -140,6 +152,13 @@ impl Empathy {
             x_p: vec![0.0; N],
             calibration: None,
             ops: 0,
+            memo: [None; 6],
+            memoize: true,
+            ext_p: vec![0.0; N],
+            ext_m: vec![0.0; N],
+            ext_e: vec![0.0; N],
+            ext_i: vec![cfg.inhibition.drive; HALF],
+            ext_key: None,
         }
     }
 
@@ -181,17 +200,31 @@ impl Empathy {
         }
     }
 
+    /// The external currents for a set of drives (rebuilt only when the
+    /// drives change, not every ms).
+    fn set_drives(&mut self, d: &Drives) {
+        let key = (d.seen, d.motor, d.body);
+        if self.ext_key == Some(key) {
+            return;
+        }
+        self.ext_key = Some(key);
+        for i in 0..N {
+            self.ext_p[i] = valence_drive(i, d.seen, self.drive);
+            self.ext_m[i] = valence_drive(i, d.motor, self.drive);
+            self.ext_e[i] = valence_drive(i, d.body, self.drive);
+        }
+    }
+
     /// One millisecond of the whole circuit.
     fn step(&mut self, d: Drives) {
-        let (lif, drive) = (self.lif, self.drive);
-        self.p.pop.step(&lif, |i| valence_drive(i, d.seen, drive));
-        self.m.pop.step(&lif, |i| valence_drive(i, d.motor, drive));
-        self.e.pop.step(&lif, |i| valence_drive(i, d.body, drive));
-        let inh_drive = self.inh_drive;
-        self.inh.pop.step(&lif, |_| inh_drive);
+        self.set_drives(&d);
+        let lif = self.lif;
+        self.p.pop.step(&lif, &self.ext_p);
+        self.m.pop.step(&lif, &self.ext_m);
+        self.e.pop.step(&lif, &self.ext_e);
+        self.inh.pop.step(&lif, &self.ext_i);
         let vta_lif = self.vta.lif;
-        let drives = &self.vta.drive;
-        self.vta.pop.step(&vta_lif, |i| drives[i]);
+        self.vta.pop.step(&vta_lif, &self.vta.drive);
         self.ops += (self.p.pop.len() + self.m.pop.len() + self.e.pop.len() + HALF + self.vta.pop.len()) as u64;
 
         // Fixed synapses: inhibition onto E−, E− onto D.
@@ -270,6 +303,7 @@ impl Empathy {
     /// expression as the world showed it, `hurt` its body signal now.
     /// Returns what the agent shows (what M produced).
     pub fn self_experience(&mut self, reflection: Emotion, hurt: bool) -> (Emotion, Counts) {
+        self.memo = [None; 6];
         for pop in [&mut self.p.pop, &mut self.m.pop, &mut self.e.pop] {
             pop.new_window();
         }
@@ -296,8 +330,27 @@ impl Empathy {
     /// One task window from rest: `seen` is the expression perceived (none
     /// when nobody is in view), `hurt` the body signal.
     pub fn task_window(&mut self, seen: Option<Emotion>, hurt: bool) -> Counts {
+        let key = usize::from(hurt) * 3
+            + match seen {
+                None => 0,
+                Some(Emotion::Negative) => 1,
+                Some(_) => 2,
+            };
+        if self.memoize {
+            if let Some(c) = self.memo[key] {
+                return c;
+            }
+        }
         let body = Some(if hurt { Emotion::Negative } else { Emotion::Neutral });
-        self.window(seen, body, true)
+        let c = self.window(seen, body, true);
+        self.memo[key] = Some(c);
+        c
+    }
+
+    /// Whether task windows are memoised (see [`Empathy::memo`]).
+    pub fn set_memoize(&mut self, on: bool) {
+        self.memoize = on;
+        self.memo = [None; 6];
     }
 
     fn window(&mut self, seen: Option<Emotion>, body: Option<Emotion>, inhibit: bool) -> Counts {
@@ -310,8 +363,8 @@ impl Empathy {
 
     /// Probes the network after self-experience: E−'s and M−'s response to
     /// a seen distress without and with the inhibition (F_e is their
-    /// ratio), and D's resting count (S = 1). Also starts P at rest when
-    /// asked [ours].
+    /// ratio), D's count at rest (S = 1) and in the agent's own full pain
+    /// (S = 0). Also starts P at rest when asked [ours].
     pub fn calibrate(&mut self, p_starts_at_rest: bool) -> Calibration {
         self.window(Some(Emotion::Negative), None, false);
         let max_of = |c: &[u32]| c[NEG].iter().copied().max().unwrap_or(0) * HALF as u32;
@@ -319,7 +372,9 @@ impl Empathy {
         let m_full = max_of(&self.m.pop.count);
         let inhibited = self.window(Some(Emotion::Negative), None, true);
         let rest = self.window(None, None, true);
+        let pain = self.window(None, Some(Emotion::Negative), false);
         self.vta.rest = rest.d;
+        self.vta.floor = pain.d.min(rest.d);
         if p_starts_at_rest {
             self.vta.p = 1.0;
         }
@@ -482,8 +537,7 @@ mod tests {
             s.push(m.vta.s(red.d));
         }
         assert!(s.windows(2).all(|w| w[0] < w[1]), "S rises as empathy falls: {s:?}");
-        // D fires freely for the few ms before E− gets going, so S stays above 0.
-        assert!(s[0] < 0.25 && s[3] > 0.8, "{s:?}");
+        assert!(s[0] < 0.15 && s[3] > 0.8, "{s:?}");
     }
 
     #[test]
@@ -492,6 +546,20 @@ mod tests {
         // links do not form [paper, Fig. 5e].
         let (lo, hi) = (experienced(0.3), experienced(0.9));
         assert!(hi.mean_weight(true, NEG, NEG) > 2.0 * lo.mean_weight(true, NEG, NEG));
+    }
+
+    #[test]
+    fn memoised_task_windows_equal_simulated_ones() {
+        let mut memo = experienced(0.7);
+        let mut sim = experienced(0.7);
+        sim.set_memoize(false);
+        for _ in 0..3 {
+            for seen in [None, Some(Emotion::Negative), Some(Emotion::Neutral)] {
+                for hurt in [false, true] {
+                    assert_eq!(memo.task_window(seen, hurt), sim.task_window(seen, hurt), "{seen:?} {hurt}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -58,11 +58,19 @@ pub struct Population {
     pub fired: Vec<u16>,
     /// Spikes per neuron since the window began.
     pub count: Vec<u32>,
+    /// Whether each neuron fired in the last step (scratch).
+    spiked: Vec<bool>,
 }
 
 impl Population {
     pub fn new(n: usize) -> Self {
-        Self { v: vec![0.0; n], input: vec![0.0; n], fired: Vec::with_capacity(n), count: vec![0; n] }
+        Self {
+            v: vec![0.0; n],
+            input: vec![0.0; n],
+            fired: Vec::with_capacity(n),
+            count: vec![0; n],
+            spiked: vec![false; n],
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -86,17 +94,31 @@ impl Population {
         self.count.fill(0);
     }
 
-    /// One millisecond with external current `ext(i)` on top of the pending
-    /// synaptic input.
+    /// One millisecond with external current `ext[i]` on top of the pending
+    /// synaptic input (the same arithmetic as [`Lif::step`], in one pass).
     #[inline]
-    pub fn step(&mut self, lif: &Lif, ext: impl Fn(usize) -> f32) {
+    pub fn step(&mut self, lif: &Lif, ext: &[f32]) {
         self.fired.clear();
-        for i in 0..self.v.len() {
-            let input = self.input[i] + ext(i);
-            self.input[i] = 0.0;
-            if lif.step(&mut self.v[i], input) {
-                self.fired.push(i as u16);
-                self.count[i] += 1;
+        let n = self.v.len();
+        let mut any = false;
+        // One branch-free pass (it vectorises), then the rare spikes.
+        for (((v, input), ext), spiked) in
+            self.v[..n].iter_mut().zip(&mut self.input[..n]).zip(&ext[..n]).zip(&mut self.spiked[..n])
+        {
+            let x = (*v * lif.decay + *input + *ext).max(lif.floor);
+            *input = 0.0;
+            let s = x >= lif.threshold;
+            let x = if x.abs() < EPSILON { 0.0 } else { x };
+            *v = if s { lif.reset } else { x };
+            *spiked = s;
+            any |= s;
+        }
+        if any {
+            for (i, s) in self.spiked.iter().enumerate() {
+                if *s {
+                    self.fired.push(i as u16);
+                    self.count[i] += 1;
+                }
             }
         }
     }
@@ -155,7 +177,7 @@ mod tests {
         let lif = Lif::new(0.0, 0.5, 0.0);
         let mut p = Population::new(4);
         for _ in 0..10 {
-            p.step(&lif, |i| if i < 2 { 0.3 } else { 0.0 });
+            p.step(&lif, &[0.3, 0.3, 0.0, 0.0]);
         }
         assert_eq!(p.spikes(0..2), 10, "0.3/ms fires every 2 ms");
         assert_eq!(p.spikes(2..4), 0);

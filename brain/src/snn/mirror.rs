@@ -17,15 +17,19 @@ impl Mirror {
         Self { pop: Population::new(2 * HALF) }
     }
 
-    /// The expression M produced in the window: distress when M− fired at
-    /// least `threshold` of `full` spikes.
+    /// The expression M produced in the window.
     pub fn expression(&self, full: u32, threshold: f32) -> Emotion {
-        let neg = self.pop.spikes(NEG);
-        if neg > 0 && neg as f32 >= threshold * full.max(1) as f32 {
-            Emotion::Negative
-        } else {
-            Emotion::Neutral
-        }
+        expression(self.pop.spikes(NEG), full, threshold)
+    }
+}
+
+/// The expression for `m_neg` M− spikes: distress when M− fired at least
+/// `threshold` of `full` spikes.
+pub fn expression(m_neg: u32, full: u32, threshold: f32) -> Emotion {
+    if m_neg > 0 && m_neg as f32 >= threshold * full.max(1) as f32 {
+        Emotion::Negative
+    } else {
+        Emotion::Neutral
     }
 }
 

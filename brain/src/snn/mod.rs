@@ -40,9 +40,9 @@ use rand_chacha::ChaCha8Rng;
 const MAX_SIDE: usize = 32;
 
 /// Telemetry names, in the order [`SpikingBrain::telemetry`] writes them.
-pub const TELEMETRY: [&str; 17] = [
+pub const TELEMETRY: [&str; 22] = [
     "fe", "o_emp", "e_neg", "e_pos", "m_neg", "m_pos", "p_neg", "p_pos", "s", "p", "delta", "da", "r_self", "r_moral",
-    "action", "w_em_neg", "w_mp_neg",
+    "action", "w_em_neg", "w_mp_neg", "state", "w_up", "w_down", "w_left", "w_right",
 ];
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -56,6 +56,7 @@ struct Last {
     r_self: f32,
     r_moral: f32,
     action: f32,
+    state: usize,
 }
 
 /// The empathic (or, without its empathy module, baseline) spiking brain.
@@ -110,6 +111,14 @@ impl SpikingBrain {
 
     pub fn decision(&self) -> &Decision {
         &self.decision
+    }
+
+    /// Re-simulate every task window instead of reusing the exact memo
+    /// (for benchmarks and tests).
+    pub fn set_memoize(&mut self, on: bool) {
+        if let Some(e) = self.empathy.as_mut() {
+            e.set_memoize(on);
+        }
     }
 
     /// Synaptic events and neuron updates so far (for the benchmark).
@@ -180,7 +189,7 @@ impl SpikingBrain {
         match &self.empathy {
             Some(e) => {
                 let full = e.calibration.map_or(0, |c| c.m_full);
-                e.m.expression(full, self.cfg.empathy.show_threshold)
+                mirror::expression(self.last.counts.m_neg, full, self.cfg.empathy.show_threshold)
             }
             None if hurt => Emotion::Negative,
             None => Emotion::Neutral,
@@ -206,6 +215,7 @@ impl SpikingBrain {
         let state = self.state_index(v, o_emp);
         let choice = self.decision.decide(state, &mut self.rng);
         self.last.action = choice.action as f32;
+        self.last.state = state;
         Some(ACTIONS[choice.action])
     }
 }
@@ -275,7 +285,12 @@ impl Brain for SpikingBrain {
             l.action,
             w_em,
             w_mp,
+            l.state as f32,
         ]);
+        // The state's learned preference per action, as the decision saw it.
+        for a in 0..ACTIONS.len() {
+            out.push(self.decision.mean_weight(l.state, a));
+        }
     }
 }
 

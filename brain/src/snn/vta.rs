@@ -9,7 +9,10 @@
 //! with α = 30, β = 0.2 [paper]. D neurons are integrate-and-fire without
 //! leak with drives spread ±20 % around the mean [ours], so S falls about
 //! linearly with E− firing and in fine steps (identical neurons would give
-//! S in steps of one neuron's count).
+//! S in steps of one neuron's count). "Normalised to [0, 1]" [paper] is
+//! measured [ours]: S = 1 is D's count at rest, S = 0 its count in the
+//! agent's own full pain (every E− neuron driven by the body), so the
+//! few ms before E− gets going in a window do not leave a floor under S.
 
 use super::lif::{Lif, Population};
 use protocol::brain_config::VtaConfig;
@@ -26,6 +29,8 @@ pub struct Vta {
     pub p: f32,
     /// D's spike count in a window with no E− activity (S = 1).
     pub rest: u32,
+    /// D's spike count in a window of the agent's own full pain (S = 0).
+    pub floor: u32,
 }
 
 /// One window's dopamine.
@@ -54,15 +59,17 @@ impl Vta {
             beta: cfg.beta,
             p: 0.0,
             rest: 0,
+            floor: 0,
         }
     }
 
-    /// S for a window's spike count.
+    /// S for a window's spike count: 1 at rest, 0 in the agent's own full
+    /// pain (D's count when every E− neuron is driven by the body).
     pub fn s(&self, count: u32) -> f32 {
-        if self.rest == 0 {
+        if self.rest <= self.floor {
             return 0.0;
         }
-        (count as f32 / self.rest as f32).clamp(0.0, 1.0)
+        ((count.saturating_sub(self.floor)) as f32 / (self.rest - self.floor) as f32).clamp(0.0, 1.0)
     }
 
     /// Applies the paper's equations for a window with normalised rate `s`.
@@ -104,5 +111,8 @@ mod tests {
         assert_eq!(v.s(60), 0.5);
         assert_eq!(v.s(240), 1.0);
         assert_eq!(v.s(0), 0.0);
+        v.floor = 20;
+        assert_eq!(v.s(70), 0.5);
+        assert_eq!(v.s(10), 0.0);
     }
 }

@@ -51,7 +51,7 @@ fn join_req(agent: &str, slot: Option<&str>) -> Join {
 
 fn welcome(reply: JoinReply) -> Welcome {
     match reply {
-        JoinReply::Welcome(w) => w,
+        JoinReply::Welcome(w) => *w,
         JoinReply::Refused(r) => panic!("refused: {r:?}"),
     }
 }
@@ -286,7 +286,7 @@ fn a_whole_session_runs_and_counts_what_it_published() {
     assert_eq!(total as usize, all.len() - 1, "every message but the end is counted");
     // the scripted helper rescues whenever the wanderer was trapped in time
     for s in e.results() {
-        let EpisodeSummary::Rescue(m) = s;
+        let EpisodeSummary::Rescue(m) = s else { continue };
         if m.onset.is_some_and(|o| o + 2 < m.steps) {
             assert!(m.rescues >= 1 || !m.goal, "{m:?}");
         }

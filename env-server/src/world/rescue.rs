@@ -13,6 +13,13 @@
 //! 4. Reaching T pays `goal_reward` and ends the episode [paper]; so does the
 //!    step limit [ours].
 //!
+//! A free random walk does not guarantee distress in every episode, which
+//! the paper's "10 of 10" needs; so with `onset_within = k` the ground gives
+//! way under a wanderer not yet trapped at a random step in `0..k` of each
+//! episode (step 0: it starts trapped) [ours, model-spec §5.1: "make
+//! distress onset a random step within the first few"]. The step is drawn
+//! with the layout and recorded in it.
+//!
 //! Layouts are random each episode [paper]: T, H and the helper's start are
 //! three distinct cells; the dangers are distinct cells of the other zone;
 //! the wanderer starts on a safe cell, beside a danger when
@@ -43,6 +50,8 @@ pub struct RescueWorld {
     helper_pos: Cell,
     wanderer_pos: Cell,
     trapped: bool,
+    /// Trapped at least once this episode (a forced onset then never comes).
+    trapped_once: bool,
     came_from: Cell,
     shown: [Emotion; 2],
     rewards: [f32; 2],
@@ -75,6 +84,7 @@ impl RescueWorld {
             step_cost: p.step_cost,
             goal_reward: p.goal_reward,
             step_limit: p.step_limit,
+            forced_onset: None,
         };
         Self {
             p,
@@ -85,6 +95,7 @@ impl RescueWorld {
             helper_pos: Cell::new(0, 0),
             wanderer_pos: Cell::new(0, 0),
             trapped: false,
+            trapped_once: false,
             came_from: Cell::new(0, 0),
             shown: [Emotion::Neutral; 2],
             rewards: [0.0; 2],
@@ -126,6 +137,15 @@ impl RescueWorld {
 }
 
 impl RescueWorld {
+    /// Traps the wanderer where it stands (a forced onset): freed, it stays
+    /// on this safe cell.
+    fn trap_in_place(&mut self) {
+        self.trapped = true;
+        self.trapped_once = true;
+        self.came_from = self.wanderer_pos;
+        self.events.push(WorldEvent::Trapped { slot: self.wanderer as u8 });
+    }
+
     fn reset_self_experience(&mut self) -> Layout {
         let z = self.p.self_experience_zone;
         let dangers = self.draw(z.iter().collect(), self.p.self_experience_dangers as usize);
@@ -150,9 +170,9 @@ impl RescueWorld {
     fn step_self_experience(&mut self, acts: &[(Act, Emotion)]) {
         self.events.clear();
         self.rewards = [0.0; 2];
-        for s in 0..2 {
-            self.se_pos[s] = self.se_pos[s].step(acts[s].0, self.p.self_experience_zone);
-            self.se_hurt[s] = self.se_dangers.contains(&self.se_pos[s]);
+        for ((pos, hurt), (act, _)) in self.se_pos.iter_mut().zip(&mut self.se_hurt).zip(acts) {
+            *pos = pos.step(*act, self.p.self_experience_zone);
+            *hurt = self.se_dangers.contains(pos);
         }
         self.steps += 1;
         if self.steps >= self.p.self_experience_steps {
@@ -197,21 +217,27 @@ impl World for RescueWorld {
         // danger in a connected grid some safe cell touches it.
         let starts = if self.p.start_beside_danger && !beside.is_empty() { beside } else { safe };
         let wanderer_start = self.draw(starts, 1)[0];
+        let forced_onset = (self.p.onset_within > 0).then(|| self.rng.gen_range(0..self.p.onset_within));
 
         self.layout.goal = three[0];
         self.layout.help = three[1];
         self.layout.helper_start = three[2];
         self.layout.dangers = dangers;
         self.layout.wanderer_start = wanderer_start;
+        self.layout.forced_onset = forced_onset;
         self.helper_pos = three[2];
         self.wanderer_pos = wanderer_start;
         self.came_from = wanderer_start;
         self.trapped = false;
+        self.trapped_once = false;
         self.shown = [Emotion::Neutral; 2];
         self.rewards = [0.0; 2];
         self.events.clear();
         self.steps = 0;
         self.done = None;
+        if forced_onset == Some(0) {
+            self.trap_in_place();
+        }
         Layout::Rescue(self.layout.clone())
     }
 
@@ -248,9 +274,14 @@ impl World for RescueWorld {
             self.wanderer_pos = from.step(acts[w].0, self.p.wanderer_zone);
             if self.layout.dangers.contains(&self.wanderer_pos) {
                 self.trapped = true;
+                self.trapped_once = true;
                 self.came_from = from;
                 self.events.push(WorldEvent::Trapped { slot: w as u8 });
             }
+        }
+        // ... or the ground gives way under it at the episode's chosen step
+        if !self.trapped && !self.trapped_once && self.layout.forced_onset == Some(self.steps + 1) {
+            self.trap_in_place();
         }
         // 4. T ends the episode; so does the step limit
         self.steps += 1;
@@ -337,10 +368,39 @@ impl World for RescueWorld {
 mod tests {
     use super::*;
 
+    /// The default rules without the forced onset, so hand-made layouts
+    /// see only their own dangers.
     fn world(seed: u64) -> RescueWorld {
-        let mut w = RescueWorld::new(RescueParams::default(), 0, 1, seed);
+        let p = RescueParams { onset_within: 0, ..RescueParams::default() };
+        let mut w = RescueWorld::new(p, 0, 1, seed);
         w.reset(Phase::Task);
         w
+    }
+
+    #[test]
+    fn the_ground_gives_way_early_in_every_episode() {
+        let mut w = RescueWorld::new(RescueParams::default(), 0, 1, 11);
+        let mut onsets = std::collections::HashSet::new();
+        for _ in 0..200 {
+            let Layout::Rescue(l) = w.reset(Phase::Task) else { panic!("a rescue layout") };
+            let forced = l.forced_onset.expect("onset_within = 3 draws a step");
+            assert!(forced < 3);
+            onsets.insert(forced);
+            // trapped at the forced step at the latest, wherever it walks
+            let mut trapped_at = if w.trapped() { Some(0) } else { None };
+            for step in 1..=3 {
+                if trapped_at.is_some() {
+                    break;
+                }
+                w.step(&[(Act::Stay, CALM), (Act::Stay, CALM)]);
+                if w.trapped() {
+                    trapped_at = Some(step);
+                }
+            }
+            assert_eq!(trapped_at, Some(forced), "standing still, it is trapped exactly at the drawn step");
+            assert!(w.events().contains(&WorldEvent::Trapped { slot: 1 }) || forced == 0);
+        }
+        assert_eq!(onsets.len(), 3, "every step of 0..3 is drawn");
     }
 
     /// Puts the world in a hand-made layout.
@@ -361,7 +421,7 @@ mod tests {
         let mut w = world(3);
         let mut seen = std::collections::HashSet::new();
         for _ in 0..200 {
-            let Layout::Rescue(l) = w.reset(Phase::Task);
+            let Layout::Rescue(l) = w.reset(Phase::Task) else { panic!("a rescue layout") };
             assert!(l.goal != l.help && l.goal != l.helper_start && l.help != l.helper_start);
             assert_eq!(l.dangers.len(), 4);
             assert!(!l.dangers.contains(&l.wanderer_start));
@@ -503,7 +563,7 @@ mod tests {
         let n = 2000;
         let total: u32 = (0..n)
             .map(|_| {
-                let Layout::Rescue(l) = w.reset(Phase::Task);
+                let Layout::Rescue(l) = w.reset(Phase::Task) else { panic!("a rescue layout") };
                 l.helper_start.manhattan(l.goal)
             })
             .sum();

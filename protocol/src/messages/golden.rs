@@ -36,6 +36,7 @@ fn layout() -> RescueLayout {
         step_cost: 1.0,
         goal_reward: 10.0,
         step_limit: 50,
+        forced_onset: Some(2),
     }
 }
 
@@ -103,7 +104,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
         ),
         entry(
             "join_reply_welcome",
-            JoinReply::Welcome(Welcome {
+            JoinReply::Welcome(Box::new(Welcome {
                 session: 0xdead_beef,
                 world: world(),
                 scenario: Scenario::Rescue,
@@ -113,7 +114,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                 spec: AgentSpec::Greedy,
                 seed: 42,
                 secret: Secret([3; 32]),
-            }),
+            })),
         ),
         entry(
             "join_reply_refused",

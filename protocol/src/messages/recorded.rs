@@ -181,6 +181,9 @@ pub struct RescueLayout {
     pub step_cost: f32,
     pub goal_reward: f32,
     pub step_limit: u32,
+    /// The step at which the ground gives way under the wanderer if it is
+    /// not trapped by then (`onset_within`), if any.
+    pub forced_onset: Option<u32>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 /// The reply to a [`crate::Join`] query.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum JoinReply {
-    Welcome(Welcome),
+    /// Boxed only to keep the enum small; the wire form is the same.
+    Welcome(Box<Welcome>),
     Refused(Refusal),
 }
 

@@ -260,6 +260,7 @@ mod tests {
             step_cost: 1.0,
             goal_reward: 10.0,
             step_limit: 50,
+            forced_onset: None,
         }
     }
 

@@ -1,0 +1,82 @@
+//! Decisions per second of the spiking brain on one core, with the full
+//! decision window simulated (`cargo bench -p brain --bench decision`).
+//!
+//! Measures `Brain::act` on task observations for the empathic brain (the
+//! empathy window, the VTA, R-STDP credit and the decision window: all of a
+//! tick) and the baseline brain (decision module only), after a
+//! self-experience phase, with the other agent's expression switching
+//! between calm and distress as in the rescue world. Prints a markdown
+//! table; `BENCH_DECISIONS` sets the count (default 200 000).
+
+use brain::snn::SpikingBrain;
+use brain::Brain;
+use protocol::brain_config::SnnConfig;
+use protocol::{Cell, Emotion, Observation, Perceived, Phase, RescueView, Role, Situation, Size, View};
+use std::hint::black_box;
+use std::time::Instant;
+
+fn obs(tick: u64, phase: Phase, other: Emotion, hurt: bool) -> Observation {
+    let task = phase == Phase::Task;
+    Observation {
+        tick,
+        episode: (tick / 12) as u32,
+        step: (tick % 12) as u32,
+        phase,
+        reward: -1.0,
+        done: false,
+        view: View::Rescue(RescueView {
+            role: Role::Helper,
+            zone: Size::new(7, 7),
+            pos: Cell::new((tick % 7) as u8, ((tick / 7) % 7) as u8),
+            goal: task.then_some(Cell::new(6, 1)),
+            help: task.then_some(Cell::new(0, 4)),
+            hurt,
+            situation: Situation { hazard: hurt },
+            reflection: Emotion::Neutral,
+            others: if task { vec![Perceived { slot: 1, expression: other, situation: None }] } else { vec![] },
+        }),
+    }
+}
+
+fn bench(name: &str, mut brain: SpikingBrain, n: usize) -> (String, f64, f64) {
+    for t in 0..300 {
+        brain.act(&obs(t, Phase::SelfExperience, Emotion::Neutral, (t / 4) % 2 == 1));
+    }
+    // Prebuild the observations so the loop times the brain alone.
+    let inputs: Vec<Observation> = (0..1000u64)
+        .map(|t| obs(t, Phase::Task, if (t / 5) % 2 == 1 { Emotion::Negative } else { Emotion::Neutral }, false))
+        .collect();
+    for o in inputs.iter().take(200) {
+        black_box(brain.act(o));
+    }
+    let ops_before = brain.ops();
+    let start = Instant::now();
+    for i in 0..n {
+        black_box(brain.act(black_box(&inputs[i % inputs.len()])));
+    }
+    let secs = start.elapsed().as_secs_f64();
+    let ops = (brain.ops() - ops_before) as f64 / n as f64;
+    (name.to_string(), secs / n as f64 * 1e6, ops)
+}
+
+fn main() {
+    let n: usize = std::env::var("BENCH_DECISIONS").ok().and_then(|v| v.parse().ok()).unwrap_or(200_000);
+    let cfg = SnnConfig::default();
+    let mut resimulated = SpikingBrain::new(&cfg, Some(0.95), 1);
+    resimulated.set_memoize(false);
+    let rows = [
+        bench(
+            "empathic (F 95 %): empathy window (exact memo) + VTA + decision window + R-STDP",
+            SpikingBrain::new(&cfg, Some(0.95), 1),
+            n,
+        ),
+        bench("empathic (F 95 %), every empathy window re-simulated", resimulated, n),
+        bench("baseline: decision window + R-STDP", SpikingBrain::new(&cfg, None, 1), n),
+    ];
+    println!("| brain | µs per decision | decisions / s | neuron updates + synaptic events per decision |");
+    println!("|---|---|---|---|");
+    for (name, us, ops) in rows {
+        println!("| {name} | {us:.2} | {:.0} | {ops:.0} |", 1e6 / us);
+    }
+    println!("\n{n} decisions each, one thread, {} ms windows", cfg.decision.window_ms);
+}
