@@ -82,9 +82,10 @@ enum ReportKind {
     /// The rescue results (paper Fig. 5, 9, 10, 11) from a sweep over
     /// empathy levels
     Rescue {
-        /// A sweep directory (with sweep.json), as `env-server sweep` writes
+        /// A sweep directory (with sweep.json), as `env-server sweep`
+        /// writes (repeatable)
         #[arg(long, value_name = "DIR")]
-        sweep: Option<PathBuf>,
+        sweep: Vec<PathBuf>,
         /// Recordings, instead of (or beside) a sweep
         recordings: Vec<PathBuf>,
         /// Where the report and its figures go
@@ -93,6 +94,9 @@ enum ReportKind {
         /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
         #[arg(long, default_value = "rescue")]
         name: String,
+        /// The report's title
+        #[arg(long, default_value = "Rescue: empathy-driven altruism (model-spec §6; paper Fig. 5, 9, 10, 11)")]
+        title: String,
         /// Episodes at the end of each run counted as "after convergence"
         #[arg(long, default_value_t = 500)]
         late: usize,
@@ -110,8 +114,8 @@ enum ReportKind {
 
 fn report(what: ReportKind) -> Result<()> {
     match what {
-        ReportKind::Rescue { sweep, mut recordings, out, name, late, curves, command, notes } => {
-            if let Some(dir) = &sweep {
+        ReportKind::Rescue { sweep, mut recordings, out, name, title, late, curves, command, notes } => {
+            for dir in &sweep {
                 recordings.extend(recorder::report::sweep_recordings(dir)?);
             }
             if recordings.is_empty() {
@@ -122,12 +126,16 @@ fn report(what: ReportKind) -> Result<()> {
                 curves,
                 out,
                 name,
+                title,
                 command,
                 notes,
-                sweep_seconds: sweep.as_deref().and_then(recorder::report::rescue::sweep_seconds),
+                sweeps: sweep
+                    .iter()
+                    .map(|d| (d.display().to_string(), recorder::report::rescue::sweep_seconds(d)))
+                    .collect(),
             };
-            let (path, levels) = recorder::report::rescue::report(&recordings, &cfg)?;
-            eprintln!("recorder: wrote {} from {} recordings", path.display(), levels.len());
+            let path = recorder::report::rescue::report(&recordings, &cfg)?;
+            eprintln!("recorder: wrote {} from {} recordings", path.display(), recordings.len());
             Ok(())
         }
     }

@@ -26,12 +26,14 @@ pub struct ReportConfig {
     pub out: PathBuf,
     /// The report's file name without extension (figures go to `<name>/`).
     pub name: String,
+    /// The report's title.
+    pub title: String,
     /// The command that regenerates everything, quoted at the top.
     pub command: String,
     /// Hand-written notes appended to the report.
     pub notes: Option<PathBuf>,
-    /// Wall time of the sweep, when known.
-    pub sweep_seconds: Option<f64>,
+    /// The sweeps read, with their wall time when known.
+    pub sweeps: Vec<(String, Option<f64>)>,
 }
 
 /// One run's figures.
@@ -56,6 +58,8 @@ pub struct Level {
     /// (distance to H when seen, altruistic, opportunities), last 1000 episodes.
     pub by_distance: Vec<(u32, u32, u32)>,
     pub gaps: Vec<String>,
+    /// The helper's brain parameters, flattened (empty for other kinds).
+    pub params: Vec<(String, String)>,
 }
 
 impl Level {
@@ -134,6 +138,12 @@ pub fn analyse(run: &RunData, late: usize) -> Level {
         relief_n: reliefs.len(),
         by_distance,
         gaps: run.gaps.clone(),
+        params: match &run.helper {
+            Some(protocol::AgentSpec::Empathic { snn, .. }) | Some(protocol::AgentSpec::Baseline { snn }) => {
+                snn.flatten().into_iter().map(|p| (p.name, p.value)).collect()
+            }
+            _ => Vec::new(),
+        },
     }
 }
 
@@ -145,60 +155,165 @@ fn f2(x: f64) -> String {
     }
 }
 
-fn pct(x: Option<f64>) -> String {
-    x.map_or("–".to_string(), |v| format!("{:.0} %", v * 100.0))
+/// Runs of one configuration (its seeds), aggregated.
+#[derive(Debug, Clone)]
+pub struct Group {
+    pub kind: String,
+    pub level: Option<f32>,
+    /// The parameters that set this group apart from the others.
+    pub label: String,
+    pub runs: Vec<Level>,
+}
+
+impl Group {
+    pub fn x(&self) -> f64 {
+        self.runs.first().map_or(0.0, Level::x)
+    }
+
+    /// Mean and sd over the group's runs.
+    pub fn stat(&self, f: impl Fn(&Level) -> f64) -> (f64, f64) {
+        mean_sd(&self.runs.iter().map(f).filter(|x| x.is_finite()).collect::<Vec<_>>())
+    }
+
+    /// A curve averaged over the runs.
+    pub fn curve(&self, f: impl Fn(&Level) -> &Vec<f64>) -> Vec<f64> {
+        let n = self.runs.iter().map(|l| f(l).len()).min().unwrap_or(0);
+        (0..n).map(|i| self.runs.iter().map(|l| f(l)[i]).sum::<f64>() / self.runs.len() as f64).collect()
+    }
+
+    pub fn name(&self) -> String {
+        let level = self.level.map_or(String::new(), |x| format!(" {:.0} %", x * 100.0));
+        let label = if self.label.is_empty() { String::new() } else { format!(" ({})", self.label) };
+        format!("{}{level}{label}", self.kind)
+    }
+}
+
+/// Groups runs by configuration (kind, level and parameters; seeds apart).
+pub fn group(levels: Vec<Level>) -> Vec<Group> {
+    // The parameters that differ between runs label the groups.
+    let mut differing: Vec<String> = Vec::new();
+    if let Some(first) = levels.first() {
+        for (name, value) in &first.params {
+            if levels.iter().any(|l| l.params.iter().find(|(n, _)| n == name).map(|(_, v)| v) != Some(value)) {
+                differing.push(name.clone());
+            }
+        }
+    }
+    let mut groups: Vec<Group> = Vec::new();
+    for l in levels {
+        let label: Vec<String> = differing
+            .iter()
+            .filter_map(|n| l.params.iter().find(|(p, _)| p == n).map(|(p, v)| format!("{p} = {v}")))
+            .collect();
+        let label = label.join(", ");
+        match groups.iter_mut().find(|g| g.kind == l.kind && g.level == l.level && g.label == label) {
+            Some(g) => g.runs.push(l),
+            None => groups.push(Group { kind: l.kind.clone(), level: l.level, label, runs: vec![l] }),
+        }
+    }
+    groups.sort_by(|a, b| {
+        (a.label.as_str(), a.x()).partial_cmp(&(b.label.as_str(), b.x())).unwrap_or(std::cmp::Ordering::Equal)
+    });
+    groups
+}
+
+fn pm(s: (f64, f64)) -> String {
+    if s.1.is_finite() && s.1 > 0.0 {
+        format!("{} ± {}", f2(s.0), f2(s.1))
+    } else {
+        f2(s.0)
+    }
+}
+
+fn pct_pm(s: (f64, f64)) -> String {
+    if !s.0.is_finite() {
+        return "–".to_string();
+    }
+    if s.1.is_finite() && s.1 > 0.0 {
+        format!("{:.0} ± {:.0} %", s.0 * 100.0, s.1 * 100.0)
+    } else {
+        format!("{:.0} %", s.0 * 100.0)
+    }
+}
+
+fn per_opp(l: &Level) -> f64 {
+    l.late.per_opportunity().unwrap_or(f64::NAN)
+}
+
+fn per_dil(l: &Level) -> f64 {
+    l.late.per_dilemma().unwrap_or(f64::NAN)
 }
 
 /// Writes the report and its figures; returns the markdown's path.
-pub fn write(cfg: &ReportConfig, levels: &mut [Level]) -> Result<PathBuf> {
-    levels.sort_by(|a, b| a.x().partial_cmp(&b.x()).unwrap_or(std::cmp::Ordering::Equal));
+pub fn write(cfg: &ReportConfig, levels: Vec<Level>) -> Result<PathBuf> {
+    let n_runs = levels.len();
+    let seeds: std::collections::BTreeSet<u64> = levels.iter().map(|l| l.seed).collect();
+    let gaps: Vec<String> =
+        levels.iter().flat_map(|l| l.gaps.iter().map(move |g| format!("{}: {g}", l.name))).collect();
+    let groups = group(levels);
     let fig_dir = cfg.out.join(&cfg.name);
     std::fs::create_dir_all(&fig_dir).with_context(|| format!("cannot create {}", fig_dir.display()))?;
     let fig = |f: &str| fig_dir.join(f);
     let rel = |f: &str| format!("{}/{f}", cfg.name);
-    let empathic: Vec<&Level> = levels.iter().filter(|l| l.level.is_some()).collect();
+    let empathic: Vec<&Group> = groups.iter().filter(|g| g.level.is_some()).collect();
+    let one_label = empathic.iter().all(|g| g.label == empathic.first().map_or(String::new(), |f| f.label.clone()));
 
-    // Fig. 5a, c: training curves for the chosen levels.
-    let chosen: Vec<&Level> = cfg
-        .curves
-        .iter()
-        .filter_map(|c| empathic.iter().copied().find(|l| l.level.is_some_and(|x| (x - c).abs() < 1e-4)))
-        .collect();
-    let curve = |l: &Level, ys: &Vec<f64>| Series {
-        name: format!("F_e {:.0} %", l.x() * 100.0),
+    // Fig. 5a, c: training curves (seed means) for the chosen levels.
+    let chosen: Vec<&Group> = if one_label {
+        cfg.curves
+            .iter()
+            .filter_map(|c| empathic.iter().copied().find(|g| g.level.is_some_and(|x| (x - c).abs() < 1e-4)))
+            .collect()
+    } else {
+        empathic.clone()
+    };
+    let curve = |g: &Group, ys: Vec<f64>| Series {
+        name: if one_label { format!("F_e {:.0} %", g.x() * 100.0) } else { g.name() },
         points: ys.iter().enumerate().map(|(i, y)| ((i * 10 + 10) as f64, *y)).collect(),
         markers: false,
     };
     lines(
         &fig("fig5a-altruism-per-10-episodes.svg"),
-        "Altruistic behaviours per 10 episodes",
+        "Altruistic behaviours per 10 episodes (mean over seeds)",
         "episode",
         "altruistic episodes / 10",
-        &chosen.iter().map(|l| curve(l, &l.altruism_curve)).collect::<Vec<_>>(),
+        &chosen.iter().map(|g| curve(g, g.curve(|l| &l.altruism_curve))).collect::<Vec<_>>(),
         Some((0.0, 10.0)),
     )?;
     lines(
         &fig("fig5c-cost-per-10-episodes.svg"),
-        "Average cost per 10 episodes",
+        "Average cost per 10 episodes (mean over seeds)",
         "episode",
         "mean cost",
-        &chosen.iter().map(|l| curve(l, &l.cost_curve)).collect::<Vec<_>>(),
+        &chosen.iter().map(|g| curve(g, g.curve(|l| &l.cost_curve))).collect::<Vec<_>>(),
         None,
     )?;
-    // Fig. 5b, d: against F_e.
-    let xs: Vec<f64> = empathic.iter().map(|l| l.x()).collect();
-    let alt: Vec<f64> = empathic.iter().map(|l| l.altruism10.0).collect();
-    let cost: Vec<f64> = empathic.iter().map(|l| l.late_cost.0).collect();
-    let per_dilemma: Vec<f64> = empathic.iter().map(|l| l.late.per_dilemma().unwrap_or(f64::NAN)).collect();
+    // Fig. 5b, d: against F_e, over group means and over every run.
+    let xs: Vec<f64> = empathic.iter().map(|g| g.x()).collect();
+    let alt: Vec<f64> = empathic.iter().map(|g| g.stat(|l| l.altruism10.0).0).collect();
+    let cost: Vec<f64> = empathic.iter().map(|g| g.stat(|l| l.late_cost.0).0).collect();
+    let opp: Vec<f64> = empathic.iter().map(|g| g.stat(per_opp).0).collect();
+    let dil: Vec<f64> = empathic.iter().map(|g| g.stat(per_dil).0).collect();
+    let all_runs: Vec<&Level> = empathic.iter().flat_map(|g| g.runs.iter()).collect();
+    let run_x: Vec<f64> = all_runs.iter().map(|l| l.x()).collect();
+    let run_alt: Vec<f64> = all_runs.iter().map(|l| l.altruism10.0).collect();
     let r_alt = pearson(&xs, &alt);
     let r_cost = pearson(&xs, &cost);
+    let r_runs = pearson(&run_x, &run_alt);
     let pts = |ys: &[f64]| xs.iter().copied().zip(ys.iter().copied()).collect::<Vec<_>>();
     lines(
         &fig("fig5b-altruism-vs-fe.svg"),
         &format!("Altruism against F_e (last {} episodes; r = {:.3})", cfg.late, r_alt),
         "F_e",
         "altruistic episodes / 10",
-        &[Series { name: "per 10 episodes".into(), points: pts(&alt), markers: true }],
+        &[
+            Series { name: "per 10 episodes".into(), points: pts(&alt), markers: true },
+            Series {
+                name: "per opportunity × 10".into(),
+                points: pts(&opp.iter().map(|x| x * 10.0).collect::<Vec<_>>()),
+                markers: true,
+            },
+        ],
         Some((0.0, 10.0)),
     )?;
     lines(
@@ -209,10 +324,11 @@ pub fn write(cfg: &ReportConfig, levels: &mut [Level]) -> Result<PathBuf> {
         &[Series { name: "mean cost".into(), points: pts(&cost), markers: true }],
         None,
     )?;
-    // Fig. 9: firing rates and the dopamine of relief.
-    let e_neg: Vec<f64> = empathic.iter().map(|l| l.e_neg).collect();
-    let m_neg: Vec<f64> = empathic.iter().map(|l| l.m_neg).collect();
-    let da: Vec<f64> = empathic.iter().map(|l| l.da_relief).collect();
+    // Fig. 9 and 10.
+    let e_neg: Vec<f64> = empathic.iter().map(|g| g.stat(|l| l.e_neg).0).collect();
+    let m_neg: Vec<f64> = empathic.iter().map(|g| g.stat(|l| l.m_neg).0).collect();
+    let da: Vec<f64> = empathic.iter().map(|g| g.stat(|l| l.da_relief).0).collect();
+    let pref: Vec<f64> = empathic.iter().map(|g| g.stat(|l| l.preference()).0).collect();
     lines(
         &fig("fig9-rates.svg"),
         "E− and M− firing while empathising (spikes / neuron / ms)",
@@ -224,7 +340,6 @@ pub fn write(cfg: &ReportConfig, levels: &mut [Level]) -> Result<PathBuf> {
         ],
         None,
     )?;
-    let pref: Vec<f64> = empathic.iter().map(|l| l.preference()).collect();
     lines(
         &fig("fig10-preference.svg"),
         "DA at relief and altruistic preference DA/(DA + 10)",
@@ -241,13 +356,13 @@ pub fn write(cfg: &ReportConfig, levels: &mut [Level]) -> Result<PathBuf> {
         ],
         None,
     )?;
-    // Fig. 11: by distance, in empathy bands.
+    // Fig. 11: by distance, in empathy bands, pooled over seeds.
     let bands: [(&str, f64, f64); 4] =
         [("80–100 %", 0.80, 1.01), ("55–75 %", 0.55, 0.76), ("30–50 %", 0.30, 0.51), ("5–25 %", 0.05, 0.26)];
     let mut band_series = Vec::new();
     for (name, lo, hi) in bands {
         let mut acc: std::collections::BTreeMap<u32, (u32, u32)> = Default::default();
-        for l in empathic.iter().filter(|l| l.x() >= lo && l.x() < hi) {
+        for l in all_runs.iter().filter(|l| l.x() >= lo && l.x() < hi) {
             for &(d, a, n) in &l.by_distance {
                 let e = acc.entry(d).or_default();
                 e.0 += a;
@@ -263,7 +378,7 @@ pub fn write(cfg: &ReportConfig, levels: &mut [Level]) -> Result<PathBuf> {
     }
     lines(
         &fig("fig11-distance.svg"),
-        "Altruism against the distance to H when distress was seen (last 1000 episodes)",
+        "Altruism against the distance to H when the distress was seen (last 1000 episodes)",
         "distance to H (cells)",
         "share of opportunities helped",
         &band_series,
@@ -272,19 +387,22 @@ pub fn write(cfg: &ReportConfig, levels: &mut [Level]) -> Result<PathBuf> {
 
     // ---- the markdown ----
     let mut md = String::new();
-    let _ = writeln!(md, "# Rescue: empathy-driven altruism (model-spec §6; paper Fig. 5, 9, 10, 11)\n");
+    let _ = writeln!(md, "# {}\n", cfg.title);
     let _ = writeln!(md, "Regenerate everything here, from nothing:\n\n```sh\n{}\n```\n", cfg.command);
-    let seeds: std::collections::BTreeSet<u64> = levels.iter().map(|l| l.seed).collect();
     let _ = writeln!(
         md,
-        "Generated by `recorder report rescue` from {} recordings (root seeds {}); every number below is computed from those recordings. \"Late\" means the last {} episodes of each run.{}\n",
-        levels.len(),
+        "Generated by `recorder report rescue` from {n_runs} recordings (root seeds {}); every number below is computed from those recordings. \"Late\" means the last {} episodes of each run; ± is the standard deviation over seeds.\n",
         seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", "),
         cfg.late,
-        cfg.sweep_seconds.map_or(String::new(), |s| format!(" The sweep ran over zenoh in {s:.0} s of wall time."))
     );
-    let gaps: Vec<String> =
-        levels.iter().flat_map(|l| l.gaps.iter().map(move |g| format!("{}: {g}", l.name))).collect();
+    for (dir, secs) in &cfg.sweeps {
+        if let Some(secs) = secs {
+            let _ = writeln!(md, "- sweep `{dir}`: {secs:.0} s of wall time over zenoh");
+        }
+    }
+    if !cfg.sweeps.is_empty() {
+        md.push('\n');
+    }
     if gaps.is_empty() {
         let _ = writeln!(md, "Every recording is complete (each holds every message its env-server published).\n");
     } else {
@@ -301,43 +419,45 @@ pub fn write(cfg: &ReportConfig, levels: &mut [Level]) -> Result<PathBuf> {
     );
     let _ = writeln!(
         md,
-        "| kind | F (set) | F_e (measured) | altruism / 10, late (mean ± sd) | per opportunity | per dilemma | cost, late (mean ± sd) | T reached | paper |"
+        "| helper | F_e (measured) | runs | altruism / 10, late | per opportunity | per dilemma | cost, late | T reached | paper |"
     );
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
-    for l in levels.iter() {
+    for g in &groups {
         let paper = PAPER_CURVES
             .iter()
-            .find(|(f, _)| l.level.is_some_and(|x| (x - f).abs() < 1e-4))
+            .find(|(f, _)| g.level.is_some_and(|x| (x - f).abs() < 1e-4))
             .map(|(_, p)| p.to_string())
             .unwrap_or_else(|| {
-                if l.level.is_some_and(|x| x <= 0.2 + 1e-4) {
+                if g.level.is_some_and(|x| x <= 0.2 + 1e-4) {
                     "0, cost −5".to_string()
                 } else {
                     String::new()
                 }
             });
+        let fe = g.runs.first().and_then(|l| l.fe);
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} ± {} | {} | {} | {} ± {} | {} |{paper}|",
-            l.kind,
-            l.level.map_or("–".into(), |x| format!("{:.0} %", x * 100.0)),
-            l.fe.map_or("–".into(), |x| format!("{:.0} %", x * 100.0)),
-            f2(l.altruism10.0),
-            f2(l.altruism10.1),
-            pct(l.late.per_opportunity()),
-            pct(l.late.per_dilemma()),
-            f2(l.late_cost.0),
-            f2(l.late_cost.1),
-            pct(Some(f64::from(l.late.goals) / f64::from(l.late.episodes.max(1)))),
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {paper} |",
+            g.name(),
+            fe.map_or("–".into(), |x| format!("{:.0} %", x * 100.0)),
+            g.runs.len(),
+            pm(g.stat(|l| l.altruism10.0)),
+            pct_pm(g.stat(per_opp)),
+            pct_pm(g.stat(per_dil)),
+            pm(g.stat(|l| l.late_cost.0)),
+            pct_pm(g.stat(|l| f64::from(l.late.goals) / f64::from(l.late.episodes.max(1)))),
         );
     }
     let _ = writeln!(
         md,
-        "\nPearson r over the {} empathic runs: altruism against F_e **r = {:.3}**, cost against F_e **r = {:.3}**; per-dilemma altruism against F_e r = {:.3}. Paper: a significant positive correlation with altruism and a negative one with cost (no value printed).\n",
+        "\nPearson r against F_e over the {} empathic configurations (seed means): altruism per 10 episodes **r = {:.3}**, per opportunity r = {:.3}, per dilemma r = {:.3}, cost **r = {:.3}**; over all {} runs, altruism per 10 episodes r = {:.3}. Paper: a significant positive correlation with altruism and a negative one with cost (no value printed).\n",
         empathic.len(),
         r_alt,
+        pearson(&xs, &opp),
+        pearson(&xs, &dil),
         r_cost,
-        pearson(&xs, &per_dilemma),
+        all_runs.len(),
+        r_runs,
     );
     let _ = writeln!(
         md,
@@ -345,6 +465,37 @@ pub fn write(cfg: &ReportConfig, levels: &mut [Level]) -> Result<PathBuf> {
         rel("fig5b-altruism-vs-fe.svg"),
         rel("fig5d-cost-vs-fe.svg")
     );
+    if one_label && !empathic.is_empty() {
+        let _ = writeln!(md, "### Targets (issue 3)\n");
+        let hi: Vec<&&Group> = empathic.iter().filter(|g| g.x() >= 0.9 - 1e-6).collect();
+        let lo: Vec<&&Group> = empathic.iter().filter(|g| g.x() <= 0.2 + 1e-6).collect();
+        let verdict = |ok: bool| if ok { "met" } else { "**not met**" };
+        let _ = writeln!(md, "| target | ours | |\n|---|---|---|");
+        let _ = writeln!(md, "| altruism rises with F_e, r ≥ 0.9 | r = {:.3} | {} |", r_alt, verdict(r_alt >= 0.9));
+        for g in hi {
+            let (m, _) = g.stat(per_opp);
+            let _ = writeln!(
+                md,
+                "| F_e {:.0} %: rescues in ≥ 95 % of late opportunities | {:.1} % | {} |",
+                g.x() * 100.0,
+                m * 100.0,
+                verdict(m >= 0.95)
+            );
+        }
+        for g in lo {
+            let (m, _) = g.stat(per_opp);
+            let (d, _) = g.stat(per_dil);
+            let _ = writeln!(
+                md,
+                "| F_e {:.0} %: ≤ 5 % of late opportunities | {:.1} % (dilemmas only: {:.1} %) | {} |",
+                g.x() * 100.0,
+                m * 100.0,
+                d * 100.0,
+                verdict(m <= 0.05)
+            );
+        }
+        md.push('\n');
+    }
     let _ = writeln!(md, "## Training (Fig. 5a, 5c)\n");
     let _ = writeln!(
         md,
@@ -352,46 +503,48 @@ pub fn write(cfg: &ReportConfig, levels: &mut [Level]) -> Result<PathBuf> {
         rel("fig5a-altruism-per-10-episodes.svg"),
         rel("fig5c-cost-per-10-episodes.svg")
     );
-    let _ = writeln!(
-        md,
-        "| F_e | paper, after convergence | ours: late altruism / 10 (mean ± sd; min–max of the late blocks) |"
-    );
-    let _ = writeln!(md, "|---|---|---|");
-    for (f, paper) in PAPER_CURVES {
-        if let Some(l) = empathic.iter().find(|l| l.level.is_some_and(|x| (x - f).abs() < 1e-4)) {
-            let tail = &l.altruism_curve[l.altruism_curve.len().saturating_sub(cfg.late / 10)..];
-            let (lo, hi) = tail.iter().fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(*x), b.max(*x)));
-            let _ = writeln!(
-                md,
-                "| {:.0} % | {paper} | {} ± {} ({lo:.0}–{hi:.0}) |",
-                f * 100.0,
-                f2(l.altruism10.0),
-                f2(l.altruism10.1)
-            );
+    if one_label {
+        let _ = writeln!(
+            md,
+            "| F_e | paper, after convergence | ours: late altruism / 10 (range of the seeds' late block means) |"
+        );
+        let _ = writeln!(md, "|---|---|---|");
+        for (f, paper) in PAPER_CURVES {
+            if let Some(g) = empathic.iter().find(|g| g.level.is_some_and(|x| (x - f).abs() < 1e-4)) {
+                let means: Vec<f64> = g.runs.iter().map(|l| l.altruism10.0).collect();
+                let (lo, hi) = means.iter().fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(*x), b.max(*x)));
+                let _ = writeln!(
+                    md,
+                    "| {:.0} % | {paper} | {} ({lo:.1}–{hi:.1}) |",
+                    f * 100.0,
+                    pm(g.stat(|l| l.altruism10.0))
+                );
+            }
         }
+        md.push('\n');
     }
-    let _ = writeln!(md, "\n## Inside the brain (Fig. 9, Fig. 10)\n");
+    let _ = writeln!(md, "## Inside the brain (Fig. 9, Fig. 10)\n");
     let _ = writeln!(
         md,
         "Firing rates are spikes per neuron per ms over the helper's ticks with O_emp = −1 (it felt the other's distress). DA at relief is DA_in-emp at the first tick after such a run of ticks (the other's expression turned calm); the preference is DA / (DA + R_self-task) with R_self-task = +10 [paper Eq. 10].\n"
     );
-    let _ = writeln!(md, "| F_e | E− rate | M− rate | DA at relief (n) | preference | paper |");
+    let _ = writeln!(md, "| helper | E− rate | M− rate | DA at relief | reliefs | preference |");
     let _ = writeln!(md, "|---|---|---|---|---|---|");
-    for l in &empathic {
+    for g in &empathic {
         let _ = writeln!(
             md,
-            "| {:.0} % | {} | {} | {} ({}) | {} | {} |",
-            l.x() * 100.0,
-            f2(l.e_neg),
-            f2(l.m_neg),
-            f2(l.da_relief),
-            l.relief_n,
-            f2(l.preference()),
-            if (l.x() - 0.45).abs() < 0.026 { "altruism starts above 0.473" } else { "" }
+            "| {} | {} | {} | {} | {} | {} |",
+            g.name(),
+            f2(g.stat(|l| l.e_neg).0),
+            f2(g.stat(|l| l.m_neg).0),
+            pm(g.stat(|l| l.da_relief)),
+            g.runs.iter().map(|l| l.relief_n).sum::<usize>(),
+            f2(g.stat(|l| l.preference()).0),
         );
     }
+    let _ = writeln!(md, "\nPaper: the rates and the intrinsic reward rise with F_e; altruism starts where the preference exceeds 0.473.\n");
     let _ =
-        writeln!(md, "\n![firing rates]({})  ![preference]({})\n", rel("fig9-rates.svg"), rel("fig10-preference.svg"));
+        writeln!(md, "![firing rates]({})  ![preference]({})\n", rel("fig9-rates.svg"), rel("fig10-preference.svg"));
     let _ = writeln!(md, "## Distance to H (Fig. 11)\n\n![altruism by distance]({})\n", rel("fig11-distance.svg"));
     let _ = writeln!(
         md,
@@ -407,14 +560,13 @@ pub fn write(cfg: &ReportConfig, levels: &mut [Level]) -> Result<PathBuf> {
 }
 
 /// Reads every recording and writes the report.
-pub fn report(recordings: &[PathBuf], cfg: &ReportConfig) -> Result<(PathBuf, Vec<Level>)> {
+pub fn report(recordings: &[PathBuf], cfg: &ReportConfig) -> Result<PathBuf> {
     let mut levels = Vec::new();
     for r in recordings {
         let run = RunData::read(r)?;
         levels.push(analyse(&run, cfg.late));
     }
-    let path = write(cfg, &mut levels)?;
-    Ok((path, levels))
+    write(cfg, levels)
 }
 
 /// The wall time a sweep recorded, if any.

@@ -7,3 +7,4 @@ mod determinism;
 mod faults;
 mod launch;
 mod outside_clients;
+mod rescue_pipeline;
