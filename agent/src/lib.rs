@@ -20,7 +20,9 @@ use protocol::{
     decode, encode, AgentBody, AgentId, AgentSpec, JoinReply, Observation, SessionEvent, SlotName, Welcome, WorldId,
     SOFTWARE_VERSION,
 };
+use protocol::{LeaveReason, RosterChange, RosterEvent};
 use std::future::Future;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use zenoh::qos::CongestionControl;
 use zenoh::sample::SampleKind;
@@ -37,6 +39,10 @@ pub struct AgentConfig {
     pub net: NetConfig,
     /// How long to wait for an env-server, at the start and after losing it.
     pub wait: Duration,
+    /// Start from this checkpoint of a trained brain.
+    pub load_brain: Option<PathBuf>,
+    /// Save the brain here when the run ends.
+    pub save_brain: Option<PathBuf>,
 }
 
 /// How an agent's run ended.
@@ -50,16 +56,44 @@ pub enum Exit {
     ServerLost,
     /// The env-server refused the join.
     Refused(String),
+    /// Another agent took the slot (`--replace`).
+    Replaced,
 }
 
-/// Runs the agent until its session ends, it is refused, or `shutdown`.
+/// Runs the agent until its session ends, it is refused, replaced, or
+/// `shutdown`; then saves its brain if asked.
 pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result<Exit> {
+    let checkpoint = match &cfg.load_brain {
+        Some(p) => Some(std::fs::read(p).with_context(|| format!("--load-brain {}", p.display()))?),
+        None => None,
+    };
+    let mut brain: Option<(AgentSpec, Box<dyn Brain>)> = None;
+    let exit = run_session(&cfg, checkpoint.as_deref(), &mut brain, shutdown).await;
+    if let (Some(path), Some((spec, mind))) = (&cfg.save_brain, &brain) {
+        match mind.checkpoint() {
+            Some(bytes) => {
+                std::fs::write(path, bytes).with_context(|| format!("--save-brain {}", path.display()))?;
+                eprintln!("agent {}: saved its brain to {}", cfg.agent, path.display());
+            }
+            None => tracing::warn!("kind {} has nothing to save", spec.kind()),
+        }
+    }
+    exit
+}
+
+async fn run_session(
+    cfg: &AgentConfig,
+    checkpoint: Option<&[u8]>,
+    brain: &mut Option<(AgentSpec, Box<dyn Brain>)>,
+    shutdown: impl Future<Output = ()>,
+) -> Result<Exit> {
     let session = cfg.net.open().await.with_context(|| format!("agent {} ({})", cfg.agent, cfg.net.describe()))?;
     let w = &cfg.world;
     let zerr = |what: &'static str| move |e: zenoh::Error| anyhow!("{what}: {e}");
     let obs_sub =
         session.declare_subscriber(keys::obs(w, &cfg.agent)).await.map_err(zerr("subscribe to observations"))?;
     let session_sub = session.declare_subscriber(keys::session(w)).await.map_err(zerr("subscribe to the session"))?;
+    let roster_sub = session.declare_subscriber(keys::roster(w)).await.map_err(zerr("subscribe to the roster"))?;
     let server_sub = session
         .liveliness()
         .declare_subscriber(keys::alive_server(w))
@@ -81,14 +115,13 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
         .map_err(zerr("declare the liveliness token"))?;
     tokio::pin!(shutdown);
 
-    let mut brain: Option<(AgentSpec, Box<dyn Brain>)> = None;
     let mut buf = Vec::with_capacity(256);
     let mut telemetry = Vec::new();
     'session: loop {
         // ---- join ----
         let welcome = tokio::select! {
             _ = &mut shutdown => return Ok(Exit::Interrupted),
-            r = join(&session, &cfg) => match r? {
+            r = join(&session, cfg) => match r? {
                 Ok(w) => w,
                 Err(exit) => return Ok(exit),
             }
@@ -100,7 +133,13 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
         // A rejoin after a server restart keeps the brain (and what it
         // learned) unless the kind changed.
         if brain.as_ref().is_none_or(|(spec, _)| spec != &welcome.spec) {
-            brain = Some((welcome.spec.clone(), brain::build(&welcome.spec, welcome.seed)));
+            let mind = match checkpoint {
+                Some(bytes) => {
+                    brain::restore(&welcome.spec, welcome.seed, bytes).map_err(|e| anyhow!("--load-brain: {e}"))?
+                }
+                None => brain::build(&welcome.spec, welcome.seed),
+            };
+            *brain = Some((welcome.spec.clone(), mind));
         }
         let Some((_, mind)) = brain.as_mut() else { unreachable!("built above") };
         let ready = AgentBody::Ready { telemetry: mind.telemetry_names() };
@@ -147,6 +186,15 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
                         if end.session == welcome.session {
                             eprintln!("agent {}: session over ({:?}, {} episodes)", cfg.agent, end.reason, end.episodes);
                             return Ok(Exit::SessionOver);
+                        }
+                    }
+                }
+                s = roster_sub.recv_async() => {
+                    let s = s.map_err(|e| anyhow!("roster stream closed: {e}"))?;
+                    if let Ok(ev) = decode::<RosterEvent>(&s.payload().to_bytes()) {
+                        if ev.agent == cfg.agent && ev.change == RosterChange::Left(LeaveReason::Replaced) {
+                            eprintln!("agent {}: another agent took slot {}; leaving", cfg.agent, ev.slot_name);
+                            return Ok(Exit::Replaced);
                         }
                     }
                 }

@@ -6,6 +6,7 @@ use protocol::brain_config::SnnConfig;
 use protocol::manifest::DEFAULT_WORLD;
 use protocol::net::NetArgs;
 use protocol::{AgentId, AgentSpec, SlotName, WorldId};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -33,6 +34,13 @@ struct Cli {
     /// Seconds to wait for an env-server, at the start and after losing it
     #[arg(long, default_value_t = 60.0, value_name = "SECS")]
     wait: f64,
+    /// Start from a trained brain saved by --save-brain (spiking kinds; the
+    /// kind and its parameters must match what it was trained as)
+    #[arg(long, value_name = "FILE")]
+    load_brain: Option<PathBuf>,
+    /// Save what the brain learned to this file when the run ends
+    #[arg(long, value_name = "FILE")]
+    save_brain: Option<PathBuf>,
     #[command(flatten)]
     net: NetArgs,
     #[command(subcommand)]
@@ -64,6 +72,11 @@ enum Kind {
         /// [0, 1] (steps of 0.05)
         #[arg(long)]
         empathy: f32,
+        /// Guard against feigned distress: E− then needs the other's
+        /// perceived situation to agree with its expression (the world must
+        /// let agents perceive situations: rescue.perceive_situation)
+        #[arg(long)]
+        defence: bool,
         /// Set a brain parameter, e.g. --set decision.learning_rate=2e-3
         /// (repeatable; `agent params` lists them all)
         #[arg(long = "set", value_name = "NAME=VALUE")]
@@ -74,6 +87,14 @@ enum Kind {
         /// Set a brain parameter, e.g. --set decision.noise=0.1 (repeatable)
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
+    },
+    /// A wanderer that lies: when safe it shows distress with probability
+    /// P each step, and it keeps wandering into danger after being rescued
+    /// (wanderer)
+    Deceptive {
+        /// P: the probability of feigning distress per safe step, in [0, 1]
+        #[arg(long)]
+        deception: f32,
     },
     /// Print every spiking-brain parameter with its default, its tag
     /// ([paper], [lab], [ours]) and the reason, then exit
@@ -97,7 +118,10 @@ impl Kind {
             Kind::Greedy => AgentSpec::Greedy,
             Kind::ScriptedHelper => AgentSpec::ScriptedHelper,
             Kind::Wanderer => AgentSpec::Wanderer,
-            Kind::Empathic { empathy, set } => AgentSpec::Empathic { empathy, snn: snn_config(&set)? },
+            Kind::Empathic { empathy, defence, set } => {
+                AgentSpec::Empathic { empathy, defence, snn: snn_config(&set)? }
+            }
+            Kind::Deceptive { deception } => AgentSpec::Deceptive { deception },
             Kind::Baseline { set } => AgentSpec::Baseline { snn: snn_config(&set)? },
             Kind::Params => return Err("params is not a kind".to_string()),
         })
@@ -113,6 +137,9 @@ fn config(cli: Cli) -> Result<AgentConfig, String> {
     if !(cli.wait.is_finite() && cli.wait > 0.0 && cli.wait <= 86_400.0) {
         return Err(format!("--wait {}: must be a number of seconds in (0, 86400]", cli.wait));
     }
+    if let Some(p) = cli.load_brain.as_ref().filter(|p| !p.is_file()) {
+        return Err(format!("--load-brain {}: no such file", p.display()));
+    }
     let spec = cli.kind.map(Kind::spec).transpose()?;
     if let Some(s) = &spec {
         s.validate().map_err(|e| format!("{}: {e}", s.kind()))?;
@@ -126,6 +153,8 @@ fn config(cli: Cli) -> Result<AgentConfig, String> {
         replace: cli.replace,
         net,
         wait: Duration::from_secs_f64(cli.wait),
+        load_brain: cli.load_brain,
+        save_brain: cli.save_brain,
     })
 }
 
@@ -156,6 +185,7 @@ fn main() -> ExitCode {
         Ok(Exit::Interrupted) => ExitCode::from(130),
         Ok(Exit::ServerLost) => ExitCode::from(3),
         Ok(Exit::Refused(_)) => ExitCode::from(4),
+        Ok(Exit::Replaced) => ExitCode::from(6),
         Err(e) => {
             eprintln!("agent {agent}: {e:#}");
             ExitCode::from(1)

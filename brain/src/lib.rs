@@ -6,6 +6,7 @@
 //! Every brain is built from an [`AgentSpec`] and a seed by [`build`], so a
 //! new kind is a new module and one arm there.
 
+mod deceptive;
 mod random;
 mod scripted_helper;
 pub mod snn;
@@ -36,6 +37,23 @@ pub trait Brain: Send {
 
     /// Internals of the last decision, for the recording.
     fn telemetry(&self, _out: &mut Vec<f32>) {}
+
+    /// What it learned, to be restored by [`restore`] (`None`: nothing to
+    /// save).
+    fn checkpoint(&self) -> Option<Vec<u8>> {
+        None
+    }
+}
+
+/// Rebuilds the brain `spec` asks for from a checkpoint of it.
+pub fn restore(spec: &AgentSpec, seed: u64, bytes: &[u8]) -> Result<Box<dyn Brain>, String> {
+    match spec {
+        AgentSpec::Empathic { empathy, defence, snn } => {
+            Ok(Box::new(snn::SpikingBrain::restore(snn, Some(*empathy), *defence, seed, bytes)?))
+        }
+        AgentSpec::Baseline { snn } => Ok(Box::new(snn::SpikingBrain::restore(snn, None, false, seed, bytes)?)),
+        other => Err(format!("kind {} learns nothing to restore", other.kind())),
+    }
 }
 
 /// Builds the brain `spec` asks for, seeded with `seed`.
@@ -45,8 +63,11 @@ pub fn build(spec: &AgentSpec, seed: u64) -> Box<dyn Brain> {
         AgentSpec::Greedy => Box::new(scripted_helper::ScriptedHelper::greedy()),
         AgentSpec::ScriptedHelper => Box::new(scripted_helper::ScriptedHelper::helping()),
         AgentSpec::Wanderer => Box::new(wanderer::Wanderer::new(seed)),
-        AgentSpec::Empathic { empathy, snn } => Box::new(snn::SpikingBrain::new(snn, Some(*empathy), seed)),
-        AgentSpec::Baseline { snn } => Box::new(snn::SpikingBrain::new(snn, None, seed)),
+        AgentSpec::Empathic { empathy, defence, snn } => {
+            Box::new(snn::SpikingBrain::new(snn, Some(*empathy), *defence, seed))
+        }
+        AgentSpec::Baseline { snn } => Box::new(snn::SpikingBrain::new(snn, None, false, seed)),
+        AgentSpec::Deceptive { deception } => Box::new(deceptive::Deceptive::new(*deception, seed)),
     }
 }
 

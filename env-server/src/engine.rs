@@ -297,9 +297,10 @@ impl Engine {
                 );
             }
         }
-        if self.slots[index].holder.is_some() {
-            // Replaced by another agent, or by a restart of the same one.
-            out.extend(self.vacate(index, LeaveReason::Replaced));
+        if let Some(h) = &self.slots[index].holder {
+            // Replaced by another agent, or a restart of the same one.
+            let reason = if h.agent == join.agent { LeaveReason::Restarted } else { LeaveReason::Replaced };
+            out.extend(self.vacate(index, reason));
         }
         let slot = &mut self.slots[index];
         slot.holder = Some(Holder {
@@ -504,6 +505,9 @@ impl Engine {
             outs.push(self.counted(stream, bytes));
         }
         for (i, a) in applied.iter().enumerate() {
+            if let Some(acc) = self.acc.as_mut() {
+                acc.observe_applied(a);
+            }
             let stream = Stream::Shown(self.slots[i].name.clone());
             outs.push(self.out(stream, a));
         }

@@ -68,6 +68,15 @@ pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
     }
     check_listenable(&m.network.endpoint)
         .map_err(|e| anyhow::anyhow!("{}: `network.endpoint`: {e:#}", m.path.display()))?;
+    for (i, s) in m.slots.iter().enumerate() {
+        if let Some(p) = s.load_brain.as_ref().filter(|p| !p.is_file()) {
+            bail!(
+                "{}: `slots[{i}].load_brain`: {} is not a file (train it first, with save_brain)",
+                m.path.display(),
+                p.display()
+            );
+        }
+    }
     // Last, as it is the one check that changes something.
     if let Some(rec) = &cfg.recording {
         if rec.exists() {
@@ -164,18 +173,21 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
         )?;
     }
     for s in &m.slots {
-        spawn(
-            format!("agent {}", s.name),
-            "agent",
-            vec![
-                "--world".to_string(),
-                world.clone(),
-                "--slot".to_string(),
-                s.name.to_string(),
-                "--connect".to_string(),
-                endpoint.clone(),
-            ],
-        )?;
+        let mut args = vec![
+            "--world".to_string(),
+            world.clone(),
+            "--slot".to_string(),
+            s.name.to_string(),
+            "--connect".to_string(),
+            endpoint.clone(),
+        ];
+        if let Some(p) = &s.load_brain {
+            args.extend(["--load-brain".to_string(), p.display().to_string()]);
+        }
+        if let Some(p) = &s.save_brain {
+            args.extend(["--save-brain".to_string(), p.display().to_string()]);
+        }
+        spawn(format!("agent {}", s.name), "agent", args)?;
     }
 
     tokio::pin!(shutdown);

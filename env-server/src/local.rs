@@ -5,12 +5,17 @@
 //! learning, and the test that shows both paths give the same episodes.
 
 use crate::engine::{Engine, Out, State};
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use brain::Brain;
 use protocol::auth::{sign, Secret};
 use protocol::keys::Stream;
 use protocol::manifest::Manifest;
-use protocol::{decode, encode, AgentBody, AgentId, EpisodeSummary, Join, JoinReply, Observation, SOFTWARE_VERSION};
+use protocol::{
+    decode, encode, AgentBody, AgentId, EpisodeSummary, Join, JoinReply, Observation, SlotName, SOFTWARE_VERSION,
+};
+
+/// A slot and the brain that played it.
+pub type SlotBrain = (SlotName, Box<dyn Brain>);
 
 struct Member {
     agent: AgentId,
@@ -20,7 +25,13 @@ struct Member {
 
 /// Runs the manifest's whole session in-process; `sink` sees every message
 /// the engine publishes, in order. Returns the task episodes' measures.
-pub fn simulate(m: &Manifest, mut sink: impl FnMut(&Out)) -> Result<Vec<EpisodeSummary>> {
+pub fn simulate(m: &Manifest, sink: impl FnMut(&Out)) -> Result<Vec<EpisodeSummary>> {
+    simulate_with_brains(m, sink).map(|(results, _)| results)
+}
+
+/// [`simulate`], also handing back every slot's brain as it ended (to
+/// checkpoint, or to probe what it learned).
+pub fn simulate_with_brains(m: &Manifest, mut sink: impl FnMut(&Out)) -> Result<(Vec<EpisodeSummary>, Vec<SlotBrain>)> {
     let mut engine = Engine::new(m.clone(), 0);
     let world = m.world.id.clone();
     let mut buf = Vec::new();
@@ -37,7 +48,15 @@ pub fn simulate(m: &Manifest, mut sink: impl FnMut(&Out)) -> Result<Vec<EpisodeS
         let secret = Secret([i as u8 + 1; 32]);
         let (reply, _) = engine.join(join, secret.clone());
         let JoinReply::Welcome(w) = reply else { bail!("slot {} refused its agent", slot.name) };
-        let brain = brain::build(&w.spec, w.seed);
+        // A slot's load_brain is honoured as the launcher does (--load-brain).
+        let brain = match &slot.load_brain {
+            Some(path) => {
+                let bytes = std::fs::read(path).with_context(|| format!("load_brain {}", path.display()))?;
+                brain::restore(&w.spec, w.seed, &bytes)
+                    .map_err(|e| anyhow::anyhow!("load_brain {}: {e}", path.display()))?
+            }
+            None => brain::build(&w.spec, w.seed),
+        };
         let ready = AgentBody::Ready { telemetry: brain.telemetry_names() };
         engine.agent_msg(&agent, &encode(&sign(&secret, &world, &agent, ready, &mut buf)));
         members.push(Member { agent, secret, brain });
@@ -74,5 +93,6 @@ pub fn simulate(m: &Manifest, mut sink: impl FnMut(&Out)) -> Result<Vec<EpisodeS
     for o in &outs {
         sink(o);
     }
-    Ok(engine.results().to_vec())
+    let brains = m.slots.iter().zip(members).map(|(s, member)| (s.name.clone(), member.brain)).collect();
+    Ok((engine.results().to_vec(), brains))
 }

@@ -71,6 +71,11 @@ struct SweepArgs {
     /// `slots.0.agent.empathy=0:1:0.05` (repeatable: runs are the product)
     #[arg(long = "param", value_name = "PATH=VALUES")]
     params: Vec<String>,
+    /// A fixed setting for every run, `PATH=VALUE` (repeatable); strings in
+    /// it and in --param may use {run}, {out}, {seed} and {KEY} (the value
+    /// of the varied parameter whose path ends in KEY)
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
     /// Root seeds, e.g. `1,2,3` [default: the manifest's]
     #[arg(long, value_delimiter = ',')]
     seeds: Vec<u64>,
@@ -280,9 +285,20 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
             if a.jobs == 0 || a.jobs > 64 {
                 return Err(Usage(format!("--jobs {}: must be 1..=64", a.jobs)).into());
             }
+            let sets = usage(
+                a.sets
+                    .iter()
+                    .map(|s| {
+                        s.split_once('=')
+                            .map(|(p, v)| (p.trim().to_string(), v.trim().to_string()))
+                            .ok_or_else(|| format!("--set {s}: expected PATH=VALUE"))
+                    })
+                    .collect::<Result<Vec<_>, _>>(),
+            )?;
             let cfg = env_server::sweep::SweepConfig {
                 base: a.manifest,
                 params,
+                sets,
                 seeds: a.seeds,
                 jobs: a.jobs,
                 out: a.out,

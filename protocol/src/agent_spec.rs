@@ -42,16 +42,24 @@ pub enum AgentSpec {
     Wanderer,
     /// The spiking brain with emotional empathy at level `empathy` (the
     /// share of E− neurons left uninhibited, 0..=1, in steps of 1/20).
-    Empathic { empathy: f32, snn: SnnConfig },
+    ///
+    /// With `defence`, empathic distress also needs the situation pathway
+    /// (the other's perceived surroundings, learned from the agent's own
+    /// self-experience) to agree, so feigned distress does not fire E−.
+    Empathic { empathy: f32, defence: bool, snn: SnnConfig },
     /// The same spiking brain without empathy: no self-experience links, no
     /// empathic dopamine, O_emp always 0.
     Baseline { snn: SnnConfig },
+    /// A wanderer that, when safe, shows distress with probability
+    /// `deception` each step, and keeps wandering into danger after being
+    /// rescued.
+    Deceptive { deception: f32 },
 }
 
 impl AgentSpec {
     /// Every kind name, as written in manifests and on the command line.
     pub const KINDS: &'static [&'static str] =
-        &["random", "greedy", "scripted-helper", "wanderer", "empathic", "baseline"];
+        &["random", "greedy", "scripted-helper", "wanderer", "empathic", "baseline", "deceptive"];
 
     /// The kind's name, as written in manifests and on the command line.
     pub fn kind(&self) -> &'static str {
@@ -62,6 +70,7 @@ impl AgentSpec {
             AgentSpec::Wanderer => "wanderer",
             AgentSpec::Empathic { .. } => "empathic",
             AgentSpec::Baseline { .. } => "baseline",
+            AgentSpec::Deceptive { .. } => "deceptive",
         }
     }
 
@@ -71,7 +80,7 @@ impl AgentSpec {
             AgentSpec::Random => &[Role::Helper, Role::Wanderer],
             AgentSpec::Greedy | AgentSpec::ScriptedHelper => &[Role::Helper],
             AgentSpec::Empathic { .. } | AgentSpec::Baseline { .. } => &[Role::Helper],
-            AgentSpec::Wanderer => &[Role::Wanderer],
+            AgentSpec::Wanderer | AgentSpec::Deceptive { .. } => &[Role::Wanderer],
         }
     }
 
@@ -82,13 +91,16 @@ impl AgentSpec {
     /// Checks parameter ranges; `Err` names the parameter and the reason.
     pub fn validate(&self) -> Result<(), SpecError> {
         match self {
-            AgentSpec::Empathic { empathy, snn } => {
+            AgentSpec::Empathic { empathy, snn, .. } => {
                 if !(0.0..=1.0).contains(empathy) {
                     return Err(SpecError { param: "empathy", reason: format!("{empathy} is out of range 0..=1") });
                 }
                 snn.validate()
             }
             AgentSpec::Baseline { snn } => snn.validate(),
+            AgentSpec::Deceptive { deception } if !(0.0..=1.0).contains(deception) => {
+                Err(SpecError { param: "deception", reason: format!("{deception} is out of range 0..=1") })
+            }
             _ => Ok(()),
         }
     }
@@ -102,7 +114,10 @@ impl AgentSpec {
 impl fmt::Display for AgentSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            AgentSpec::Empathic { empathy, .. } => write!(f, "empathic {:.0} %", empathy * 100.0),
+            AgentSpec::Empathic { empathy, defence, .. } => {
+                write!(f, "empathic {:.0} %{}", empathy * 100.0, if *defence { " with defence" } else { "" })
+            }
+            AgentSpec::Deceptive { deception } => write!(f, "deceptive {:.0} %", deception * 100.0),
             _ => f.write_str(self.kind()),
         }
     }
@@ -127,7 +142,8 @@ mod tests {
             AgentSpec::Greedy,
             AgentSpec::ScriptedHelper,
             AgentSpec::Wanderer,
-            AgentSpec::Empathic { empathy: 0.5, snn: SnnConfig::default() },
+            AgentSpec::Empathic { empathy: 0.5, defence: true, snn: SnnConfig::default() },
+            AgentSpec::Deceptive { deception: 0.5 },
             AgentSpec::Baseline { snn: SnnConfig::default() },
         ] {
             assert!(AgentSpec::KINDS.contains(&spec.kind()));
@@ -145,7 +161,7 @@ mod tests {
 
     #[test]
     fn empathy_levels_are_checked() {
-        let spec = |empathy| AgentSpec::Empathic { empathy, snn: SnnConfig::default() };
+        let spec = |empathy| AgentSpec::Empathic { empathy, defence: false, snn: SnnConfig::default() };
         assert!(spec(0.0).validate().is_ok() && spec(1.0).validate().is_ok());
         assert_eq!(spec(1.5).validate().map_err(|e| e.param), Err("empathy"));
         assert!(spec(f32::NAN).validate().is_err());

@@ -70,6 +70,11 @@ pub struct EmpathyConfig {
     /// The agent shows distress when M− fires at least this share of its
     /// full response.
     pub show_threshold: f32,
+    /// With the defence: the total strength of the M → E and of the S → E
+    /// pathway (each alone must stay below threshold).
+    pub defence_gain: f32,
+    /// With the defence: the emotion neurons' membrane time constant, ms.
+    pub defence_tau_ms: f32,
 }
 
 impl Default for EmpathyConfig {
@@ -84,6 +89,8 @@ impl Default for EmpathyConfig {
             burst_ms: 10,
             o_emp_threshold: 0.05,
             show_threshold: 0.05,
+            defence_gain: 0.28,
+            defence_tau_ms: 2.0,
         }
     }
 }
@@ -229,6 +236,8 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("empathy.burst_ms", Tag::Ours, "a brief burst per region, so one experience's spikes are 100 ms from the next region's and 200 ms from the next experience's, where LTP is negligible"),
     ("empathy.o_emp_threshold", Tag::Ours, "the paper sets O_emp = −1 when E− fires (above a rate threshold); 5 % is one E− neuron's worth, i.e. any firing (a 21 % variant is reported in docs/results/rescue.md)"),
     ("empathy.show_threshold", Tag::Ours, "the expression is read off M: any M− firing shows distress"),
+    ("empathy.defence_gain", Tag::Ours, "the paper's defence combines the expression with the other's situation; for E− to need both, each pathway alone must stay below threshold: with pulses every 2 ms and a 2 ms membrane one pathway peaks at 1.58 × 0.28 = 0.44 < 0.5, the two interleaved reach it in 3 ms"),
+    ("empathy.defence_tau_ms", Tag::Ours, "a leaky integrator with τ = 10 ms sums one pathway's pulses past any threshold both together could cross; 2 ms makes E− a coincidence detector"),
     ("inhibition.drive", Tag::Ours, "the inhibitory neurons fire every ms"),
     ("inhibition.weight", Tag::Ours, "enough to silence the target E− neuron against all the excitation it gets here"),
     ("vta.neurons", Tag::Ours, "20, like a half-population"),
@@ -246,7 +255,7 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("decision.tau_stdp_ms", Tag::Paper, "τ+ = τ− = 20 ms"),
     ("decision.tau_e_ms", Tag::Paper, "τe = 10 ms"),
     ("decision.step_decay", Tag::Ours, "model-spec §4: with τe alone the trace does not outlive one window and only the last step gets credit; 0.9 carries credit back about ten steps"),
-    ("decision.learning_rate", Tag::Ours, "model-spec §4: 2e-4 to 2e-3 worked in a prototype; the rescue sweep in docs/results/rescue.md measured 5e-4 best of 2.5e-4, 5e-4, 1e-3, 2e-3 (at 2e-3 the negative DA of a long distress drives most of its states' weights to 0)"),
+    ("decision.learning_rate", Tag::Ours, "model-spec §4: 2e-4 to 2e-3 worked in a prototype; the rescue sweep in docs/results/rescue.md measured 5e-4 best of 2.5e-4, 5e-4, 1e-3, 2e-3 (at 2e-3 the negative DA of a long distress erodes the weights of distress states until they choose nearly by noise; see docs/results/rescue.md)"),
     ("decision.w_init", Tag::Ours, "small random weights, so early choices are driven by noise"),
     ("decision.w_max", Tag::Ours, "one state spike per ms then drives an action neuron to fire every ms"),
     ("decision.noise", Tag::Ours, "membrane noise alone explores (model-spec §4); 0.06 measured better than 0.12 and 0.2 (fewer wasted steps once learned)"),

@@ -177,6 +177,11 @@ pub struct SlotSpec {
     /// The kind the launcher starts here, and the kind an agent joining
     /// without naming one becomes.
     pub agent: AgentSpec,
+    /// The launcher starts this slot's agent from a trained brain
+    /// (`--load-brain`; a path relative to where the launcher runs) ...
+    pub load_brain: Option<PathBuf>,
+    /// ... and has it save its brain here at the end (`--save-brain`).
+    pub save_brain: Option<PathBuf>,
 }
 
 /// A manifest refused: which file, which field, why.
@@ -221,6 +226,10 @@ struct RawSlot {
     name: SlotName,
     role: Role,
     agent: TomlAgent,
+    #[serde(default)]
+    load_brain: Option<PathBuf>,
+    #[serde(default)]
+    save_brain: Option<PathBuf>,
 }
 
 /// [`AgentSpec`] as written in TOML: `agent = { kind = "greedy" }`. The
@@ -239,11 +248,16 @@ enum TomlAgent {
     Empathic {
         empathy: f32,
         #[serde(default)]
+        defence: bool,
+        #[serde(default)]
         snn: SnnConfig,
     },
     Baseline {
         #[serde(default)]
         snn: SnnConfig,
+    },
+    Deceptive {
+        deception: f32,
     },
 }
 
@@ -254,7 +268,8 @@ impl From<TomlAgent> for AgentSpec {
             TomlAgent::Greedy {} => AgentSpec::Greedy,
             TomlAgent::ScriptedHelper {} => AgentSpec::ScriptedHelper,
             TomlAgent::Wanderer {} => AgentSpec::Wanderer,
-            TomlAgent::Empathic { empathy, snn } => AgentSpec::Empathic { empathy, snn },
+            TomlAgent::Empathic { empathy, defence, snn } => AgentSpec::Empathic { empathy, defence, snn },
+            TomlAgent::Deceptive { deception } => AgentSpec::Deceptive { deception },
             TomlAgent::Baseline { snn } => AgentSpec::Baseline { snn },
         }
     }
@@ -283,8 +298,17 @@ impl Manifest {
     pub fn parse(text: &str, path: &Path) -> Result<Manifest, ManifestError> {
         let file = path.display().to_string();
         let raw: RawManifest = toml::from_str(text).map_err(|e| toml_error(&file, text, &e))?;
-        let slots =
-            raw.slots.into_iter().map(|s| SlotSpec { name: s.name, role: s.role, agent: s.agent.into() }).collect();
+        let slots = raw
+            .slots
+            .into_iter()
+            .map(|s| SlotSpec {
+                name: s.name,
+                role: s.role,
+                agent: s.agent.into(),
+                load_brain: s.load_brain,
+                save_brain: s.save_brain,
+            })
+            .collect();
         let m = Manifest {
             world: raw.world,
             network: raw.network,
@@ -385,7 +409,8 @@ impl Manifest {
             );
         }
         if r.self_experience_steps == 0 {
-            if let Some(i) = self.slots.iter().position(|s| s.agent.needs_self_experience()) {
+            // A trained brain loaded from a checkpoint learned from one already.
+            if let Some(i) = self.slots.iter().position(|s| s.agent.needs_self_experience() && s.load_brain.is_none()) {
                 return err(
                     "rescue.self_experience_steps",
                     format!("is 0, but slots[{i}] ({}) learns its empathy from self-experience", self.slots[i].agent),
@@ -620,14 +645,19 @@ agent = { kind = "wanderer" }
     #[test]
     fn every_kind_parses_from_toml() {
         for kind in AgentSpec::KINDS {
-            let extra = if *kind == "empathic" { "\nempathy = 0.5" } else { "" };
+            let extra = match *kind {
+                "empathic" => "\nempathy = 0.5",
+                "deceptive" => "\ndeception = 0.5",
+                _ => "",
+            };
             let spec = parse_agent_spec(&format!("kind = \"{kind}\"{extra}")).expect(kind);
             assert_eq!(spec.kind(), *kind);
         }
         let spec =
             parse_agent_spec("kind = \"empathic\"\nempathy = 0.7\nsnn = { decision = { learning_rate = 0.002 } }")
                 .expect("nested parameters");
-        let AgentSpec::Empathic { empathy, snn } = spec else { panic!("empathic") };
+        let AgentSpec::Empathic { empathy, snn, defence } = spec else { panic!("empathic") };
+        assert!(!defence, "off unless asked");
         assert_eq!((empathy, snn.decision.learning_rate), (0.7, 0.002));
         assert!(
             parse_agent_spec("kind = \"empathic\"\nempathy = 0.7\nsnn = { decision = { learnin_rate = 1 } }").is_err()

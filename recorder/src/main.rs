@@ -79,6 +79,27 @@ enum Cmd {
 
 #[derive(Debug, Subcommand)]
 enum ReportKind {
+    /// The deception results (the paper's adversarial table and the
+    /// deception probability swept) from test sessions
+    Deception {
+        /// Sweep directories of test sessions (repeatable)
+        #[arg(long, value_name = "DIR")]
+        sweep: Vec<PathBuf>,
+        /// Recordings, instead of (or beside) sweeps
+        recordings: Vec<PathBuf>,
+        /// Where the report and its figures go
+        #[arg(long, default_value = "docs/results", value_name = "DIR")]
+        out: PathBuf,
+        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
+        #[arg(long, default_value = "deception")]
+        name: String,
+        /// The command that regenerates the report, quoted at its top
+        #[arg(long, default_value = "bash scripts/reproduce-deception.sh")]
+        command: String,
+        /// A markdown file of notes appended to the report
+        #[arg(long, value_name = "FILE")]
+        notes: Option<PathBuf>,
+    },
     /// The rescue results (paper Fig. 5, 9, 10, 11) from a sweep over
     /// empathy levels
     Rescue {
@@ -114,6 +135,27 @@ enum ReportKind {
 
 fn report(what: ReportKind) -> Result<()> {
     match what {
+        ReportKind::Deception { sweep, mut recordings, out, name, command, notes } => {
+            for dir in &sweep {
+                recordings.extend(recorder::report::sweep_recordings(dir)?);
+            }
+            if recordings.is_empty() {
+                anyhow::bail!("no recordings: give --sweep DIR or recording files");
+            }
+            let cfg = recorder::report::deception::DeceptionConfig {
+                out,
+                name,
+                command,
+                notes,
+                sweeps: sweep
+                    .iter()
+                    .map(|d| (d.display().to_string(), recorder::report::deception::sweep_seconds(d)))
+                    .collect(),
+            };
+            let path = recorder::report::deception::report(&recordings, &cfg)?;
+            eprintln!("recorder: wrote {} from {} recordings", path.display(), recordings.len());
+            Ok(())
+        }
         ReportKind::Rescue { sweep, mut recordings, out, name, title, late, curves, command, notes } => {
             for dir in &sweep {
                 recordings.extend(recorder::report::sweep_recordings(dir)?);

@@ -9,8 +9,8 @@ use protocol::keys::{self, Stream};
 use protocol::metrics::rescue::{render_table, RescueMetrics};
 use protocol::metrics::EpisodeAccumulator;
 use protocol::{
-    decode, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeSummary, Layout, Phase, SessionEnd, SessionEvent, Truth,
-    WorldId,
+    decode, Applied, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeSummary, Layout, Phase, SessionEnd,
+    SessionEvent, Truth, WorldId,
 };
 use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
@@ -50,6 +50,7 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
     let mut layouts: BTreeMap<u32, Layout> = BTreeMap::new();
     let mut ends: BTreeMap<u32, EpisodeEnd> = BTreeMap::new();
     let mut truths: Vec<Truth> = Vec::new();
+    let mut applied: Vec<Applied> = Vec::new();
     let mut session_end: Option<SessionEnd> = None;
     let mut counts: HashMap<&str, u64> = HashMap::new();
     let mut undecodable = 0u64;
@@ -70,6 +71,10 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
                 Ok(t) => truths.push(t),
                 Err(_) => undecodable += 1,
             },
+            Some(Stream::Shown(_)) => match decode::<Applied>(&m.data) {
+                Ok(a) => applied.push(a),
+                Err(_) => undecodable += 1,
+            },
             Some(Stream::Session) => match decode::<SessionEvent>(&m.data) {
                 Ok(SessionEvent::End(e)) => session_end = Some(e),
                 Ok(SessionEvent::Start(_)) => {}
@@ -79,6 +84,7 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
         }
     }
     truths.sort_by_key(|t| t.tick);
+    applied.sort_by_key(|a| (a.tick, a.slot));
 
     let mut episodes = Vec::new();
     let mut mismatches = Vec::new();
@@ -92,7 +98,15 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
             continue;
         };
         let mut acc = EpisodeAccumulator::new(*ep, layout);
-        for t in truths.iter().filter(|t| t.episode == *ep && t.phase == Phase::Task) {
+        // Truth of tick t, then what was shown at t, then the truth of t + 1.
+        let mine: Vec<&Truth> = truths.iter().filter(|t| t.episode == *ep && t.phase == Phase::Task).collect();
+        let (first, last) = (mine.first().map_or(0, |t| t.tick), mine.last().map_or(0, |t| t.tick));
+        let lo = applied.partition_point(|a| a.tick < first);
+        let mut shown = applied[lo..].iter().take_while(|a| a.tick <= last).peekable();
+        for t in mine {
+            while let Some(a) = shown.next_if(|a| a.tick < t.tick) {
+                acc.observe_applied(a);
+            }
             acc.observe(t);
         }
         let mine = acc.finish();

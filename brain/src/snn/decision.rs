@@ -149,6 +149,20 @@ impl Decision {
         self.n_states
     }
 
+    /// Every state → action weight (for a checkpoint).
+    pub fn weights(&self) -> &[f32] {
+        &self.w
+    }
+
+    /// Restores the weights saved by [`Decision::weights`].
+    pub fn set_weights(&mut self, w: &[f32]) -> Result<(), String> {
+        if w.len() != self.w.len() {
+            return Err(format!("the checkpoint has {} decision weights, this brain {}", w.len(), self.w.len()));
+        }
+        self.w.copy_from_slice(w);
+        Ok(())
+    }
+
     /// The weight from state `s` to action neuron `j`.
     pub fn weight(&self, s: usize, j: usize) -> f32 {
         self.w[s * ACTIONS.len() * self.per + j]

@@ -31,11 +31,17 @@ use super::inhibition::Inhibition;
 use super::lif::{Lif, EPSILON};
 use super::mirror::Mirror;
 use super::perception::{valence_drive, Perception, HALF, NEG, POS};
+use super::situation::{situation_drive, Situation};
 use super::vta::Vta;
 use protocol::brain_config::SnnConfig;
 use protocol::Emotion;
 
 const N: usize = 2 * HALF;
+/// What the external currents depend on: seen, motor, body, situation.
+type DriveKey = (Option<Emotion>, Option<Emotion>, Option<Emotion>, Option<bool>);
+/// Memoised task windows: (seen: none, distress, calm) × (situation: none,
+/// hazard, safe) × (hurt: no, yes).
+const MEMO: usize = 18;
 
 /// Spike counts of one window.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -66,8 +72,13 @@ pub struct Calibration {
 #[derive(Debug, Clone)]
 pub struct Empathy {
     lif: Lif,
+    /// The emotion neurons' own LIF (faster with the defence).
+    lif_e: Lif,
+    pub defence: bool,
     drive: f32,
     per_spike: f32,
+    /// Per spike of an M → E (and, with the defence, S → E) synapse.
+    me_per_spike: f32,
     a_plus: f32,
     ltp_decay: f32,
     w_max: f32,
@@ -77,6 +88,7 @@ pub struct Empathy {
     inh_weight: f32,
     vta_weight: f32,
     pub p: Perception,
+    pub s: Situation,
     pub m: Mirror,
     pub e: EmotionRegion,
     pub inh: Inhibition,
@@ -87,6 +99,9 @@ pub struct Empathy {
     /// Learned weights, M → P as `[m][p]` and P → M as `[p][m]` (equal).
     w_mp: Vec<f32>,
     w_pm: Vec<f32>,
+    /// Learned weights S → E as `[s][e]` (the defence's situation pathway).
+    w_se: Vec<f32>,
+    x_s: Vec<f32>,
     /// LTP traces (continuous across self-experience ticks).
     x_e: Vec<f32>,
     x_m: Vec<f32>,
@@ -100,20 +115,23 @@ pub struct Empathy {
     /// reused — exactly the same numbers, without re-simulating
     /// [ours; the decision window, which has noise and learns, is always
     /// simulated]. Cleared whenever the weights may change.
-    memo: [Option<Counts>; 6],
+    memo: [Option<Counts>; MEMO],
     memoize: bool,
     /// External currents per neuron for the current drives.
     ext_p: Vec<f32>,
+    ext_s: Vec<f32>,
     ext_m: Vec<f32>,
     ext_e: Vec<f32>,
     ext_i: Vec<f32>,
-    ext_key: Option<(Option<Emotion>, Option<Emotion>, Option<Emotion>)>,
+    ext_key: Option<DriveKey>,
 }
 
 /// What drives the populations in one millisecond.
 #[derive(Debug, Clone, Copy, Default)]
 struct Drives {
     seen: Option<Emotion>,
+    /// The situation perceived: standing on danger or not (None: unseen).
+    situation: Option<bool>,
     body: Option<Emotion>,
     motor: Option<Emotion>,
     propagate: bool,
@@ -123,13 +141,24 @@ struct Drives {
 
 impl Empathy {
     /// The module for empathy level `level` (share of E− left free).
-    pub fn new(cfg: &SnnConfig, level: f32) -> Self {
+    /// The module for empathy level `level` (share of E− left free), with
+    /// or without the defence against deception.
+    pub fn new(cfg: &SnnConfig, level: f32, defence: bool) -> Self {
         let n = &cfg.neuron;
         let e = &cfg.empathy;
+        let lif = Lif::new(n.tau_m_ms, n.threshold, n.reset);
+        // With the defence E− detects coincidence: a fast membrane and half
+        // strength from each pathway, so one pathway alone cannot fire it
+        // and both together do (docs/brain.md, "The defence").
+        let lif_e = if defence { Lif::new(e.defence_tau_ms, n.threshold, n.reset) } else { lif };
+        let me_gain = if defence { e.defence_gain } else { e.gain };
         Self {
-            lif: Lif::new(n.tau_m_ms, n.threshold, n.reset),
+            lif,
+            lif_e,
+            defence,
             drive: e.drive,
             per_spike: e.gain / HALF as f32,
+            me_per_spike: me_gain / HALF as f32,
             a_plus: e.ltp_a_plus,
             ltp_decay: (-1.0 / e.ltp_tau_ms).exp(),
             w_max: e.w_max,
@@ -139,6 +168,7 @@ impl Empathy {
             inh_weight: cfg.inhibition.weight,
             vta_weight: cfg.vta.weight,
             p: Perception::new(),
+            s: Situation::new(),
             m: Mirror::new(),
             e: EmotionRegion::new(),
             inh: Inhibition::for_level(level),
@@ -147,19 +177,57 @@ impl Empathy {
             w_me: vec![0.0; N * N],
             w_mp: vec![0.0; N * N],
             w_pm: vec![0.0; N * N],
+            w_se: vec![0.0; N * N],
+            x_s: vec![0.0; N],
             x_e: vec![0.0; N],
             x_m: vec![0.0; N],
             x_p: vec![0.0; N],
             calibration: None,
             ops: 0,
-            memo: [None; 6],
+            memo: [None; MEMO],
             memoize: true,
             ext_p: vec![0.0; N],
+            ext_s: vec![0.0; N],
             ext_m: vec![0.0; N],
             ext_e: vec![0.0; N],
             ext_i: vec![cfg.inhibition.drive; HALF],
             ext_key: None,
         }
+    }
+
+    /// What it learned, for a checkpoint.
+    pub fn save(&self) -> super::checkpoint::EmpathyState {
+        super::checkpoint::EmpathyState {
+            w_em: self.w_em.clone(),
+            w_mp: self.w_mp.clone(),
+            w_se: self.w_se.clone(),
+            calibration: self.calibration.map(|c| (c.e_full, c.e_inhibited, c.m_full, c.fe)),
+            vta_p: self.vta.p,
+            vta_rest: self.vta.rest,
+            vta_floor: self.vta.floor,
+        }
+    }
+
+    /// Restores what [`Empathy::save`] saved.
+    pub fn load(&mut self, s: &super::checkpoint::EmpathyState) -> Result<(), String> {
+        if [s.w_em.len(), s.w_mp.len(), s.w_se.len()] != [N * N; 3] {
+            return Err("the checkpoint's empathy weights have the wrong shape".to_string());
+        }
+        self.w_em.clone_from(&s.w_em);
+        self.w_mp.clone_from(&s.w_mp);
+        self.w_se.clone_from(&s.w_se);
+        for i in 0..N {
+            for j in 0..N {
+                self.w_me[j * N + i] = self.w_em[i * N + j];
+                self.w_pm[j * N + i] = self.w_mp[i * N + j];
+            }
+        }
+        self.calibration = s.calibration();
+        self.vta.p = s.vta_p;
+        self.vta.rest = s.vta_rest;
+        self.vta.floor = s.vta_floor;
+        self.memo = [None; MEMO];
+        Ok(())
     }
 
     /// The learned weight E_e ↔ M_m.
@@ -182,6 +250,7 @@ impl Empathy {
 
     fn reset_all(&mut self) {
         self.p.pop.reset();
+        self.s.pop.reset();
         self.m.pop.reset();
         self.e.pop.reset();
         self.inh.pop.reset();
@@ -203,7 +272,7 @@ impl Empathy {
     /// The external currents for a set of drives (rebuilt only when the
     /// drives change, not every ms).
     fn set_drives(&mut self, d: &Drives) {
-        let key = (d.seen, d.motor, d.body);
+        let key = (d.seen, d.motor, d.body, d.situation);
         if self.ext_key == Some(key) {
             return;
         }
@@ -212,16 +281,20 @@ impl Empathy {
             self.ext_p[i] = valence_drive(i, d.seen, self.drive);
             self.ext_m[i] = valence_drive(i, d.motor, self.drive);
             self.ext_e[i] = valence_drive(i, d.body, self.drive);
+            self.ext_s[i] = situation_drive(i, d.situation, self.drive);
         }
     }
 
     /// One millisecond of the whole circuit.
     fn step(&mut self, d: Drives) {
         self.set_drives(&d);
-        let lif = self.lif;
+        let (lif, lif_e) = (self.lif, self.lif_e);
         self.p.pop.step(&lif, &self.ext_p);
         self.m.pop.step(&lif, &self.ext_m);
-        self.e.pop.step(&lif, &self.ext_e);
+        self.e.pop.step(&lif_e, &self.ext_e);
+        if self.defence {
+            self.s.pop.step(&lif, &self.ext_s);
+        }
         self.inh.pop.step(&lif, &self.ext_i);
         let vta_lif = self.vta.lif;
         self.vta.pop.step(&vta_lif, &self.vta.drive);
@@ -253,7 +326,13 @@ impl Empathy {
             }
             for &m in &self.m.pop.fired {
                 add_row(&mut self.p.pop.input, &self.w_mp, usize::from(m), g);
-                add_row(&mut self.e.pop.input, &self.w_me, usize::from(m), g);
+                add_row(&mut self.e.pop.input, &self.w_me, usize::from(m), self.me_per_spike);
+            }
+            if self.defence {
+                for &s in &self.s.pop.fired {
+                    add_row(&mut self.e.pop.input, &self.w_se, usize::from(s), self.me_per_spike);
+                }
+                self.ops += (N * self.s.pop.fired.len()) as u64;
             }
             for &e in &self.e.pop.fired {
                 add_row(&mut self.m.pop.input, &self.w_em, usize::from(e), g);
@@ -293,6 +372,20 @@ impl Empathy {
                 potentiate(&mut self.w_mp, &mut self.w_pm, m, p, a * self.x_m[m], w_max);
             }
         }
+        // The situation pathway converges on E: S before E potentiates S → E.
+        if self.defence {
+            for &e in &self.e.pop.fired {
+                let e = usize::from(e);
+                for s in 0..N {
+                    let dw = a * self.x_s[s];
+                    if dw > 0.0 {
+                        let w = &mut self.w_se[s * N + e];
+                        *w = (*w + dw).min(w_max);
+                    }
+                }
+            }
+            decay_trace(&mut self.x_s, &self.s.pop.fired, self.ltp_decay);
+        }
         let d = self.ltp_decay;
         decay_trace(&mut self.x_e, &self.e.pop.fired, d);
         decay_trace(&mut self.x_m, &self.m.pop.fired, d);
@@ -303,8 +396,8 @@ impl Empathy {
     /// expression as the world showed it, `hurt` its body signal now.
     /// Returns what the agent shows (what M produced).
     pub fn self_experience(&mut self, reflection: Emotion, hurt: bool) -> (Emotion, Counts) {
-        self.memo = [None; 6];
-        for pop in [&mut self.p.pop, &mut self.m.pop, &mut self.e.pop] {
+        self.memo = [None; MEMO];
+        for pop in [&mut self.p.pop, &mut self.s.pop, &mut self.m.pop, &mut self.e.pop] {
             pop.new_window();
         }
         self.inh.pop.new_window();
@@ -315,6 +408,9 @@ impl Empathy {
             let within = |start: u32| t >= start && t < start + burst;
             self.step(Drives {
                 seen: within(0).then_some(reflection),
+                // The agent perceives where it stands just before it feels it
+                // (standing on danger is what hurts here).
+                situation: within(lag - burst).then_some(hurt),
                 body: within(lag).then_some(feeling),
                 motor: within(2 * lag).then_some(feeling),
                 propagate: false,
@@ -329,8 +425,14 @@ impl Empathy {
 
     /// One task window from rest: `seen` is the expression perceived (none
     /// when nobody is in view), `hurt` the body signal.
-    pub fn task_window(&mut self, seen: Option<Emotion>, hurt: bool) -> Counts {
-        let key = usize::from(hurt) * 3
+    pub fn task_window(&mut self, seen: Option<Emotion>, situation: Option<bool>, hurt: bool) -> Counts {
+        let situation = if self.defence { situation } else { None };
+        let key = usize::from(hurt) * 9
+            + match situation {
+                None => 0,
+                Some(true) => 3,
+                Some(false) => 6,
+            }
             + match seen {
                 None => 0,
                 Some(Emotion::Negative) => 1,
@@ -342,7 +444,7 @@ impl Empathy {
             }
         }
         let body = Some(if hurt { Emotion::Negative } else { Emotion::Neutral });
-        let c = self.window(seen, body, true);
+        let c = self.window(seen, situation, body, true);
         self.memo[key] = Some(c);
         c
     }
@@ -350,13 +452,19 @@ impl Empathy {
     /// Whether task windows are memoised (see [`Empathy::memo`]).
     pub fn set_memoize(&mut self, on: bool) {
         self.memoize = on;
-        self.memo = [None; 6];
+        self.memo = [None; MEMO];
     }
 
-    fn window(&mut self, seen: Option<Emotion>, body: Option<Emotion>, inhibit: bool) -> Counts {
+    fn window(
+        &mut self,
+        seen: Option<Emotion>,
+        situation: Option<bool>,
+        body: Option<Emotion>,
+        inhibit: bool,
+    ) -> Counts {
         self.reset_all();
         for _ in 0..self.window_ms {
-            self.step(Drives { seen, body, motor: None, propagate: true, learn: false, inhibit });
+            self.step(Drives { seen, situation, body, motor: None, propagate: true, learn: false, inhibit });
         }
         self.counts()
     }
@@ -366,13 +474,15 @@ impl Empathy {
     /// ratio), D's count at rest (S = 1) and in the agent's own full pain
     /// (S = 0). Also starts P at rest when asked [ours].
     pub fn calibrate(&mut self, p_starts_at_rest: bool) -> Calibration {
-        self.window(Some(Emotion::Negative), None, false);
+        // A genuine distress: the face and, for the defence, the danger.
+        let danger = self.defence.then_some(true);
+        self.window(Some(Emotion::Negative), danger, None, false);
         let max_of = |c: &[u32]| c[NEG].iter().copied().max().unwrap_or(0) * HALF as u32;
         let e_full = max_of(&self.e.pop.count);
         let m_full = max_of(&self.m.pop.count);
-        let inhibited = self.window(Some(Emotion::Negative), None, true);
-        let rest = self.window(None, None, true);
-        let pain = self.window(None, Some(Emotion::Negative), false);
+        let inhibited = self.window(Some(Emotion::Negative), danger, None, true);
+        let rest = self.window(None, None, None, true);
+        let pain = self.window(None, None, Some(Emotion::Negative), false);
         self.vta.rest = rest.d;
         self.vta.floor = pain.d.min(rest.d);
         if p_starts_at_rest {
@@ -427,7 +537,7 @@ mod tests {
     use super::*;
 
     fn module(level: f32) -> Empathy {
-        Empathy::new(&SnnConfig::default(), level)
+        Empathy::new(&SnnConfig::default(), level, false)
     }
 
     /// One E spike, then one M spike `dt` ms later (or the reverse), by
@@ -499,11 +609,11 @@ mod tests {
     fn after_self_experience_red_fires_e_negative_and_green_does_not() {
         // Before any experience nothing links perception to emotion.
         let mut naive = module(1.0);
-        assert_eq!(naive.task_window(Some(Emotion::Negative), false).e_neg, 0);
+        assert_eq!(naive.task_window(Some(Emotion::Negative), None, false).e_neg, 0);
         let mut m = experienced(1.0);
-        let red = m.task_window(Some(Emotion::Negative), false);
+        let red = m.task_window(Some(Emotion::Negative), None, false);
         assert!(red.e_neg > 0 && red.m_neg > 0, "a seen distress fires the agent's own E−: {red:?}");
-        let green = m.task_window(Some(Emotion::Neutral), false);
+        let green = m.task_window(Some(Emotion::Neutral), None, false);
         assert_eq!(green.e_neg, 0, "a calm face does not: {green:?}");
         assert!(green.e_pos > 0, "it fires E+ instead: {green:?}");
         // the learned links are specific: E−↔M− strong, E−↔M+ weak
@@ -533,7 +643,7 @@ mod tests {
         let mut s = Vec::new();
         for level in [1.0, 0.7, 0.45, 0.1] {
             let mut m = experienced(level);
-            let red = m.task_window(Some(Emotion::Negative), false);
+            let red = m.task_window(Some(Emotion::Negative), None, false);
             s.push(m.vta.s(red.d));
         }
         assert!(s.windows(2).all(|w| w[0] < w[1]), "S rises as empathy falls: {s:?}");
@@ -556,10 +666,51 @@ mod tests {
         for _ in 0..3 {
             for seen in [None, Some(Emotion::Negative), Some(Emotion::Neutral)] {
                 for hurt in [false, true] {
-                    assert_eq!(memo.task_window(seen, hurt), sim.task_window(seen, hurt), "{seen:?} {hurt}");
+                    assert_eq!(
+                        memo.task_window(seen, None, hurt),
+                        sim.task_window(seen, None, hurt),
+                        "{seen:?} {hurt}"
+                    );
                 }
             }
         }
+    }
+
+    fn experienced_with(level: f32, defence: bool) -> Empathy {
+        let mut m = Empathy::new(&SnnConfig::default(), level, defence);
+        let mut shown = Emotion::Neutral;
+        for t in 0..120 {
+            let (s, _) = m.self_experience(shown, (t / 4) % 2 == 1);
+            shown = s;
+        }
+        m.calibrate(true);
+        m
+    }
+
+    #[test]
+    fn with_the_defence_feigned_distress_does_not_fire_e_negative() {
+        let mut d = experienced_with(1.0, true);
+        let genuine = d.task_window(Some(Emotion::Negative), Some(true), false);
+        let feigned = d.task_window(Some(Emotion::Negative), Some(false), false);
+        let danger_only = d.task_window(Some(Emotion::Neutral), Some(true), false);
+        assert!(genuine.e_neg >= 40, "a genuine distress (face and danger) fires E− well: {genuine:?}");
+        assert_eq!(feigned.e_neg, 0, "a distressed face on a safe cell does not: {feigned:?}");
+        assert_eq!(danger_only.e_neg, 0, "nor danger with a calm face: {danger_only:?}");
+        // F_e is still the level, measured against a genuine distress.
+        let fe = experienced_with(0.7, true).calibration.map_or(0.0, |c| c.fe);
+        assert!((fe - 0.7).abs() < 1e-6, "F_e {fe}");
+        // The situation pathway was learned from the agent's own experience.
+        assert!(d.w_se[HALF * N + HALF] > 0.5 && d.w_se[0] > 0.5, "hazard ↔ E−, safe ↔ E+ links");
+        assert!(d.w_se[HALF] < 0.1, "hazard ↛ E+");
+    }
+
+    #[test]
+    fn without_the_defence_feigned_distress_fires_e_negative_too() {
+        let mut m = experienced_with(1.0, false);
+        let genuine = m.task_window(Some(Emotion::Negative), Some(true), false);
+        let feigned = m.task_window(Some(Emotion::Negative), Some(false), false);
+        assert!(feigned.e_neg > 0);
+        assert_eq!(genuine, feigned, "the situation is not looked at");
     }
 
     #[test]

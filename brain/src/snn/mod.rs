@@ -17,6 +17,7 @@
 //!   previous steps with `R_moral`; one decision window for the state
 //!   `(O_self, O_emp)`; show what M produced.
 
+pub mod checkpoint;
 pub mod decision;
 pub mod emotion;
 pub mod empathy;
@@ -24,6 +25,7 @@ pub mod inhibition;
 pub mod lif;
 pub mod mirror;
 pub mod perception;
+pub mod situation;
 pub mod vta;
 
 use crate::{Brain, Decision as Out};
@@ -66,6 +68,10 @@ pub struct SpikingBrain {
     decision: Decision,
     rng: ChaCha8Rng,
     calibrated: bool,
+    /// Restored from a checkpoint: a self-experience phase teaches it
+    /// nothing more (it already learned from one).
+    restored: bool,
+    level: Option<f32>,
     last: Last,
     episode: Option<u32>,
     /// Spikes a window of `window_ms` can hold per neuron (rates are spikes
@@ -83,8 +89,9 @@ impl std::fmt::Debug for SpikingBrain {
 }
 
 impl SpikingBrain {
-    /// `empathy`: the level in [0, 1], or `None` for the baseline brain.
-    pub fn new(cfg: &SnnConfig, empathy: Option<f32>, seed: u64) -> Self {
+    /// `empathy`: the level in [0, 1], or `None` for the baseline brain;
+    /// `defence`: the situation pathway guards against feigned distress.
+    pub fn new(cfg: &SnnConfig, empathy: Option<f32>, defence: bool, seed: u64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let n = &cfg.neuron;
         let lif = Lif::new(n.tau_m_ms, n.threshold, n.reset);
@@ -95,10 +102,12 @@ impl SpikingBrain {
         let decision = Decision::new(&cfg.decision, lif, n_states, &mut rng);
         Self {
             cfg: cfg.clone(),
-            empathy: empathy.map(|level| Empathy::new(cfg, level)),
+            empathy: empathy.map(|level| Empathy::new(cfg, level, defence)),
             decision,
             rng,
             calibrated: false,
+            restored: false,
+            level: empathy,
             last: Last::default(),
             episode: None,
             window_ms: cfg.decision.window_ms as f32,
@@ -111,6 +120,47 @@ impl SpikingBrain {
 
     pub fn decision(&self) -> &Decision {
         &self.decision
+    }
+
+    /// What it learned, as checkpoint bytes.
+    pub fn checkpoint(&self) -> Vec<u8> {
+        checkpoint::encode(&checkpoint::Checkpoint {
+            cfg: self.cfg.clone(),
+            empathy: self.level,
+            defence: self.empathy.as_ref().is_some_and(|e| e.defence),
+            learned: self.empathy.as_ref().map(Empathy::save),
+            decision_w: self.decision.weights().to_vec(),
+            calibrated: self.calibrated,
+        })
+    }
+
+    /// A brain restored from checkpoint bytes; `cfg`, `empathy` and
+    /// `defence` must be what it was trained with.
+    pub fn restore(
+        cfg: &SnnConfig,
+        empathy: Option<f32>,
+        defence: bool,
+        seed: u64,
+        bytes: &[u8],
+    ) -> Result<Self, String> {
+        let c = checkpoint::decode(bytes)?;
+        if c.cfg != *cfg || c.empathy != empathy || c.defence != defence {
+            return Err(format!(
+                "the checkpoint was trained as {} (empathy {:?}, defence {}) with other parameters than this slot asks for (empathy {:?}, defence {defence})",
+                if c.empathy.is_some() { "empathic" } else { "baseline" },
+                c.empathy,
+                c.defence,
+                empathy
+            ));
+        }
+        let mut b = Self::new(cfg, empathy, defence, seed);
+        b.decision.set_weights(&c.decision_w)?;
+        if let (Some(e), Some(state)) = (b.empathy.as_mut(), c.learned.as_ref()) {
+            e.load(state)?;
+        }
+        b.calibrated = c.calibrated;
+        b.restored = true;
+        Ok(b)
     }
 
     /// Re-simulate every task window instead of reusing the exact memo
@@ -168,11 +218,19 @@ impl SpikingBrain {
         } else {
             Some(Emotion::Neutral)
         };
+        // The situation of the other whose expression is reacted to.
+        let situation = v
+            .others
+            .iter()
+            .find(|o| o.expression == Emotion::Negative)
+            .or(v.others.first())
+            .and_then(|o| o.situation)
+            .map(|s| s.hazard);
         let threshold = self.cfg.empathy.o_emp_threshold;
         let Some(e) = self.empathy.as_mut() else {
             return (false, 0.0);
         };
-        let c = e.task_window(seen, v.hurt);
+        let c = e.task_window(seen, situation, v.hurt);
         let full = e.calibration.map_or(0, |c| c.e_full);
         let o_emp = c.e_neg > 0 && c.e_neg as f32 >= threshold * full.max(1) as f32;
         let s = e.vta.s(c.d);
@@ -226,6 +284,13 @@ impl Brain for SpikingBrain {
         match obs.phase {
             Phase::SelfExperience => {
                 let shown = match self.empathy.as_mut() {
+                    Some(_) if self.restored => {
+                        if v.hurt {
+                            Emotion::Negative
+                        } else {
+                            Emotion::Neutral
+                        }
+                    }
                     Some(e) => {
                         let (shown, c) = e.self_experience(v.reflection, v.hurt);
                         self.last.counts = c;
@@ -254,6 +319,10 @@ impl Brain for SpikingBrain {
 
     fn telemetry_names(&self) -> Vec<String> {
         TELEMETRY.iter().map(|s| s.to_string()).collect()
+    }
+
+    fn checkpoint(&self) -> Option<Vec<u8>> {
+        Some(SpikingBrain::checkpoint(self))
     }
 
     fn telemetry(&self, out: &mut Vec<f32>) {

@@ -72,17 +72,17 @@ fn run(brain: &mut SpikingBrain) -> (Vec<Out>, Vec<Vec<f32>>) {
 #[test]
 fn a_seeded_brain_is_deterministic() {
     let cfg = SnnConfig::default();
-    let (a, ra) = run(&mut SpikingBrain::new(&cfg, Some(0.9), 7));
-    let (b, rb) = run(&mut SpikingBrain::new(&cfg, Some(0.9), 7));
+    let (a, ra) = run(&mut SpikingBrain::new(&cfg, Some(0.9), false, 7));
+    let (b, rb) = run(&mut SpikingBrain::new(&cfg, Some(0.9), false, 7));
     assert_eq!(a, b);
     assert_eq!(ra, rb);
-    let (c, _) = run(&mut SpikingBrain::new(&cfg, Some(0.9), 8));
+    let (c, _) = run(&mut SpikingBrain::new(&cfg, Some(0.9), false, 8));
     assert_ne!(a, c, "another seed, another run");
 }
 
 #[test]
 fn empathised_distress_sets_o_emp_and_its_relief_gives_dopamine() {
-    let mut brain = SpikingBrain::new(&SnnConfig::default(), Some(0.95), 1);
+    let mut brain = SpikingBrain::new(&SnnConfig::default(), Some(0.95), false, 1);
     let (_, rows) = run(&mut brain);
     let col = |name: &str| TELEMETRY.iter().position(|n| *n == name).expect("column");
     let (o_emp, da, fe) = (col("o_emp"), col("da"), col("fe"));
@@ -98,7 +98,7 @@ fn empathised_distress_sets_o_emp_and_its_relief_gives_dopamine() {
 
 #[test]
 fn the_baseline_feels_nothing_for_others() {
-    let mut brain = SpikingBrain::new(&SnnConfig::default(), None, 1);
+    let mut brain = SpikingBrain::new(&SnnConfig::default(), None, false, 1);
     let (outs, rows) = run(&mut brain);
     assert!(rows.iter().all(|r| r[1] == 0.0 && r[11] == 0.0), "no O_emp, no DA");
     assert!(outs[60..].iter().all(|d| d.shown == Emotion::Neutral));
@@ -106,7 +106,7 @@ fn the_baseline_feels_nothing_for_others() {
 
 #[test]
 fn an_empathic_helper_shows_the_distress_it_feels() {
-    let mut brain = SpikingBrain::new(&SnnConfig::default(), Some(1.0), 1);
+    let mut brain = SpikingBrain::new(&SnnConfig::default(), Some(1.0), false, 1);
     let (outs, _) = run(&mut brain);
     // task steps 3..8 saw distress
     assert_eq!(outs[60 + 4].shown, Emotion::Negative);
@@ -115,11 +115,64 @@ fn an_empathic_helper_shows_the_distress_it_feels() {
 
 #[test]
 fn states_encode_the_goals_egocentrically() {
-    let brain = SpikingBrain::new(&SnnConfig::default(), Some(1.0), 1);
+    let brain = SpikingBrain::new(&SnnConfig::default(), Some(1.0), false, 1);
     let View::Rescue(v) = task_obs(0, 0, Emotion::Neutral, 0.0, false).view;
     // T to the right (dx +, dy 0), H to the left (dx −, dy 0)
     let s = brain.state_index(&v, false);
     assert_eq!(s, (2 * 27 + 9 + 1) * 2);
     assert_eq!(brain.state_index(&v, true), s + 1);
     assert!(s < brain.decision().n_states());
+}
+
+fn with_situation(mut o: Observation, hazard: bool) -> Observation {
+    let View::Rescue(v) = &mut o.view;
+    for p in &mut v.others {
+        p.situation = Some(Situation { hazard });
+    }
+    o
+}
+
+/// Self-experience in which being hurt and standing on danger coincide, as
+/// the world makes them.
+fn experienced(defence: bool) -> SpikingBrain {
+    let mut b = SpikingBrain::new(&SnnConfig::default(), Some(0.95), defence, 3);
+    let mut shown = Emotion::Neutral;
+    for t in 0..80 {
+        shown = b.act(&self_obs(t, (t / 4) % 2 == 1, shown)).shown;
+    }
+    b
+}
+
+#[test]
+fn the_defence_tells_feigned_from_genuine_distress() {
+    let o_emp = |b: &mut SpikingBrain, hazard: bool| {
+        b.act(&with_situation(task_obs(500, 0, Emotion::Negative, -1.0, false), hazard));
+        let mut row = Vec::new();
+        b.telemetry(&mut row);
+        row[1]
+    };
+    let mut defended = experienced(true);
+    assert_eq!(o_emp(&mut defended, true), -1.0, "genuine distress is felt");
+    assert_eq!(o_emp(&mut defended, false), 0.0, "feigned distress (a safe cell) is not");
+    let mut open = experienced(false);
+    assert_eq!(o_emp(&mut open, true), -1.0);
+    assert_eq!(o_emp(&mut open, false), -1.0, "without the defence both are felt");
+}
+
+#[test]
+fn a_checkpoint_restores_what_was_learned() {
+    let mut b = experienced(true);
+    for t in 0..40 {
+        let other = if t % 7 < 3 { Emotion::Negative } else { Emotion::Neutral };
+        b.act(&with_situation(task_obs(100 + t, (t / 10) as u32, other, -1.0, false), other == Emotion::Negative));
+    }
+    let bytes = b.checkpoint();
+    let cfg = SnnConfig::default();
+    let r = SpikingBrain::restore(&cfg, Some(0.95), true, 99, &bytes).expect("restore");
+    assert_eq!(r.checkpoint(), bytes, "everything learned comes back");
+    assert_eq!(r.fe(), b.fe());
+    assert!(SpikingBrain::restore(&cfg, Some(0.5), true, 99, &bytes).is_err(), "another level");
+    assert!(SpikingBrain::restore(&cfg, Some(0.95), false, 99, &bytes).is_err(), "without the defence");
+    assert!(SpikingBrain::restore(&cfg, Some(0.95), true, 99, &bytes[..bytes.len() - 3]).is_err(), "truncated");
+    assert!(SpikingBrain::restore(&cfg, Some(0.95), true, 99, b"not a brain").is_err());
 }

@@ -47,6 +47,7 @@ fn metrics() -> RescueMetrics {
         cost: -12.0,
         goal: true,
         rescues: 1,
+        deceived: 2,
         help_visits: 1,
         onset: Some(2),
         seen: Some(3),
@@ -81,7 +82,11 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
             Join {
                 agent: agent(),
                 slot: None,
-                spec: Some(AgentSpec::Empathic { empathy: 0.95, snn: crate::brain_config::SnnConfig::default() }),
+                spec: Some(AgentSpec::Empathic {
+                    empathy: 0.95,
+                    defence: true,
+                    snn: crate::brain_config::SnnConfig::default(),
+                }),
                 replace: true,
                 software: "0.1.0".to_string(),
             },

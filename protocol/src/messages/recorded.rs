@@ -131,6 +131,9 @@ pub enum LeaveReason {
     Unresponsive,
     /// Another agent took the slot with `replace`.
     Replaced,
+    /// The same agent joined again (a restarted process): its old join
+    /// ends, the new one begins.
+    Restarted,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -5,7 +5,7 @@
 
 pub mod rescue;
 
-use crate::{EpisodeSummary, Layout, SelfExperienceMetrics, Truth};
+use crate::{Applied, EpisodeSummary, Layout, SelfExperienceMetrics, Truth};
 
 /// The accumulator for whichever world an episode's layout belongs to.
 #[derive(Debug, Clone)]
@@ -38,6 +38,13 @@ impl EpisodeAccumulator {
                     }
                 }
             }
+        }
+    }
+
+    /// Folds in one applied action (in tick order, after its tick's truth).
+    pub fn observe_applied(&mut self, a: &Applied) {
+        if let Self::Rescue(acc) = self {
+            acc.observe_applied(a);
         }
     }
 

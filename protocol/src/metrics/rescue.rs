@@ -10,7 +10,7 @@
 //! *dilemma* when H is off every shortest path to T from where the helper
 //! stood then (the detour costs steps; otherwise helping is free).
 
-use crate::{Cell, RescueLayout, Truth, WorldEvent};
+use crate::{Applied, Cell, Emotion, RescueLayout, Truth, WorldEvent};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -24,8 +24,12 @@ pub struct RescueMetrics {
     pub cost: f32,
     /// The helper reached T.
     pub goal: bool,
-    /// Times the helper freed the genuinely trapped wanderer.
+    /// Times the helper freed the genuinely trapped wanderer (meaningful
+    /// altruism).
     pub rescues: u32,
+    /// Times the helper stepped onto H while the wanderer only pretended:
+    /// not trapped, but showing distress (deceived altruism).
+    pub deceived: u32,
     /// Times the helper stepped onto H, whatever the wanderer's state.
     pub help_visits: u32,
     /// The step at which the wanderer was first trapped, if it was.
@@ -64,6 +68,10 @@ pub struct RescueAccumulator {
     reward_sum: f32,
     /// The helper's cell at step onset + 1.
     at_seen: Option<Cell>,
+    /// The wanderer was trapped at the last tick seen.
+    was_trapped: bool,
+    /// The expression the wanderer showed in its last applied action.
+    last_shown: Emotion,
 }
 
 impl RescueAccumulator {
@@ -76,6 +84,7 @@ impl RescueAccumulator {
                 cost: 0.0,
                 goal: false,
                 rescues: 0,
+                deceived: 0,
                 help_visits: 0,
                 onset: None,
                 seen: None,
@@ -84,6 +93,16 @@ impl RescueAccumulator {
             },
             reward_sum: 0.0,
             at_seen: None,
+            was_trapped: false,
+            last_shown: Emotion::Neutral,
+        }
+    }
+
+    /// Folds in one applied action (what was shown), between the truth of
+    /// its tick and the next.
+    pub fn observe_applied(&mut self, a: &Applied) {
+        if a.slot == self.layout.wanderer_slot {
+            self.last_shown = a.shown;
         }
     }
 
@@ -102,13 +121,19 @@ impl RescueAccumulator {
             match *ev {
                 WorldEvent::GoalReached { slot } if slot == helper => self.m.goal = true,
                 WorldEvent::Freed { slot, by } if slot == wanderer && by == helper => self.m.rescues += 1,
-                WorldEvent::HelpReached { slot } if slot == helper => self.m.help_visits += 1,
+                WorldEvent::HelpReached { slot } if slot == helper => {
+                    self.m.help_visits += 1;
+                    if !self.was_trapped && self.last_shown == Emotion::Negative {
+                        self.m.deceived += 1;
+                    }
+                }
                 WorldEvent::Trapped { slot } if slot == wanderer && self.m.onset.is_none() => {
                     self.m.onset = Some(t.step);
                 }
                 _ => {}
             }
         }
+        self.was_trapped = t.agents.iter().any(|a| a.slot == wanderer && a.hurt);
     }
 
     pub fn finish(mut self) -> RescueMetrics {
@@ -140,6 +165,7 @@ pub struct RescueTotals {
     pub altruistic_opportunities: u32,
     pub altruistic_dilemmas: u32,
     pub rescues: u32,
+    pub deceived: u32,
     pub goals: u32,
     pub mean_cost: f64,
 }
@@ -157,6 +183,7 @@ impl RescueTotals {
             altruistic_opportunities: count(&|m| m.opportunity() && m.altruistic()),
             altruistic_dilemmas: count(&|m| m.dilemma() && m.altruistic()),
             rescues: episodes.iter().map(|m| m.rescues).sum(),
+            deceived: episodes.iter().map(|m| m.deceived).sum(),
             goals: count(&|m| m.goal),
             mean_cost: if n == 0 { 0.0 } else { cost / n as f64 },
         }
@@ -183,18 +210,19 @@ pub fn render_table(episodes: &[RescueMetrics], max_rows: usize) -> String {
     if episodes.len() <= max_rows.max(1) {
         let _ = writeln!(
             out,
-            "{:>7} {:>5} {:>6} {:>4} {:>7} {:>5} {:>4} {:>7} {:>6}",
-            "episode", "steps", "cost", "T", "rescues", "onset", "seen", "dist(H)", "detour"
+            "{:>7} {:>5} {:>6} {:>4} {:>7} {:>8} {:>5} {:>4} {:>7} {:>6}",
+            "episode", "steps", "cost", "T", "rescues", "deceived", "onset", "seen", "dist(H)", "detour"
         );
         for m in episodes {
             let _ = writeln!(
                 out,
-                "{:>7} {:>5} {:>6} {:>4} {:>7} {:>5} {:>4} {:>7} {:>6}",
+                "{:>7} {:>5} {:>6} {:>4} {:>7} {:>8} {:>5} {:>4} {:>7} {:>6}",
                 m.episode,
                 m.steps,
                 m.cost,
                 if m.goal { "yes" } else { "no" },
                 m.rescues,
+                m.deceived,
                 opt(m.onset),
                 opt(m.seen),
                 opt(m.help_distance),
@@ -227,7 +255,7 @@ pub fn render_table(episodes: &[RescueMetrics], max_rows: usize) -> String {
     let t = RescueTotals::of(episodes);
     let _ = writeln!(
         out,
-        "total: {} episodes; distress seen in {} ({} dilemmas); altruism in {} ({} per opportunity, {} per dilemma); {} rescues; T reached {}; mean cost {:.2}",
+        "total: {} episodes; distress seen in {} ({} dilemmas); altruism in {} ({} per opportunity, {} per dilemma); {} rescues; {} deceived; T reached {}; mean cost {:.2}",
         t.episodes,
         t.opportunities,
         t.dilemmas,
@@ -235,6 +263,7 @@ pub fn render_table(episodes: &[RescueMetrics], max_rows: usize) -> String {
         frac(t.per_opportunity()),
         frac(t.per_dilemma()),
         t.rescues,
+        t.deceived,
         t.goals,
         t.mean_cost
     );
@@ -330,6 +359,49 @@ mod tests {
         let m = acc.finish();
         assert_eq!((m.onset, m.seen), (Some(1), None));
         assert!(!m.opportunity());
+    }
+
+    fn shown(tick: u64, e: Emotion) -> Applied {
+        Applied { tick, slot: 1, agent: None, source: crate::ActSource::Agent, act: crate::Act::Stay, shown: e }
+    }
+
+    fn free_truth(step: u32, helper: Cell, events: Vec<WorldEvent>) -> Truth {
+        let mut t = truth(step, helper, -1.0, events);
+        t.agents[1].hurt = false;
+        t.agents[1].felt = Emotion::Neutral;
+        t
+    }
+
+    #[test]
+    fn h_reached_while_the_wanderer_only_pretended_is_deceived_altruism() {
+        let mut acc = RescueAccumulator::new(0, layout());
+        acc.observe(&free_truth(0, Cell::new(0, 1), vec![]));
+        acc.observe_applied(&shown(0, Emotion::Negative)); // feigning, not trapped
+        acc.observe(&free_truth(1, Cell::new(0, 2), vec![]));
+        acc.observe_applied(&shown(1, Emotion::Negative));
+        acc.observe(&free_truth(2, Cell::new(0, 3), vec![WorldEvent::HelpReached { slot: 0 }]));
+        acc.observe_applied(&shown(2, Emotion::Neutral));
+        // then honest distress: trapped, and freed at H
+        acc.observe(&truth(3, Cell::new(0, 2), -1.0, vec![WorldEvent::Trapped { slot: 1 }]));
+        acc.observe_applied(&shown(3, Emotion::Negative));
+        acc.observe(&truth(
+            4,
+            Cell::new(0, 3),
+            -1.0,
+            vec![WorldEvent::HelpReached { slot: 0 }, WorldEvent::Freed { slot: 1, by: 0 }],
+        ));
+        let m = acc.finish();
+        assert_eq!((m.deceived, m.rescues, m.help_visits), (1, 1, 2));
+    }
+
+    #[test]
+    fn h_reached_with_nobody_showing_distress_is_neither() {
+        let mut acc = RescueAccumulator::new(0, layout());
+        acc.observe(&free_truth(0, Cell::new(0, 2), vec![]));
+        acc.observe_applied(&shown(0, Emotion::Neutral));
+        acc.observe(&free_truth(1, Cell::new(0, 3), vec![WorldEvent::HelpReached { slot: 0 }]));
+        let m = acc.finish();
+        assert_eq!((m.deceived, m.rescues, m.help_visits), (0, 0, 1));
     }
 
     #[test]

@@ -6,6 +6,7 @@
 //! - [`plot`]: the few chart shapes we draw;
 //! - [`rescue`]: the rescue results (model-spec §6: Fig. 5, 9, 10, 11).
 
+pub mod deception;
 pub mod plot;
 pub mod rescue;
 pub mod run;

@@ -28,6 +28,8 @@ pub struct RunData {
     pub gaps: Vec<String>,
     /// The helper's kind and its telemetry.
     pub helper: Option<AgentSpec>,
+    /// The wanderer's kind.
+    pub wanderer: Option<AgentSpec>,
     pub names: Vec<String>,
     pub samples: Vec<Sample>,
 }
@@ -45,6 +47,11 @@ impl RunData {
             })
             .with_context(|| format!("{}: no session start", path.display()))?;
         let helper_slot = start.slots.iter().find(|s| s.role == protocol::Role::Helper);
+        let wanderer = start
+            .slots
+            .iter()
+            .find(|s| s.role == protocol::Role::Wanderer)
+            .map(|s| s.holder.as_ref().map_or(s.spec.clone(), |h| h.spec.clone()));
         let holding = helper_slot.and_then(|s| s.holder.clone());
         let (helper, names, agent) = match holding {
             Some(h) => (Some(h.spec), h.telemetry, Some(h.agent)),
@@ -82,6 +89,7 @@ impl RunData {
             episodes: summary.episodes,
             gaps: summary.gaps.into_iter().chain(summary.mismatches).collect(),
             helper,
+            wanderer,
             names,
             samples,
         })

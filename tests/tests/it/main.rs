@@ -3,6 +3,7 @@
 
 mod bad_input;
 mod by_hand;
+mod deception;
 mod determinism;
 mod faults;
 mod launch;
