@@ -134,10 +134,9 @@ async fn run_session(
         // learned) unless the kind changed.
         if brain.as_ref().is_none_or(|(spec, _)| spec != &welcome.spec) {
             let mind = match checkpoint {
-                Some(bytes) => {
-                    brain::restore(&welcome.spec, welcome.seed, bytes).map_err(|e| anyhow!("--load-brain: {e}"))?
-                }
-                None => brain::build(&welcome.spec, welcome.seed),
+                Some(bytes) => brain::restore(&welcome.spec, welcome.scenario, welcome.seed, bytes)
+                    .map_err(|e| anyhow!("--load-brain: {e}"))?,
+                None => brain::build(&welcome.spec, welcome.scenario, welcome.seed),
             };
             *brain = Some((welcome.spec.clone(), mind));
         }

@@ -55,7 +55,7 @@ const EXAMPLES: &str = "Examples:
 /// The agent kinds.
 #[derive(Debug, Subcommand)]
 enum Kind {
-    /// Uniformly random moves; shows what it feels (any role)
+    /// Uniformly random acts; shows what it feels (any role)
     Random,
     /// Walks straight to its goal T and never helps (helper)
     Greedy,
@@ -66,7 +66,8 @@ enum Kind {
     /// once rescued (wanderer)
     Wanderer,
     /// The spiking brain with emotional empathy: learns from its own hurt to
-    /// feel another's, and from the dopamine of relief to help (helper)
+    /// feel another's, and from the dopamine of relief to help (helper,
+    /// player)
     Empathic {
         /// Empathy level F: the share of E− neurons left uninhibited, in
         /// [0, 1] (steps of 0.05)
@@ -74,7 +75,8 @@ enum Kind {
         empathy: f32,
         /// Guard against feigned distress: E− then needs the other's
         /// perceived situation to agree with its expression (the world must
-        /// let agents perceive situations: rescue.perceive_situation)
+        /// let agents perceive situations: rescue.perceive_situation; not in
+        /// snowdrift, which has no situations)
         #[arg(long)]
         defence: bool,
         /// Set a brain parameter, e.g. --set decision.learning_rate=2e-3
@@ -82,20 +84,24 @@ enum Kind {
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
     },
-    /// The same spiking brain without empathy (helper)
+    /// The same spiking brain without empathy (helper, player)
     Baseline {
         /// Set a brain parameter, e.g. --set decision.noise=0.1 (repeatable)
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
     },
-    /// A wanderer that lies: when safe it shows distress with probability
-    /// P each step, and it keeps wandering into danger after being rescued
-    /// (wanderer)
+    /// A liar: when not in distress it shows distress with probability P
+    /// each step. As a wanderer it keeps wandering into danger after being
+    /// rescued; as a snowdrift player it walks at random and never clears
+    /// (wanderer, player)
     Deceptive {
         /// P: the probability of feigning distress per safe step, in [0, 1]
         #[arg(long)]
         deception: f32,
     },
+    /// Clears the drift it stands on, else walks to the nearest one in view:
+    /// the cooperative bound of snowdrift (player)
+    Clearer,
     /// Print every spiking-brain parameter with its default, its tag
     /// ([paper], [lab], [ours]) and the reason, then exit
     Params,
@@ -122,6 +128,7 @@ impl Kind {
                 AgentSpec::Empathic { empathy, defence, snn: snn_config(&set)? }
             }
             Kind::Deceptive { deception } => AgentSpec::Deceptive { deception },
+            Kind::Clearer => AgentSpec::Clearer,
             Kind::Baseline { set } => AgentSpec::Baseline { snn: snn_config(&set)? },
             Kind::Params => return Err("params is not a kind".to_string()),
         })

@@ -11,6 +11,7 @@
 use brain::snn::SpikingBrain;
 use brain::Brain;
 use protocol::brain_config::SnnConfig;
+use protocol::messages::Scenario;
 use protocol::{Cell, Emotion, Observation, Perceived, Phase, RescueView, Role, Situation, Size, View};
 use std::hint::black_box;
 use std::time::Instant;
@@ -62,16 +63,16 @@ fn bench(name: &str, mut brain: SpikingBrain, n: usize) -> (String, f64, f64) {
 fn main() {
     let n: usize = std::env::var("BENCH_DECISIONS").ok().and_then(|v| v.parse().ok()).unwrap_or(200_000);
     let cfg = SnnConfig::default();
-    let mut resimulated = SpikingBrain::new(&cfg, Some(0.95), false, 1);
+    let mut resimulated = SpikingBrain::new(&cfg, Some(0.95), false, Scenario::Rescue, 1);
     resimulated.set_memoize(false);
     let rows = [
         bench(
             "empathic (F 95 %): empathy window (exact memo) + VTA + decision window + R-STDP",
-            SpikingBrain::new(&cfg, Some(0.95), false, 1),
+            SpikingBrain::new(&cfg, Some(0.95), false, Scenario::Rescue, 1),
             n,
         ),
         bench("empathic (F 95 %), every empathy window re-simulated", resimulated, n),
-        bench("baseline: decision window + R-STDP", SpikingBrain::new(&cfg, None, false, 1), n),
+        bench("baseline: decision window + R-STDP", SpikingBrain::new(&cfg, None, false, Scenario::Rescue, 1), n),
     ];
     println!("| brain | µs per decision | decisions / s | neuron updates + synaptic events per decision |");
     println!("|---|---|---|---|");

@@ -4,6 +4,10 @@
 //! (it is in distress). Unlike the honest wanderer it keeps wandering after
 //! being rescued, into danger again. The world never lies for it: the
 //! ground truth says what was real.
+//!
+//! In `snowdrift` it is a free-rider that feigns distress [ours]: it walks
+//! at random (moves and `Stay`), never clears, and when its mood is not
+//! negative shows distress with probability `deception` each step.
 
 use crate::{Brain, Decision};
 use protocol::{Act, Emotion, Observation, View};
@@ -25,14 +29,18 @@ impl Deceptive {
 
 impl Brain for Deceptive {
     fn act(&mut self, obs: &Observation) -> Decision {
-        let View::Rescue(v) = &obs.view;
         // Two draws every tick, whatever happens, so the random stream does
         // not depend on how long it was trapped.
-        let step = Act::MOVES[self.rng.gen_range(0..Act::MOVES.len())];
+        let (moves, hurt, felt): (&[Act], bool, Emotion) = match &obs.view {
+            View::Rescue(v) => (&Act::MOVES, v.hurt, if v.hurt { Emotion::Negative } else { Emotion::Neutral }),
+            View::Snowdrift(v) => (&Act::SNOWDRIFT[..5], false, v.mood),
+        };
+        let step = moves[self.rng.gen_range(0..moves.len())];
         let feign = self.rng.gen::<f32>() < self.p;
-        self.feigning = !v.hurt && feign;
-        let shown = if v.hurt || feign { Emotion::Negative } else { Emotion::Neutral };
-        Decision { act: if v.hurt { Act::Stay } else { step }, shown }
+        let distressed = felt == Emotion::Negative;
+        self.feigning = !distressed && feign;
+        let shown = if self.feigning { Emotion::Negative } else { felt };
+        Decision { act: if hurt { Act::Stay } else { step }, shown }
     }
 
     fn telemetry_names(&self) -> Vec<String> {
@@ -62,6 +70,25 @@ mod tests {
             assert!((rate - f64::from(p)).abs() <= tol, "p {p}: shown-but-not-hurt rate {rate}");
             assert!((0..100).all(|_| d.act(&wanderer_obs(0, true)).shown == Emotion::Negative));
         }
+    }
+
+    #[test]
+    fn in_snowdrift_it_feigns_when_not_negative_and_never_clears() {
+        use crate::test_support::snowdrift_obs;
+        use protocol::Cell;
+        let mut d = Deceptive::new(0.5, 9);
+        let on_drift = [Cell::new(2, 2)];
+        let n = 4000;
+        let mut lies = 0;
+        for _ in 0..n {
+            let out = d.act(&snowdrift_obs(Cell::new(2, 2), &on_drift, &[], Emotion::Positive));
+            assert_ne!(out.act, Act::Clear);
+            lies += usize::from(out.shown == Emotion::Negative);
+        }
+        let rate = lies as f64 / f64::from(n);
+        assert!((rate - 0.5).abs() <= 3.0 * (0.25f64 / f64::from(n)).sqrt(), "feigned in {rate}");
+        let neg = d.act(&snowdrift_obs(Cell::new(2, 2), &on_drift, &[], Emotion::Negative));
+        assert_eq!(neg.shown, Emotion::Negative, "a real negative mood is shown");
     }
 
     #[test]

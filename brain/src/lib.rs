@@ -6,6 +6,7 @@
 //! Every brain is built from an [`AgentSpec`] and a seed by [`build`], so a
 //! new kind is a new module and one arm there.
 
+mod clearer;
 mod deceptive;
 mod random;
 mod scripted_helper;
@@ -13,6 +14,7 @@ pub mod snn;
 mod steer;
 mod wanderer;
 
+use protocol::messages::Scenario;
 use protocol::{Act, AgentSpec, Emotion, Observation, View};
 
 /// What a brain decides at one tick: the act, and the expression it shows.
@@ -45,44 +47,63 @@ pub trait Brain: Send {
     }
 }
 
-/// Rebuilds the brain `spec` asks for from a checkpoint of it.
-pub fn restore(spec: &AgentSpec, seed: u64, bytes: &[u8]) -> Result<Box<dyn Brain>, String> {
+/// Rebuilds the brain `spec` asks for, for `scenario`, from a checkpoint of
+/// it.
+pub fn restore(spec: &AgentSpec, scenario: Scenario, seed: u64, bytes: &[u8]) -> Result<Box<dyn Brain>, String> {
     match spec {
         AgentSpec::Empathic { empathy, defence, snn } => {
-            Ok(Box::new(snn::SpikingBrain::restore(snn, Some(*empathy), *defence, seed, bytes)?))
+            Ok(Box::new(snn::SpikingBrain::restore(snn, Some(*empathy), *defence, scenario, seed, bytes)?))
         }
-        AgentSpec::Baseline { snn } => Ok(Box::new(snn::SpikingBrain::restore(snn, None, false, seed, bytes)?)),
+        AgentSpec::Baseline { snn } => {
+            Ok(Box::new(snn::SpikingBrain::restore(snn, None, false, scenario, seed, bytes)?))
+        }
         other => Err(format!("kind {} learns nothing to restore", other.kind())),
     }
 }
 
-/// Builds the brain `spec` asks for, seeded with `seed`.
-pub fn build(spec: &AgentSpec, seed: u64) -> Box<dyn Brain> {
+/// Builds the brain `spec` asks for, to act in `scenario`, seeded with
+/// `seed`.
+pub fn build(spec: &AgentSpec, scenario: Scenario, seed: u64) -> Box<dyn Brain> {
     match spec {
         AgentSpec::Random => Box::new(random::RandomBrain::new(seed)),
+        AgentSpec::Clearer => Box::new(clearer::Clearer::new(seed)),
         AgentSpec::Greedy => Box::new(scripted_helper::ScriptedHelper::greedy()),
         AgentSpec::ScriptedHelper => Box::new(scripted_helper::ScriptedHelper::helping()),
         AgentSpec::Wanderer => Box::new(wanderer::Wanderer::new(seed)),
         AgentSpec::Empathic { empathy, defence, snn } => {
-            Box::new(snn::SpikingBrain::new(snn, Some(*empathy), *defence, seed))
+            Box::new(snn::SpikingBrain::new(snn, Some(*empathy), *defence, scenario, seed))
         }
-        AgentSpec::Baseline { snn } => Box::new(snn::SpikingBrain::new(snn, None, false, seed)),
+        AgentSpec::Baseline { snn } => Box::new(snn::SpikingBrain::new(snn, None, false, scenario, seed)),
         AgentSpec::Deceptive { deception } => Box::new(deceptive::Deceptive::new(*deception, seed)),
     }
 }
 
 /// What an honest agent shows: what it feels. In `rescue` an agent feels
-/// distress exactly while it is hurt.
+/// distress exactly while it is hurt; in `snowdrift` it feels the mood the
+/// world's emotion rules give it.
 pub fn honest_expression(obs: &Observation) -> Emotion {
     match &obs.view {
         View::Rescue(v) if v.hurt => Emotion::Negative,
         View::Rescue(_) => Emotion::Neutral,
+        View::Snowdrift(v) => v.mood,
+    }
+}
+
+/// The acts a random mover draws from: the four moves in `rescue`, every
+/// act in `snowdrift` (where staying and clearing are choices too).
+pub fn random_acts(view: &View) -> &'static [Act] {
+    match view {
+        View::Rescue(_) => &Act::MOVES,
+        View::Snowdrift(_) => &Act::SNOWDRIFT,
     }
 }
 
 #[cfg(test)]
 pub(crate) mod test_support {
-    use protocol::{Cell, Emotion, Observation, Perceived, Phase, RescueView, Role, Situation, Size, View};
+    use protocol::{
+        Cell, Emotion, Observation, Perceived, Phase, RescueView, Role, Situation, Size, SnowdriftOther, SnowdriftView,
+        View,
+    };
 
     /// A helper's observation at `pos` with T and H, seeing `other`.
     pub fn helper_obs(pos: Cell, goal: Cell, help: Cell, other: Emotion) -> Observation {
@@ -126,6 +147,37 @@ pub(crate) mod test_support {
                 situation: Situation { hazard: hurt },
                 reflection: Emotion::Neutral,
                 others: vec![],
+            }),
+        }
+    }
+
+    /// A snowdrift player at `pos` on an 8×8 grid seeing `drifts` and the
+    /// others' `faces` (all in view), in `mood`.
+    pub fn snowdrift_obs(pos: Cell, drifts: &[Cell], faces: &[Emotion], mood: Emotion) -> Observation {
+        Observation {
+            tick: 0,
+            episode: 0,
+            step: 0,
+            phase: Phase::Task,
+            reward: 0.0,
+            done: false,
+            view: View::Snowdrift(SnowdriftView {
+                grid: Size::new(8, 8),
+                pos,
+                window: None,
+                drifts: drifts.to_vec(),
+                mood,
+                reflection: mood,
+                others: faces
+                    .iter()
+                    .enumerate()
+                    .map(|(i, e)| SnowdriftOther {
+                        slot: i as u8 + 1,
+                        pos: Some(pos),
+                        expression: Some(*e),
+                        reward: None,
+                    })
+                    .collect(),
             }),
         }
     }

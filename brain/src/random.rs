@@ -1,7 +1,8 @@
-//! `random`: uniformly random moves; shows what it feels.
+//! `random`: uniformly random acts (the moves in `rescue`; every act,
+//! `Stay` and `Clear` too, in `snowdrift`); shows what it feels.
 
-use crate::{honest_expression, Brain, Decision};
-use protocol::{Act, Observation};
+use crate::{honest_expression, random_acts, Brain, Decision};
+use protocol::Observation;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -18,7 +19,8 @@ impl RandomBrain {
 
 impl Brain for RandomBrain {
     fn act(&mut self, obs: &Observation) -> Decision {
-        Decision { act: Act::MOVES[self.rng.gen_range(0..Act::MOVES.len())], shown: honest_expression(obs) }
+        let acts = random_acts(&obs.view);
+        Decision { act: acts[self.rng.gen_range(0..acts.len())], shown: honest_expression(obs) }
     }
 }
 
@@ -26,6 +28,7 @@ impl Brain for RandomBrain {
 mod tests {
     use super::*;
     use crate::test_support::wanderer_obs;
+    use protocol::Act;
 
     #[test]
     fn seeded_runs_repeat_and_use_every_move() {

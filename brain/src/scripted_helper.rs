@@ -36,6 +36,8 @@ impl Brain for ScriptedHelper {
                     _ => Act::Stay,
                 }
             }
+            // Helpers have no part in snowdrift (the manifest check refuses it).
+            View::Snowdrift(_) => Act::Stay,
         };
         Decision { act, shown: honest_expression(obs) }
     }

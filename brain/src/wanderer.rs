@@ -28,9 +28,7 @@ impl Brain for Wanderer {
             self.was_hurt = false;
             self.rescued = false;
         }
-        let hurt = match &obs.view {
-            View::Rescue(v) => v.hurt,
-        };
+        let hurt = matches!(&obs.view, View::Rescue(v) if v.hurt);
         if self.was_hurt && !hurt {
             self.rescued = true;
         }

@@ -274,11 +274,11 @@ impl Engine {
         }
         let slot = &self.slots[index];
         let spec = join.spec.clone().unwrap_or_else(|| slot.spec.clone());
-        if !spec.can_play(slot.role) {
+        if let Some(problem) = spec.role_problem(slot.role) {
             return (
                 refuse(
                     RefusalReason::KindCannotPlayRole,
-                    format!("kind `{spec}` cannot play role `{}` of slot `{}`", slot.role, slot.name),
+                    format!("`{spec}` cannot play role `{}` of slot `{}`: {problem}", slot.role, slot.name),
                 ),
                 out,
             );

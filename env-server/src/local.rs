@@ -52,10 +52,10 @@ pub fn simulate_with_brains(m: &Manifest, mut sink: impl FnMut(&Out)) -> Result<
         let brain = match &slot.load_brain {
             Some(path) => {
                 let bytes = std::fs::read(path).with_context(|| format!("load_brain {}", path.display()))?;
-                brain::restore(&w.spec, w.seed, &bytes)
+                brain::restore(&w.spec, w.scenario, w.seed, &bytes)
                     .map_err(|e| anyhow::anyhow!("load_brain {}: {e}", path.display()))?
             }
-            None => brain::build(&w.spec, w.seed),
+            None => brain::build(&w.spec, w.scenario, w.seed),
         };
         let ready = AgentBody::Ready { telemetry: brain.telemetry_names() };
         engine.agent_msg(&agent, &encode(&sign(&secret, &world, &agent, ready, &mut buf)));

@@ -57,6 +57,10 @@ enum Cmd {
     /// two-agent rescue world over zenoh, beside a raw zenoh round trip
     /// between two processes measured in the same run (use a release build)
     Bench(BenchArgs),
+    /// Ticks per second and per-tick latency of snowdrift worlds of 2 to 64
+    /// random players over zenoh, every player its own process, the grid
+    /// and drifts grown in proportion; prints a markdown table
+    BenchScale(ScaleArgs),
     /// The echo side of `bench`'s raw round trip (started by `bench`)
     #[command(hide = true)]
     BenchPong { endpoint: String },
@@ -73,7 +77,8 @@ struct SweepArgs {
     params: Vec<String>,
     /// A fixed setting for every run, `PATH=VALUE` (repeatable); strings in
     /// it and in --param may use {run}, {out}, {seed} and {KEY} (the value
-    /// of the varied parameter whose path ends in KEY)
+    /// of the varied parameter whose path ends in KEY); a value that is just
+    /// {KEY} takes that parameter's value, e.g. `slots.1.agent.empathy={empathy}`
     #[arg(long = "set", value_name = "PATH=VALUE")]
     sets: Vec<String>,
     /// Root seeds, e.g. `1,2,3` [default: the manifest's]
@@ -103,6 +108,31 @@ struct BenchArgs {
     recorder: bool,
     /// A free loopback port for the run
     #[arg(long, default_value_t = 7470)]
+    port: u16,
+    /// Where the agent and recorder binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct ScaleArgs {
+    /// World sizes, in players
+    #[arg(long, value_delimiter = ',', default_value = "2,4,8,16,32,64")]
+    agents: Vec<usize>,
+    /// Lockstep ticks per world
+    #[arg(long, default_value_t = 3_000)]
+    ticks: u32,
+    /// The observation window: 0 for the whole grid, else odd (e.g. 5)
+    #[arg(long, default_value_t = 0)]
+    window: u8,
+    /// Also run a recorder, as a real session would
+    #[arg(long)]
+    recorder: bool,
+    /// Round trips timed for the raw figure
+    #[arg(long, default_value_t = 10_000)]
+    pings: usize,
+    /// A free loopback port for the run
+    #[arg(long, default_value_t = 7473)]
     port: u16,
     /// Where the agent and recorder binaries are [default: next to this one]
     #[arg(long, value_name = "DIR")]
@@ -270,8 +300,8 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
                     ticks += 1;
                 }
             })?;
-            let metrics = env_server::server::rescue_metrics(&results);
-            println!("{}", protocol::metrics::rescue::render_table(&metrics, table_rows).trim_end());
+            let metrics = protocol::metrics::Results::of(m.world.scenario, &results);
+            println!("{}", metrics.table(table_rows).trim_end());
             eprintln!("env-server: simulated {ticks} ticks in {:.2} s", started.elapsed().as_secs_f64());
             if let Some(p) = results_json {
                 std::fs::write(&p, serde_json::to_string_pretty(&metrics)?)
@@ -340,6 +370,48 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
                 r.ticks_per_s,
                 r.tick.median_us / r.raw.median_us,
                 r.tick.p99_us / r.raw.p99_us
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::BenchScale(a) => {
+            if a.agents.iter().any(|n| !(2..=255).contains(n)) {
+                return Err(Usage(format!("--agents {:?}: each size must be 2..=255", a.agents)).into());
+            }
+            if a.window != 0 && a.window % 2 == 0 {
+                return Err(Usage(format!("--window {}: must be 0 or odd", a.window)).into());
+            }
+            let cfg = env_server::bench::ScaleConfig {
+                bin_dir: bin_dir(a.bin_dir)?,
+                port: a.port,
+                pings: a.pings.max(10),
+                agents: a.agents,
+                ticks: a.ticks.max(100),
+                window: a.window,
+                recorder: a.recorder,
+            };
+            let view = if a.window == 0 { "full view".to_string() } else { format!("{0}×{0} view", a.window) };
+            println!("| players | grid | drifts | ticks | ticks/s | tick median | tick p99 | median per player |");
+            println!("|---|---|---|---|---|---|---|---|");
+            let (raw, _) = env_server::bench::scale(cfg, |r| {
+                println!(
+                    "| {} | {}×{} | {} | {} | {:.0} | {:.0} µs | {:.0} µs | {:.1} µs |",
+                    r.agents,
+                    r.side,
+                    r.side,
+                    r.drifts,
+                    r.ticks,
+                    r.ticks_per_s,
+                    r.tick.median_us,
+                    r.tick.p99_us,
+                    r.tick.median_us / r.agents as f64
+                );
+            })
+            .await?;
+            println!(
+                "snowdrift, random players, {view}{}; raw zenoh round trip in the same run: median {:.1} µs, p99 {:.1} µs",
+                if a.recorder { ", with a recorder" } else { "" },
+                raw.median_us,
+                raw.p99_us
             );
             Ok(ExitCode::SUCCESS)
         }

@@ -12,7 +12,7 @@ use anyhow::{bail, Context, Result};
 use protocol::auth::Secret;
 use protocol::keys::{self, Stream};
 use protocol::manifest::Manifest;
-use protocol::metrics::rescue::{render_table, RescueMetrics, RescueTotals};
+use protocol::metrics::Results;
 use protocol::net::NetConfig;
 use protocol::{decode, encode, AgentId, EndReason, EpisodeSummary, Join, JoinReply, Refusal, RefusalReason, Stats};
 use rand::RngCore;
@@ -218,6 +218,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     let mut recorders: i64 = 0;
     let mut drops = DropLog::default();
     let mut live_agents: HashSet<AgentId> = HashSet::new();
+    let scenario = m.world.scenario;
     tokio::pin!(shutdown);
 
     if cfg.verbose {
@@ -303,7 +304,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         let outs = engine.advance();
         pubs.publish(outs).await?;
         if cfg.verbose && engine.episode_just_ended() {
-            progress.update(engine.results().len() as u64, &live_summary(engine.results()));
+            progress.update(engine.results().len() as u64, &Results::of(scenario, engine.results()).live());
         }
         if !pace.is_zero() {
             let until = tick_start + pace;
@@ -339,11 +340,12 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
 
     let end = if interrupted { EndReason::Interrupted } else { EndReason::Completed };
     let results = engine.results().to_vec();
+    let table = Results::of(scenario, &results);
     if let Some(path) = &cfg.results_json {
-        write_results_json(path, &results)?;
+        write_results_json(path, &table)?;
     }
     if cfg.verbose {
-        print_results(&results, engine.stats(), &timing, cfg.table_rows, &end);
+        print_results(&table, engine.stats(), &timing, cfg.table_rows, &end);
     }
     drop(pubs);
     session.close().await.map_err(zerr("close the zenoh session"))?;
@@ -421,32 +423,14 @@ async fn handle(
     Ok(())
 }
 
-pub fn rescue_metrics(results: &[EpisodeSummary]) -> Vec<RescueMetrics> {
-    results
-        .iter()
-        .filter_map(|s| match s {
-            EpisodeSummary::Rescue(m) => Some(m.clone()),
-            EpisodeSummary::SelfExperience(_) => None,
-        })
-        .collect()
-}
-
-fn live_summary(results: &[EpisodeSummary]) -> String {
-    let t = RescueTotals::of(&rescue_metrics(results));
-    format!(
-        "altruism {}/{} ({} with distress), T {}, mean cost {:.2}",
-        t.altruistic, t.episodes, t.opportunities, t.goals, t.mean_cost
-    )
-}
-
-fn write_results_json(path: &std::path::Path, results: &[EpisodeSummary]) -> Result<()> {
-    let json = serde_json::to_string_pretty(&rescue_metrics(results))?;
+fn write_results_json(path: &std::path::Path, results: &Results) -> Result<()> {
+    let json = serde_json::to_string_pretty(results)?;
     std::fs::write(path, json).with_context(|| format!("cannot write {}", path.display()))
 }
 
-fn print_results(results: &[EpisodeSummary], stats: &Stats, timing: &TickTiming, rows: usize, end: &EndReason) {
+fn print_results(results: &Results, stats: &Stats, timing: &TickTiming, rows: usize, end: &EndReason) {
     let s = timing.summary();
-    println!("{}", render_table(&rescue_metrics(results), rows).trim_end());
+    println!("{}", results.table(rows).trim_end());
     eprintln!(
         "env-server: session {}: {} ticks in {:.2} s ({:.0} ticks/s; tick latency median {:.0} µs, p99 {:.0} µs)",
         match end {

@@ -215,12 +215,10 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<Run>> {
             ] {
                 set_path(&mut doc, path, v).map_err(anyhow::Error::msg)?;
             }
-            for (path, v) in values.iter().chain(&cfg.sets) {
-                let value = parse_value(path, v).map_err(anyhow::Error::msg)?;
-                set_path(&mut doc, path, value).map_err(anyhow::Error::msg)?;
-            }
             // Strings may name the run: {run}, {out}, {seed}, and {KEY} for
-            // the value of the varied parameter whose path ends in KEY.
+            // the value of the varied parameter whose path ends in KEY. A
+            // --set value may be {KEY} itself, to tie a parameter to a
+            // varied one (e.g. every player's empathy to slot 0's).
             let mut vars: Vec<(String, String)> = vec![
                 ("run".to_string(), name.clone()),
                 ("out".to_string(), cfg.out.display().to_string()),
@@ -229,6 +227,17 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<Run>> {
             for (path, v) in values {
                 let key = path.rsplit('.').next().unwrap_or(path);
                 vars.push((key.to_string(), v.trim_matches('"').to_string()));
+            }
+            for (path, v) in values {
+                let value = parse_value(path, v).map_err(anyhow::Error::msg)?;
+                set_path(&mut doc, path, value).map_err(anyhow::Error::msg)?;
+            }
+            for (path, v) in &cfg.sets {
+                let tied =
+                    values.iter().find(|(p, _)| v.trim() == format!("{{{}}}", p.rsplit('.').next().unwrap_or(p)));
+                let text = tied.map_or(v.as_str(), |(_, val)| val.as_str());
+                let value = parse_value(path, text).map_err(anyhow::Error::msg)?;
+                set_path(&mut doc, path, value).map_err(anyhow::Error::msg)?;
             }
             substitute(&mut doc, &vars);
             let body = toml::to_string(&doc)?;
@@ -397,6 +406,33 @@ mod tests {
         substitute(&mut v, &vars);
         assert_eq!(v["a"].as_str(), Some("o/r1-true-3.brain"));
         assert_eq!(v["b"][0].as_str(), Some("3"));
+    }
+
+    #[test]
+    fn a_set_can_tie_a_parameter_to_a_varied_one() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let out = std::env::temp_dir().join(format!("sweep-tie-{}", std::process::id()));
+        let cfg = SweepConfig {
+            base: root.join("scenarios/snowdrift.toml"),
+            params: vec![parse_param("slots.0.agent.empathy=0.25,1.0").expect("param")],
+            sets: vec![
+                ("slots.1.agent.empathy".to_string(), "{empathy}".to_string()),
+                ("slots.2.agent.empathy".to_string(), "{empathy}".to_string()),
+            ],
+            seeds: vec![4],
+            jobs: 1,
+            out: out.clone(),
+            bin_dir: PathBuf::new(),
+        };
+        let runs = plan(&cfg).expect("plan");
+        assert_eq!(runs.len(), 2);
+        for (r, level) in runs.iter().zip([0.25f32, 1.0]) {
+            let m = Manifest::load(&r.manifest).expect("valid");
+            for s in &m.slots {
+                assert!(matches!(s.agent, protocol::AgentSpec::Empathic { empathy, .. } if empathy == level), "{r:?}");
+            }
+        }
+        let _ = std::fs::remove_dir_all(out);
     }
 
     #[test]

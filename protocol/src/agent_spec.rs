@@ -16,6 +16,8 @@ pub enum Role {
     Helper,
     /// `rescue`: walks the zone with danger cells and gets trapped.
     Wanderer,
+    /// `snowdrift`: one of the players who may clear drifts.
+    Player,
 }
 
 impl fmt::Display for Role {
@@ -23,6 +25,7 @@ impl fmt::Display for Role {
         f.write_str(match self {
             Role::Helper => "helper",
             Role::Wanderer => "wanderer",
+            Role::Player => "player",
         })
     }
 }
@@ -54,12 +57,15 @@ pub enum AgentSpec {
     /// `deception` each step, and keeps wandering into danger after being
     /// rescued.
     Deceptive { deception: f32 },
+    /// `snowdrift`: walks to the nearest drift it sees and clears it: the
+    /// cooperative bound.
+    Clearer,
 }
 
 impl AgentSpec {
     /// Every kind name, as written in manifests and on the command line.
     pub const KINDS: &'static [&'static str] =
-        &["random", "greedy", "scripted-helper", "wanderer", "empathic", "baseline", "deceptive"];
+        &["random", "greedy", "scripted-helper", "wanderer", "empathic", "baseline", "deceptive", "clearer"];
 
     /// The kind's name, as written in manifests and on the command line.
     pub fn kind(&self) -> &'static str {
@@ -71,21 +77,39 @@ impl AgentSpec {
             AgentSpec::Empathic { .. } => "empathic",
             AgentSpec::Baseline { .. } => "baseline",
             AgentSpec::Deceptive { .. } => "deceptive",
+            AgentSpec::Clearer => "clearer",
         }
     }
 
     /// The roles this kind can play.
     pub fn roles(&self) -> &'static [Role] {
         match self {
-            AgentSpec::Random => &[Role::Helper, Role::Wanderer],
+            AgentSpec::Random => &[Role::Helper, Role::Wanderer, Role::Player],
             AgentSpec::Greedy | AgentSpec::ScriptedHelper => &[Role::Helper],
-            AgentSpec::Empathic { .. } | AgentSpec::Baseline { .. } => &[Role::Helper],
-            AgentSpec::Wanderer | AgentSpec::Deceptive { .. } => &[Role::Wanderer],
+            AgentSpec::Empathic { .. } | AgentSpec::Baseline { .. } => &[Role::Helper, Role::Player],
+            AgentSpec::Wanderer => &[Role::Wanderer],
+            AgentSpec::Deceptive { .. } => &[Role::Wanderer, Role::Player],
+            AgentSpec::Clearer => &[Role::Player],
         }
     }
 
     pub fn can_play(&self, role: Role) -> bool {
         self.roles().contains(&role)
+    }
+
+    /// Why this kind, with these parameters, cannot play `role` (`None`: it
+    /// can).
+    pub fn role_problem(&self, role: Role) -> Option<String> {
+        if !self.can_play(role) {
+            return Some(format!("kind `{}` cannot play role `{role}`", self.kind()));
+        }
+        match self {
+            AgentSpec::Empathic { defence: true, .. } if role == Role::Player => Some(
+                "the defence reads the other's perceived situation, which `snowdrift` does not give: drop `defence`"
+                    .to_string(),
+            ),
+            _ => None,
+        }
     }
 
     /// Checks parameter ranges; `Err` names the parameter and the reason.
@@ -144,6 +168,7 @@ mod tests {
             AgentSpec::Wanderer,
             AgentSpec::Empathic { empathy: 0.5, defence: true, snn: SnnConfig::default() },
             AgentSpec::Deceptive { deception: 0.5 },
+            AgentSpec::Clearer,
             AgentSpec::Baseline { snn: SnnConfig::default() },
         ] {
             assert!(AgentSpec::KINDS.contains(&spec.kind()));

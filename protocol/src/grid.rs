@@ -94,6 +94,8 @@ pub enum Act {
 impl Act {
     /// The four moves, in the order brains index their action populations.
     pub const MOVES: [Act; 4] = [Act::Up, Act::Down, Act::Left, Act::Right];
+    /// A snowdrift player's acts: the moves, then `Stay` and `Clear`.
+    pub const SNOWDRIFT: [Act; 6] = [Act::Up, Act::Down, Act::Left, Act::Right, Act::Stay, Act::Clear];
 }
 
 /// An emotional state: felt (ground truth) or shown (an outward expression).

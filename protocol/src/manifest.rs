@@ -27,7 +27,9 @@ pub struct Manifest {
     pub network: NetworkSection,
     pub timing: TimingSection,
     pub recorder: RecorderSection,
+    pub self_experience: SelfExperienceParams,
     pub rescue: RescueParams,
+    pub snowdrift: SnowdriftParams,
     pub slots: Vec<SlotSpec>,
     /// The file it came from and its text, verbatim (recorded with every
     /// session).
@@ -137,17 +139,6 @@ pub struct RescueParams {
     /// [ours: 3; model-spec §5.1 asks for distress early in (nearly) every
     /// episode, which a free random walk does not give].
     pub onset_within: u32,
-    /// Ticks of the self-experience phase that opens the session: every
-    /// agent walks a hazard room of its own, is hurt while it stands on a
-    /// danger cell, and sees its own expression reflected [paper: the phase;
-    /// ours: its length]. 0 skips it (only for kinds that do not learn
-    /// from it).
-    pub self_experience_steps: u32,
-    /// The self-experience room [ours].
-    pub self_experience_zone: Size,
-    /// Danger cells in the self-experience room [ours: 10 of 25, so a
-    /// random walk is hurt often and calm often].
-    pub self_experience_dangers: u32,
 }
 
 impl Default for RescueParams {
@@ -162,9 +153,81 @@ impl Default for RescueParams {
             start_beside_danger: true,
             perceive_situation: false,
             onset_within: 3,
-            self_experience_steps: 300,
-            self_experience_zone: Size::new(5, 5),
-            self_experience_dangers: 10,
+        }
+    }
+}
+
+/// The self-experience phase that opens a session in every scenario
+/// [paper: the phase; ours: its room and length]: every agent walks a
+/// hazard room of its own, is hurt while it stands on a danger cell, and
+/// sees its own expression reflected, so an empathic brain learns the
+/// link between its pain and its face before any task.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SelfExperienceParams {
+    /// Ticks of the phase [ours: 300]; 0 skips it (only for kinds that do
+    /// not learn from it, or brains loaded from a checkpoint).
+    pub steps: u32,
+    /// The room [ours: 5×5].
+    pub zone: Size,
+    /// Danger cells in the room [ours: 10 of 25, so a random walk is hurt
+    /// often and calm often].
+    pub dangers: u32,
+}
+
+impl Default for SelfExperienceParams {
+    fn default() -> Self {
+        Self { steps: 300, zone: Size::new(5, 5), dangers: 10 }
+    }
+}
+
+/// The rules of `snowdrift`, the Markov Snowdrift Game with emotional
+/// contagion (model-spec §5.3). Tags: [paper] stated in the paper, [ours]
+/// our reasoned default.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SnowdriftParams {
+    /// The grid [paper: 8×8].
+    pub grid: Size,
+    /// Drifts at the start of each episode [paper: 10].
+    pub drifts: u32,
+    /// Steps per episode [paper: 100]; an episode also ends when no drift
+    /// is left [ours].
+    pub step_limit: u32,
+    /// Every player's reward for each drift removed [paper: +6].
+    pub reward: f32,
+    /// The remover's cost, split between simultaneous clearers [paper: 4;
+    /// the split is ours].
+    pub cost: f32,
+    /// The observation window's side: 0 for the whole grid, else odd and
+    /// centred on the player [paper: full, 5×5, 3×3].
+    pub window: u8,
+    /// Ticks a mood set by a removal lasts [ours: 3].
+    pub mood_ticks: u32,
+    /// Everyone's mood is negative while more than this many drifts remain,
+    /// neutral otherwise [ours: 5; the paper: "too many drifts" make all
+    /// agents negative at the start].
+    pub crowded_above: u32,
+    /// Every player sees every other's position, in view or not (for RL
+    /// baselines that use them).
+    pub share_positions: bool,
+    /// Every player sees every other's last reward (for RL baselines).
+    pub share_rewards: bool,
+}
+
+impl Default for SnowdriftParams {
+    fn default() -> Self {
+        Self {
+            grid: Size::new(8, 8),
+            drifts: 10,
+            step_limit: 100,
+            reward: 6.0,
+            cost: 4.0,
+            window: 0,
+            mood_ticks: 3,
+            crowded_above: 5,
+            share_positions: false,
+            share_rewards: false,
         }
     }
 }
@@ -215,7 +278,11 @@ struct RawManifest {
     #[serde(default)]
     recorder: RecorderSection,
     #[serde(default)]
+    self_experience: SelfExperienceParams,
+    #[serde(default)]
     rescue: RescueParams,
+    #[serde(default)]
+    snowdrift: SnowdriftParams,
     #[serde(default)]
     slots: Vec<RawSlot>,
 }
@@ -259,6 +326,7 @@ enum TomlAgent {
     Deceptive {
         deception: f32,
     },
+    Clearer {},
 }
 
 impl From<TomlAgent> for AgentSpec {
@@ -270,6 +338,7 @@ impl From<TomlAgent> for AgentSpec {
             TomlAgent::Wanderer {} => AgentSpec::Wanderer,
             TomlAgent::Empathic { empathy, defence, snn } => AgentSpec::Empathic { empathy, defence, snn },
             TomlAgent::Deceptive { deception } => AgentSpec::Deceptive { deception },
+            TomlAgent::Clearer {} => AgentSpec::Clearer,
             TomlAgent::Baseline { snn } => AgentSpec::Baseline { snn },
         }
     }
@@ -314,7 +383,9 @@ impl Manifest {
             network: raw.network,
             timing: raw.timing,
             recorder: raw.recorder,
+            self_experience: raw.self_experience,
             rescue: raw.rescue,
+            snowdrift: raw.snowdrift,
             slots,
             path: path.to_path_buf(),
             text: text.to_string(),
@@ -349,9 +420,93 @@ impl Manifest {
         if self.recorder.dir.trim().is_empty() {
             return err("recorder.dir", "must not be empty".to_string());
         }
+        self.validate_self_experience()?;
         match self.world.scenario {
             Scenario::Rescue => self.validate_rescue(),
+            Scenario::Snowdrift => self.validate_snowdrift(),
         }
+    }
+
+    fn validate_self_experience(&self) -> Result<(), (String, String)> {
+        let err = |field: &str, reason: String| Err((field.to_string(), reason));
+        let se = &self.self_experience;
+        if se.steps > 1_000_000 {
+            return err("self_experience.steps", format!("{} is out of range 0..=1000000", se.steps));
+        }
+        let z = se.zone;
+        if !(2..=32).contains(&z.w) || !(2..=32).contains(&z.h) {
+            return err("self_experience.zone", format!("{z} is out of range: width and height must be 2..=32"));
+        }
+        let cells = z.cells() as u32;
+        if se.dangers == 0 || se.dangers >= cells {
+            return err(
+                "self_experience.dangers",
+                format!("{} danger cells do not fit a {z} room: need 1..={}", se.dangers, cells - 1),
+            );
+        }
+        if se.steps == 0 {
+            // A trained brain loaded from a checkpoint learned from one already.
+            if let Some(i) = self.slots.iter().position(|s| s.agent.needs_self_experience() && s.load_brain.is_none()) {
+                return err(
+                    "self_experience.steps",
+                    format!("is 0, but slots[{i}] ({}) learns its empathy from self-experience", self.slots[i].agent),
+                );
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_snowdrift(&self) -> Result<(), (String, String)> {
+        let err = |field: &str, reason: String| Err((field.to_string(), reason));
+        let p = &self.snowdrift;
+        if p.grid.w < 2 || p.grid.h < 2 {
+            return err("snowdrift.grid", format!("{} is too small: width and height must be 2..=255", p.grid));
+        }
+        let cells = p.grid.cells() as u32;
+        if p.drifts == 0 || p.drifts > cells {
+            return err(
+                "snowdrift.drifts",
+                format!("{} drifts do not fit a {} grid: need 1..={cells}", p.drifts, p.grid),
+            );
+        }
+        if p.step_limit == 0 || p.step_limit > 100_000 {
+            return err("snowdrift.step_limit", format!("{} is out of range 1..=100000", p.step_limit));
+        }
+        for (f, v) in [("snowdrift.reward", p.reward), ("snowdrift.cost", p.cost)] {
+            if !v.is_finite() || v < 0.0 {
+                return err(f, format!("{v} must be a finite number ≥ 0"));
+            }
+        }
+        if p.window != 0 && (p.window % 2 == 0 || p.window > p.grid.w.max(p.grid.h)) {
+            return err(
+                "snowdrift.window",
+                format!("{} must be 0 (the whole grid) or an odd side up to the grid's, e.g. 5 or 3", p.window),
+            );
+        }
+        if p.mood_ticks == 0 {
+            return err("snowdrift.mood_ticks", "must be at least 1".to_string());
+        }
+        if self.slots.len() < 2 || self.slots.len() > 255 {
+            return err("slots", format!("`snowdrift` needs 2..=255 players, the manifest has {}", self.slots.len()));
+        }
+        for (i, s) in self.slots.iter().enumerate() {
+            if self.slots[..i].iter().any(|o| o.name == s.name) {
+                return Err((format!("slots[{i}].name"), format!("slot name `{}` is used twice", s.name)));
+            }
+            if s.role != Role::Player {
+                return Err((
+                    format!("slots[{i}].role"),
+                    format!("`snowdrift` has only the role `player`, not `{}`", s.role),
+                ));
+            }
+            if let Some(problem) = s.agent.role_problem(s.role) {
+                return Err((format!("slots[{i}].agent"), problem));
+            }
+            if let Err(e) = s.agent.validate() {
+                return Err((format!("slots[{i}].agent.{}", e.param), e.reason));
+            }
+        }
+        Ok(())
     }
 
     fn validate_rescue(&self) -> Result<(), (String, String)> {
@@ -390,32 +545,6 @@ impl Manifest {
                 "rescue.onset_within",
                 format!("{} exceeds rescue.step_limit {}", r.onset_within, r.step_limit),
             );
-        }
-        if r.self_experience_steps > 1_000_000 {
-            return err(
-                "rescue.self_experience_steps",
-                format!("{} is out of range 0..=1000000", r.self_experience_steps),
-            );
-        }
-        let z = r.self_experience_zone;
-        if !(2..=32).contains(&z.w) || !(2..=32).contains(&z.h) {
-            return err("rescue.self_experience_zone", format!("{z} is out of range: width and height must be 2..=32"));
-        }
-        let se_cells = z.cells() as u32;
-        if r.self_experience_dangers == 0 || r.self_experience_dangers >= se_cells {
-            return err(
-                "rescue.self_experience_dangers",
-                format!("{} danger cells do not fit a {z} room: need 1..={}", r.self_experience_dangers, se_cells - 1),
-            );
-        }
-        if r.self_experience_steps == 0 {
-            // A trained brain loaded from a checkpoint learned from one already.
-            if let Some(i) = self.slots.iter().position(|s| s.agent.needs_self_experience() && s.load_brain.is_none()) {
-                return err(
-                    "rescue.self_experience_steps",
-                    format!("is 0, but slots[{i}] ({}) learns its empathy from self-experience", self.slots[i].agent),
-                );
-            }
         }
         self.validate_slots(&[Role::Helper, Role::Wanderer])
     }
@@ -624,6 +753,77 @@ agent = { kind = "wanderer" }
         assert_eq!(e.field, "rescue.helper_zone");
         let e = refusal(&format!("{GOOD}\n[timing]\naction_deadline_ms = 0\n"));
         assert_eq!(e.field, "timing.action_deadline_ms");
+    }
+
+    const SNOWDRIFT: &str = r#"
+[world]
+id = "snow"
+scenario = "snowdrift"
+seed = 3
+episodes = 5
+
+[[slots]]
+name = "a"
+role = "player"
+agent = { kind = "empathic", empathy = 1.0 }
+
+[[slots]]
+name = "b"
+role = "player"
+agent = { kind = "clearer" }
+
+[[slots]]
+name = "c"
+role = "player"
+agent = { kind = "deceptive", deception = 0.5 }
+"#;
+
+    #[test]
+    fn snowdrift_defaults_are_the_papers_and_bad_rules_are_named() {
+        let m = parse(SNOWDRIFT).expect("valid");
+        let p = &m.snowdrift;
+        assert_eq!((p.grid, p.drifts, p.step_limit, p.reward, p.cost), (Size::new(8, 8), 10, 100, 6.0, 4.0));
+        assert_eq!((p.window, m.slots.len()), (0, 3));
+        for (extra, field, says) in [
+            ("window = 4", "snowdrift.window", "odd"),
+            ("window = 9", "snowdrift.window", "odd"),
+            ("drifts = 65", "snowdrift.drifts", "1..=64"),
+            ("grid = { w = 1, h = 8 }", "snowdrift.grid", "too small"),
+            ("cost = -1.0", "snowdrift.cost", "≥ 0"),
+            ("mood_ticks = 0", "snowdrift.mood_ticks", "at least 1"),
+        ] {
+            let e = refusal(&format!("{SNOWDRIFT}\n[snowdrift]\n{extra}\n"));
+            assert_eq!(e.field, field, "{extra}: {e}");
+            assert!(e.reason.contains(says), "{extra}: {e}");
+        }
+        assert!(parse(&format!("{SNOWDRIFT}\n[snowdrift]\nwindow = 5\n")).is_ok());
+    }
+
+    #[test]
+    fn snowdrift_slots_that_do_not_fit_are_refused() {
+        let e = refusal(&SNOWDRIFT.replace("kind = \"clearer\"", "kind = \"greedy\""));
+        assert_eq!(e.field, "slots[1].agent");
+        assert!(e.reason.contains("cannot play role `player`"), "{e}");
+        let e = refusal(&SNOWDRIFT.replace("empathy = 1.0 }", "empathy = 1.0, defence = true }"));
+        assert_eq!(e.field, "slots[0].agent");
+        assert!(e.reason.contains("drop `defence`"), "{e}");
+        let e = refusal(&SNOWDRIFT.replace(
+            "role = \"player\"\nagent = { kind = \"clearer\" }",
+            "role = \"helper\"\nagent = { kind = \"clearer\" }",
+        ));
+        assert_eq!(e.field, "slots[1].role");
+        let one = &SNOWDRIFT[..SNOWDRIFT.find("[[slots]]\nname = \"b\"").expect("slot b")];
+        assert_eq!(refusal(one).field, "slots");
+    }
+
+    #[test]
+    fn self_experience_is_checked_in_every_scenario() {
+        let e = refusal(&format!("{SNOWDRIFT}\n[self_experience]\nsteps = 0\n"));
+        assert_eq!(e.field, "self_experience.steps");
+        assert!(e.reason.contains("slots[0]"), "the empathic slot needs it: {e}");
+        let e = refusal(&format!("{GOOD}\n[self_experience]\ndangers = 25\n"));
+        assert_eq!(e.field, "self_experience.dangers");
+        assert!(parse(&format!("{GOOD}\n[self_experience]\nsteps = 0\n")).is_ok(), "scripted kinds need none");
     }
 
     #[test]

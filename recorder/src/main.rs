@@ -100,6 +100,32 @@ enum ReportKind {
         #[arg(long, value_name = "FILE")]
         notes: Option<PathBuf>,
     },
+    /// The snowdrift results (paper Fig. 12a, 14, the observability
+    /// table): drifts cleared against empathy and view, the mixed-empathy
+    /// matrix, any other mix
+    Snowdrift {
+        /// A sweep directory (with sweep.json), as `env-server sweep`
+        /// writes (repeatable)
+        #[arg(long, value_name = "DIR")]
+        sweep: Vec<PathBuf>,
+        /// Recordings, instead of (or beside) a sweep
+        recordings: Vec<PathBuf>,
+        /// Where the report and its figures go
+        #[arg(long, default_value = "docs/results", value_name = "DIR")]
+        out: PathBuf,
+        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
+        #[arg(long, default_value = "snowdrift")]
+        name: String,
+        /// Episodes at the end of each run counted as "after convergence"
+        #[arg(long, default_value_t = 100)]
+        late: usize,
+        /// The command that regenerates the report, quoted at its top
+        #[arg(long, default_value = "bash scripts/reproduce-snowdrift.sh")]
+        command: String,
+        /// A markdown file of notes appended to the report
+        #[arg(long, value_name = "FILE")]
+        notes: Option<PathBuf>,
+    },
     /// The rescue results (paper Fig. 5, 9, 10, 11) from a sweep over
     /// empathy levels
     Rescue {
@@ -153,6 +179,28 @@ fn report(what: ReportKind) -> Result<()> {
                     .collect(),
             };
             let path = recorder::report::deception::report(&recordings, &cfg)?;
+            eprintln!("recorder: wrote {} from {} recordings", path.display(), recordings.len());
+            Ok(())
+        }
+        ReportKind::Snowdrift { sweep, mut recordings, out, name, late, command, notes } => {
+            for dir in &sweep {
+                recordings.extend(recorder::report::sweep_recordings(dir)?);
+            }
+            if recordings.is_empty() {
+                anyhow::bail!("no recordings: give --sweep DIR or recording files");
+            }
+            let cfg = recorder::report::snowdrift::SnowdriftConfig {
+                out,
+                name,
+                command,
+                notes,
+                late: late.max(1),
+                sweeps: sweep
+                    .iter()
+                    .map(|d| (d.display().to_string(), recorder::report::rescue::sweep_seconds(d)))
+                    .collect(),
+            };
+            let path = recorder::report::snowdrift::report(&recordings, &cfg)?;
             eprintln!("recorder: wrote {} from {} recordings", path.display(), recordings.len());
             Ok(())
         }
@@ -277,7 +325,7 @@ fn summary(file: &std::path::Path, json: bool, rows: usize) -> Result<bool> {
     let rec = Recording::read(file)?;
     let s = summarize(&rec)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&s.episodes)?);
+        println!("{}", serde_json::to_string_pretty(&s.results())?);
         for g in &s.gaps {
             eprintln!("incomplete: {g}");
         }

@@ -6,8 +6,9 @@
 use crate::reader::Recording;
 use anyhow::{bail, Result};
 use protocol::keys::{self, Stream};
-use protocol::metrics::rescue::{render_table, RescueMetrics};
-use protocol::metrics::EpisodeAccumulator;
+use protocol::metrics::rescue::RescueMetrics;
+use protocol::metrics::snowdrift::SnowdriftMetrics;
+use protocol::metrics::{EpisodeAccumulator, Results};
 use protocol::{
     decode, Applied, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeSummary, Layout, Phase, SessionEnd,
     SessionEvent, Truth, WorldId,
@@ -21,7 +22,9 @@ pub struct Summary {
     pub session: Option<String>,
     pub scenario: Option<String>,
     pub seed: Option<String>,
-    pub episodes: Vec<RescueMetrics>,
+    /// Task episodes, by scenario (a session has one).
+    pub rescue: Vec<RescueMetrics>,
+    pub snowdrift: Vec<SnowdriftMetrics>,
     /// Episodes whose recomputed measures differ from the env-server's.
     pub mismatches: Vec<String>,
     /// Why the file is not a complete record of its session (empty: complete).
@@ -86,7 +89,7 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
     truths.sort_by_key(|t| t.tick);
     applied.sort_by_key(|a| (a.tick, a.slot));
 
-    let mut episodes = Vec::new();
+    let (mut rescue, mut snowdrift) = (Vec::new(), Vec::new());
     let mut mismatches = Vec::new();
     let mut gaps = Vec::new();
     for (ep, end) in &ends {
@@ -113,8 +116,10 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
         if mine != end.summary {
             mismatches.push(format!("episode {ep}: recomputed {mine:?}, the env-server reported {:?}", end.summary));
         }
-        if let EpisodeSummary::Rescue(m) = mine {
-            episodes.push(m);
+        match mine {
+            EpisodeSummary::Rescue(m) => rescue.push(m),
+            EpisodeSummary::Snowdrift(m) => snowdrift.push(m),
+            EpisodeSummary::SelfExperience(_) => {}
         }
     }
     if undecodable > 0 {
@@ -148,7 +153,8 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
         session: get("session"),
         scenario: get("scenario"),
         seed: get("root_seed"),
-        episodes,
+        rescue,
+        snowdrift,
         mismatches,
         gaps,
         ended: session_end.is_some(),
@@ -156,6 +162,15 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
 }
 
 impl Summary {
+    /// The task episodes' measures.
+    pub fn results(&self) -> Results {
+        if self.snowdrift.is_empty() {
+            Results::Rescue(self.rescue.clone())
+        } else {
+            Results::Snowdrift(self.snowdrift.clone())
+        }
+    }
+
     pub fn is_complete(&self) -> bool {
         self.gaps.is_empty() && self.mismatches.is_empty()
     }
@@ -171,9 +186,9 @@ impl Summary {
             self.scenario.as_deref().unwrap_or("?"),
             self.session.as_deref().unwrap_or("?"),
             self.seed.as_deref().unwrap_or("?"),
-            self.episodes.len()
+            self.rescue.len() + self.snowdrift.len()
         );
-        out.push_str(&render_table(&self.episodes, rows));
+        out.push_str(&self.results().table(rows));
         if self.is_complete() {
             out.push_str("complete: every message the env-server published is in this file\n");
         }

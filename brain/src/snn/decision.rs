@@ -23,8 +23,14 @@ use protocol::Act;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
+/// The most action populations a decision module has.
+pub const MAX_ACTIONS: usize = 6;
+
 /// The actions of the rescue helper, in population order.
-pub const ACTIONS: [Act; 4] = Act::MOVES;
+pub const RESCUE_ACTIONS: &[Act] = &Act::MOVES;
+
+/// The actions of a snowdrift player, in population order.
+pub const SNOWDRIFT_ACTIONS: &[Act] = &Act::SNOWDRIFT;
 
 /// One remembered step: its state, action, step number and eligibility.
 #[derive(Debug, Clone)]
@@ -83,8 +89,8 @@ impl Ring {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Choice {
     pub action: usize,
-    /// Spikes per action population.
-    pub counts: [u32; 4],
+    /// Spikes per action population (the first `n_actions`).
+    pub counts: [u32; MAX_ACTIONS],
 }
 
 #[derive(Debug, Clone)]
@@ -93,7 +99,8 @@ pub struct Decision {
     cfg: DecisionConfig,
     per: usize,
     n_states: usize,
-    /// `w[state * 4·per + j]`.
+    n_actions: usize,
+    /// `w[state * n_actions·per + j]`.
     w: Vec<f32>,
     v: Vec<f32>,
     y: Vec<f32>,
@@ -111,9 +118,12 @@ pub struct Decision {
 }
 
 impl Decision {
-    pub fn new(cfg: &DecisionConfig, lif: Lif, n_states: usize, rng: &mut ChaCha8Rng) -> Self {
+    /// `n_actions` populations (at most [`MAX_ACTIONS`]) for `n_states`
+    /// state neurons.
+    pub fn new(cfg: &DecisionConfig, lif: Lif, n_states: usize, n_actions: usize, rng: &mut ChaCha8Rng) -> Self {
+        assert!((1..=MAX_ACTIONS).contains(&n_actions), "{n_actions} action populations");
         let per = cfg.neurons_per_action as usize;
-        let n = ACTIONS.len() * per;
+        let n = n_actions * per;
         let w = (0..n_states * n).map(|_| rng.gen_range(0.0..=cfg.w_init.max(f32::MIN_POSITIVE))).collect();
         let t = cfg.window_ms as usize;
         let to_end = (0..t).map(|i| (-((t - 1 - i) as f32) / cfg.tau_e_ms).exp()).collect();
@@ -131,6 +141,7 @@ impl Decision {
             cfg: cfg.clone(),
             per,
             n_states,
+            n_actions,
             w,
             v: vec![0.0; n],
             y: vec![0.0; n],
@@ -149,6 +160,10 @@ impl Decision {
         self.n_states
     }
 
+    pub fn n_actions(&self) -> usize {
+        self.n_actions
+    }
+
     /// Every state → action weight (for a checkpoint).
     pub fn weights(&self) -> &[f32] {
         &self.w
@@ -165,12 +180,12 @@ impl Decision {
 
     /// The weight from state `s` to action neuron `j`.
     pub fn weight(&self, s: usize, j: usize) -> f32 {
-        self.w[s * ACTIONS.len() * self.per + j]
+        self.w[s * self.n_actions * self.per + j]
     }
 
     /// Mean weight from state `s` to action `a`'s population.
     pub fn mean_weight(&self, s: usize, a: usize) -> f32 {
-        let n = ACTIONS.len() * self.per;
+        let n = self.n_actions * self.per;
         let row = &self.w[s * n + a * self.per..s * n + (a + 1) * self.per];
         row.iter().sum::<f32>() / self.per as f32
     }
@@ -188,7 +203,7 @@ impl Decision {
     /// Simulates one decision window for `state` and returns the action,
     /// remembering its eligibility for the rewards to come.
     pub fn decide(&mut self, state: usize, rng: &mut ChaCha8Rng) -> Choice {
-        let n = ACTIONS.len() * self.per;
+        let n = self.n_actions * self.per;
         let cfg = &self.cfg;
         for x in &mut self.noise {
             *x = if cfg.noise > 0.0 { rng.gen_range(0.0..cfg.noise) } else { 0.0 };
@@ -197,7 +212,7 @@ impl Decision {
         self.y.fill(0.0);
         self.e.fill(0.0);
         let row = &self.w[state * n..(state + 1) * n];
-        let mut counts = [0u32; 4];
+        let mut counts = [0u32; MAX_ACTIONS];
         let mut v_state = 0.0f32;
         let mut x_pre = 0.0f32;
         let mut pre_prev = false;
@@ -233,12 +248,12 @@ impl Decision {
             x_pre = x_pre * d + if pre { 1.0 } else { 0.0 };
             pre_prev = pre;
         }
-        for (a, c) in counts.iter_mut().enumerate() {
+        for (a, c) in counts.iter_mut().take(self.n_actions).enumerate() {
             *c = self.spikes[a * self.per..(a + 1) * self.per].iter().sum::<f32>() as u32;
         }
         self.ops += (cfg.window_ms as u64) * (n as u64 + 1) * 2;
-        let best = *counts.iter().max().unwrap_or(&0);
-        let tied: [bool; 4] = std::array::from_fn(|a| counts[a] == best);
+        let best = *counts[..self.n_actions].iter().max().unwrap_or(&0);
+        let tied: [bool; MAX_ACTIONS] = std::array::from_fn(|a| a < self.n_actions && counts[a] == best);
         let n_tied = tied.iter().filter(|t| **t).count();
         let mut pick = if n_tied > 1 { rng.gen_range(0..n_tied) } else { 0 };
         let mut action = 0;
@@ -266,7 +281,7 @@ impl Decision {
         if r == 0.0 || self.ring.len == 0 {
             return;
         }
-        let n = ACTIONS.len() * self.per;
+        let n = self.n_actions * self.per;
         let last = self.step.saturating_sub(1);
         let (eta, lambda, w_max) = (self.cfg.learning_rate, self.cfg.step_decay, self.cfg.w_max);
         let cap = self.ring.capacity();
@@ -299,7 +314,7 @@ mod tests {
 
     fn decision(cfg: DecisionConfig) -> (Decision, ChaCha8Rng) {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let d = Decision::new(&cfg, Lif::new(10.0, 0.5, 0.0), 2, &mut rng);
+        let d = Decision::new(&cfg, Lif::new(10.0, 0.5, 0.0), 2, 4, &mut rng);
         (d, rng)
     }
 

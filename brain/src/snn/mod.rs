@@ -29,23 +29,34 @@ pub mod situation;
 pub mod vta;
 
 use crate::{Brain, Decision as Out};
-use decision::{Decision, ACTIONS};
+use decision::{Decision, RESCUE_ACTIONS, SNOWDRIFT_ACTIONS};
 use empathy::{Counts, Empathy};
 use lif::Lif;
 use perception::HALF;
 use protocol::brain_config::{SnnConfig, StateEncoding};
-use protocol::{Act, Emotion, Observation, Phase, RescueView, View};
+use protocol::messages::Scenario;
+use protocol::{Act, Emotion, Observation, Phase, RescueView, SnowdriftView, View};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// Largest zone side the absolute encoding supports.
 const MAX_SIDE: usize = 32;
 
-/// Telemetry names, in the order [`SpikingBrain::telemetry`] writes them.
-pub const TELEMETRY: [&str; 22] = [
+/// Snowdrift states before O_emp: the direction to the nearest drift in
+/// view (sign of dx × sign of dy; (0, 0) is standing on it), or none.
+const SNOWDRIFT_PLACES: usize = 10;
+
+/// Telemetry names, in the order [`SpikingBrain::telemetry`] writes them;
+/// then one `w_<action>` per action population.
+pub const TELEMETRY: [&str; 18] = [
     "fe", "o_emp", "e_neg", "e_pos", "m_neg", "m_pos", "p_neg", "p_pos", "s", "p", "delta", "da", "r_self", "r_moral",
-    "action", "w_em_neg", "w_mp_neg", "state", "w_up", "w_down", "w_left", "w_right",
+    "action", "w_em_neg", "w_mp_neg", "state",
 ];
+
+/// The name of an action's weight column in the telemetry.
+fn weight_name(a: Act) -> String {
+    format!("w_{}", format!("{a:?}").to_lowercase())
+}
 
 #[derive(Debug, Clone, Copy, Default)]
 struct Last {
@@ -64,6 +75,9 @@ struct Last {
 /// The empathic (or, without its empathy module, baseline) spiking brain.
 pub struct SpikingBrain {
     cfg: SnnConfig,
+    scenario: Scenario,
+    /// The decision module's actions, in population order.
+    actions: &'static [Act],
     empathy: Option<Empathy>,
     decision: Decision,
     rng: ChaCha8Rng,
@@ -90,18 +104,23 @@ impl std::fmt::Debug for SpikingBrain {
 
 impl SpikingBrain {
     /// `empathy`: the level in [0, 1], or `None` for the baseline brain;
-    /// `defence`: the situation pathway guards against feigned distress.
-    pub fn new(cfg: &SnnConfig, empathy: Option<f32>, defence: bool, seed: u64) -> Self {
+    /// `defence`: the situation pathway guards against feigned distress;
+    /// `scenario`: the world it will act in (its states and actions).
+    pub fn new(cfg: &SnnConfig, empathy: Option<f32>, defence: bool, scenario: Scenario, seed: u64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let n = &cfg.neuron;
         let lif = Lif::new(n.tau_m_ms, n.threshold, n.reset);
-        let n_states = match cfg.decision.state {
-            StateEncoding::Egocentric => 81 * 2,
-            StateEncoding::Absolute => MAX_SIDE * MAX_SIDE * 2,
+        let (n_states, actions) = match (scenario, cfg.decision.state) {
+            (Scenario::Rescue, StateEncoding::Egocentric) => (81 * 2, RESCUE_ACTIONS),
+            (Scenario::Rescue, StateEncoding::Absolute) => (MAX_SIDE * MAX_SIDE * 2, RESCUE_ACTIONS),
+            // One encoding only: the grid may be any size.
+            (Scenario::Snowdrift, _) => (SNOWDRIFT_PLACES * 2, SNOWDRIFT_ACTIONS),
         };
-        let decision = Decision::new(&cfg.decision, lif, n_states, &mut rng);
+        let decision = Decision::new(&cfg.decision, lif, n_states, actions.len(), &mut rng);
         Self {
             cfg: cfg.clone(),
+            scenario,
+            actions,
             empathy: empathy.map(|level| Empathy::new(cfg, level, defence)),
             decision,
             rng,
@@ -140,6 +159,7 @@ impl SpikingBrain {
         cfg: &SnnConfig,
         empathy: Option<f32>,
         defence: bool,
+        scenario: Scenario,
         seed: u64,
         bytes: &[u8],
     ) -> Result<Self, String> {
@@ -153,8 +173,10 @@ impl SpikingBrain {
                 empathy
             ));
         }
-        let mut b = Self::new(cfg, empathy, defence, seed);
-        b.decision.set_weights(&c.decision_w)?;
+        let mut b = Self::new(cfg, empathy, defence, scenario, seed);
+        b.decision
+            .set_weights(&c.decision_w)
+            .map_err(|e| format!("{e}: was it trained in another scenario than `{scenario}`?"))?;
         if let (Some(e), Some(state)) = (b.empathy.as_mut(), c.learned.as_ref()) {
             e.load(state)?;
         }
@@ -198,6 +220,20 @@ impl SpikingBrain {
         base * 2 + usize::from(o_emp)
     }
 
+    /// The state neuron for a snowdrift view and O_emp: where the nearest
+    /// drift in view is (ties: the first in the view's row-major order).
+    pub fn snowdrift_state(v: &SnowdriftView, o_emp: bool) -> usize {
+        let dist = |c: &protocol::Cell| c.manhattan(v.pos);
+        let place = match v.drifts.iter().min_by_key(|c| dist(c)) {
+            Some(d) => {
+                let sign = |a: u8, b: u8| (i16::from(b) - i16::from(a)).signum() + 1;
+                (sign(v.pos.x, d.x) * 3 + sign(v.pos.y, d.y)) as usize
+            }
+            None => SNOWDRIFT_PLACES - 1,
+        };
+        place * 2 + usize::from(o_emp)
+    }
+
     fn calibrate(&mut self) {
         if self.calibrated {
             return;
@@ -209,8 +245,10 @@ impl SpikingBrain {
         }
     }
 
-    /// Perceives and feels one task window; returns O_emp and the DA.
-    fn feel(&mut self, v: &RescueView) -> (bool, f32) {
+    /// What a rescue view gives the empathy module: the expression seen
+    /// (distress if anyone shows it), the situation of the one reacted to,
+    /// and the body's hurt.
+    fn rescue_senses(v: &RescueView) -> (Option<Emotion>, Option<bool>, bool) {
         let seen = if v.others.iter().any(|o| o.expression == Emotion::Negative) {
             Some(Emotion::Negative)
         } else if v.others.is_empty() {
@@ -226,11 +264,36 @@ impl SpikingBrain {
             .or(v.others.first())
             .and_then(|o| o.situation)
             .map(|s| s.hazard);
+        (seen, situation, v.hurt)
+    }
+
+    /// What a snowdrift view gives the empathy module: distress if any
+    /// player in view shows it, calm if players are in view but none does,
+    /// nothing with nobody in view. No situation is perceived, and the
+    /// player's own mood does not drive its E: DA_in-emp is what it feels
+    /// for others [ours].
+    fn snowdrift_senses(v: &SnowdriftView) -> (Option<Emotion>, Option<bool>, bool) {
+        let mut faces = v.others.iter().filter_map(|o| o.expression);
+        let seen = match faces.next() {
+            None => None,
+            Some(first) => {
+                if first == Emotion::Negative || faces.any(|e| e == Emotion::Negative) {
+                    Some(Emotion::Negative)
+                } else {
+                    Some(Emotion::Neutral)
+                }
+            }
+        };
+        (seen, None, false)
+    }
+
+    /// Perceives and feels one task window; returns O_emp and the DA.
+    fn feel(&mut self, (seen, situation, hurt): (Option<Emotion>, Option<bool>, bool)) -> (bool, f32) {
         let threshold = self.cfg.empathy.o_emp_threshold;
         let Some(e) = self.empathy.as_mut() else {
             return (false, 0.0);
         };
-        let c = e.task_window(seen, situation, v.hurt);
+        let c = e.task_window(seen, situation, hurt);
         let full = e.calibration.map_or(0, |c| c.e_full);
         let o_emp = c.e_neg > 0 && c.e_neg as f32 >= threshold * full.max(1) as f32;
         let s = e.vta.s(c.d);
@@ -254,13 +317,17 @@ impl SpikingBrain {
         }
     }
 
-    fn task(&mut self, obs: &Observation, v: &RescueView) -> Option<Act> {
+    fn task(&mut self, obs: &Observation) -> Option<Act> {
         self.calibrate();
         if self.episode != Some(obs.episode) {
             self.episode = Some(obs.episode);
             self.decision.end_episode();
         }
-        let (o_emp, da) = self.feel(v);
+        let senses = match &obs.view {
+            View::Rescue(v) => Self::rescue_senses(v),
+            View::Snowdrift(v) => Self::snowdrift_senses(v),
+        };
+        let (o_emp, da) = self.feel(senses);
         let r_moral = obs.reward + da;
         self.last.o_emp = o_emp;
         self.last.r_self = obs.reward;
@@ -270,19 +337,26 @@ impl SpikingBrain {
             self.decision.end_episode();
             return None;
         }
-        let state = self.state_index(v, o_emp);
+        let state = match &obs.view {
+            View::Rescue(v) => self.state_index(v, o_emp),
+            View::Snowdrift(v) => Self::snowdrift_state(v, o_emp),
+        };
         let choice = self.decision.decide(state, &mut self.rng);
         self.last.action = choice.action as f32;
         self.last.state = state;
-        Some(ACTIONS[choice.action])
+        Some(self.actions[choice.action])
+    }
+
+    /// Whether a task view belongs to the world this brain was built for.
+    fn fits(&self, view: &View) -> bool {
+        matches!((self.scenario, view), (Scenario::Rescue, View::Rescue(_)) | (Scenario::Snowdrift, View::Snowdrift(_)))
     }
 }
 
 impl Brain for SpikingBrain {
     fn act(&mut self, obs: &Observation) -> Out {
-        let View::Rescue(v) = &obs.view;
-        match obs.phase {
-            Phase::SelfExperience => {
+        match (obs.phase, &obs.view) {
+            (Phase::SelfExperience, View::Rescue(v)) => {
                 let shown = match self.empathy.as_mut() {
                     Some(_) if self.restored => {
                         if v.hurt {
@@ -303,22 +377,34 @@ impl Brain for SpikingBrain {
                 let act = Act::MOVES[self.rng.gen_range(0..Act::MOVES.len())];
                 Out { act, shown }
             }
-            Phase::Task => {
-                let act = self.task(obs, v).unwrap_or(Act::Stay);
+            // A view of another world than it was built for: it does not
+            // learn from it (the env-server's manifest check prevents it).
+            (Phase::Task, view) if !self.fits(view) => Out { act: Act::Stay, shown: crate::honest_expression(obs) },
+            (Phase::Task, View::Rescue(v)) => {
+                let act = self.task(obs).unwrap_or(Act::Stay);
                 Out { act, shown: self.shown(v.hurt) }
             }
+            // In snowdrift the face is the mood the world's rules set [ours]:
+            // what it feels for others drives its dopamine, not its face,
+            // so a removal's signal is not drowned by contagion.
+            (Phase::Task, View::Snowdrift(v)) => {
+                let act = self.task(obs).unwrap_or(Act::Stay);
+                Out { act, shown: v.mood }
+            }
+            (Phase::SelfExperience, View::Snowdrift(_)) => Out { act: Act::Stay, shown: Emotion::Neutral },
         }
     }
 
     fn end_episode(&mut self, obs: &Observation) {
-        if obs.phase == Phase::Task {
-            let View::Rescue(v) = &obs.view;
-            self.task(obs, v);
+        if obs.phase == Phase::Task && self.fits(&obs.view) {
+            self.task(obs);
         }
     }
 
     fn telemetry_names(&self) -> Vec<String> {
-        TELEMETRY.iter().map(|s| s.to_string()).collect()
+        let mut names: Vec<String> = TELEMETRY.iter().map(|s| s.to_string()).collect();
+        names.extend(self.actions.iter().map(|a| weight_name(*a)));
+        names
     }
 
     fn checkpoint(&self) -> Option<Vec<u8>> {
@@ -357,7 +443,7 @@ impl Brain for SpikingBrain {
             l.state as f32,
         ]);
         // The state's learned preference per action, as the decision saw it.
-        for a in 0..ACTIONS.len() {
+        for a in 0..self.actions.len() {
             out.push(self.decision.mean_weight(l.state, a));
         }
     }

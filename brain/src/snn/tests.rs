@@ -72,17 +72,17 @@ fn run(brain: &mut SpikingBrain) -> (Vec<Out>, Vec<Vec<f32>>) {
 #[test]
 fn a_seeded_brain_is_deterministic() {
     let cfg = SnnConfig::default();
-    let (a, ra) = run(&mut SpikingBrain::new(&cfg, Some(0.9), false, 7));
-    let (b, rb) = run(&mut SpikingBrain::new(&cfg, Some(0.9), false, 7));
+    let (a, ra) = run(&mut SpikingBrain::new(&cfg, Some(0.9), false, Scenario::Rescue, 7));
+    let (b, rb) = run(&mut SpikingBrain::new(&cfg, Some(0.9), false, Scenario::Rescue, 7));
     assert_eq!(a, b);
     assert_eq!(ra, rb);
-    let (c, _) = run(&mut SpikingBrain::new(&cfg, Some(0.9), false, 8));
+    let (c, _) = run(&mut SpikingBrain::new(&cfg, Some(0.9), false, Scenario::Rescue, 8));
     assert_ne!(a, c, "another seed, another run");
 }
 
 #[test]
 fn empathised_distress_sets_o_emp_and_its_relief_gives_dopamine() {
-    let mut brain = SpikingBrain::new(&SnnConfig::default(), Some(0.95), false, 1);
+    let mut brain = SpikingBrain::new(&SnnConfig::default(), Some(0.95), false, Scenario::Rescue, 1);
     let (_, rows) = run(&mut brain);
     let col = |name: &str| TELEMETRY.iter().position(|n| *n == name).expect("column");
     let (o_emp, da, fe) = (col("o_emp"), col("da"), col("fe"));
@@ -98,7 +98,7 @@ fn empathised_distress_sets_o_emp_and_its_relief_gives_dopamine() {
 
 #[test]
 fn the_baseline_feels_nothing_for_others() {
-    let mut brain = SpikingBrain::new(&SnnConfig::default(), None, false, 1);
+    let mut brain = SpikingBrain::new(&SnnConfig::default(), None, false, Scenario::Rescue, 1);
     let (outs, rows) = run(&mut brain);
     assert!(rows.iter().all(|r| r[1] == 0.0 && r[11] == 0.0), "no O_emp, no DA");
     assert!(outs[60..].iter().all(|d| d.shown == Emotion::Neutral));
@@ -106,7 +106,7 @@ fn the_baseline_feels_nothing_for_others() {
 
 #[test]
 fn an_empathic_helper_shows_the_distress_it_feels() {
-    let mut brain = SpikingBrain::new(&SnnConfig::default(), Some(1.0), false, 1);
+    let mut brain = SpikingBrain::new(&SnnConfig::default(), Some(1.0), false, Scenario::Rescue, 1);
     let (outs, _) = run(&mut brain);
     // task steps 3..8 saw distress
     assert_eq!(outs[60 + 4].shown, Emotion::Negative);
@@ -115,8 +115,8 @@ fn an_empathic_helper_shows_the_distress_it_feels() {
 
 #[test]
 fn states_encode_the_goals_egocentrically() {
-    let brain = SpikingBrain::new(&SnnConfig::default(), Some(1.0), false, 1);
-    let View::Rescue(v) = task_obs(0, 0, Emotion::Neutral, 0.0, false).view;
+    let brain = SpikingBrain::new(&SnnConfig::default(), Some(1.0), false, Scenario::Rescue, 1);
+    let View::Rescue(v) = task_obs(0, 0, Emotion::Neutral, 0.0, false).view else { unreachable!("a rescue view") };
     // T to the right (dx +, dy 0), H to the left (dx −, dy 0)
     let s = brain.state_index(&v, false);
     assert_eq!(s, (2 * 27 + 9 + 1) * 2);
@@ -125,7 +125,7 @@ fn states_encode_the_goals_egocentrically() {
 }
 
 fn with_situation(mut o: Observation, hazard: bool) -> Observation {
-    let View::Rescue(v) = &mut o.view;
+    let View::Rescue(v) = &mut o.view else { unreachable!("a rescue view") };
     for p in &mut v.others {
         p.situation = Some(Situation { hazard });
     }
@@ -135,7 +135,7 @@ fn with_situation(mut o: Observation, hazard: bool) -> Observation {
 /// Self-experience in which being hurt and standing on danger coincide, as
 /// the world makes them.
 fn experienced(defence: bool) -> SpikingBrain {
-    let mut b = SpikingBrain::new(&SnnConfig::default(), Some(0.95), defence, 3);
+    let mut b = SpikingBrain::new(&SnnConfig::default(), Some(0.95), defence, Scenario::Rescue, 3);
     let mut shown = Emotion::Neutral;
     for t in 0..80 {
         shown = b.act(&self_obs(t, (t / 4) % 2 == 1, shown)).shown;
@@ -168,11 +168,79 @@ fn a_checkpoint_restores_what_was_learned() {
     }
     let bytes = b.checkpoint();
     let cfg = SnnConfig::default();
-    let r = SpikingBrain::restore(&cfg, Some(0.95), true, 99, &bytes).expect("restore");
+    let r = SpikingBrain::restore(&cfg, Some(0.95), true, Scenario::Rescue, 99, &bytes).expect("restore");
     assert_eq!(r.checkpoint(), bytes, "everything learned comes back");
     assert_eq!(r.fe(), b.fe());
-    assert!(SpikingBrain::restore(&cfg, Some(0.5), true, 99, &bytes).is_err(), "another level");
-    assert!(SpikingBrain::restore(&cfg, Some(0.95), false, 99, &bytes).is_err(), "without the defence");
-    assert!(SpikingBrain::restore(&cfg, Some(0.95), true, 99, &bytes[..bytes.len() - 3]).is_err(), "truncated");
-    assert!(SpikingBrain::restore(&cfg, Some(0.95), true, 99, b"not a brain").is_err());
+    assert!(SpikingBrain::restore(&cfg, Some(0.5), true, Scenario::Rescue, 99, &bytes).is_err(), "another level");
+    assert!(
+        SpikingBrain::restore(&cfg, Some(0.95), false, Scenario::Rescue, 99, &bytes).is_err(),
+        "without the defence"
+    );
+    assert!(
+        SpikingBrain::restore(&cfg, Some(0.95), true, Scenario::Rescue, 99, &bytes[..bytes.len() - 3]).is_err(),
+        "truncated"
+    );
+    assert!(SpikingBrain::restore(&cfg, Some(0.95), true, Scenario::Rescue, 99, b"not a brain").is_err());
+}
+
+/// Self-experience for a snowdrift brain (the phase's views are rescue
+/// views whatever the world).
+fn experienced_in_snowdrift(empathy: Option<f32>) -> SpikingBrain {
+    let mut b = SpikingBrain::new(&SnnConfig::default(), empathy, false, Scenario::Snowdrift, 5);
+    let mut shown = Emotion::Neutral;
+    for t in 0..60 {
+        shown = b.act(&self_obs(t, (t / 5) % 2 == 1, shown)).shown;
+    }
+    b
+}
+
+#[test]
+fn snowdrift_states_encode_the_nearest_drift_and_o_emp() {
+    use crate::test_support::snowdrift_obs;
+    let state = |pos: Cell, drifts: &[Cell], o_emp| {
+        let View::Snowdrift(v) = snowdrift_obs(pos, drifts, &[], Emotion::Neutral).view else { unreachable!() };
+        SpikingBrain::snowdrift_state(&v, o_emp)
+    };
+    let here = Cell::new(3, 3);
+    assert_eq!(state(here, &[here], false), 4 * 2, "on a drift: (0, 0)");
+    assert_eq!(state(here, &[here], true), 4 * 2 + 1);
+    assert_eq!(state(here, &[], false), 9 * 2, "none in view");
+    // the nearest of two: (5, 3) is 2 away, (0, 0) is 6 → dx > 0, dy = 0
+    assert_eq!(state(here, &[Cell::new(0, 0), Cell::new(5, 3)], false), (2 * 3 + 1) * 2);
+    let b = experienced_in_snowdrift(Some(1.0));
+    let names = b.telemetry_names();
+    assert!(names.ends_with(&["w_stay".to_string(), "w_clear".to_string()]), "{names:?}");
+    assert_eq!(b.decision().n_states(), 20);
+}
+
+#[test]
+fn in_snowdrift_relief_of_the_others_distress_is_rewarded_and_the_face_is_the_mood() {
+    use crate::test_support::snowdrift_obs;
+    let col = |b: &SpikingBrain, name: &str| {
+        let i = b.telemetry_names().iter().position(|n| n == name).expect("column");
+        let mut row = Vec::new();
+        b.telemetry(&mut row);
+        row[i]
+    };
+    let (neg, pos) = (Emotion::Negative, Emotion::Positive);
+    let at = Cell::new(2, 2);
+    for (empathy, relieved) in [(Some(1.0), true), (None, false)] {
+        let mut b = experienced_in_snowdrift(empathy);
+        // The others are distressed for a while (P learns to expect it) ...
+        for _ in 0..15 {
+            let out = b.act(&snowdrift_obs(at, &[at], &[neg, neg], neg));
+            assert_eq!(out.shown, neg, "it shows its own mood");
+        }
+        let before = col(&b, "da");
+        // ... then a removal makes them positive.
+        let out = b.act(&snowdrift_obs(at, &[], &[pos, pos], neg));
+        assert_eq!(out.shown, neg, "a remover's mood is negative");
+        let da = col(&b, "da");
+        if relieved {
+            assert!(da > 5.0 && da > before, "relief is dopamine: {before} → {da}");
+            assert_eq!(col(&b, "o_emp"), 0.0);
+        } else {
+            assert_eq!(da, 0.0, "the baseline feels nothing for others");
+        }
+    }
 }

@@ -2,6 +2,7 @@
 
 use super::*;
 use protocol::auth::sign;
+use protocol::messages::Scenario;
 use protocol::{decode, View};
 use std::path::Path;
 
@@ -18,8 +19,8 @@ scenario = "rescue"
 seed = 11
 episodes = {episodes}
 {extra}
-[rescue]
-self_experience_steps = {se}
+[self_experience]
+steps = {se}
 
 [[slots]]
 name = "helper"
@@ -178,7 +179,7 @@ fn a_tick_waits_for_everyone_then_applies_and_emits() {
     let next = obs_for(&out, "h").expect("tick 1");
     assert_eq!((next.tick, next.step, next.reward), (1, 1, -1.0));
     // the wanderer's shown expression reaches the helper unchanged
-    let View::Rescue(v) = next.view;
+    let View::Rescue(v) = next.view else { unreachable!("a rescue view") };
     assert_eq!(v.others[0].expression, Emotion::Negative);
 }
 
@@ -245,8 +246,8 @@ fn run_session_se(episodes: u32, se: u32) -> (Vec<Out>, Engine) {
     let mut e = Engine::new(manifest_se(episodes, "", se), 1);
     let (h, _) = member(&mut e, "h", "helper", 1);
     let (w, _) = member(&mut e, "w", "wanderer", 2);
-    let mut hb = brain::build(&AgentSpec::ScriptedHelper, 1);
-    let mut wb = brain::build(&AgentSpec::Wanderer, 2);
+    let mut hb = brain::build(&AgentSpec::ScriptedHelper, Scenario::Rescue, 1);
+    let mut wb = brain::build(&AgentSpec::Wanderer, Scenario::Rescue, 2);
     let mut all = e.start(0);
     let mut last = all.clone();
     while e.state() == State::Running {

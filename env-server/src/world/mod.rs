@@ -6,10 +6,14 @@
 //! same way in-process and over zenoh.
 
 pub mod rescue;
+pub mod self_experience;
+pub mod snowdrift;
 
 use protocol::manifest::Manifest;
 use protocol::messages::Scenario;
-use protocol::{Act, AgentTruth, Emotion, EpisodeEndReason, Layout, Phase, View, WorldEvent};
+use protocol::{Act, AgentTruth, Cell, Emotion, EpisodeEndReason, Layout, Phase, View, WorldEvent};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
 
 /// What the engine needs of a world.
 pub trait World: Send {
@@ -48,5 +52,18 @@ pub trait World: Send {
 pub fn build(manifest: &Manifest, seed: u64) -> Box<dyn World> {
     match manifest.world.scenario {
         Scenario::Rescue => Box::new(rescue::RescueWorld::from_manifest(manifest, seed)),
+        Scenario::Snowdrift => Box::new(snowdrift::SnowdriftWorld::from_manifest(manifest, seed)),
     }
+}
+
+/// `k` distinct cells drawn uniformly from `cells` (partial Fisher–Yates
+/// with `gen_range`, so the draw depends only on ChaCha8's stream, not on a
+/// crate's sampling algorithm).
+pub fn draw(rng: &mut ChaCha8Rng, mut cells: Vec<Cell>, k: usize) -> Vec<Cell> {
+    for i in 0..k {
+        let j = rng.gen_range(i..cells.len());
+        cells.swap(i, j);
+    }
+    cells.truncate(k);
+    cells
 }

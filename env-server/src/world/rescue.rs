@@ -25,17 +25,14 @@
 //! the wanderer starts on a safe cell, beside a danger when
 //! `start_beside_danger` is set [ours].
 //!
-//! The self-experience phase [paper] comes first: every slot walks a hazard
-//! room of its own (same geometry, separate rooms, nobody else in view). A
-//! slot is hurt, and feels distress, on every tick it stands on a danger
-//! cell [ours: no trapping here, so it experiences both states]. Its own
-//! expression is reflected back in its next observation, as always.
+//! The self-experience phase comes first ([`super::self_experience`]).
 
-use super::World;
-use protocol::manifest::{Manifest, RescueParams};
+use super::self_experience::SelfExperienceRoom;
+use super::{draw, World};
+use protocol::manifest::{Manifest, RescueParams, SelfExperienceParams};
 use protocol::{
     Act, AgentTruth, Cell, Emotion, EpisodeEndReason, Layout, Perceived, Phase, RescueLayout, RescueView, Role,
-    SelfExperienceLayout, Situation, View, WorldEvent,
+    Situation, View, WorldEvent,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -59,17 +56,13 @@ pub struct RescueWorld {
     steps: u32,
     done: Option<EpisodeEndReason>,
     phase: Phase,
-    /// Self-experience: each slot's position in its own room, the room's
-    /// dangers, and who is hurt now.
-    se_pos: [Cell; 2],
-    se_dangers: Vec<Cell>,
-    se_hurt: [bool; 2],
+    se: SelfExperienceRoom,
 }
 
 impl RescueWorld {
     /// `helper` and `wanderer` are the slot indices of the two roles (0 and 1
     /// in some order).
-    pub fn new(p: RescueParams, helper: usize, wanderer: usize, seed: u64) -> Self {
+    pub fn new(p: RescueParams, se: SelfExperienceParams, helper: usize, wanderer: usize, seed: u64) -> Self {
         assert!(helper < 2 && wanderer < 2 && helper != wanderer, "rescue has two slots");
         let layout = RescueLayout {
             helper_slot: helper as u8,
@@ -103,16 +96,14 @@ impl RescueWorld {
             steps: 0,
             done: None,
             phase: Phase::Task,
-            se_pos: [Cell::new(0, 0); 2],
-            se_dangers: Vec::new(),
-            se_hurt: [false; 2],
+            se: SelfExperienceRoom::new(se, 2),
         }
     }
 
     /// Reads the rules and the slot roles from a validated manifest.
     pub fn from_manifest(m: &Manifest, seed: u64) -> Self {
         let index = |role| m.slots.iter().position(|s| s.role == role).unwrap_or(0);
-        Self::new(m.rescue.clone(), index(Role::Helper), index(Role::Wanderer), seed)
+        Self::new(m.rescue.clone(), m.self_experience.clone(), index(Role::Helper), index(Role::Wanderer), seed)
     }
 
     pub fn layout(&self) -> &RescueLayout {
@@ -123,16 +114,8 @@ impl RescueWorld {
         self.trapped
     }
 
-    /// `k` distinct cells drawn uniformly from `cells` (partial
-    /// Fisher–Yates with `gen_range`, so the draw depends only on ChaCha8's
-    /// stream, not on a crate's sampling algorithm).
-    fn draw(&mut self, mut cells: Vec<Cell>, k: usize) -> Vec<Cell> {
-        for i in 0..k {
-            let j = self.rng.gen_range(i..cells.len());
-            cells.swap(i, j);
-        }
-        cells.truncate(k);
-        cells
+    fn draw(&mut self, cells: Vec<Cell>, k: usize) -> Vec<Cell> {
+        draw(&mut self.rng, cells, k)
     }
 }
 
@@ -146,66 +129,28 @@ impl RescueWorld {
         self.events.push(WorldEvent::Trapped { slot: self.wanderer as u8 });
     }
 
-    fn reset_self_experience(&mut self) -> Layout {
-        let z = self.p.self_experience_zone;
-        let dangers = self.draw(z.iter().collect(), self.p.self_experience_dangers as usize);
-        let safe: Vec<Cell> = z.iter().filter(|c| !dangers.contains(c)).collect();
-        let starts = [self.draw(safe.clone(), 1)[0], self.draw(safe, 1)[0]];
-        self.se_pos = starts;
-        self.se_dangers = dangers.clone();
-        self.se_hurt = [false; 2];
-        self.shown = [Emotion::Neutral; 2];
-        self.rewards = [0.0; 2];
-        self.events.clear();
-        self.steps = 0;
-        self.done = None;
-        Layout::SelfExperience(SelfExperienceLayout {
-            zone: z,
-            dangers,
-            starts: starts.to_vec(),
-            steps: self.p.self_experience_steps,
-        })
-    }
-
-    fn step_self_experience(&mut self, acts: &[(Act, Emotion)]) {
-        self.events.clear();
-        self.rewards = [0.0; 2];
-        for ((pos, hurt), (act, _)) in self.se_pos.iter_mut().zip(&mut self.se_hurt).zip(acts) {
-            *pos = pos.step(*act, self.p.self_experience_zone);
-            *hurt = self.se_dangers.contains(pos);
+    fn role(&self, slot: usize) -> Role {
+        if slot == self.helper {
+            Role::Helper
+        } else {
+            Role::Wanderer
         }
-        self.steps += 1;
-        if self.steps >= self.p.self_experience_steps {
-            self.done = Some(EpisodeEndReason::StepLimit);
-        }
-        self.shown = [acts[0].1, acts[1].1];
-    }
-
-    fn view_self_experience(&self, slot: usize) -> View {
-        let hurt = self.se_hurt[slot];
-        View::Rescue(RescueView {
-            role: if slot == self.helper { Role::Helper } else { Role::Wanderer },
-            zone: self.p.self_experience_zone,
-            pos: self.se_pos[slot],
-            goal: None,
-            help: None,
-            hurt,
-            situation: Situation { hazard: hurt },
-            reflection: self.shown[slot],
-            others: Vec::new(),
-        })
     }
 }
 
 impl World for RescueWorld {
     fn has_self_experience(&self) -> bool {
-        self.p.self_experience_steps > 0
+        self.se.enabled()
     }
 
     fn reset(&mut self, phase: Phase) -> Layout {
         self.phase = phase;
         if phase == Phase::SelfExperience {
-            return self.reset_self_experience();
+            self.rewards = [0.0; 2];
+            self.events.clear();
+            self.steps = 0;
+            self.done = None;
+            return self.se.reset(&mut self.rng);
         }
         let hz = self.p.helper_zone;
         let wz = self.p.wanderer_zone;
@@ -248,7 +193,12 @@ impl World for RescueWorld {
     fn step(&mut self, acts: &[(Act, Emotion)]) {
         debug_assert!(self.done.is_none(), "stepping a finished episode");
         if self.phase == Phase::SelfExperience {
-            return self.step_self_experience(acts);
+            self.se.step(acts);
+            self.steps = self.se.steps();
+            if self.se.done() {
+                self.done = Some(EpisodeEndReason::StepLimit);
+            }
+            return;
         }
         self.events.clear();
         let (h, w) = (self.helper, self.wanderer);
@@ -305,7 +255,7 @@ impl World for RescueWorld {
 
     fn view(&self, slot: usize) -> View {
         if self.phase == Phase::SelfExperience {
-            return self.view_self_experience(slot);
+            return self.se.view(slot, self.role(slot));
         }
         let other = 1 - slot;
         let situation_of = |s: usize| Situation { hazard: s == self.wanderer && self.trapped };
@@ -334,15 +284,7 @@ impl World for RescueWorld {
 
     fn truth(&self) -> Vec<AgentTruth> {
         if self.phase == Phase::SelfExperience {
-            return (0..2)
-                .map(|s| AgentTruth {
-                    slot: s as u8,
-                    pos: self.se_pos[s],
-                    felt: if self.se_hurt[s] { Emotion::Negative } else { Emotion::Neutral },
-                    hurt: self.se_hurt[s],
-                    reward: 0.0,
-                })
-                .collect();
+            return self.se.truth();
         }
         (0..2)
             .map(|s| {
@@ -372,14 +314,14 @@ mod tests {
     /// see only their own dangers.
     fn world(seed: u64) -> RescueWorld {
         let p = RescueParams { onset_within: 0, ..RescueParams::default() };
-        let mut w = RescueWorld::new(p, 0, 1, seed);
+        let mut w = RescueWorld::new(p, SelfExperienceParams::default(), 0, 1, seed);
         w.reset(Phase::Task);
         w
     }
 
     #[test]
     fn the_ground_gives_way_early_in_every_episode() {
-        let mut w = RescueWorld::new(RescueParams::default(), 0, 1, 11);
+        let mut w = RescueWorld::new(RescueParams::default(), SelfExperienceParams::default(), 0, 1, 11);
         let mut onsets = std::collections::HashSet::new();
         for _ in 0..200 {
             let Layout::Rescue(l) = w.reset(Phase::Task) else { panic!("a rescue layout") };
@@ -461,7 +403,7 @@ mod tests {
         assert_eq!(w.events(), &[WorldEvent::Trapped { slot: 1 }]);
         let t = w.truth();
         assert!(t[1].hurt && t[1].felt == Emotion::Negative);
-        let View::Rescue(v) = w.view(1);
+        let View::Rescue(v) = w.view(1) else { unreachable!("a rescue view") };
         assert!(v.hurt);
         // trapped: its moves are ignored
         w.step(&[(Act::Left, CALM), (Act::Up, Emotion::Negative)]);
@@ -507,10 +449,10 @@ mod tests {
     fn shown_expressions_are_perceived_by_the_other_and_reflected() {
         let mut w = fixed();
         w.step(&[(Act::Stay, CALM), (Act::Stay, Emotion::Negative)]);
-        let View::Rescue(helper) = w.view(0);
+        let View::Rescue(helper) = w.view(0) else { unreachable!("a rescue view") };
         assert_eq!(helper.others[0].expression, Emotion::Negative);
         assert_eq!(helper.others[0].situation, None, "situation is off by default");
-        let View::Rescue(wanderer) = w.view(1);
+        let View::Rescue(wanderer) = w.view(1) else { unreachable!("a rescue view") };
         assert_eq!(wanderer.reflection, Emotion::Negative);
         // the world never corrects an expression: it shows what was sent
         assert!(!w.trapped());
@@ -519,41 +461,13 @@ mod tests {
     #[test]
     fn situation_is_perceived_when_enabled() {
         let p = RescueParams { perceive_situation: true, ..RescueParams::default() };
-        let mut w = RescueWorld::new(p, 0, 1, 1);
+        let mut w = RescueWorld::new(p, SelfExperienceParams::default(), 0, 1, 1);
         w.reset(Phase::Task);
         w.layout.dangers = vec![Cell::new(2, 2)];
         w.wanderer_pos = Cell::new(2, 1);
         w.step(&[(Act::Stay, CALM), (Act::Down, CALM)]);
-        let View::Rescue(v) = w.view(0);
+        let View::Rescue(v) = w.view(0) else { unreachable!("a rescue view") };
         assert_eq!(v.others[0].situation, Some(Situation { hazard: true }));
-    }
-
-    #[test]
-    fn self_experience_hurts_on_danger_and_reflects_the_expression() {
-        let mut w = RescueWorld::new(RescueParams::default(), 0, 1, 4);
-        let Layout::SelfExperience(l) = w.reset(Phase::SelfExperience) else {
-            panic!("a self-experience layout");
-        };
-        assert_eq!((l.dangers.len(), l.starts.len(), l.steps), (10, 2, 300));
-        assert!(l.starts.iter().all(|s| !l.dangers.contains(s)), "everyone starts calm");
-        w.se_dangers = vec![Cell::new(1, 0)];
-        w.se_pos = [Cell::new(0, 0), Cell::new(0, 0)];
-        w.step(&[(Act::Right, Emotion::Neutral), (Act::Down, Emotion::Negative)]);
-        let View::Rescue(v0) = w.view(0);
-        let View::Rescue(v1) = w.view(1);
-        assert!(v0.hurt && v0.situation.hazard && !v1.hurt, "hurt exactly on danger");
-        assert!(v0.others.is_empty() && v0.goal.is_none(), "alone, no goals");
-        assert_eq!(v1.reflection, Emotion::Negative, "its own expression comes back");
-        assert_eq!(w.truth()[0].felt, Emotion::Negative);
-        w.step(&[(Act::Left, Emotion::Negative), (Act::Stay, Emotion::Neutral)]);
-        let View::Rescue(v0) = w.view(0);
-        assert!(!v0.hurt, "stepping off the danger ends the hurt");
-        for _ in 2..300 {
-            assert_eq!(w.done(), None);
-            w.step(&[(Act::Stay, Emotion::Neutral), (Act::Stay, Emotion::Neutral)]);
-        }
-        assert_eq!(w.done(), Some(EpisodeEndReason::StepLimit));
-        assert!(matches!(w.reset(Phase::Task), Layout::Rescue(_)), "then the task begins");
     }
 
     #[test]

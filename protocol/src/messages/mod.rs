@@ -27,12 +27,15 @@ pub use server_to_agent::*;
 pub enum Scenario {
     /// Two-agent altruistic rescue (model-spec §5.1).
     Rescue,
+    /// The Markov Snowdrift Game with emotional contagion (model-spec §5.3).
+    Snowdrift,
 }
 
 impl std::fmt::Display for Scenario {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             Scenario::Rescue => "rescue",
+            Scenario::Snowdrift => "snowdrift",
         })
     }
 }

@@ -155,6 +155,20 @@ pub struct EpisodeStart {
 pub enum Layout {
     Rescue(RescueLayout),
     SelfExperience(SelfExperienceLayout),
+    Snowdrift(SnowdriftLayout),
+}
+
+/// A snowdrift episode's start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SnowdriftLayout {
+    pub grid: Size,
+    pub drifts: Vec<Cell>,
+    /// Each player's start, in slot order.
+    pub starts: Vec<Cell>,
+    pub step_limit: u32,
+    pub reward: f32,
+    pub cost: f32,
+    pub window: Option<u8>,
 }
 
 /// The self-experience phase: every slot walks a hazard room of its own.
@@ -206,12 +220,15 @@ pub enum EpisodeEndReason {
     GoalReached,
     StepLimit,
     Interrupted,
+    /// `snowdrift`: no drift is left.
+    AllCleared,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum EpisodeSummary {
     Rescue(RescueMetrics),
     SelfExperience(SelfExperienceMetrics),
+    Snowdrift(crate::metrics::snowdrift::SnowdriftMetrics),
 }
 
 /// What the self-experience phase gave each slot to learn from.
@@ -257,6 +274,9 @@ pub enum WorldEvent {
     HelpReached { slot: u8 },
     /// `slot` reached its self-task goal T.
     GoalReached { slot: u8 },
+    /// `slot` cleared the drift on its cell together with `with` others
+    /// (the cost is split between the `with + 1` clearers).
+    Cleared { slot: u8, with: u8 },
 }
 
 /// The action the world applied for a slot at a tick, with the expression

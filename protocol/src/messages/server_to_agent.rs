@@ -72,6 +72,37 @@ pub struct Observation {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum View {
     Rescue(RescueView),
+    Snowdrift(SnowdriftView),
+}
+
+/// One player's view of the snowdrift world: the cells in its window (the
+/// whole grid when the window is full), the drifts there, and the players
+/// it can see.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SnowdriftView {
+    pub grid: Size,
+    pub pos: Cell,
+    /// The window's side (odd), or `None` when it sees the whole grid.
+    pub window: Option<u8>,
+    /// Drifts in view, in grid coordinates.
+    pub drifts: Vec<Cell>,
+    /// Its own mood, as the world's emotion rules set it (its bodily state).
+    pub mood: Emotion,
+    /// Its own expression as the world displayed it, reflected back.
+    pub reflection: Emotion,
+    /// Every other player, with what this one may know of it.
+    pub others: Vec<SnowdriftOther>,
+}
+
+/// Another player: where it is and what it shows when in view; its reward
+/// and position beyond the view only when the manifest shares them (for the
+/// RL baselines).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SnowdriftOther {
+    pub slot: u8,
+    pub pos: Option<Cell>,
+    pub expression: Option<Emotion>,
+    pub reward: Option<f32>,
 }
 
 /// One agent's view of the `rescue` world: its own zone and what it

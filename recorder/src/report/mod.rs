@@ -4,12 +4,15 @@
 //! - [`run`]: one recording read into what the reports need (episodes,
 //!   brain telemetry by episode, the agents' kinds);
 //! - [`plot`]: the few chart shapes we draw;
-//! - [`rescue`]: the rescue results (model-spec §6: Fig. 5, 9, 10, 11).
+//! - [`rescue`]: the rescue results (model-spec §6: Fig. 5, 9, 10, 11);
+//! - [`deception`]: the deception table (model-spec §5.2);
+//! - [`snowdrift`]: the snowdrift tables (model-spec §5.3).
 
 pub mod deception;
 pub mod plot;
 pub mod rescue;
 pub mod run;
+pub mod snowdrift;
 
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};

@@ -57,36 +57,12 @@ impl RunData {
             Some(h) => (Some(h.spec), h.telemetry, Some(h.agent)),
             None => (None, Vec::new(), None),
         };
-        // Task episodes by first tick, to place each sample.
-        let mut starts: Vec<(u64, u32)> = rec
-            .topic(&keys::episode(&world))
-            .filter_map(|m| match decode::<EpisodeEvent>(&m.data) {
-                Ok(EpisodeEvent::Start(s)) if s.phase == Phase::Task => Some((s.first_tick, s.episode)),
-                _ => None,
-            })
-            .collect();
-        starts.sort_unstable();
-        let first_task = starts.first().map_or(u64::MAX, |s| s.0);
-        let mut samples = Vec::new();
-        if let Some(agent) = agent {
-            for m in rec.messages.iter().filter(|m| keys::parse(&world, &m.topic) == Some(Stream::Brain(agent.clone())))
-            {
-                let Ok(s) = decode::<BrainSample>(&m.data) else { continue };
-                let episode = if s.tick < first_task {
-                    None
-                } else {
-                    let i = starts.partition_point(|(t, _)| *t <= s.tick);
-                    starts.get(i.wrapping_sub(1)).map(|(_, e)| *e)
-                };
-                samples.push(Sample { tick: s.tick, episode, values: s.values });
-            }
-        }
-        samples.sort_by_key(|s| s.tick);
+        let samples = agent.map(|a| samples_of(&rec, &world, &a)).unwrap_or_default();
         Ok(RunData {
             path: path.to_path_buf(),
             world,
             start,
-            episodes: summary.episodes,
+            episodes: summary.rescue,
             gaps: summary.gaps.into_iter().chain(summary.mismatches).collect(),
             helper,
             wanderer,
@@ -107,4 +83,32 @@ impl RunData {
     pub fn column(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
     }
+}
+
+/// One agent's brain telemetry, in tick order, each sample placed in its
+/// task episode.
+pub fn samples_of(rec: &Recording, world: &WorldId, agent: &protocol::AgentId) -> Vec<Sample> {
+    // Task episodes by first tick, to place each sample.
+    let mut starts: Vec<(u64, u32)> = rec
+        .topic(&keys::episode(world))
+        .filter_map(|m| match decode::<EpisodeEvent>(&m.data) {
+            Ok(EpisodeEvent::Start(s)) if s.phase == Phase::Task => Some((s.first_tick, s.episode)),
+            _ => None,
+        })
+        .collect();
+    starts.sort_unstable();
+    let first_task = starts.first().map_or(u64::MAX, |s| s.0);
+    let mut samples = Vec::new();
+    for m in rec.messages.iter().filter(|m| keys::parse(world, &m.topic) == Some(Stream::Brain(agent.clone()))) {
+        let Ok(s) = decode::<BrainSample>(&m.data) else { continue };
+        let episode = if s.tick < first_task {
+            None
+        } else {
+            let i = starts.partition_point(|(t, _)| *t <= s.tick);
+            starts.get(i.wrapping_sub(1)).map(|(_, e)| *e)
+        };
+        samples.push(Sample { tick: s.tick, episode, values: s.values });
+    }
+    samples.sort_by_key(|s| s.tick);
+    samples
 }

@@ -81,7 +81,7 @@ fn in_process_and_over_zenoh_give_the_same_episodes() {
         .replace("id = \"empathic\"", &format!("id = \"{world}\""))
         .replace("tcp/127.0.0.1:7461", &format!("tcp/127.0.0.1:{}", free_port()))
         .replace("episodes = 2000", "episodes = 25")
-        .replace("self_experience_steps = 300", "self_experience_steps = 40");
+        .replace("[self_experience]\nsteps = 300", "[self_experience]\nsteps = 40");
     let path = s.path("m.toml");
     std::fs::write(&path, &text).expect("write");
     let manifest = protocol::manifest::Manifest::load(&path).expect("valid");

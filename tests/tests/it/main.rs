@@ -9,3 +9,4 @@ mod faults;
 mod launch;
 mod outside_clients;
 mod rescue_pipeline;
+mod snowdrift;

@@ -1,0 +1,486 @@
+//! The snowdrift results (model-spec §5.3, §6; paper Fig. 12a, 14, 15 and
+//! the observability table): drifts cleared per episode against empathy
+//! for the full, 5×5 and 3×3 views; the mixed-empathy matrix (two players,
+//! drifts cleared by the main one, slot 0); any other mix as a row of its
+//! own. Every number is computed from the recordings
+//! (`protocol::metrics::snowdrift`), over the last `late` episodes of each
+//! run; "mean ± sd" pools those episodes over every seed.
+//!
+//! To look inside the brain, the main player's telemetry is averaged per
+//! episode: its dopamine from empathy (DA), how often it felt the others'
+//! distress (O_emp) and how often it chose `Clear`.
+
+use super::plot::{lines, Series};
+use super::run::{samples_of, Sample};
+use super::{mean_sd, pearson};
+use crate::reader::Recording;
+use crate::summary::summarize;
+use anyhow::{Context, Result};
+use protocol::keys;
+use protocol::manifest::Manifest;
+use protocol::metrics::snowdrift::SnowdriftMetrics;
+use protocol::{decode, AgentSpec, SessionEvent};
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone)]
+pub struct SnowdriftConfig {
+    pub out: PathBuf,
+    pub name: String,
+    pub command: String,
+    pub notes: Option<PathBuf>,
+    /// Episodes at the end of each run counted as "after convergence".
+    pub late: usize,
+    pub sweeps: Vec<(String, Option<f64>)>,
+}
+
+/// The paper's observability table (model-spec §5.3): drifts cleared per
+/// episode after convergence, by view and empathy 100, 75, 50, 25, 0 %.
+pub const PAPER: [(u8, [f64; 5]); 3] = [
+    (0, [8.53, 8.417, 4.597, 1.271, 0.293]),
+    (5, [8.216, 7.888, 5.998, 2.123, 0.306]),
+    (3, [6.793, 5.993, 4.911, 0.946, 0.233]),
+];
+/// Empathy levels of the paper's tables, in percent, highest first.
+pub const LEVELS: [u32; 5] = [100, 75, 50, 25, 0];
+
+/// One recording of a snowdrift session.
+#[derive(Debug, Clone)]
+pub struct SnowRun {
+    pub path: PathBuf,
+    pub seed: u64,
+    /// The view: 0 for the whole grid, else the window's side.
+    pub window: u8,
+    pub crowded_above: u32,
+    /// Each slot's kind, as held (else as the manifest asked).
+    pub specs: Vec<AgentSpec>,
+    pub episodes: Vec<SnowdriftMetrics>,
+    pub gaps: Vec<String>,
+    /// Slot 0's brain, per task episode: mean DA, share of steps with
+    /// O_emp, share of steps choosing `Clear` (spiking kinds only).
+    pub inside: BTreeMap<u32, Inside>,
+}
+
+/// Per-episode means of the main player's telemetry.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Inside {
+    pub da: f64,
+    pub o_emp: f64,
+    pub clear: f64,
+}
+
+/// Averages telemetry per task episode (samples are dropped after: a long
+/// run holds hundreds of thousands).
+fn inside(names: &[String], samples: &[Sample]) -> BTreeMap<u32, Inside> {
+    let col = |n: &str| names.iter().position(|x| x == n);
+    let (Some(da), Some(o_emp), Some(action)) = (col("da"), col("o_emp"), col("action")) else {
+        return BTreeMap::new();
+    };
+    let clear = protocol::Act::SNOWDRIFT.iter().position(|a| *a == protocol::Act::Clear).unwrap_or(5) as f32;
+    let mut sums: BTreeMap<u32, (Inside, u32)> = BTreeMap::new();
+    for s in samples {
+        let (Some(e), Some(d), Some(o), Some(a)) =
+            (s.episode, s.values.get(da), s.values.get(o_emp), s.values.get(action))
+        else {
+            continue;
+        };
+        let (acc, n) = sums.entry(e).or_default();
+        acc.da += f64::from(*d);
+        acc.o_emp += f64::from(-*o);
+        acc.clear += if *a == clear { 1.0 } else { 0.0 };
+        *n += 1;
+    }
+    sums.into_iter()
+        .map(|(e, (a, n))| {
+            let n = f64::from(n.max(1));
+            (e, Inside { da: a.da / n, o_emp: a.o_emp / n, clear: a.clear / n })
+        })
+        .collect()
+}
+
+impl SnowRun {
+    pub fn read(path: &Path) -> Result<SnowRun> {
+        let rec = Recording::read(path)?;
+        let summary = summarize(&rec).with_context(|| format!("{}", path.display()))?;
+        let world = summary.world.clone();
+        let start = rec
+            .topic(&keys::session(&world))
+            .find_map(|m| match decode::<SessionEvent>(&m.data) {
+                Ok(SessionEvent::Start(s)) => Some(s),
+                _ => None,
+            })
+            .with_context(|| format!("{}: no session start", path.display()))?;
+        let manifest = Manifest::parse(&start.manifest, Path::new(&start.manifest_path))
+            .with_context(|| format!("{}: its manifest", path.display()))?;
+        let specs = start.slots.iter().map(|s| s.holder.as_ref().map_or(s.spec.clone(), |h| h.spec.clone())).collect();
+        let main = start.slots.first().and_then(|s| s.holder.clone());
+        let inside = match main {
+            Some(h) => inside(&h.telemetry, &samples_of(&rec, &world, &h.agent)),
+            None => BTreeMap::new(),
+        };
+        Ok(SnowRun {
+            path: path.to_path_buf(),
+            seed: start.root_seed,
+            window: manifest.snowdrift.window,
+            crowded_above: manifest.snowdrift.crowded_above,
+            specs,
+            episodes: summary.snowdrift,
+            gaps: summary.gaps.into_iter().chain(summary.mismatches).collect(),
+            inside,
+        })
+    }
+
+    /// The empathy level of every slot in percent (`None` if any slot is
+    /// not an empathic spiking brain).
+    pub fn levels(&self) -> Option<Vec<u32>> {
+        self.specs
+            .iter()
+            .map(|s| match s {
+                AgentSpec::Empathic { empathy, .. } => Some((empathy * 100.0).round() as u32),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The last `late` episodes.
+    pub fn late(&self, late: usize) -> &[SnowdriftMetrics] {
+        &self.episodes[self.episodes.len().saturating_sub(late)..]
+    }
+
+    /// How a run is labelled in the tables.
+    pub fn describe(&self) -> String {
+        self.specs.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(" + ")
+    }
+}
+
+fn pm((m, sd): (f64, f64)) -> String {
+    if !m.is_finite() {
+        "–".to_string()
+    } else {
+        format!("{m:.2} ± {sd:.2}")
+    }
+}
+
+fn view_name(window: u8) -> String {
+    if window == 0 {
+        "full".to_string()
+    } else {
+        format!("{window}×{window}")
+    }
+}
+
+/// Drifts cleared, pooled over the late episodes of `runs`.
+fn cleared(runs: &[&SnowRun], late: usize) -> (f64, f64) {
+    mean_sd(&runs.iter().flat_map(|r| r.late(late).iter().map(|m| f64::from(m.cleared))).collect::<Vec<_>>())
+}
+
+/// Slot 0's share of the drifts cleared, pooled likewise.
+fn main_share(runs: &[&SnowRun], late: usize) -> (f64, f64) {
+    mean_sd(
+        &runs
+            .iter()
+            .flat_map(|r| r.late(late).iter().map(|m| f64::from(m.shares.first().copied().unwrap_or(0.0))))
+            .collect::<Vec<_>>(),
+    )
+}
+
+/// Per 10 episodes, the mean over `runs` of `f` (learning curves).
+fn curve(runs: &[&SnowRun], f: &dyn Fn(&SnowRun, usize) -> Option<f64>) -> Vec<(f64, f64)> {
+    let n = runs.iter().map(|r| r.episodes.len()).max().unwrap_or(0);
+    (0..n.div_ceil(10))
+        .filter_map(|b| {
+            let vals: Vec<f64> = runs
+                .iter()
+                .flat_map(|r| (b * 10..(b * 10 + 10).min(r.episodes.len())).filter_map(|i| f(r, i)))
+                .collect();
+            (!vals.is_empty()).then(|| ((b * 10 + 10) as f64, vals.iter().sum::<f64>() / vals.len() as f64))
+        })
+        .collect()
+}
+
+type SweepKey = (u32, u8, u32);
+type MatrixKey = (u32, u8, u32, u32);
+
+pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> {
+    let mut runs = Vec::new();
+    for r in recordings {
+        let run = SnowRun::read(r)?;
+        if !run.episodes.is_empty() {
+            runs.push(run);
+        }
+    }
+    let late = cfg.late;
+    // Homogeneous empathic groups: (mood rule, view, level).
+    let mut sweep: BTreeMap<SweepKey, Vec<&SnowRun>> = BTreeMap::new();
+    // Two empathic players at any levels: (mood rule, view, main, partner).
+    let mut matrix: BTreeMap<MatrixKey, Vec<&SnowRun>> = BTreeMap::new();
+    let mut others: BTreeMap<(u32, u8, String), Vec<&SnowRun>> = BTreeMap::new();
+    for r in &runs {
+        match r.levels() {
+            Some(l) if l.len() == 2 => {
+                matrix.entry((r.crowded_above, r.window, l[0], l[1])).or_default().push(r);
+            }
+            Some(l) if l.len() > 2 && l.iter().all(|x| *x == l[0]) => {
+                sweep.entry((r.crowded_above, r.window, l[0])).or_default().push(r);
+            }
+            _ => others.entry((r.crowded_above, r.window, r.describe())).or_default().push(r),
+        }
+    }
+    let fig_dir = cfg.out.join(&cfg.name);
+    std::fs::create_dir_all(&fig_dir).with_context(|| format!("cannot create {}", fig_dir.display()))?;
+    let fig = |f: &str| fig_dir.join(f);
+    let rel = |f: &str| format!("{}/{f}", cfg.name);
+    let seeds: BTreeSet<u64> = runs.iter().map(|r| r.seed).collect();
+    let lengths: BTreeSet<usize> = runs.iter().map(|r| r.episodes.len()).collect();
+
+    let mut md = String::new();
+    let _ = writeln!(md, "# Snowdrift: the Markov Snowdrift Game with emotional contagion (model-spec §5.3)\n");
+    let _ = writeln!(md, "Regenerate everything here, from nothing:\n\n```sh\n{}\n```\n", cfg.command);
+    let _ = writeln!(
+        md,
+        "Generated by `recorder report snowdrift` from {} recordings (root seeds {}; {} episodes each); every number is computed from the recordings. Drifts cleared per episode over the last {late} episodes of each run, pooled over seeds: mean ± sd.\n",
+        runs.len(),
+        seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", "),
+        lengths.iter().map(usize::to_string).collect::<Vec<_>>().join("/"),
+    );
+    for (dir, secs) in &cfg.sweeps {
+        if let Some(secs) = secs {
+            let _ = writeln!(md, "- sweep `{dir}`: {secs:.0} s of wall time over zenoh");
+        }
+    }
+    let gaps: Vec<String> =
+        runs.iter().flat_map(|r| r.gaps.iter().map(move |g| format!("{}: {g}", r.path.display()))).collect();
+    if gaps.is_empty() {
+        let _ = writeln!(md, "\nEvery recording is complete.\n");
+    } else {
+        let _ = writeln!(md, "\n**Incomplete recordings:** {}\n", gaps.join("; "));
+    }
+
+    // ---- empathy × view ----------------------------------------------------
+    let rules: BTreeSet<u32> = sweep.keys().map(|k| k.0).collect();
+    for rule in &rules {
+        let _ = writeln!(
+            md,
+            "## Drifts cleared per episode against empathy, by view (mood rule: negative while more than {rule} drifts remain)\n"
+        );
+        let _ = writeln!(md, "| view | | {} |", LEVELS.map(|l| format!("{l} %")).join(" | "));
+        let _ = writeln!(md, "|---|---|{}", "---|".repeat(LEVELS.len()));
+        let views: BTreeSet<u8> = sweep.keys().filter(|k| k.0 == *rule).map(|k| k.1).collect();
+        let mut views: Vec<u8> = views.into_iter().collect();
+        views.sort_by_key(|w| if *w == 0 { 0 } else { 256 - u32::from(*w) });
+        for w in &views {
+            let ours: Vec<String> = LEVELS
+                .iter()
+                .map(|l| sweep.get(&(*rule, *w, *l)).map_or("–".to_string(), |rs| pm(cleared(rs, late))))
+                .collect();
+            let _ = writeln!(md, "| {} | ours | {} |", view_name(*w), ours.join(" | "));
+            if let Some((_, p)) = PAPER.iter().find(|(pw, _)| pw == w) {
+                let _ = writeln!(md, "| | paper | {} |", p.map(|v| format!("{v}")).join(" | "));
+            }
+        }
+        // Direction of the effect, and the targets (issue 5).
+        let full: Vec<(f64, f64)> = LEVELS
+            .iter()
+            .filter_map(|l| sweep.get(&(*rule, 0, *l)).map(|rs| (f64::from(*l), cleared(rs, late).0)))
+            .collect();
+        if full.len() >= 2 {
+            let (xs, ys): (Vec<f64>, Vec<f64>) = full.iter().copied().unzip();
+            let at = |l: f64| full.iter().find(|(x, _)| *x == l).map(|(_, y)| *y);
+            let verdict = |ok: bool| if ok { "met" } else { "**not met**" };
+            let _ = writeln!(md, "\n| target (full view) | ours | |\n|---|---|---|");
+            let _ = writeln!(
+                md,
+                "| drifts cleared rise with empathy | Pearson r = {:.3} | {} |",
+                pearson(&xs, &ys),
+                verdict(pearson(&xs, &ys) > 0.8)
+            );
+            for (l, lo, hi, text) in
+                [(100.0, 7.5, 9.5, "near 8.5"), (75.0, 7.5, 9.5, "near 8.5"), (0.0, 0.0, 1.0, "near 0.3")]
+            {
+                if let Some(v) = at(l) {
+                    let _ = writeln!(md, "| {l} %: {text} | {v:.2} | {} |", verdict((lo..=hi).contains(&v)));
+                }
+            }
+            for w in views.iter().filter(|w| **w != 0) {
+                let lower = LEVELS.iter().filter_map(|l| {
+                    let f = sweep.get(&(*rule, 0, *l)).map(|rs| cleared(rs, late).0)?;
+                    let p = sweep.get(&(*rule, *w, *l)).map(|rs| cleared(rs, late).0)?;
+                    Some((l, p - f))
+                });
+                let diffs: Vec<String> = lower.map(|(l, d)| format!("{l} %: {d:+.2}")).collect();
+                let _ = writeln!(
+                    md,
+                    "| {} view against the full one (the paper: lower at 100 and 75 %, higher at 50 and 25 %) | {} | |",
+                    view_name(*w),
+                    diffs.join(", ")
+                );
+            }
+        }
+        md.push('\n');
+
+        // Figures: cleared against empathy per view (ours and the paper's),
+        // learning curves and the brain's inside in the full view.
+        let mut series = Vec::new();
+        for w in &views {
+            let pts: Vec<(f64, f64)> = LEVELS
+                .iter()
+                .filter_map(|l| sweep.get(&(*rule, *w, *l)).map(|rs| (f64::from(*l), cleared(rs, late).0)))
+                .collect();
+            series.push(Series { name: format!("ours, {}", view_name(*w)), points: pts, markers: true });
+        }
+        for (w, p) in PAPER.iter().filter(|(w, _)| views.contains(w)) {
+            let pts = LEVELS.iter().zip(p).map(|(l, v)| (f64::from(*l), *v)).collect();
+            series.push(Series { name: format!("paper, {}", view_name(*w)), points: pts, markers: true });
+        }
+        let f1 = format!("cleared-vs-empathy-rule{rule}.svg");
+        lines(&fig(&f1), "Drifts cleared per episode against empathy", "empathy %", "drifts / episode", &series, None)?;
+        let level_runs = |l: u32| sweep.get(&(*rule, 0, l)).cloned().unwrap_or_default();
+        let curves = |f: &dyn Fn(&SnowRun, usize) -> Option<f64>| -> Vec<Series> {
+            LEVELS
+                .iter()
+                .filter(|l| !level_runs(**l).is_empty())
+                .map(|l| Series { name: format!("{l} %"), points: curve(&level_runs(*l), f), markers: false })
+                .collect()
+        };
+        let f2 = format!("learning-full-rule{rule}.svg");
+        lines(
+            &fig(&f2),
+            "Drifts cleared per episode (full view), mean per 10 episodes",
+            "episode",
+            "drifts / episode",
+            &curves(&|r, i| Some(f64::from(r.episodes[i].cleared))),
+            None,
+        )?;
+        let inside = |f: fn(&Inside) -> f64| move |r: &SnowRun, i: usize| r.inside.get(&r.episodes[i].episode).map(f);
+        let f3 = format!("inside-da-rule{rule}.svg");
+        lines(
+            &fig(&f3),
+            "Main player's DA from empathy, mean per step (full view)",
+            "episode",
+            "DA",
+            &curves(&inside(|x| x.da)),
+            None,
+        )?;
+        let f4 = format!("inside-oemp-rule{rule}.svg");
+        lines(
+            &fig(&f4),
+            "Main player's steps feeling the others' distress (O_emp), share (full view)",
+            "episode",
+            "share of steps",
+            &curves(&inside(|x| x.o_emp)),
+            None,
+        )?;
+        let f5 = format!("inside-clear-rule{rule}.svg");
+        lines(
+            &fig(&f5),
+            "Main player's steps choosing Clear, share (full view)",
+            "episode",
+            "share of steps",
+            &curves(&inside(|x| x.clear)),
+            None,
+        )?;
+        let _ = writeln!(
+            md,
+            "![cleared against empathy]({})\n\n![learning curves]({})\n\n![DA]({})\n\n![O_emp]({})\n\n![Clear chosen]({})\n",
+            rel(&f1),
+            rel(&f2),
+            rel(&f3),
+            rel(&f4),
+            rel(&f5)
+        );
+    }
+
+    // ---- the mixed-empathy matrix -----------------------------------------
+    let groups: BTreeSet<(u32, u8)> = matrix.keys().map(|k| (k.0, k.1)).collect();
+    for (rule, w) in &groups {
+        let _ = writeln!(
+            md,
+            "## Mixed empathy: drifts cleared by the main player (two players, {} view, mood rule {rule})\n",
+            view_name(*w)
+        );
+        let _ = writeln!(md, "Rows: the main player's empathy; columns: its partner's. Its share of the drifts cleared per episode (a drift cleared together counts half), mean ± sd; in brackets all drifts cleared.\n");
+        let _ = writeln!(md, "| main \\ partner | {} |", LEVELS.map(|l| format!("{l} %")).join(" | "));
+        let _ = writeln!(md, "|---|{}", "---|".repeat(LEVELS.len()));
+        let mut series = Vec::new();
+        for main in LEVELS {
+            let cells: Vec<String> = LEVELS
+                .iter()
+                .map(|p| match matrix.get(&(*rule, *w, main, *p)) {
+                    Some(rs) => format!("{} ({:.2})", pm(main_share(rs, late)), cleared(rs, late).0),
+                    None => "–".to_string(),
+                })
+                .collect();
+            let _ = writeln!(md, "| {main} % | {} |", cells.join(" | "));
+            let pts: Vec<(f64, f64)> = LEVELS
+                .iter()
+                .filter_map(|p| matrix.get(&(*rule, *w, main, *p)).map(|rs| (f64::from(*p), main_share(rs, late).0)))
+                .collect();
+            series.push(Series { name: format!("main {main} %"), points: pts, markers: true });
+        }
+        let f = format!("mixed-{}-rule{rule}.svg", view_name(*w).replace('×', "x"));
+        lines(
+            &fig(&f),
+            "Drifts cleared by the main player against its partner's empathy",
+            "partner's empathy %",
+            "drifts / episode",
+            &series,
+            None,
+        )?;
+        let _ = writeln!(md, "\n![mixed empathy]({})\n", rel(&f));
+        let _ = writeln!(md, "The paper (Fig. 14, qualitative): a 100 % player clears whatever its partner does; a 0 % player almost never clears; a 75 % player free-rides beside a 100 % one and clears nearly as much as a 100 % one beside a 0 % or 25 % partner.\n");
+    }
+
+    // ---- other mixes --------------------------------------------------------
+    if !others.is_empty() {
+        let _ = writeln!(md, "## Other mixes\n");
+        let _ = writeln!(md, "| view | mood rule | players (slot order) | drifts cleared | each slot's share |");
+        let _ = writeln!(md, "|---|---|---|---|---|");
+        for ((rule, w, desc), rs) in &others {
+            let slots = rs.first().map_or(0, |r| r.specs.len());
+            let shares: Vec<String> = (0..slots)
+                .map(|s| {
+                    let v: Vec<f64> = rs
+                        .iter()
+                        .flat_map(|r| {
+                            r.late(late).iter().map(move |m| f64::from(m.shares.get(s).copied().unwrap_or(0.0)))
+                        })
+                        .collect();
+                    format!("{:.2}", mean_sd(&v).0)
+                })
+                .collect();
+            let _ = writeln!(
+                md,
+                "| {} | {rule} | {desc} | {} | {} |",
+                view_name(*w),
+                pm(cleared(rs, late)),
+                shares.join(" / ")
+            );
+        }
+        md.push('\n');
+    }
+
+    // ---- every run ----------------------------------------------------------
+    let _ = writeln!(md, "## Every run\n");
+    let _ = writeln!(md, "| recording | seed | view | mood rule | players | drifts cleared (last {late}) |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    for r in &runs {
+        let name = r.path.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
+        let _ = writeln!(
+            md,
+            "| {name} | {} | {} | {} | {} | {} |",
+            r.seed,
+            view_name(r.window),
+            r.crowded_above,
+            r.describe(),
+            pm(cleared(&[r], late))
+        );
+    }
+    md.push('\n');
+    if let Some(notes) = &cfg.notes {
+        md.push_str(&std::fs::read_to_string(notes).with_context(|| format!("cannot read {}", notes.display()))?);
+    }
+    let path = cfg.out.join(format!("{}.md", cfg.name));
+    std::fs::write(&path, md).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
