@@ -167,7 +167,8 @@ fn a_recording_cut_by_kill_9_is_readable_up_to_its_last_flush() {
     let (status, out, _) = run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
     assert_eq!(status.code(), Some(5), "{out}");
     assert!(out.contains("incomplete: the file is cut short"), "{out}");
-    assert!(!out.contains("0 episodes recorded"), "the complete episodes are summarised: {out}");
+    // ": 0 episodes" and not "0 episodes": "40 episodes recorded" contains the latter.
+    assert!(!out.contains(": 0 episodes recorded"), "the complete episodes are summarised: {out}");
 
     // The reference reader agrees on what is there.
     let (status, py, err) =
