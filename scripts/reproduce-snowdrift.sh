@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Regenerates docs/results/snowdrift.md and its figures from nothing: the
 # Markov Snowdrift Game over zenoh through the launcher (every player its
-# own process), 1000 episodes x 100 steps per session, seeds 1-3.
+# own process), 1000 episodes x 100 steps per session.
 #  1. three players of one empathy level (100, 75, 50, 25, 0 %) in the full,
-#     5x5 and 3x3 views, under our mood rule (negative while more than 5
-#     drifts remain) and its variant (negative while any drift remains);
-#  2. the mixed-empathy matrix: two players, 5 x 5 levels, seeds 1-2;
-#  3. other kinds: three scripted clearers, three random players, three
-#     baseline brains; two empathic players with a deceptive or a random one.
+#     5x5 and 3x3 views, under the spec's mood rule (negative while more than
+#     5 drifts remain) and our variant (negative while any drift remains),
+#     seeds 1-2;
+#  2. the mixed-empathy matrix: two players, 5 x 5 levels, the variant rule,
+#     seed 1;
+#  3. other kinds, the variant rule, seeds 1-2: three scripted clearers,
+#     three random players, three baseline brains; two empathic players with
+#     a deceptive or a random one.
 #
 #   bash scripts/reproduce-snowdrift.sh        # about an hour here
 set -euo pipefail
@@ -24,14 +27,14 @@ $bin/env-server sweep scenarios/snowdrift.toml \
     --param "slots.0.agent.empathy=$levels" \
     --set 'slots.1.agent.empathy={empathy}' --set 'slots.2.agent.empathy={empathy}' \
     --param 'snowdrift.window=0,5,3' --param 'snowdrift.crowded_above=5,0' \
-    --seeds 1,2,3 --jobs "$jobs" --out "$views"
+    --seeds 1,2 --jobs "$jobs" --out "$views"
 
 mixed="$runs/snowdrift-mixed"
 rm -rf "$mixed"
 $bin/env-server sweep scenarios/snowdrift-mixed.toml \
     --param "slots.0.agent.empathy=$levels" --param "slots.1.agent.empathy=$levels" \
-    --param 'snowdrift.crowded_above=5,0' \
-    --seeds 1,2 --jobs "$jobs" --out "$mixed"
+    --set 'snowdrift.crowded_above=0' \
+    --seeds 1 --jobs "$jobs" --out "$mixed"
 
 kinds="$runs/snowdrift-kinds"
 rm -rf "$kinds"
@@ -40,7 +43,7 @@ rm -rf "$kinds"
 $bin/env-server sweep scenarios/snowdrift.toml \
     --param 'slots.0.agent={ kind = "clearer" },{ kind = "random" },{ kind = "baseline" }' \
     --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' \
-    --param 'snowdrift.crowded_above=5,0' \
+    --set 'snowdrift.crowded_above=0' \
     --seeds 1,2 --jobs "$jobs" --out "$kinds"
 
 mix="$runs/snowdrift-deceptive"
@@ -48,7 +51,7 @@ rm -rf "$mix"
 # two empathic players (100 %) and a deceptive free-rider, or an honest random one
 $bin/env-server sweep scenarios/snowdrift.toml \
     --param 'slots.2.agent={ kind = "deceptive", deception = 0.5 },{ kind = "random" }' \
-    --param 'snowdrift.crowded_above=5,0' \
+    --set 'snowdrift.crowded_above=0' \
     --seeds 1,2 --jobs "$jobs" --out "$mix"
 
 $bin/recorder report snowdrift --sweep "$views" --sweep "$mixed" --sweep "$kinds" --sweep "$mix" \

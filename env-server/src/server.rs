@@ -274,13 +274,17 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     let deadline_for = Duration::from_millis(m.timing.action_deadline_ms);
     let pace = Duration::from_millis(m.timing.pace_ms);
     let started = Instant::now();
+    // A tick is timed from the moment its observations start going out, so
+    // the figure includes publishing them (with many players or a slow
+    // subscriber that is most of the cost), to the moment its last action
+    // arrives or its deadline passes.
+    let mut tick_start = Instant::now();
     if !interrupted {
         let outs = engine.start(now_unix_ms());
         pubs.publish(outs).await?;
     }
     'ticks: while engine.state() == State::Running && !interrupted {
-        let tick_start = Instant::now();
-        let deadline = tick_start + deadline_for;
+        let deadline = Instant::now() + deadline_for;
         while !engine.tick_complete() {
             tokio::select! {
                 biased;
@@ -301,17 +305,18 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
             engine.note_overflow(dropped);
             tracing::warn!(dropped, "inbox full: messages dropped");
         }
-        let outs = engine.advance();
-        pubs.publish(outs).await?;
-        if cfg.verbose && engine.episode_just_ended() {
-            progress.update(engine.results().len() as u64, &Results::of(scenario, engine.results()).live());
-        }
         if !pace.is_zero() {
             let until = tick_start + pace;
             tokio::select! {
                 _ = &mut shutdown => { interrupted = true; break 'ticks; }
                 _ = sleep_until(until.into()) => {}
             }
+        }
+        tick_start = Instant::now();
+        let outs = engine.advance();
+        pubs.publish(outs).await?;
+        if cfg.verbose && engine.episode_just_ended() {
+            progress.update(engine.results().len() as u64, &Results::of(scenario, engine.results()).live());
         }
     }
     timing.wall = started.elapsed();

@@ -1,5 +1,6 @@
-//! Per-tick latency: from the moment a tick's observations are published to
-//! the moment its last action arrives (or its deadline passes).
+//! Per-tick latency: from the moment a tick's observations start going out
+//! (the world's step and their publication included) to the moment its last
+//! action arrives (or its deadline passes).
 
 use serde::Serialize;
 use std::time::Duration;

@@ -154,7 +154,7 @@ impl SnowRun {
     }
 }
 
-fn pm((m, sd): (f64, f64)) -> String {
+pub(crate) fn pm((m, sd): (f64, f64)) -> String {
     if !m.is_finite() {
         "–".to_string()
     } else {
@@ -162,7 +162,7 @@ fn pm((m, sd): (f64, f64)) -> String {
     }
 }
 
-fn view_name(window: u8) -> String {
+pub(crate) fn view_name(window: u8) -> String {
     if window == 0 {
         "full".to_string()
     } else {
@@ -171,7 +171,7 @@ fn view_name(window: u8) -> String {
 }
 
 /// Drifts cleared, pooled over the late episodes of `runs`.
-fn cleared(runs: &[&SnowRun], late: usize) -> (f64, f64) {
+pub(crate) fn cleared(runs: &[&SnowRun], late: usize) -> (f64, f64) {
     mean_sd(&runs.iter().flat_map(|r| r.late(late).iter().map(|m| f64::from(m.cleared))).collect::<Vec<_>>())
 }
 
@@ -186,7 +186,7 @@ fn main_share(runs: &[&SnowRun], late: usize) -> (f64, f64) {
 }
 
 /// Per 10 episodes, the mean over `runs` of `f` (learning curves).
-fn curve(runs: &[&SnowRun], f: &dyn Fn(&SnowRun, usize) -> Option<f64>) -> Vec<(f64, f64)> {
+pub(crate) fn curve(runs: &[&SnowRun], f: &dyn Fn(&SnowRun, usize) -> Option<f64>) -> Vec<(f64, f64)> {
     let n = runs.iter().map(|r| r.episodes.len()).max().unwrap_or(0);
     (0..n.div_ceil(10))
         .filter_map(|b| {
@@ -315,6 +315,40 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
                     view_name(*w),
                     diffs.join(", ")
                 );
+            }
+        }
+        md.push('\n');
+
+        // Inside the main player's brain, late episodes.
+        let _ = writeln!(
+            md,
+            "Inside the main player (slot 0), mean over its last {late} episodes: dopamine from empathy per step (DA), the share of steps it felt the others' distress (O_emp) and the share it chose `Clear`.\n"
+        );
+        let _ = writeln!(md, "| view | | {} |", LEVELS.map(|l| format!("{l} %")).join(" | "));
+        let _ = writeln!(md, "|---|---|{}", "---|".repeat(LEVELS.len()));
+        for w in &views {
+            for (label, f) in [
+                ("DA", (|x: &Inside| x.da) as fn(&Inside) -> f64),
+                ("O_emp", |x: &Inside| x.o_emp),
+                ("Clear", |x: &Inside| x.clear),
+            ] {
+                let cells: Vec<String> = LEVELS
+                    .iter()
+                    .map(|l| {
+                        let vals: Vec<f64> = sweep
+                            .get(&(*rule, *w, *l))
+                            .into_iter()
+                            .flatten()
+                            .flat_map(|r| r.late(late).iter().filter_map(|m| r.inside.get(&m.episode).map(f)))
+                            .collect();
+                        if vals.is_empty() {
+                            "–".to_string()
+                        } else {
+                            format!("{:.3}", vals.iter().sum::<f64>() / vals.len() as f64)
+                        }
+                    })
+                    .collect();
+                let _ = writeln!(md, "| {} | {label} | {} |", view_name(*w), cells.join(" | "));
             }
         }
         md.push('\n');
