@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 use protocol::brain_config::SnnConfig;
 use protocol::manifest::DEFAULT_WORLD;
 use protocol::net::NetArgs;
+use protocol::rl_config::DqnConfig;
 use protocol::{AgentId, AgentSpec, SlotName, WorldId};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -102,9 +103,65 @@ enum Kind {
     /// Clears the drift it stands on, else walks to the nearest one in view:
     /// the cooperative bound of snowdrift (player)
     Clearer,
+    /// A deep Q-learner of its own reward (player)
+    Dqn {
+        /// Set a learner parameter, e.g. --set learning_rate=5e-4
+        /// (repeatable; `agent rl-params` lists them all)
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+    },
+    /// Empathic deep Q-learning (Bussmann et al. 2019): its target mixes its
+    /// own next-state value with the values seen from the others' positions
+    /// (player; the world must show positions: snowdrift.window = 0 or
+    /// snowdrift.share_positions)
+    EmpathicDqn {
+        /// β: the weight of its own value in the target, in [0, 1]
+        #[arg(long, default_value_t = protocol::rl_config::DEFAULT_SELFISHNESS)]
+        selfishness: f32,
+        /// Set a learner parameter (repeatable)
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+    },
+    /// A deep Q-learner of its reward shaped by inequity aversion over
+    /// smoothed rewards (Hughes et al. 2018) (player; the world must share
+    /// rewards: snowdrift.share_rewards)
+    InequityAversion {
+        /// α: aversion to earning less than the others
+        #[arg(long, default_value_t = protocol::rl_config::DEFAULT_ALPHA)]
+        alpha: f32,
+        /// β: aversion to earning more than the others
+        #[arg(long, default_value_t = protocol::rl_config::DEFAULT_BETA)]
+        beta: f32,
+        /// γλ: the decay of the smoothed rewards per step, in [0, 1)
+        #[arg(long, default_value_t = protocol::rl_config::DEFAULT_SMOOTHING)]
+        smoothing: f32,
+        /// Set a learner parameter (repeatable)
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+    },
+    /// A deep Q-learner of the group's mean reward (Peysakhovich & Lerer
+    /// 2018) (player; the world must share rewards: snowdrift.share_rewards)
+    Prosocial {
+        /// Set a learner parameter (repeatable)
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+    },
     /// Print every spiking-brain parameter with its default, its tag
     /// ([paper], [lab], [ours]) and the reason, then exit
     Params,
+    /// Print every parameter of the RL kinds with its default, its source
+    /// and the reason, then exit
+    RlParams,
+}
+
+fn dqn_config(set: &[String]) -> Result<DqnConfig, String> {
+    let mut cfg = DqnConfig::default();
+    for s in set {
+        let (name, value) =
+            s.split_once('=').ok_or_else(|| format!("--set {s}: expected NAME=VALUE, e.g. learning_rate=5e-4"))?;
+        cfg.set(name.trim(), value.trim()).map_err(|e| format!("--set {s}: {e}"))?;
+    }
+    Ok(cfg)
 }
 
 fn snn_config(set: &[String]) -> Result<SnnConfig, String> {
@@ -130,7 +187,13 @@ impl Kind {
             Kind::Deceptive { deception } => AgentSpec::Deceptive { deception },
             Kind::Clearer => AgentSpec::Clearer,
             Kind::Baseline { set } => AgentSpec::Baseline { snn: snn_config(&set)? },
-            Kind::Params => return Err("params is not a kind".to_string()),
+            Kind::Dqn { set } => AgentSpec::Dqn { dqn: dqn_config(&set)? },
+            Kind::EmpathicDqn { selfishness, set } => AgentSpec::EmpathicDqn { selfishness, dqn: dqn_config(&set)? },
+            Kind::InequityAversion { alpha, beta, smoothing, set } => {
+                AgentSpec::InequityAversion { alpha, beta, smoothing, dqn: dqn_config(&set)? }
+            }
+            Kind::Prosocial { set } => AgentSpec::Prosocial { dqn: dqn_config(&set)? },
+            Kind::Params | Kind::RlParams => return Err("params is not a kind".to_string()),
         })
     }
 }
@@ -169,6 +232,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     if matches!(cli.kind, Some(Kind::Params)) {
         print!("{}", protocol::brain_config::params_markdown());
+        return ExitCode::SUCCESS;
+    }
+    if matches!(cli.kind, Some(Kind::RlParams)) {
+        print!("{}", protocol::rl_config::rl_params_markdown());
         return ExitCode::SUCCESS;
     }
     protocol::net::init_logging("warn");

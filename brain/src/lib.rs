@@ -9,6 +9,7 @@
 mod clearer;
 mod deceptive;
 mod random;
+pub mod rl;
 mod scripted_helper;
 pub mod snn;
 mod steer;
@@ -75,6 +76,13 @@ pub fn build(spec: &AgentSpec, scenario: Scenario, seed: u64) -> Box<dyn Brain> 
         }
         AgentSpec::Baseline { snn } => Box::new(snn::SpikingBrain::new(snn, None, false, scenario, seed)),
         AgentSpec::Deceptive { deception } => Box::new(deceptive::Deceptive::new(*deception, seed)),
+        AgentSpec::Dqn { .. }
+        | AgentSpec::EmpathicDqn { .. }
+        | AgentSpec::InequityAversion { .. }
+        | AgentSpec::Prosocial { .. } => match rl::RlBrain::new(spec, seed) {
+            Some(b) => Box::new(b),
+            None => unreachable!("every RL kind has an RL brain"),
+        },
     }
 }
 

@@ -274,7 +274,7 @@ impl Engine {
         }
         let slot = &self.slots[index];
         let spec = join.spec.clone().unwrap_or_else(|| slot.spec.clone());
-        if let Some(problem) = spec.role_problem(slot.role) {
+        if let Some(problem) = self.m.slot_problem(&spec, slot.role) {
             return (
                 refuse(
                     RefusalReason::KindCannotPlayRole,

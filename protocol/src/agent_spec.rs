@@ -5,6 +5,7 @@
 //! bad spec is refused before any process starts.
 
 use crate::brain_config::SnnConfig;
+use crate::rl_config::DqnConfig;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -60,12 +61,48 @@ pub enum AgentSpec {
     /// `snowdrift`: walks to the nearest drift it sees and clears it: the
     /// cooperative bound.
     Clearer,
+    /// `snowdrift`: a deep Q-learner of its own reward.
+    Dqn { dqn: DqnConfig },
+    /// `snowdrift`: empathic deep Q-learning (Bussmann et al. 2019): the
+    /// learning target mixes its own next-state value (weight
+    /// `selfishness`) with the values of the next state seen from each
+    /// other player's position. Needs the others' positions.
+    EmpathicDqn { selfishness: f32, dqn: DqnConfig },
+    /// `snowdrift`: a deep Q-learner of its reward shaped by inequity
+    /// aversion (Hughes et al. 2018) over temporally smoothed rewards:
+    /// r − α/(N−1)·Σ max(e_j − e_i, 0) − β/(N−1)·Σ max(e_i − e_j, 0),
+    /// e ← smoothing·e + r. Needs the others' rewards.
+    InequityAversion { alpha: f32, beta: f32, smoothing: f32, dqn: DqnConfig },
+    /// `snowdrift`: a deep Q-learner of the group's mean reward (Peysakhovich
+    /// & Lerer 2018). Needs the others' rewards.
+    Prosocial { dqn: DqnConfig },
+}
+
+/// What a kind must be told about the other players, beyond what its view
+/// shows (the manifest must share it: `snowdrift.share_positions`,
+/// `snowdrift.share_rewards`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Needs {
+    pub positions: bool,
+    pub rewards: bool,
 }
 
 impl AgentSpec {
     /// Every kind name, as written in manifests and on the command line.
-    pub const KINDS: &'static [&'static str] =
-        &["random", "greedy", "scripted-helper", "wanderer", "empathic", "baseline", "deceptive", "clearer"];
+    pub const KINDS: &'static [&'static str] = &[
+        "random",
+        "greedy",
+        "scripted-helper",
+        "wanderer",
+        "empathic",
+        "baseline",
+        "deceptive",
+        "clearer",
+        "dqn",
+        "empathic-dqn",
+        "inequity-aversion",
+        "prosocial",
+    ];
 
     /// The kind's name, as written in manifests and on the command line.
     pub fn kind(&self) -> &'static str {
@@ -78,6 +115,10 @@ impl AgentSpec {
             AgentSpec::Baseline { .. } => "baseline",
             AgentSpec::Deceptive { .. } => "deceptive",
             AgentSpec::Clearer => "clearer",
+            AgentSpec::Dqn { .. } => "dqn",
+            AgentSpec::EmpathicDqn { .. } => "empathic-dqn",
+            AgentSpec::InequityAversion { .. } => "inequity-aversion",
+            AgentSpec::Prosocial { .. } => "prosocial",
         }
     }
 
@@ -89,7 +130,33 @@ impl AgentSpec {
             AgentSpec::Empathic { .. } | AgentSpec::Baseline { .. } => &[Role::Helper, Role::Player],
             AgentSpec::Wanderer => &[Role::Wanderer],
             AgentSpec::Deceptive { .. } => &[Role::Wanderer, Role::Player],
-            AgentSpec::Clearer => &[Role::Player],
+            AgentSpec::Clearer
+            | AgentSpec::Dqn { .. }
+            | AgentSpec::EmpathicDqn { .. }
+            | AgentSpec::InequityAversion { .. }
+            | AgentSpec::Prosocial { .. } => &[Role::Player],
+        }
+    }
+
+    /// What this kind must know of the others beyond its view.
+    pub fn needs(&self) -> Needs {
+        match self {
+            AgentSpec::EmpathicDqn { .. } => Needs { positions: true, rewards: false },
+            AgentSpec::InequityAversion { .. } | AgentSpec::Prosocial { .. } => {
+                Needs { positions: false, rewards: true }
+            }
+            _ => Needs::default(),
+        }
+    }
+
+    /// The deep Q-learner's settings of an RL kind.
+    pub fn dqn(&self) -> Option<&DqnConfig> {
+        match self {
+            AgentSpec::Dqn { dqn }
+            | AgentSpec::EmpathicDqn { dqn, .. }
+            | AgentSpec::InequityAversion { dqn, .. }
+            | AgentSpec::Prosocial { dqn } => Some(dqn),
+            _ => None,
         }
     }
 
@@ -125,7 +192,24 @@ impl AgentSpec {
             AgentSpec::Deceptive { deception } if !(0.0..=1.0).contains(deception) => {
                 Err(SpecError { param: "deception", reason: format!("{deception} is out of range 0..=1") })
             }
-            _ => Ok(()),
+            AgentSpec::EmpathicDqn { selfishness, .. } if !(0.0..=1.0).contains(selfishness) => {
+                Err(SpecError { param: "selfishness", reason: format!("{selfishness} is out of range 0..=1") })
+            }
+            AgentSpec::InequityAversion { alpha, beta, smoothing, .. } => {
+                for (param, v) in [("alpha", alpha), ("beta", beta)] {
+                    if !(v.is_finite() && *v >= 0.0 && *v <= 100.0) {
+                        return Err(SpecError { param, reason: format!("{v} is out of range 0..=100") });
+                    }
+                }
+                if !(0.0..1.0).contains(smoothing) {
+                    return Err(SpecError {
+                        param: "smoothing",
+                        reason: format!("{smoothing} is out of range [0, 1)"),
+                    });
+                }
+                self.dqn().map_or(Ok(()), DqnConfig::validate)
+            }
+            other => other.dqn().map_or(Ok(()), DqnConfig::validate),
         }
     }
 
@@ -142,6 +226,14 @@ impl fmt::Display for AgentSpec {
                 write!(f, "empathic {:.0} %{}", empathy * 100.0, if *defence { " with defence" } else { "" })
             }
             AgentSpec::Deceptive { deception } => write!(f, "deceptive {:.0} %", deception * 100.0),
+            AgentSpec::EmpathicDqn { selfishness, .. } if *selfishness != crate::rl_config::DEFAULT_SELFISHNESS => {
+                write!(f, "empathic-dqn (selfishness {selfishness})")
+            }
+            AgentSpec::InequityAversion { alpha, beta, .. }
+                if (*alpha, *beta) != (crate::rl_config::DEFAULT_ALPHA, crate::rl_config::DEFAULT_BETA) =>
+            {
+                write!(f, "inequity-aversion (α {alpha}, β {beta})")
+            }
             _ => f.write_str(self.kind()),
         }
     }
@@ -170,6 +262,10 @@ mod tests {
             AgentSpec::Deceptive { deception: 0.5 },
             AgentSpec::Clearer,
             AgentSpec::Baseline { snn: SnnConfig::default() },
+            AgentSpec::Dqn { dqn: DqnConfig::default() },
+            AgentSpec::EmpathicDqn { selfishness: 0.5, dqn: DqnConfig::default() },
+            AgentSpec::InequityAversion { alpha: 5.0, beta: 0.05, smoothing: 0.965, dqn: DqnConfig::default() },
+            AgentSpec::Prosocial { dqn: DqnConfig::default() },
         ] {
             assert!(AgentSpec::KINDS.contains(&spec.kind()));
             assert!(!spec.roles().is_empty());

@@ -15,6 +15,7 @@ pub mod keys;
 pub mod manifest;
 pub mod messages;
 pub mod metrics;
+pub mod rl_config;
 pub mod seed;
 pub mod stamp;
 

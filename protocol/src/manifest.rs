@@ -7,6 +7,7 @@
 
 use crate::brain_config::SnnConfig;
 use crate::messages::Scenario;
+use crate::rl_config::DqnConfig;
 use crate::{AgentSpec, Role, Size, SlotName, WorldId};
 use serde::Deserialize;
 use std::fmt;
@@ -327,6 +328,43 @@ enum TomlAgent {
         deception: f32,
     },
     Clearer {},
+    Dqn {
+        #[serde(default)]
+        dqn: DqnConfig,
+    },
+    EmpathicDqn {
+        #[serde(default = "default_selfishness")]
+        selfishness: f32,
+        #[serde(default)]
+        dqn: DqnConfig,
+    },
+    InequityAversion {
+        #[serde(default = "default_alpha")]
+        alpha: f32,
+        #[serde(default = "default_beta")]
+        beta: f32,
+        #[serde(default = "default_smoothing")]
+        smoothing: f32,
+        #[serde(default)]
+        dqn: DqnConfig,
+    },
+    Prosocial {
+        #[serde(default)]
+        dqn: DqnConfig,
+    },
+}
+
+fn default_selfishness() -> f32 {
+    crate::rl_config::DEFAULT_SELFISHNESS
+}
+fn default_alpha() -> f32 {
+    crate::rl_config::DEFAULT_ALPHA
+}
+fn default_beta() -> f32 {
+    crate::rl_config::DEFAULT_BETA
+}
+fn default_smoothing() -> f32 {
+    crate::rl_config::DEFAULT_SMOOTHING
 }
 
 impl From<TomlAgent> for AgentSpec {
@@ -340,6 +378,12 @@ impl From<TomlAgent> for AgentSpec {
             TomlAgent::Deceptive { deception } => AgentSpec::Deceptive { deception },
             TomlAgent::Clearer {} => AgentSpec::Clearer,
             TomlAgent::Baseline { snn } => AgentSpec::Baseline { snn },
+            TomlAgent::Dqn { dqn } => AgentSpec::Dqn { dqn },
+            TomlAgent::EmpathicDqn { selfishness, dqn } => AgentSpec::EmpathicDqn { selfishness, dqn },
+            TomlAgent::InequityAversion { alpha, beta, smoothing, dqn } => {
+                AgentSpec::InequityAversion { alpha, beta, smoothing, dqn }
+            }
+            TomlAgent::Prosocial { dqn } => AgentSpec::Prosocial { dqn },
         }
     }
 }
@@ -499,7 +543,7 @@ impl Manifest {
                     format!("`snowdrift` has only the role `player`, not `{}`", s.role),
                 ));
             }
-            if let Some(problem) = s.agent.role_problem(s.role) {
+            if let Some(problem) = self.slot_problem(&s.agent, s.role) {
                 return Err((format!("slots[{i}].agent"), problem));
             }
             if let Err(e) = s.agent.validate() {
@@ -507,6 +551,35 @@ impl Manifest {
             }
         }
         Ok(())
+    }
+
+    /// Why `spec` cannot take a slot of `role` in this world (`None`: it
+    /// can): the kind cannot play the role, or it needs to know something of
+    /// the others that this world does not share. The env-server asks the
+    /// same of every agent that joins with a kind of its own.
+    pub fn slot_problem(&self, spec: &AgentSpec, role: Role) -> Option<String> {
+        if let Some(problem) = spec.role_problem(role) {
+            return Some(problem);
+        }
+        let needs = spec.needs();
+        if self.world.scenario == Scenario::Snowdrift {
+            let p = &self.snowdrift;
+            if needs.positions && !(p.share_positions || p.window == 0) {
+                return Some(format!(
+                    "`{}` learns from the others' positions, which a {w}×{w} window hides: \
+                     set `snowdrift.share_positions = true` (or `snowdrift.window = 0`)",
+                    spec.kind(),
+                    w = p.window
+                ));
+            }
+            if needs.rewards && !p.share_rewards {
+                return Some(format!(
+                    "`{}` learns from the others' rewards: set `snowdrift.share_rewards = true`",
+                    spec.kind()
+                ));
+            }
+        }
+        None
     }
 
     fn validate_rescue(&self) -> Result<(), (String, String)> {
@@ -814,6 +887,31 @@ agent = { kind = "deceptive", deception = 0.5 }
         assert_eq!(e.field, "slots[1].role");
         let one = &SNOWDRIFT[..SNOWDRIFT.find("[[slots]]\nname = \"b\"").expect("slot b")];
         assert_eq!(refusal(one).field, "slots");
+    }
+
+    #[test]
+    fn rl_kinds_are_refused_where_the_world_hides_what_they_learn_from() {
+        let with = |kind: &str, extra: &str| {
+            format!("{}\n[snowdrift]\n{extra}", SNOWDRIFT.replace("kind = \"clearer\"", kind))
+        };
+        for kind in ["kind = \"inequity-aversion\"", "kind = \"prosocial\""] {
+            let e = refusal(&with(kind, ""));
+            assert_eq!(e.field, "slots[1].agent");
+            assert!(e.reason.contains("set `snowdrift.share_rewards = true`"), "{e}");
+            assert!(parse(&with(kind, "share_rewards = true\n")).is_ok(), "{kind}");
+        }
+        // empathic DQN needs positions: the full view shows them, a window does not
+        assert!(parse(&with("kind = \"empathic-dqn\"", "")).is_ok());
+        let e = refusal(&with("kind = \"empathic-dqn\"", "window = 5\n"));
+        assert!(e.reason.contains("share_positions"), "{e}");
+        assert!(parse(&with("kind = \"empathic-dqn\"", "window = 5\nshare_positions = true\n")).is_ok());
+        assert!(parse(&with("kind = \"dqn\", dqn = { hidden = 32 }", "")).is_ok());
+        let e = refusal(&with("kind = \"dqn\", dqn = { gamma = 1.5 }", ""));
+        assert_eq!(e.field, "slots[1].agent.dqn.gamma");
+        let e = refusal(&with("kind = \"dqn\", dqn = { gama = 0.9 }", ""));
+        assert!(e.reason.contains("gama"), "{e}");
+        let e = refusal(&with("kind = \"inequity-aversion\", alpha = -1.0", "share_rewards = true\n"));
+        assert_eq!(e.field, "slots[1].agent.alpha");
     }
 
     #[test]

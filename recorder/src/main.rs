@@ -126,6 +126,31 @@ enum ReportKind {
         #[arg(long, value_name = "FILE")]
         notes: Option<PathBuf>,
     },
+    /// The RL baselines beside the empathic spiking brain in snowdrift
+    /// (paper Fig. 12b): drifts cleared by method, learning curves, mixes
+    Baselines {
+        /// A sweep directory (with sweep.json), as `env-server sweep`
+        /// writes (repeatable)
+        #[arg(long, value_name = "DIR")]
+        sweep: Vec<PathBuf>,
+        /// Recordings, instead of (or beside) a sweep
+        recordings: Vec<PathBuf>,
+        /// Where the report and its figures go
+        #[arg(long, default_value = "docs/results", value_name = "DIR")]
+        out: PathBuf,
+        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
+        #[arg(long, default_value = "baselines")]
+        name: String,
+        /// Episodes at the end of each run counted as "after convergence"
+        #[arg(long, default_value_t = 100)]
+        late: usize,
+        /// The command that regenerates the report, quoted at its top
+        #[arg(long, default_value = "bash scripts/reproduce-baselines.sh")]
+        command: String,
+        /// A markdown file of notes appended to the report
+        #[arg(long, value_name = "FILE")]
+        notes: Option<PathBuf>,
+    },
     /// The rescue results (paper Fig. 5, 9, 10, 11) from a sweep over
     /// empathy levels
     Rescue {
@@ -160,6 +185,7 @@ enum ReportKind {
 }
 
 fn report(what: ReportKind) -> Result<()> {
+    let baselines = matches!(what, ReportKind::Baselines { .. });
     match what {
         ReportKind::Deception { sweep, mut recordings, out, name, command, notes } => {
             for dir in &sweep {
@@ -182,7 +208,8 @@ fn report(what: ReportKind) -> Result<()> {
             eprintln!("recorder: wrote {} from {} recordings", path.display(), recordings.len());
             Ok(())
         }
-        ReportKind::Snowdrift { sweep, mut recordings, out, name, late, command, notes } => {
+        ReportKind::Snowdrift { sweep, mut recordings, out, name, late, command, notes }
+        | ReportKind::Baselines { sweep, mut recordings, out, name, late, command, notes } => {
             for dir in &sweep {
                 recordings.extend(recorder::report::sweep_recordings(dir)?);
             }
@@ -200,7 +227,11 @@ fn report(what: ReportKind) -> Result<()> {
                     .map(|d| (d.display().to_string(), recorder::report::rescue::sweep_seconds(d)))
                     .collect(),
             };
-            let path = recorder::report::snowdrift::report(&recordings, &cfg)?;
+            let path = if baselines {
+                recorder::report::baselines::report(&recordings, &cfg)?
+            } else {
+                recorder::report::snowdrift::report(&recordings, &cfg)?
+            };
             eprintln!("recorder: wrote {} from {} recordings", path.display(), recordings.len());
             Ok(())
         }

@@ -7,7 +7,9 @@
 //! - [`rescue`]: the rescue results (model-spec §6: Fig. 5, 9, 10, 11);
 //! - [`deception`]: the deception table (model-spec §5.2);
 //! - [`snowdrift`]: the snowdrift tables (model-spec §5.3).
+//! - [`baselines`]: the RL baselines beside the spiking brain (Fig. 12b).
 
+pub mod baselines;
 pub mod deception;
 pub mod plot;
 pub mod rescue;

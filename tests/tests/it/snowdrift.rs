@@ -39,7 +39,9 @@ fn a_small_sweep_clears_drifts_only_with_empathy() {
             "--out",
             out.to_str().unwrap_or_default(),
         ],
-        Duration::from_secs(400),
+        // A guard against a hang, not a speed target: about 2 minutes on a
+        // quiet machine, several times that beside other work.
+        Duration::from_secs(900),
     );
     assert!(status.success(), "{err}");
     let docs = s.path("docs");
@@ -112,4 +114,90 @@ fn two_empathic_players_and_a_deceptive_one_share_a_world() {
     assert!(feigned(2) > 0, "the deceptive player showed distress it did not feel");
     let cleared_by_liar: f32 = run.episodes.iter().map(|m| m.shares[2]).sum();
     assert_eq!(cleared_by_liar, 0.0, "the deceptive free-rider never clears");
+}
+
+/// The baselines manifest, shortened, with its three slots as given.
+fn baselines_manifest(s: &Scratch, world: &str, port: u16, slots: [&str; 3], sharing: bool) -> std::path::PathBuf {
+    let mut text = std::fs::read_to_string(repo().join("scenarios/baselines.toml"))
+        .expect("manifest")
+        .replace("id = \"baselines\"", &format!("id = \"{world}\""))
+        .replace("tcp/127.0.0.1:7474", &format!("tcp/127.0.0.1:{port}"))
+        .replace("episodes = 1000", "episodes = 30")
+        .replace("steps = 300", "steps = 50");
+    if !sharing {
+        text = text
+            .replace("share_positions = true", "share_positions = false")
+            .replace("share_rewards = true", "share_rewards = false");
+    }
+    for (i, kind) in slots.iter().enumerate() {
+        let from = format!("name = \"p{}\"\nrole = \"player\"\nagent = {{ kind = \"dqn\" }}", i + 1);
+        assert!(text.contains(&from), "the manifest's slot p{}", i + 1);
+        text = text.replace(&from, &format!("name = \"p{}\"\nrole = \"player\"\nagent = {kind}", i + 1));
+    }
+    let path = s.path(&format!("{world}.toml"));
+    std::fs::write(&path, &text).expect("write");
+    path
+}
+
+#[test]
+fn an_empathic_spiking_player_a_dqn_and_a_deceptive_one_share_a_world() {
+    let s = Scratch::new("baselines-mix");
+    let world = world("rlmix");
+    let manifest = baselines_manifest(
+        &s,
+        &world,
+        free_port(),
+        ["{ kind = \"empathic\", empathy = 1.0 }", "{ kind = \"dqn\" }", "{ kind = \"deceptive\", deception = 0.5 }"],
+        true,
+    );
+    let recording = s.path("mix.mcap");
+    let (status, stdout, err) = run(
+        &s,
+        "launch",
+        "env-server",
+        &["launch", manifest.to_str().unwrap_or_default(), "--out", recording.to_str().unwrap_or_default()],
+        Duration::from_secs(180),
+    );
+    assert!(status.success(), "{err}");
+    assert!(stdout.contains("drifts cleared per episode"), "{stdout}");
+    let run = SnowRun::read(&recording).expect("recording");
+    assert_eq!(run.episodes.len(), 30);
+    assert!(run.gaps.is_empty(), "{:?}", run.gaps);
+    let kinds: Vec<&str> = run.specs.iter().map(|s| s.kind()).collect();
+    assert_eq!(kinds, ["empathic", "dqn", "deceptive"]);
+    // The DQN acted: over 30 episodes of ε-greedy play it cleared some drifts.
+    let dqn_share: f32 = run.episodes.iter().map(|m| m.shares[1]).sum();
+    assert!(dqn_share > 0.0, "the DQN never cleared a drift");
+}
+
+#[test]
+fn a_learner_of_others_rewards_is_refused_by_a_world_that_hides_them() {
+    let s = Scratch::new("baselines-refused");
+    let world = world("rlhidden");
+    let port = free_port();
+    let manifest =
+        baselines_manifest(&s, &world, port, ["{ kind = \"dqn\" }", "{ kind = \"dqn\" }", "{ kind = \"dqn\" }"], false);
+    let m = manifest.to_str().unwrap_or_default().to_string();
+    // The manifest itself is refused up front for such a kind ...
+    let asking =
+        std::fs::read_to_string(&manifest).expect("read").replacen("kind = \"dqn\"", "kind = \"prosocial\"", 1);
+    let bad = s.path("asking.toml");
+    std::fs::write(&bad, asking).expect("write");
+    let (status, _, err) =
+        run(&s, "check", "env-server", &["check", bad.to_str().unwrap_or_default()], Duration::from_secs(20));
+    assert_eq!(status.code(), Some(2), "{err}");
+    assert!(err.contains("slots[0].agent") && err.contains("share_rewards"), "{err}");
+    // ... and an agent that brings the kind itself is refused at the join.
+    let mut server = Proc::spawn(&s, "server", "env-server", &["serve", &m]);
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let (status, _, err) = run(
+        &s,
+        "agent",
+        "agent",
+        &["--world", &world, "--slot", "p1", "--connect", &endpoint, "--wait", "20", "prosocial"],
+        Duration::from_secs(40),
+    );
+    assert_eq!(status.code(), Some(4), "{err}");
+    assert!(err.contains("refused") && err.contains("share_rewards"), "{err}");
+    server.kill9();
 }
