@@ -75,7 +75,7 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
                 std::fs::write(path, bytes).with_context(|| format!("--save-brain {}", path.display()))?;
                 eprintln!("agent {}: saved its brain to {}", cfg.agent, path.display());
             }
-            None => tracing::warn!("kind {} has nothing to save", spec.kind()),
+            None => eprintln!("agent {}: kind {} cannot save what it learned; nothing written", cfg.agent, spec.kind()),
         }
     }
     exit

@@ -213,6 +213,12 @@ fn config(cli: Cli) -> Result<AgentConfig, String> {
     let spec = cli.kind.map(Kind::spec).transpose()?;
     if let Some(s) = &spec {
         s.validate().map_err(|e| format!("{}: {e}", s.kind()))?;
+        if (cli.save_brain.is_some() || cli.load_brain.is_some()) && !s.saves_brain() {
+            return Err(format!(
+                "--save-brain / --load-brain: kind {} cannot save or load a brain (only empathic and baseline can)",
+                s.kind()
+            ));
+        }
     }
     let net = cli.net.resolve_client_side().map_err(|e| e.to_string())?;
     Ok(AgentConfig {

@@ -58,7 +58,7 @@ pub fn restore(spec: &AgentSpec, scenario: Scenario, seed: u64, bytes: &[u8]) ->
         AgentSpec::Baseline { snn } => {
             Ok(Box::new(snn::SpikingBrain::restore(snn, None, false, scenario, seed, bytes)?))
         }
-        other => Err(format!("kind {} learns nothing to restore", other.kind())),
+        other => Err(format!("kind {} cannot restore a saved brain (only empathic and baseline can)", other.kind())),
     }
 }
 

@@ -213,6 +213,13 @@ impl AgentSpec {
         }
     }
 
+    /// Whether this kind can save what it learned and start from it
+    /// (`save_brain` / `load_brain`): the spiking kinds. The RL kinds start
+    /// from scratch each session.
+    pub fn saves_brain(&self) -> bool {
+        matches!(self, AgentSpec::Empathic { .. } | AgentSpec::Baseline { .. })
+    }
+
     /// Whether this kind learns from a self-experience phase.
     pub fn needs_self_experience(&self) -> bool {
         matches!(self, AgentSpec::Empathic { .. })

@@ -465,6 +465,18 @@ impl Manifest {
             return err("recorder.dir", "must not be empty".to_string());
         }
         self.validate_self_experience()?;
+        for (i, s) in self.slots.iter().enumerate() {
+            if (s.save_brain.is_some() || s.load_brain.is_some()) && !s.agent.saves_brain() {
+                let field = if s.save_brain.is_some() { "save_brain" } else { "load_brain" };
+                return Err((
+                    format!("slots[{i}].{field}"),
+                    format!(
+                        "kind `{}` cannot save or load a brain (only `empathic` and `baseline` can)",
+                        s.agent.kind()
+                    ),
+                ));
+            }
+        }
         match self.world.scenario {
             Scenario::Rescue => self.validate_rescue(),
             Scenario::Snowdrift => self.validate_snowdrift(),
@@ -912,6 +924,10 @@ agent = { kind = "deceptive", deception = 0.5 }
         assert!(e.reason.contains("gama"), "{e}");
         let e = refusal(&with("kind = \"inequity-aversion\", alpha = -1.0", "share_rewards = true\n"));
         assert_eq!(e.field, "slots[1].agent.alpha");
+        let saving = with("kind = \"dqn\" }\nsave_brain = \"b.brain\"\n#", "");
+        let e = refusal(&saving);
+        assert_eq!(e.field, "slots[1].save_brain");
+        assert!(e.reason.contains("cannot save"), "{e}");
     }
 
     #[test]
