@@ -7,7 +7,7 @@
 #     5 drifts remain) and our variant (negative while any drift remains),
 #     seeds 1-2;
 #  2. the mixed-empathy matrix: two players, 5 x 5 levels, the variant rule,
-#     seed 1;
+#     seeds 1-2;
 #  3. other kinds, the variant rule, seeds 1-2: three scripted clearers,
 #     three random players, three baseline brains; two empathic players with
 #     a deceptive or a random one.
@@ -30,11 +30,16 @@ $bin/env-server sweep scenarios/snowdrift.toml \
     --seeds 1,2 --jobs "$jobs" --out "$views"
 
 mixed="$runs/snowdrift-mixed"
-rm -rf "$mixed"
+rm -rf "$mixed" "$mixed-seed2"
 $bin/env-server sweep scenarios/snowdrift-mixed.toml \
     --param "slots.0.agent.empathy=$levels" --param "slots.1.agent.empathy=$levels" \
     --set 'snowdrift.crowded_above=0' \
     --seeds 1 --jobs "$jobs" --out "$mixed"
+# its second seed, in a directory of its own (as it was first run)
+$bin/env-server sweep scenarios/snowdrift-mixed.toml \
+    --param "slots.0.agent.empathy=$levels" --param "slots.1.agent.empathy=$levels" \
+    --set 'snowdrift.crowded_above=0' \
+    --seeds 2 --jobs "$jobs" --out "$mixed-seed2"
 
 kinds="$runs/snowdrift-kinds"
 rm -rf "$kinds"
@@ -54,6 +59,6 @@ $bin/env-server sweep scenarios/snowdrift.toml \
     --set 'snowdrift.crowded_above=0' \
     --seeds 1,2 --jobs "$jobs" --out "$mix"
 
-$bin/recorder report snowdrift --sweep "$views" --sweep "$mixed" --sweep "$kinds" --sweep "$mix" \
+$bin/recorder report snowdrift --sweep "$views" --sweep "$mixed" --sweep "$mixed-seed2" --sweep "$kinds" --sweep "$mix" \
     --out docs/results --name snowdrift \
     --command 'bash scripts/reproduce-snowdrift.sh' --notes docs/results/snowdrift-notes.md
