@@ -262,6 +262,22 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("decision.credit_executed_only", Tag::Ours, "model-spec §4: the neurons of actions not taken should not learn from the reward"),
 ];
 
+/// Test support: asserts that `docs/<file>` holds `table` between the
+/// markers `<!-- <marker>:begin -->` and `<!-- <marker>:end -->`;
+/// `UPDATE_DOCS=1` rewrites it instead.
+#[cfg(test)]
+pub(crate) fn docs_carry_table(file: &str, marker: &str, table: &str, test: &str) {
+    let path = format!("{}/../docs/{file}", env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(&path).expect("the doc");
+    let (begin, end) = (format!("<!-- {marker}:begin -->\n"), format!("<!-- {marker}:end -->"));
+    let (a, b) = (doc.find(&begin).expect("begin marker") + begin.len(), doc.find(&end).expect("end marker"));
+    if std::env::var_os("UPDATE_DOCS").is_some() {
+        std::fs::write(&path, format!("{}{table}{}", &doc[..a], &doc[b..])).expect("write");
+        return;
+    }
+    assert_eq!(&doc[a..b], table, "docs/{file} is stale: UPDATE_DOCS=1 cargo test -p protocol {test}");
+}
+
 /// One parameter, for `agent params` and docs/brain.md.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamDoc {
@@ -400,17 +416,7 @@ mod tests {
 
     #[test]
     fn docs_brain_md_carries_the_parameter_table() {
-        // UPDATE_DOCS=1 rewrites the table between the markers.
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/brain.md");
-        let doc = std::fs::read_to_string(path).expect("docs/brain.md");
-        let (begin, end) = ("<!-- params:begin -->\n", "<!-- params:end -->");
-        let (a, b) = (doc.find(begin).expect("begin marker") + begin.len(), doc.find(end).expect("end marker"));
-        let table = params_markdown();
-        if std::env::var_os("UPDATE_DOCS").is_some() {
-            std::fs::write(path, format!("{}{table}{}", &doc[..a], &doc[b..])).expect("write");
-            return;
-        }
-        assert_eq!(&doc[a..b], table, "docs/brain.md is stale: UPDATE_DOCS=1 cargo test -p protocol docs_brain");
+        docs_carry_table("brain.md", "params", &params_markdown(), "docs_brain");
     }
 
     #[test]

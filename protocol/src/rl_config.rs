@@ -269,21 +269,7 @@ mod tests {
 
     #[test]
     fn docs_baselines_md_carries_the_parameter_table() {
-        // UPDATE_DOCS=1 rewrites the table between the markers.
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/baselines.md");
-        let doc = std::fs::read_to_string(path).expect("docs/baselines.md");
-        let (begin, end) = ("<!-- rl-params:begin -->\n", "<!-- rl-params:end -->");
-        let (a, b) = (doc.find(begin).expect("begin marker") + begin.len(), doc.find(end).expect("end marker"));
-        let table = rl_params_markdown();
-        if std::env::var_os("UPDATE_DOCS").is_some() {
-            std::fs::write(path, format!("{}{table}{}", &doc[..a], &doc[b..])).expect("write");
-            return;
-        }
-        assert_eq!(
-            &doc[a..b],
-            table,
-            "docs/baselines.md is stale: UPDATE_DOCS=1 cargo test -p protocol docs_baselines"
-        );
+        crate::brain_config::docs_carry_table("baselines.md", "rl-params", &rl_params_markdown(), "docs_baselines");
     }
 
     #[test]

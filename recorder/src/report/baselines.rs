@@ -6,7 +6,7 @@
 //! its own.
 
 use super::plot::{lines, Series};
-use super::snowdrift::{cleared, curve, pm, preamble, view_name, SnowRun, SnowdriftConfig};
+use super::snowdrift::{cleared, curve, pm, preamble, read_runs, view_name, SnowRun, SnowdriftConfig};
 use anyhow::{Context, Result};
 use protocol::AgentSpec;
 use std::collections::{BTreeMap, BTreeSet};
@@ -44,13 +44,7 @@ fn paper_of(method: &str) -> Option<(f64, Option<f64>)> {
 }
 
 pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> {
-    let mut runs = Vec::new();
-    for r in recordings {
-        let run = SnowRun::read(r)?;
-        if !run.episodes.is_empty() {
-            runs.push(run);
-        }
-    }
+    let runs = read_runs(recordings)?;
     let late = cfg.late;
     // (view, method) → runs
     let mut groups: BTreeMap<(u8, String), Vec<&SnowRun>> = BTreeMap::new();

@@ -199,6 +199,18 @@ pub(crate) fn curve(runs: &[&SnowRun], f: &dyn Fn(&SnowRun, usize) -> Option<f64
         .collect()
 }
 
+/// Every recording that holds at least one episode.
+pub(crate) fn read_runs(recordings: &[PathBuf]) -> Result<Vec<SnowRun>> {
+    let mut runs = Vec::new();
+    for r in recordings {
+        let run = SnowRun::read(r)?;
+        if !run.episodes.is_empty() {
+            runs.push(run);
+        }
+    }
+    Ok(runs)
+}
+
 /// A report's opening: its title, the command that regenerates it, what it
 /// was generated from, the sweeps' wall times and any incomplete recording.
 /// `what` says what the numbers are; `{late}` in it is replaced.
@@ -235,13 +247,7 @@ type SweepKey = (u32, u8, u32);
 type MatrixKey = (u32, u8, u32, u32);
 
 pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> {
-    let mut runs = Vec::new();
-    for r in recordings {
-        let run = SnowRun::read(r)?;
-        if !run.episodes.is_empty() {
-            runs.push(run);
-        }
-    }
+    let runs = read_runs(recordings)?;
     let late = cfg.late;
     // Homogeneous empathic groups: (mood rule, view, level).
     let mut sweep: BTreeMap<SweepKey, Vec<&SnowRun>> = BTreeMap::new();

@@ -79,6 +79,22 @@ fn a_small_sweep_clears_drifts_only_with_empathy() {
     assert!(full >= 5.0 && full - none >= 4.0, "100 % clears {full:.2} drifts per episode, 0 % {none:.2}");
 }
 
+/// Launches the manifest (every player its own process) and reads its
+/// recording back.
+fn launch_and_read(s: &Scratch, manifest: &std::path::Path) -> SnowRun {
+    let recording = s.path("mix.mcap");
+    let (status, stdout, err) = run(
+        s,
+        "launch",
+        "env-server",
+        &["launch", manifest.to_str().unwrap_or_default(), "--out", recording.to_str().unwrap_or_default()],
+        Duration::from_secs(180),
+    );
+    assert!(status.success(), "{err}");
+    assert!(stdout.contains("drifts cleared per episode"), "{stdout}");
+    SnowRun::read(&recording).expect("recording")
+}
+
 #[test]
 fn two_empathic_players_and_a_deceptive_one_share_a_world() {
     let s = Scratch::new("snowdrift-mixed-kinds");
@@ -96,17 +112,7 @@ fn two_empathic_players_and_a_deceptive_one_share_a_world() {
     assert!(text.contains("deceptive"), "the manifest was edited");
     let manifest = s.path("mix.toml");
     std::fs::write(&manifest, &text).expect("write");
-    let recording = s.path("mix.mcap");
-    let (status, stdout, err) = run(
-        &s,
-        "launch",
-        "env-server",
-        &["launch", manifest.to_str().unwrap_or_default(), "--out", recording.to_str().unwrap_or_default()],
-        Duration::from_secs(180),
-    );
-    assert!(status.success(), "{err}");
-    assert!(stdout.contains("drifts cleared per episode"), "{stdout}");
-    let run = SnowRun::read(&recording).expect("recording");
+    let run = launch_and_read(&s, &manifest);
     assert_eq!(run.episodes.len(), 20);
     assert!(run.gaps.is_empty(), "{:?}", run.gaps);
     let feigned = |slot: usize| run.episodes.iter().map(|m| m.feigned[slot]).sum::<u32>();
@@ -150,17 +156,7 @@ fn an_empathic_spiking_player_a_dqn_and_a_deceptive_one_share_a_world() {
         ["{ kind = \"empathic\", empathy = 1.0 }", "{ kind = \"dqn\" }", "{ kind = \"deceptive\", deception = 0.5 }"],
         true,
     );
-    let recording = s.path("mix.mcap");
-    let (status, stdout, err) = run(
-        &s,
-        "launch",
-        "env-server",
-        &["launch", manifest.to_str().unwrap_or_default(), "--out", recording.to_str().unwrap_or_default()],
-        Duration::from_secs(180),
-    );
-    assert!(status.success(), "{err}");
-    assert!(stdout.contains("drifts cleared per episode"), "{stdout}");
-    let run = SnowRun::read(&recording).expect("recording");
+    let run = launch_and_read(&s, &manifest);
     assert_eq!(run.episodes.len(), 30);
     assert!(run.gaps.is_empty(), "{:?}", run.gaps);
     let kinds: Vec<&str> = run.specs.iter().map(|s| s.kind()).collect();
