@@ -40,25 +40,23 @@ pub struct LaunchReport {
     pub interrupted: bool,
 }
 
-/// The default recording path: `<recorder.dir>/<world>-<UTC time>.mcap`.
+/// The default recording path: `<recorder.dir>/<world>-<UTC time>-<random>.mcap`,
+/// unique even for launches within the same second.
 pub fn default_recording(m: &Manifest) -> PathBuf {
-    let stamp = protocol::stamp::utc_stamp(protocol::stamp::now_unix_secs());
-    PathBuf::from(&m.recorder.dir).join(format!("{}-{stamp}.mcap", m.world.id))
+    use rand::RngCore;
+    recording::session_file::fresh_path(
+        Path::new(&m.recorder.dir),
+        &m.world.id,
+        protocol::stamp::now_unix_secs(),
+        || rand::rngs::OsRng.next_u32(),
+    )
 }
 
 /// Checks everything that can be checked before a process starts: the
 /// binaries exist, the recording can be written, the endpoint can be
 /// listened on.
 pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
-    for bin in ["env-server", "agent", "recorder"] {
-        let p = cfg.bin_dir.join(bin);
-        if !p.is_file() {
-            bail!(
-                "cannot find the `{bin}` binary in {}: build the whole workspace first (cargo build --release --workspace)",
-                cfg.bin_dir.display()
-            );
-        }
-    }
+    check_binaries(&cfg.bin_dir)?;
     let m = &cfg.manifest;
     if m.recorder.required && cfg.recording.is_none() {
         bail!(
@@ -85,6 +83,20 @@ pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
         let dir = rec.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the recording directory {}", dir.display()))?;
+    }
+    Ok(())
+}
+
+/// The binaries a launch starts are all in `bin_dir`.
+pub fn check_binaries(bin_dir: &Path) -> Result<()> {
+    for bin in ["env-server", "agent", "recorder"] {
+        let p = bin_dir.join(bin);
+        if !p.is_file() {
+            bail!(
+                "cannot find the `{bin}` binary in {}: build the whole workspace first (cargo build --release --workspace)",
+                bin_dir.display()
+            );
+        }
     }
     Ok(())
 }
@@ -250,10 +262,17 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
 
 fn terminate(p: &Proc) {
     if let Some(pid) = p.child.id() {
-        // SAFETY: signalling a child we spawned and have not reaped.
-        unsafe {
-            libc::kill(pid as libc::pid_t, libc::SIGTERM);
-        }
+        sigterm(pid);
+    }
+}
+
+/// Sends SIGTERM to the process `pid`: a child this crate spawned and has
+/// not reaped (the launcher's population, a sweep's launchers), so the pid
+/// cannot have been reused. The one place this crate signals a process.
+pub(crate) fn sigterm(pid: u32) {
+    // SAFETY: kill(2) has no memory effects; the caller owns the child.
+    unsafe {
+        libc::kill(pid as libc::pid_t, libc::SIGTERM);
     }
 }
 

@@ -1,17 +1,17 @@
-//! The env-server: the only authority on a world's ground truth.
+//! The env-server: the only authority on a world's ground truth, as a zenoh
+//! shell around the pure session engine of the `worlds` crate.
 //!
-//! - [`world`]: pure scenario state machines;
-//! - [`engine`]: the pure session core (slots, joins, signatures, deadlines,
-//!   ticks, what to publish) — no I/O;
-//! - [`server`]: the zenoh shell around the engine;
-//! - [`launch`]: the launcher that starts a whole population from a manifest.
+//! - [`server`]: the zenoh shell around the engine (`serve`);
+//! - [`launch`]: the launcher that starts a whole population from a manifest;
+//! - [`sweep`]: many sessions, over zenoh or in-process (`local-engine`);
+//! - [`bench`]: the benchmarks.
+//!
+//! Architecture invariant: the worlds and the engine live in `worlds`, the
+//! brains in `brain`; this crate reaches brains only through `local-engine`
+//! and never depends on `agent` (CI checks both with `cargo tree`).
 
 pub mod bench;
-pub mod engine;
 pub mod launch;
-pub mod local;
-pub mod progress;
 pub mod server;
 pub mod sweep;
 pub mod timing;
-pub mod world;

@@ -31,22 +31,14 @@ enum Cmd {
     /// processes from one manifest; print the results; leave nothing behind
     Launch(LaunchArgs),
     /// Run a manifest's whole session in this one process, without zenoh:
-    /// the same engine and brains, for quick looks (results are produced
-    /// with `serve`/`launch`, which this mirrors exactly)
-    Simulate {
-        /// The scenario manifest (TOML)
-        manifest: PathBuf,
-        /// Also write every episode's measures to this file as JSON
-        #[arg(long, value_name = "FILE")]
-        results_json: Option<PathBuf>,
-        /// Episodes listed one per row in the results table
-        #[arg(long, default_value_t = 50, value_name = "N")]
-        table_rows: usize,
-    },
-    /// Run many sessions of a base manifest over zenoh — varied along
-    /// parameters and seeds, each started by the launcher, several at once —
-    /// and write every recording, its manifest and sweep.json to one
-    /// directory (read them with `recorder report`)
+    /// the same engine and brains as `launch`, writing the recording the
+    /// recorder would have written (`recorder diff` shows they agree), the
+    /// results, and every slot's save_brain
+    Simulate(SimulateArgs),
+    /// Run many sessions of a base manifest — varied along parameters and
+    /// seeds, several at once, in-process (checked against zenoh twins) or
+    /// each over zenoh — and write every recording, its manifest and
+    /// sweep.json to one directory (read them with `recorder report`)
     Sweep(SweepArgs),
     /// Validate a manifest and print what it describes; start nothing
     Check {
@@ -84,15 +76,43 @@ struct SweepArgs {
     /// Root seeds, e.g. `1,2,3` [default: the manifest's]
     #[arg(long, value_delimiter = ',')]
     seeds: Vec<u64>,
-    /// Sessions run at once
-    #[arg(long, short, default_value_t = 2)]
-    jobs: usize,
+    /// `local`: every session in this process, one per worker thread, a
+    /// sample of them re-run over zenoh and diffed (see --check); `zenoh`:
+    /// every session launched as processes over zenoh
+    #[arg(long, default_value = "local", value_name = "ENGINE")]
+    engine: env_server::sweep::Engine,
+    /// Sessions run at once [default: the number of cores]
+    #[arg(long, short)]
+    jobs: Option<usize>,
+    /// With --engine local: sessions re-run over zenoh and compared with
+    /// their in-process twins, spread over the plan (at least 1); any
+    /// mismatch fails the sweep
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    check: usize,
     /// The directory for manifests, recordings, logs and sweep.json
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Where the binaries are [default: next to this one]
     #[arg(long, value_name = "DIR")]
     bin_dir: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct SimulateArgs {
+    /// The scenario manifest (TOML)
+    manifest: PathBuf,
+    /// The recording to write [default: <recorder.dir>/<world>-<UTC time>-<random>.mcap]
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Write no recording
+    #[arg(long, conflicts_with = "out")]
+    no_record: bool,
+    /// Also write every episode's measures to this file as JSON
+    #[arg(long, value_name = "FILE")]
+    results_json: Option<PathBuf>,
+    /// Episodes listed one per row in the results table
+    #[arg(long, default_value_t = 50, value_name = "N")]
+    table_rows: usize,
 }
 
 #[derive(Debug, Args)]
@@ -291,29 +311,19 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
                 EndReason::Failed(_) => ExitCode::from(1),
             })
         }
-        Cmd::Simulate { manifest, results_json, table_rows } => {
-            let m = usage(Manifest::load(&manifest))?;
-            let started = std::time::Instant::now();
-            let mut ticks = 0u64;
-            let results = env_server::local::simulate(&m, |o| {
-                if o.stream == protocol::keys::Stream::Truth {
-                    ticks += 1;
-                }
-            })?;
-            let metrics = protocol::metrics::Results::of(m.world.scenario, &results);
-            println!("{}", metrics.table(table_rows).trim_end());
-            eprintln!("env-server: simulated {ticks} ticks in {:.2} s", started.elapsed().as_secs_f64());
-            if let Some(p) = results_json {
-                std::fs::write(&p, serde_json::to_string_pretty(&metrics)?)
-                    .with_context(|| format!("cannot write {}", p.display()))?;
-            }
-            Ok(ExitCode::SUCCESS)
-        }
+        Cmd::Simulate(a) => simulate(a).await,
         Cmd::Sweep(a) => {
             let params =
                 usage(a.params.iter().map(|p| env_server::sweep::parse_param(p)).collect::<Result<Vec<_>, _>>())?;
-            if a.jobs == 0 || a.jobs > 64 {
-                return Err(Usage(format!("--jobs {}: must be 1..=64", a.jobs)).into());
+            let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
+            if jobs == 0 || jobs > 64 {
+                return Err(Usage(format!("--jobs {jobs}: must be 1..=64")).into());
+            }
+            if a.check == 0 {
+                return Err(Usage(
+                    "--check 0: a local sweep re-runs at least one session over zenoh to prove it".to_string(),
+                )
+                .into());
             }
             let sets = usage(
                 a.sets
@@ -330,14 +340,29 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
                 params,
                 sets,
                 seeds: a.seeds,
-                jobs: a.jobs,
+                jobs,
                 out: a.out,
                 bin_dir: bin_dir(a.bin_dir)?,
+                engine: a.engine,
+                check: a.check,
             };
+            if cfg.engine == env_server::sweep::Engine::Local {
+                usage(launch::check_binaries(&cfg.bin_dir))?;
+            }
             let runs = usage(env_server::sweep::plan(&cfg).map_err(|e| format!("{e:#}")))?;
-            eprintln!("sweep: {} runs, {} at a time, into {}", runs.len(), cfg.jobs, cfg.out.display());
-            let failed = env_server::sweep::run(&cfg, &runs, shutdown_signal()).await?;
-            Ok(if failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+            eprintln!(
+                "sweep: {} runs ({}), {} at a time, into {}",
+                runs.len(),
+                match cfg.engine {
+                    env_server::sweep::Engine::Local =>
+                        format!("in-process, {} checked over zenoh", cfg.check.min(runs.len())),
+                    env_server::sweep::Engine::Zenoh => "over zenoh".to_string(),
+                },
+                cfg.jobs,
+                cfg.out.display()
+            );
+            let done = env_server::sweep::run(&cfg, &runs, shutdown_signal()).await?;
+            Ok(if done.ok() { ExitCode::SUCCESS } else { ExitCode::from(1) })
         }
         Cmd::BenchPong { endpoint } => {
             env_server::bench::pong(&endpoint).await?;
@@ -433,4 +458,57 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
             Ok(if report.interrupted { ExitCode::from(130) } else { ExitCode::SUCCESS })
         }
     }
+}
+
+/// `simulate`: one session in this process, recorded like a launch.
+async fn simulate(a: SimulateArgs) -> Result<ExitCode> {
+    let m = usage(Manifest::load(&a.manifest))?;
+    for (i, s) in m.slots.iter().enumerate() {
+        if let Some(p) = s.load_brain.as_ref().filter(|p| !p.is_file()) {
+            return Err(Usage(format!(
+                "{}: `slots[{i}].load_brain`: {} is not a file (train it first, with save_brain)",
+                m.path.display(),
+                p.display()
+            ))
+            .into());
+        }
+    }
+    let recording = if a.no_record { None } else { Some(a.out.unwrap_or_else(|| launch::default_recording(&m))) };
+    if let Some(rec) = &recording {
+        if rec.exists() {
+            return Err(Usage(format!("{} exists already: a recording is never overwritten", rec.display())).into());
+        }
+        if let Some(dir) = rec.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        }
+    }
+    let cfg = local_engine::LocalConfig { manifest: m.clone(), recording, results_json: a.results_json };
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let (c, s) = (cfg.clone(), stop.clone());
+    let work = tokio::task::spawn_blocking(move || {
+        let progress = progress::Progress::new(
+            format!("world {}", c.manifest.world.id),
+            u64::from(c.manifest.world.episodes),
+            "episodes",
+        );
+        let r = local_engine::run(&c, Some(&s), |_| progress.inc(1));
+        progress.finish();
+        r
+    });
+    tokio::pin!(work);
+    let shutdown = shutdown_signal();
+    tokio::pin!(shutdown);
+    let joined = tokio::select! {
+        j = &mut work => j,
+        _ = &mut shutdown => {
+            stop.store(true, std::sync::atomic::Ordering::Relaxed);
+            work.await
+        }
+    };
+    let report = joined.map_err(|e| anyhow::anyhow!("the session's thread failed: {e}"))??;
+    println!("{}", protocol::metrics::Results::of(m.world.scenario, &report.results).table(a.table_rows).trim_end());
+    for line in env_server::sweep::in_process::facts(&report) {
+        eprintln!("env-server: {line}");
+    }
+    Ok(if report.end == EndReason::Completed { ExitCode::SUCCESS } else { ExitCode::from(130) })
 }

@@ -5,10 +5,9 @@
 //! only forward what they received into one bounded inbox, so the engine
 //! sees events in one order and never needs a lock.
 
-use crate::engine::{Engine, Out, State};
-use crate::progress::Progress;
 use crate::timing::TickTiming;
 use anyhow::{bail, Context, Result};
+use progress::Progress;
 use protocol::auth::Secret;
 use protocol::keys::{self, Stream};
 use protocol::manifest::Manifest;
@@ -24,6 +23,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 use tokio::sync::mpsc;
 use tokio::time::sleep_until;
+use worlds::engine::{Engine, Out, State};
 use zenoh::qos::CongestionControl;
 use zenoh::query::Query;
 use zenoh::sample::SampleKind;
@@ -270,7 +270,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
 
     // ---- run -------------------------------------------------------------
     let mut timing = TickTiming::default();
-    let mut progress = Progress::new(format!("world {world}"), u64::from(m.world.episodes));
+    let progress = Progress::new(format!("world {world}"), u64::from(m.world.episodes), "episodes");
     let deadline_for = Duration::from_millis(m.timing.action_deadline_ms);
     let pace = Duration::from_millis(m.timing.pace_ms);
     let started = Instant::now();
@@ -316,7 +316,8 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         let outs = engine.advance();
         pubs.publish(outs).await?;
         if cfg.verbose && engine.episode_just_ended() {
-            progress.update(engine.results().len() as u64, &Results::of(scenario, engine.results()).live());
+            progress.set_message(Results::of(scenario, engine.results()).live());
+            progress.set(engine.results().len() as u64);
         }
     }
     timing.wall = started.elapsed();

@@ -6,9 +6,9 @@ use clap::{Parser, Subcommand};
 use protocol::manifest::DEFAULT_WORLD;
 use protocol::net::{shutdown_signal, NetArgs};
 use protocol::WorldId;
-use recorder::reader::Recording;
 use recorder::record::{self, RecordConfig, RecordEnd};
 use recorder::summary::summarize;
+use recording::reader::Recording;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -66,6 +66,17 @@ enum Cmd {
     Report {
         #[command(subcommand)]
         what: ReportKind,
+    },
+    /// Whether two recordings hold the same session: the same messages on
+    /// every channel, in order, and the same metadata, apart from the
+    /// session id, the wall-clock times and the engine that produced each.
+    /// Prints the first difference of every channel that differs. Exit 0:
+    /// the same; 7: they differ; 1: a file cannot be read
+    Diff {
+        /// The first recording (.mcap)
+        left: PathBuf,
+        /// The second recording (.mcap)
+        right: PathBuf,
     },
     /// Print a recording's messages as JSON lines (topic, time, message)
     Dump {
@@ -340,6 +351,14 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         },
+        Cmd::Diff { left, right } => match diff(&left, &right) {
+            Ok(true) => ExitCode::SUCCESS,
+            Ok(false) => ExitCode::from(DIFFERENT),
+            Err(e) => {
+                eprintln!("recorder: {e:#}");
+                ExitCode::from(1)
+            }
+        },
         Cmd::Dump { file, topic } => match dump(&file, topic.as_deref()) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
@@ -370,9 +389,19 @@ fn summary(file: &std::path::Path, json: bool, rows: usize) -> Result<bool> {
     Ok(s.is_complete())
 }
 
+/// `recorder diff`'s exit code when the recordings differ.
+const DIFFERENT: u8 = 7;
+
+/// Prints how `left` and `right` compare; `Ok(true)` when they hold the
+/// same session.
+fn diff(left: &std::path::Path, right: &std::path::Path) -> Result<bool> {
+    let (a, b) = (Recording::read(left)?, Recording::read(right)?);
+    let d = recording::diff::diff(&a, &b);
+    print!("{}", d.render(&left.display().to_string(), &right.display().to_string()));
+    Ok(d.is_same())
+}
+
 fn dump(file: &std::path::Path, topic: Option<&str>) -> Result<()> {
-    use protocol::keys::Stream;
-    use protocol::*;
     use std::io::Write;
     let rec = Recording::read(file)?;
     let mut out = std::io::stdout().lock();
@@ -384,7 +413,7 @@ fn dump(file: &std::path::Path, topic: Option<&str>) -> Result<()> {
             }
         };
     }
-    let world = rec.meta("session").and_then(|m| m.get("world")).and_then(|w| WorldId::new(w.clone()).ok());
+    let world = rec.world();
     for (name, fields) in &rec.metadata {
         line!(serde_json::json!({ "metadata": name, "fields": fields }));
     }
@@ -392,24 +421,8 @@ fn dump(file: &std::path::Path, topic: Option<&str>) -> Result<()> {
         if topic.is_some_and(|t| !m.topic.starts_with(t)) {
             continue;
         }
-        let stream = world.as_ref().and_then(|w| keys::parse(w, &m.topic));
-        fn j<T: serde::de::DeserializeOwned + serde::Serialize>(d: &[u8]) -> serde_json::Value {
-            match decode::<T>(d) {
-                Ok(v) => serde_json::to_value(v).unwrap_or(serde_json::Value::Null),
-                Err(e) => serde_json::json!({ "undecodable": e.to_string() }),
-            }
-        }
-        let msg = match stream {
-            Some(Stream::Obs(_)) => j::<Observation>(&m.data),
-            Some(Stream::Session) => j::<SessionEvent>(&m.data),
-            Some(Stream::Roster) => j::<RosterEvent>(&m.data),
-            Some(Stream::Episode) => j::<EpisodeEvent>(&m.data),
-            Some(Stream::Truth) => j::<Truth>(&m.data),
-            Some(Stream::Shown(_)) => j::<Applied>(&m.data),
-            Some(Stream::Brain(_)) => j::<BrainSample>(&m.data),
-            Some(Stream::Act(_)) => j::<AgentMsg>(&m.data),
-            Some(Stream::Join) | None => serde_json::json!({ "bytes": m.data.len() }),
-        };
+        let stream = world.as_ref().and_then(|w| protocol::keys::parse(w, &m.topic));
+        let msg = recording::json::message_json(stream.as_ref(), &m.data);
         line!(serde_json::json!({ "topic": m.topic, "log_time_ns": m.log_time_ns, "msg": msg }));
     }
     if let Some(t) = &rec.truncated {

@@ -12,12 +12,11 @@
 //! start lists who holds each slot, and the env-server counts messages from
 //! the start on, which is what proves a file complete.
 
-use crate::writer::RecordingWriter;
 use anyhow::{anyhow, Context, Result};
 use protocol::keys::{self, Stream};
 use protocol::net::NetConfig;
-use protocol::{decode, EpisodeEvent, SessionEvent, SessionStart, WorldId};
-use std::collections::BTreeMap;
+use protocol::{decode, SessionEvent, SessionStart, WorldId};
+use recording::session_file::{self, EngineKind, SessionFile};
 use std::future::Future;
 use std::path::PathBuf;
 use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError};
@@ -136,55 +135,21 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
 }
 
 struct Open {
-    w: RecordingWriter,
-    session: u64,
+    file: SessionFile,
     last_flush: Instant,
-}
-
-fn session_metadata(start: &SessionStart, late: bool) -> BTreeMap<String, String> {
-    let mut m = BTreeMap::new();
-    m.insert("world".into(), start.world.to_string());
-    m.insert("session".into(), format!("{:016x}", start.session));
-    m.insert("scenario".into(), start.scenario.to_string());
-    m.insert("manifest".into(), start.manifest.clone());
-    m.insert("manifest_path".into(), start.manifest_path.clone());
-    m.insert("root_seed".into(), start.root_seed.to_string());
-    m.insert("protocol".into(), start.protocol.to_string());
-    m.insert("env_server_version".into(), start.software.clone());
-    m.insert("recorder_version".into(), protocol::SOFTWARE_VERSION.to_string());
-    m.insert("started_unix_ms".into(), start.started_unix_ms.to_string());
-    m.insert("late_join".into(), late.to_string());
-    let slots: Vec<String> = start
-        .slots
-        .iter()
-        .map(|s| {
-            let holder = s.holder.as_ref().map_or("-".to_string(), |h| format!("{} as {}", h.agent, h.spec));
-            format!("{} ({}, manifest: {}): {holder}", s.name, s.role, s.spec)
-        })
-        .collect();
-    m.insert("slots".into(), slots.join("; "));
-    m
 }
 
 fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
     let mut open: Option<Open> = None;
     let give_up = cfg.wait.map(|w| Instant::now() + w);
-    let finish = |o: Open, reason: &str| -> Result<(PathBuf, u64)> {
-        let mut o = o;
-        let mut m = BTreeMap::new();
-        m.insert("reason".to_string(), reason.to_string());
-        o.w.metadata("recording-end", m)?;
-        let n = o.w.counts().values().sum();
-        let path = o.w.finish()?;
-        Ok((path, n))
-    };
+    let finish = |o: Open, reason: &str| -> Result<(PathBuf, u64)> { o.file.finish(reason) };
     loop {
         let ev = match rx.recv_timeout(Duration::from_millis(200)) {
             Ok(ev) => ev,
             Err(RecvTimeoutError::Timeout) => {
                 if let Some(o) = open.as_mut() {
                     if o.last_flush.elapsed() >= cfg.flush_every {
-                        o.w.flush()?;
+                        o.file.flush()?;
                         o.last_flush = Instant::now();
                     }
                 } else if give_up.is_some_and(|t| Instant::now() >= t) {
@@ -242,7 +207,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 };
                 if let Some(SessionEvent::Start(start)) = &session_event {
                     if let Some(o) = open.as_ref() {
-                        if o.session != start.session {
+                        if o.file.session() != start.session {
                             // The server restarted under us: that is another session.
                             let o = open.take().ok_or_else(|| anyhow!("no open file"))?;
                             let _ = finish(o, "server-restarted");
@@ -255,15 +220,15 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 let Some(o) = open.as_mut() else {
                     continue;
                 };
-                o.w.write(&key, stream.as_ref(), &data, t)?;
-                let episode_end = matches!(stream, Some(Stream::Episode))
-                    && matches!(decode::<EpisodeEvent>(&data), Ok(EpisodeEvent::End(_)));
-                if episode_end || o.last_flush.elapsed() >= cfg.flush_every {
-                    o.w.flush()?;
+                // The file flushes itself at every episode end; the clock
+                // bounds the time between flushes in the middle of one.
+                o.file.write(&key, stream.as_ref(), &data, t)?;
+                if o.last_flush.elapsed() >= cfg.flush_every {
+                    o.file.flush()?;
                     o.last_flush = Instant::now();
                 }
                 if let Some(SessionEvent::End(end)) = session_event {
-                    if end.session == o.session {
+                    if end.session == o.file.session() {
                         let o = open.take().ok_or_else(|| anyhow!("no open file"))?;
                         let (path, messages) = finish(o, "session-ended")?;
                         eprintln!("recorder: session over; wrote {messages} messages to {}", path.display());
@@ -276,21 +241,8 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
 }
 
 fn start_file(cfg: &RecordConfig, start: &SessionStart, late: bool) -> Result<Open> {
-    let path = match &cfg.file {
-        Some(f) => f.clone(),
-        None => {
-            let secs = start.started_unix_ms / 1000;
-            cfg.dir.join(format!(
-                "{}-{}-{:08x}.mcap",
-                cfg.world,
-                protocol::stamp::utc_stamp(secs),
-                start.session as u32
-            ))
-        }
-    };
-    let mut w = RecordingWriter::create(&path)?;
-    w.metadata("session", session_metadata(start, late))?;
-    w.flush()?;
+    let path = cfg.file.clone().unwrap_or_else(|| session_file::default_path(&cfg.dir, start));
+    let file = SessionFile::open(&path, start, late, EngineKind::Zenoh)?;
     eprintln!("recorder: recording world {} to {}", cfg.world, path.display());
-    Ok(Open { w, session: start.session, last_flush: Instant::now() })
+    Ok(Open { file, last_flush: Instant::now() })
 }

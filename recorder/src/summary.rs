@@ -3,7 +3,6 @@
 //! env-server reported at each episode end, and the file holds every
 //! message the env-server says it published.
 
-use crate::reader::Recording;
 use anyhow::{bail, Result};
 use protocol::keys::{self, Stream};
 use protocol::metrics::rescue::RescueMetrics;
@@ -13,6 +12,7 @@ use protocol::{
     decode, Applied, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeSummary, Layout, Phase, SessionEnd,
     SessionEvent, Truth, WorldId,
 };
+use recording::reader::Recording;
 use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 

@@ -1,11 +1,11 @@
 //! One recording, read into what the reports need.
 
-use crate::reader::Recording;
 use crate::summary::summarize;
 use anyhow::{Context, Result};
 use protocol::keys::{self, Stream};
 use protocol::metrics::rescue::RescueMetrics;
 use protocol::{decode, AgentSpec, BrainSample, EpisodeEvent, Phase, SessionEvent, SessionStart, WorldId};
+use recording::reader::Recording;
 use std::path::{Path, PathBuf};
 
 /// One tick of one agent's brain telemetry.

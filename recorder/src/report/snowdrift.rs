@@ -13,13 +13,13 @@
 use super::plot::{lines, Series};
 use super::run::{samples_of, Sample};
 use super::{mean_sd, pearson};
-use crate::reader::Recording;
 use crate::summary::summarize;
 use anyhow::{Context, Result};
 use protocol::keys;
 use protocol::manifest::Manifest;
 use protocol::metrics::snowdrift::SnowdriftMetrics;
 use protocol::{decode, AgentSpec, SessionEvent};
+use recording::reader::Recording;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -7,7 +7,7 @@ use protocol::manifest::Manifest;
 use protocol::{
     decode, ActSource, AgentSpec, Applied, Emotion, LeaveReason, RosterChange, RosterEvent, SlotName, Truth, WorldId,
 };
-use recorder::reader::Recording;
+use recording::reader::Recording;
 use std::time::Duration;
 
 const LONG: Duration = Duration::from_secs(120);
@@ -20,7 +20,7 @@ fn trained(s: &Scratch, defence: bool) -> std::path::PathBuf {
         .replace("defence = false", &format!("defence = {defence}"))
         .replace("episodes = 2000", "episodes = 1500");
     let m = Manifest::parse(&text, std::path::Path::new("deception-train.toml")).expect("valid");
-    let (_, brains) = env_server::local::simulate_with_brains(&m, |_| {}).expect("training");
+    let (_, brains) = local_engine::simulate_with_brains(&m, |_| {}).expect("training");
     let (_, helper) = brains.into_iter().find(|(s, _)| s.as_str() == "helper").expect("helper");
     let path = s.path(&format!("helper-{defence}.brain"));
     std::fs::write(&path, helper.checkpoint().expect("a spiking brain saves")).expect("write");
@@ -37,7 +37,7 @@ fn test_trials(brain: &std::path::Path, defence: bool, wanderer: &str) -> (u32, 
         .replace("load_brain = \"helper.brain\"", &format!("load_brain = {:?}", brain.display().to_string()))
         .replace("agent = { kind = \"deceptive\", deception = 0.5 }", &format!("agent = {wanderer}"));
     let m = Manifest::parse(&text, std::path::Path::new("deception-test.toml")).expect("valid");
-    let results = env_server::local::simulate(&m, |_| {}).expect("test");
+    let results = local_engine::simulate(&m, |_| {}).expect("test");
     results.iter().fold((0, 0), |(r, d), s| match s {
         protocol::EpisodeSummary::Rescue(m) => (r + m.rescues, d + m.deceived),
         _ => (r, d),

@@ -4,7 +4,7 @@
 use integration_tests::*;
 use protocol::keys::{self, Stream};
 use protocol::{decode, SessionEvent, WorldId};
-use recorder::reader::Recording;
+use recording::reader::Recording;
 use std::collections::BTreeMap;
 use std::time::Duration;
 
@@ -87,7 +87,7 @@ fn in_process_and_over_zenoh_give_the_same_episodes() {
     let manifest = protocol::manifest::Manifest::load(&path).expect("valid");
     let mut local: BTreeMap<String, Vec<Vec<u8>>> = BTreeMap::new();
     let w = WorldId::new(world.clone()).expect("id");
-    env_server::local::simulate(&manifest, |o| {
+    local_engine::simulate(&manifest, |o| {
         local.entry(o.stream.key(&w)).or_default().push(o.bytes.clone());
     })
     .expect("in-process run");

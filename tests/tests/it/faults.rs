@@ -5,7 +5,7 @@
 use integration_tests::*;
 use protocol::keys;
 use protocol::{decode, ActSource, Applied, LeaveReason, RosterChange, RosterEvent, SessionEvent, SlotName, WorldId};
-use recorder::reader::Recording;
+use recording::reader::Recording;
 use std::time::Duration;
 
 const LONG: Duration = Duration::from_secs(60);

@@ -5,7 +5,7 @@
 use integration_tests::*;
 use protocol::keys;
 use protocol::{decode, EndReason, SessionEvent, WorldId};
-use recorder::reader::Recording;
+use recording::reader::Recording;
 use std::collections::BTreeMap;
 use std::time::Duration;
 

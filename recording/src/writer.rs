@@ -47,6 +47,12 @@ impl RecordingWriter {
             .profile("empathy")
             .library(format!("empathy-recorder {}", protocol::SOFTWARE_VERSION))
             .compression(Some(mcap::Compression::Zstd))
+            // Compress on the writing thread: mcap's default spawns a pool
+            // per file, which a sweep of in-process sessions (one file per
+            // core) turns into contention, for chunks of about 1 MiB that
+            // one thread compresses in a few milliseconds.
+            .compression_threads(0)
+            .compression_level(1)
             .create(BufWriter::new(file))
             .with_context(|| format!("cannot start the recording {}", path.display()))?;
         Ok(Self {

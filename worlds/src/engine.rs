@@ -15,7 +15,7 @@
 //! - every message on an `act` key must decode, come from the slot's
 //!   holder and carry its signature; anything else is counted and dropped.
 
-use crate::world::{self, World};
+use crate::World;
 use protocol::auth::{verify, Secret};
 use protocol::keys::Stream;
 use protocol::manifest::Manifest;
@@ -101,7 +101,7 @@ impl Engine {
     /// any other (random in the shell; it is not part of the deterministic
     /// record).
     pub fn new(m: Manifest, session: u64) -> Self {
-        let world = world::build(&m, derive_seed(m.world.seed, label::WORLD));
+        let world = crate::build(&m, derive_seed(m.world.seed, label::WORLD));
         let slots = m
             .slots
             .iter()
@@ -346,7 +346,25 @@ impl Engine {
             self.stats.unauthorized += 1;
             return Vec::new();
         }
-        match msg.body {
+        self.accept(index, msg.body)
+    }
+
+    /// Handles a message body from the agent holding a slot, with no
+    /// signature to check: for an in-process driver, where the brains are
+    /// the engine's own callers and no transport exists to forge a message
+    /// on. Past the signature this is exactly [`Engine::agent_msg`] (the
+    /// zenoh shell never calls it), so both paths publish the same.
+    pub fn agent_body_in_process(&mut self, agent: &AgentId, body: AgentBody) -> Vec<Out> {
+        let Some(index) = self.slot_of(agent) else {
+            self.stats.unknown_agent += 1;
+            return Vec::new();
+        };
+        self.accept(index, body)
+    }
+
+    /// A genuine message from slot `index`'s holder.
+    fn accept(&mut self, index: usize, body: AgentBody) -> Vec<Out> {
+        match body {
             AgentBody::Ready { telemetry } => self.ready(index, telemetry),
             AgentBody::Action(body) => {
                 let awaited = self.awaited(index);

@@ -28,10 +28,10 @@
 //! player starts on a uniformly drawn cell [ours].
 //!
 //! The self-experience phase, when enabled, comes first
-//! ([`super::self_experience`]).
+//! ([`crate::self_experience`]).
 
-use super::self_experience::SelfExperienceRoom;
-use super::{draw, World};
+use crate::self_experience::SelfExperienceRoom;
+use crate::{draw, World};
 use protocol::manifest::{Manifest, SelfExperienceParams, SnowdriftParams};
 use protocol::{
     Act, AgentTruth, Cell, Emotion, EpisodeEndReason, Layout, Phase, Role, SnowdriftLayout, SnowdriftOther,

@@ -1,20 +1,12 @@
-//! `env-server sweep`: many sessions of one base manifest, varied along
-//! parameters and seeds, each run over zenoh by the launcher (env-server,
-//! recorder and agents as processes), several worlds in parallel.
-//!
-//! Every run's manifest is generated and validated before anything starts,
-//! written beside its recording, and listed in `sweep.json`, so the
-//! recordings explain themselves and `recorder report` can find them.
+//! A sweep's plan: the varied parameters (`--param`), the fixed settings
+//! (`--set`), and one generated, validated manifest per run, written before
+//! anything starts so the recordings explain themselves.
 
+use super::SweepConfig;
 use anyhow::{bail, Context, Result};
 use protocol::manifest::Manifest;
 use serde::Serialize;
-use std::collections::VecDeque;
-use std::future::Future;
 use std::path::PathBuf;
-use std::process::Stdio;
-use std::time::{Duration, Instant};
-use tokio::process::{Child, Command};
 
 /// One varied parameter: a dotted path into the manifest (array elements by
 /// index, e.g. `slots.0.agent.empathy`) and the TOML values it takes.
@@ -83,27 +75,6 @@ pub struct Run {
     pub seed: u64,
     /// `(path, value)` for every varied parameter.
     pub values: Vec<(String, String)>,
-}
-
-#[derive(Debug, Clone)]
-pub struct SweepConfig {
-    pub base: PathBuf,
-    pub params: Vec<Param>,
-    /// Fixed settings applied to every run (not part of the run names);
-    /// strings may name the run as varied values do.
-    pub sets: Vec<(String, String)>,
-    pub seeds: Vec<u64>,
-    pub jobs: usize,
-    pub out: PathBuf,
-    pub bin_dir: PathBuf,
-}
-
-#[derive(Debug, Serialize)]
-struct Index<'a> {
-    base: String,
-    params: Vec<(String, Vec<String>)>,
-    seeds: &'a [u64],
-    runs: &'a [Run],
 }
 
 fn set_path(v: &mut toml::Value, path: &str, value: toml::Value) -> Result<(), String> {
@@ -274,100 +245,6 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<Run>> {
     Ok(runs)
 }
 
-struct Running {
-    run: usize,
-    child: Child,
-    started: Instant,
-}
-
-/// Runs every planned run, `jobs` at a time; returns the failed runs' names.
-pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output = ()>) -> Result<Vec<String>> {
-    let index = Index {
-        base: cfg.base.display().to_string(),
-        params: cfg.params.iter().map(|p| (p.path.clone(), p.values.clone())).collect(),
-        seeds: &cfg.seeds,
-        runs,
-    };
-    std::fs::write(cfg.out.join("sweep.json"), serde_json::to_string_pretty(&index)?)?;
-    let started = Instant::now();
-    let mut queue: VecDeque<usize> = (0..runs.len()).collect();
-    let mut running: Vec<Running> = Vec::new();
-    let mut failed = Vec::new();
-    let mut done = 0;
-    tokio::pin!(shutdown);
-    loop {
-        while running.len() < cfg.jobs.max(1) {
-            let Some(i) = queue.pop_front() else { break };
-            let r = &runs[i];
-            let log = std::fs::File::create(&r.log).with_context(|| format!("cannot create {}", r.log.display()))?;
-            let child = Command::new(cfg.bin_dir.join("env-server"))
-                .arg("launch")
-                .arg(&r.manifest)
-                .arg("--out")
-                .arg(&r.recording)
-                .arg("--results-json")
-                .arg(&r.results)
-                .stdin(Stdio::null())
-                .stdout(log.try_clone()?)
-                .stderr(log)
-                .kill_on_drop(true)
-                .spawn()
-                .with_context(|| format!("cannot start run {}", r.name))?;
-            running.push(Running { run: i, child, started: Instant::now() });
-        }
-        if running.is_empty() {
-            break;
-        }
-        tokio::select! {
-            _ = &mut shutdown => {
-                for r in &running {
-                    if let Some(pid) = r.child.id() {
-                        // SAFETY: signalling our own child launcher, which
-                        // stops its population in order.
-                        unsafe { libc::kill(pid as libc::pid_t, libc::SIGTERM); }
-                    }
-                }
-                for r in &mut running {
-                    let _ = tokio::time::timeout(Duration::from_secs(30), r.child.wait()).await;
-                }
-                bail!("sweep interrupted after {done} of {} runs", runs.len());
-            }
-            _ = tokio::time::sleep(Duration::from_millis(50)) => {}
-        }
-        let mut k = 0;
-        while k < running.len() {
-            if let Some(status) = running[k].child.try_wait()? {
-                let r = running.swap_remove(k);
-                done += 1;
-                let name = &runs[r.run].name;
-                let secs = r.started.elapsed().as_secs_f64();
-                if status.success() {
-                    eprintln!("sweep: {done}/{} {name} done in {secs:.1} s", runs.len());
-                } else {
-                    eprintln!(
-                        "sweep: {done}/{} {name} FAILED ({status}); see {}",
-                        runs.len(),
-                        runs[r.run].log.display()
-                    );
-                    failed.push(name.clone());
-                }
-            } else {
-                k += 1;
-            }
-        }
-    }
-    let secs = started.elapsed().as_secs_f64();
-    let done_json = serde_json::json!({ "seconds": secs, "runs": runs.len(), "jobs": cfg.jobs, "failed": failed });
-    std::fs::write(cfg.out.join("sweep-done.json"), serde_json::to_string_pretty(&done_json)?)?;
-    eprintln!(
-        "sweep: {} runs in {secs:.1} s ({} failed); recordings and sweep.json in {}",
-        runs.len(),
-        failed.len(),
-        cfg.out.display()
-    );
-    Ok(failed)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -423,6 +300,8 @@ mod tests {
             jobs: 1,
             out: out.clone(),
             bin_dir: PathBuf::new(),
+            engine: super::super::Engine::Local,
+            check: 1,
         };
         let runs = plan(&cfg).expect("plan");
         assert_eq!(runs.len(), 2);

@@ -71,6 +71,11 @@ impl Recording {
         self.messages.iter().filter(move |m| m.topic == topic)
     }
 
+    /// The world the recording's `session` metadata names.
+    pub fn world(&self) -> Option<protocol::WorldId> {
+        self.meta("session").and_then(|m| m.get("world")).and_then(|w| protocol::WorldId::new(w.clone()).ok())
+    }
+
     /// The first metadata record called `name`.
     pub fn meta(&self, name: &str) -> Option<&BTreeMap<String, String>> {
         self.metadata.iter().find(|(n, _)| n == name).map(|(_, m)| m)

@@ -1,10 +1,18 @@
-//! Worlds: pure, seeded state machines, one module per scenario.
+//! The pure core of a session: the worlds and the engine that runs them.
 //!
-//! Architecture invariant: a world knows nothing of zenoh, clocks or slots'
-//! holders. It is stepped with one applied action per slot and answers what
-//! each slot observes and what is really true. The engine drives it the
-//! same way in-process and over zenoh.
+//! - a **world** ([`World`], one module per scenario: [`rescue`],
+//!   [`snowdrift`], and [`self_experience`], the hazard room every scenario
+//!   opens with) is a seeded state machine stepped with one applied action
+//!   per slot; it answers what each slot observes and what is really true;
+//! - the **engine** ([`engine`]) decides everything about a session — joins,
+//!   signatures, deadlines, what to publish — with no I/O and no clock.
+//!
+//! Architecture invariant: this crate knows nothing of zenoh, tokio, clocks
+//! or brains (`cargo tree -p worlds` shows neither zenoh nor tokio; CI
+//! checks it). The zenoh shell (`env-server`) and the in-process engine
+//! (`local-engine`) drive the same engine the same way.
 
+pub mod engine;
 pub mod rescue;
 pub mod self_experience;
 pub mod snowdrift;

@@ -25,10 +25,10 @@
 //! the wanderer starts on a safe cell, beside a danger when
 //! `start_beside_danger` is set [ours].
 //!
-//! The self-experience phase comes first ([`super::self_experience`]).
+//! The self-experience phase comes first ([`crate::self_experience`]).
 
-use super::self_experience::SelfExperienceRoom;
-use super::{draw, World};
+use crate::self_experience::SelfExperienceRoom;
+use crate::{draw, World};
 use protocol::manifest::{Manifest, RescueParams, SelfExperienceParams};
 use protocol::{
     Act, AgentTruth, Cell, Emotion, EpisodeEndReason, Layout, Perceived, Phase, RescueLayout, RescueView, Role,

@@ -8,7 +8,7 @@
 //! The views are `rescue` views whatever the scenario: a room, a position,
 //! the body's hurt and the reflection are all the phase needs.
 
-use super::draw;
+use crate::draw;
 use protocol::manifest::SelfExperienceParams;
 use protocol::{Act, AgentTruth, Cell, Emotion, Layout, RescueView, Role, SelfExperienceLayout, Situation, View};
 use rand_chacha::ChaCha8Rng;

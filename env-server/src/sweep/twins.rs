@@ -1,0 +1,198 @@
+//! The proof a local sweep carries: a sample of its sessions is re-run over
+//! zenoh — the same manifest file, the env-server, a recorder and one agent
+//! per slot as processes — and each twin's recording is diffed with the
+//! in-process one (`recording::diff`, what `recorder diff` runs). Brains
+//! both runs saved must be byte-identical too. A mismatch fails the sweep.
+//!
+//! Both runs of a session write the slot's `save_brain` path; the twin's
+//! run moves the local file aside first and puts it back after, keeping the
+//! twin's copy beside it (`<path>.zenoh`) only when the two differ.
+
+use super::over_zenoh::launch_command;
+use super::{Check, Run, SweepConfig};
+use anyhow::{Context, Result};
+use progress::Progress;
+use protocol::manifest::Manifest;
+use recording::reader::Recording;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::Receiver;
+use std::time::{Duration, Instant};
+
+/// `k` of `n` runs, spread evenly over the plan (the middle one for `k =
+/// 1`), in plan order; all of them when `k ≥ n`.
+pub fn sample(n: usize, k: usize) -> Vec<usize> {
+    let k = k.min(n);
+    let picked: BTreeSet<usize> = (0..k).map(|j| ((2 * j + 1) * n) / (2 * k)).collect();
+    picked.into_iter().collect()
+}
+
+fn with_suffix(p: &Path, suffix: &str) -> PathBuf {
+    let mut s = p.as_os_str().to_owned();
+    s.push(suffix);
+    PathBuf::from(s)
+}
+
+/// Runs the twins of `sample` as their local sessions finish (their indices
+/// arrive on `finished`), one at a time.
+pub fn check_all(
+    cfg: &SweepConfig,
+    runs: &[Run],
+    sample: &[usize],
+    finished: Receiver<(usize, bool)>,
+    stop: &AtomicBool,
+    progress: &Progress,
+) -> Vec<Check> {
+    let mut done: Vec<Option<bool>> = vec![None; runs.len()];
+    let mut checks = Vec::new();
+    for &i in sample {
+        while done[i].is_none() {
+            match finished.recv() {
+                Ok((j, ok)) => done[j] = Some(ok),
+                Err(_) => break,
+            }
+        }
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+        let run = &runs[i];
+        let check = match done[i] {
+            Some(true) => {
+                progress.println(format!("sweep: re-running {} over zenoh to check it", run.name));
+                check_one(cfg, run, stop).unwrap_or_else(|e| Check {
+                    run: run.name.clone(),
+                    twin: PathBuf::new(),
+                    matched: false,
+                    differences: vec![format!("the twin could not run: {e:#}")],
+                    seconds: 0.0,
+                })
+            }
+            _ => Check {
+                run: run.name.clone(),
+                twin: PathBuf::new(),
+                matched: false,
+                differences: vec!["the in-process session failed, so there is nothing to compare".to_string()],
+                seconds: 0.0,
+            },
+        };
+        progress.println(format!(
+            "sweep: {} over zenoh {} its in-process run ({:.1} s){}",
+            run.name,
+            if check.matched { "matches" } else { "DOES NOT match" },
+            check.seconds,
+            check.differences.first().map_or(String::new(), |d| format!(": {d}"))
+        ));
+        checks.push(check);
+    }
+    checks
+}
+
+/// One twin: launch, wait, compare.
+fn check_one(cfg: &SweepConfig, run: &Run, stop: &AtomicBool) -> Result<Check> {
+    let started = Instant::now();
+    let m = Manifest::load(&run.manifest)?;
+    let dir = cfg.out.join("twins");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let twin = dir.join(format!("{}.mcap", run.name));
+    let results = dir.join(format!("{}.json", run.name));
+    let log = cfg.out.join("logs").join(format!("{}.zenoh.log", run.name));
+    let brains: Vec<(PathBuf, bool)> = m
+        .slots
+        .iter()
+        .filter_map(|s| s.save_brain.clone())
+        .map(|p| {
+            let e = p.exists();
+            (p, e)
+        })
+        .collect();
+    for (p, _) in brains.iter().filter(|(_, saved)| *saved) {
+        std::fs::rename(p, with_suffix(p, ".local")).with_context(|| format!("cannot move {} aside", p.display()))?;
+    }
+    let outcome = launch_and_wait(cfg, run, &twin, &results, &log, stop);
+    let mut differences = Vec::new();
+    for (p, local_saved) in &brains {
+        let (local, zenoh) = (with_suffix(p, ".local"), with_suffix(p, ".zenoh"));
+        let twin_saved = p.exists();
+        if twin_saved {
+            std::fs::rename(p, &zenoh)?;
+        }
+        if *local_saved {
+            std::fs::rename(&local, p).with_context(|| format!("cannot put {} back", p.display()))?;
+        }
+        match (*local_saved, twin_saved) {
+            (false, false) => {}
+            (true, false) => differences.push(format!("the twin saved no brain to {}", p.display())),
+            (false, true) => differences.push(format!("only the twin saved a brain ({})", zenoh.display())),
+            (true, true) if std::fs::read(p)? == std::fs::read(&zenoh)? => std::fs::remove_file(&zenoh)?,
+            (true, true) => differences.push(format!(
+                "the saved brains differ: {} (in-process) against {}",
+                p.display(),
+                zenoh.display()
+            )),
+        }
+    }
+    match outcome {
+        Err(e) => differences.insert(0, format!("{e:#}; see {}", log.display())),
+        Ok(()) => {
+            let (a, b) = (Recording::read(&run.recording)?, Recording::read(&twin)?);
+            let d = recording::diff::diff(&a, &b);
+            if !d.is_same() {
+                let account = d.render(&run.recording.display().to_string(), &twin.display().to_string());
+                differences.splice(0..0, account.lines().map(str::to_string));
+            }
+        }
+    }
+    Ok(Check {
+        run: run.name.clone(),
+        twin,
+        matched: differences.is_empty(),
+        differences,
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+fn launch_and_wait(
+    cfg: &SweepConfig,
+    run: &Run,
+    twin: &Path,
+    results: &Path,
+    log: &Path,
+    stop: &AtomicBool,
+) -> Result<()> {
+    if twin.exists() {
+        std::fs::remove_file(twin)?;
+    }
+    let mut child = launch_command(&cfg.bin_dir, &run.manifest, twin, results, log)?
+        .spawn()
+        .with_context(|| format!("cannot start the twin of {}", run.name))?;
+    loop {
+        if let Some(status) = child.try_wait()? {
+            return if status.success() {
+                Ok(())
+            } else {
+                Err(anyhow::anyhow!("the twin over zenoh exited with {status}"))
+            };
+        }
+        if stop.load(Ordering::Relaxed) {
+            crate::launch::sigterm(child.id());
+            let _ = child.wait();
+            anyhow::bail!("interrupted");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_spread_over_the_plan() {
+        assert_eq!(sample(21, 1), vec![10]);
+        assert_eq!(sample(10, 2), vec![2, 7]);
+        assert_eq!(sample(3, 5), vec![0, 1, 2]);
+        assert_eq!(sample(1, 1), vec![0]);
+        assert!(sample(0, 1).is_empty());
+    }
+}

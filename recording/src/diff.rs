@@ -1,0 +1,194 @@
+//! Whether two recordings hold the same session: the same messages, in the
+//! same order, on every channel, and the same metadata — apart from what
+//! names the run rather than what happened in it (the random session id,
+//! the wall-clock start and receive times, and which engine produced the
+//! file; see [`VOLATILE_METADATA`]).
+//!
+//! This is the proof that the in-process engine and the runtime over zenoh
+//! agree (`recorder diff`, and the sampled twins of `env-server sweep`).
+//! Order *across* channels is not compared: over zenoh it depends on the
+//! recorder's receive order, which the session does not define.
+
+use crate::json::{first_difference, message_json};
+use crate::reader::{RecordedMessage, Recording};
+use crate::session_file::VOLATILE_METADATA;
+use protocol::keys::{self, Stream};
+use protocol::{decode, encode, SessionEvent};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// One way two recordings differ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Difference {
+    /// The channel (topic), or `metadata <record>` for metadata.
+    pub channel: String,
+    /// What differs, in one line.
+    pub what: String,
+    /// The two messages (or values) as JSON, when there are two to show.
+    pub left: Option<String>,
+    pub right: Option<String>,
+}
+
+/// The outcome of comparing two recordings.
+#[derive(Debug, Clone, Default)]
+pub struct Diff {
+    /// Channels compared (the union of both files').
+    pub channels: usize,
+    /// Messages compared (in the left file).
+    pub messages: usize,
+    /// The first difference of every channel that differs, then metadata.
+    pub differences: Vec<Difference>,
+}
+
+impl Diff {
+    pub fn is_same(&self) -> bool {
+        self.differences.is_empty()
+    }
+
+    /// A human-readable account: one paragraph per difference.
+    pub fn render(&self, left: &str, right: &str) -> String {
+        let mut s = String::new();
+        if self.is_same() {
+            s.push_str(&format!(
+                "same: {} messages on {} channels; metadata equal apart from {}\n",
+                self.messages,
+                self.channels,
+                VOLATILE_METADATA.join(", ")
+            ));
+            return s;
+        }
+        s.push_str(&format!("{} of {} channels or records differ\n", self.differences.len(), self.channels));
+        for d in &self.differences {
+            s.push_str(&format!("{}: {}\n", d.channel, d.what));
+            if let Some(l) = &d.left {
+                s.push_str(&format!("  < {left}: {l}\n"));
+            }
+            if let Some(r) = &d.right {
+                s.push_str(&format!("  > {right}: {r}\n"));
+            }
+        }
+        s
+    }
+}
+
+/// Longest JSON excerpt shown of one message.
+const SHOWN_CHARS: usize = 600;
+
+fn excerpt(v: &serde_json::Value) -> String {
+    let s = v.to_string();
+    if s.chars().count() <= SHOWN_CHARS {
+        s
+    } else {
+        format!("{}…", s.chars().take(SHOWN_CHARS).collect::<String>())
+    }
+}
+
+/// The session stream's payload without its volatile fields.
+fn normalised(stream: Option<&Stream>, data: &[u8]) -> Vec<u8> {
+    if stream != Some(&Stream::Session) {
+        return data.to_vec();
+    }
+    match decode::<SessionEvent>(data) {
+        Ok(SessionEvent::Start(mut s)) => {
+            s.session = 0;
+            s.started_unix_ms = 0;
+            encode(&SessionEvent::Start(s))
+        }
+        Ok(SessionEvent::End(mut e)) => {
+            e.session = 0;
+            encode(&SessionEvent::End(e))
+        }
+        // Compared as bytes: garbage on both sides is still the same garbage.
+        Err(_) => data.to_vec(),
+    }
+}
+
+fn by_topic(rec: &Recording) -> BTreeMap<&str, Vec<&RecordedMessage>> {
+    let mut out: BTreeMap<&str, Vec<&RecordedMessage>> = BTreeMap::new();
+    for m in &rec.messages {
+        out.entry(m.topic.as_str()).or_default().push(m);
+    }
+    out
+}
+
+/// Compares `a` with `b`.
+pub fn diff(a: &Recording, b: &Recording) -> Diff {
+    let world = a.world().or_else(|| b.world());
+    let stream = |topic: &str| world.as_ref().and_then(|w| keys::parse(w, topic));
+    let (ta, tb) = (by_topic(a), by_topic(b));
+    let topics: BTreeSet<&str> = ta.keys().chain(tb.keys()).copied().collect();
+    let mut out = Diff { channels: topics.len(), messages: a.messages.len(), differences: Vec::new() };
+    let empty = Vec::new();
+    for topic in topics {
+        let (ma, mb) = (ta.get(topic).unwrap_or(&empty), tb.get(topic).unwrap_or(&empty));
+        let s = stream(topic);
+        let first = ma
+            .iter()
+            .zip(mb.iter())
+            .position(|(x, y)| normalised(s.as_ref(), &x.data) != normalised(s.as_ref(), &y.data));
+        let d = match first {
+            Some(i) => {
+                let (ja, jb) = (message_json(s.as_ref(), &ma[i].data), message_json(s.as_ref(), &mb[i].data));
+                let at = first_difference(&ja, &jb)
+                    .filter(|p| !p.is_empty())
+                    .map_or(String::new(), |p| format!(" (first at `{p}`)"));
+                Difference {
+                    channel: topic.to_string(),
+                    what: format!("message {} of {} / {} differs{at}", i + 1, ma.len(), mb.len()),
+                    left: Some(excerpt(&ja)),
+                    right: Some(excerpt(&jb)),
+                }
+            }
+            None if ma.len() == mb.len() => continue,
+            None => {
+                let (shorter, n) = if ma.len() < mb.len() { ("left", ma.len()) } else { ("right", mb.len()) };
+                let longer = if ma.len() < mb.len() { mb } else { ma };
+                Difference {
+                    channel: topic.to_string(),
+                    what: format!(
+                        "{} / {} messages: the first {n} agree, then the {shorter} file has no more",
+                        ma.len(),
+                        mb.len()
+                    ),
+                    left: (ma.len() > n).then(|| excerpt(&message_json(s.as_ref(), &longer[n].data))),
+                    right: (mb.len() > n).then(|| excerpt(&message_json(s.as_ref(), &longer[n].data))),
+                }
+            }
+        };
+        out.differences.push(d);
+    }
+    let names: BTreeSet<&str> = a.metadata.iter().chain(&b.metadata).map(|(n, _)| n.as_str()).collect();
+    for name in names {
+        let (fa, fb) = (a.meta(name), b.meta(name));
+        let keys: BTreeSet<&String> = fa.iter().chain(fb.iter()).flat_map(|m| m.keys()).collect();
+        for k in keys {
+            if name == "session" && VOLATILE_METADATA.contains(&k.as_str()) {
+                continue;
+            }
+            let (va, vb) = (fa.and_then(|m| m.get(k)), fb.and_then(|m| m.get(k)));
+            if va != vb {
+                let show = |v: Option<&String>| {
+                    Some(v.map_or("(absent)".to_string(), |v| excerpt(&serde_json::Value::String(v.clone()))))
+                };
+                out.differences.push(Difference {
+                    channel: format!("metadata {name}"),
+                    what: format!("field `{k}` differs"),
+                    left: show(va),
+                    right: show(vb),
+                });
+            }
+        }
+    }
+    if a.truncated.is_some() != b.truncated.is_some() {
+        out.differences.push(Difference {
+            channel: "file".to_string(),
+            what: format!(
+                "the {} file is cut short ({})",
+                if a.truncated.is_some() { "left" } else { "right" },
+                a.truncated.as_deref().or(b.truncated.as_deref()).unwrap_or("")
+            ),
+            left: None,
+            right: None,
+        });
+    }
+    out
+}

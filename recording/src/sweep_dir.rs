@@ -1,0 +1,124 @@
+//! A sweep's directory, as `env-server sweep` writes it and `recorder
+//! report` reads it: `sweep.json` (the plan: every run's manifest,
+//! recording and varied values) before anything runs, and
+//! `sweep-done.json` ([`Done`]) at the end.
+
+use crate::session_file::EngineKind;
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The plan, written before any run starts.
+pub const INDEX: &str = "sweep.json";
+/// How the sweep went, written at its end.
+pub const DONE: &str = "sweep-done.json";
+
+/// One local session re-run over zenoh (its *twin*) and compared.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Check {
+    pub run: String,
+    /// The twin's recording.
+    pub twin: PathBuf,
+    /// The two recordings hold the same session (`recorder diff` says
+    /// so), and every brain both saved is byte-identical.
+    pub matched: bool,
+    /// What differed (the diff's account), or why the twin could not run.
+    pub differences: Vec<String>,
+    pub seconds: f64,
+}
+
+/// `sweep-done.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Done {
+    /// Wall time of the whole sweep.
+    pub seconds: f64,
+    pub runs: usize,
+    pub jobs: usize,
+    /// Sweeps written before the local engine existed have no such field:
+    /// they ran over zenoh.
+    #[serde(default = "over_zenoh")]
+    pub engine: EngineKind,
+    pub failed: Vec<String>,
+    #[serde(default)]
+    pub checked: Vec<Check>,
+}
+
+fn over_zenoh() -> EngineKind {
+    EngineKind::Zenoh
+}
+
+impl Done {
+    /// Reads `<dir>/sweep-done.json` (`None`: the sweep did not finish).
+    pub fn read(dir: &Path) -> Option<Done> {
+        let text = std::fs::read_to_string(dir.join(DONE)).ok()?;
+        serde_json::from_str(&text).ok()
+    }
+
+    /// Every run succeeded and every check matched.
+    pub fn ok(&self) -> bool {
+        self.failed.is_empty() && self.checked.iter().all(|c| c.matched)
+    }
+
+    /// One line for a results page: wall time, engine, and the checks.
+    pub fn describe(&self) -> String {
+        let checks = match (self.engine, self.checked.len(), self.checked.iter().filter(|c| c.matched).count()) {
+            (EngineKind::Zenoh, _, _) => String::new(),
+            (EngineKind::Local, 0, _) => "; no session was checked over zenoh".to_string(),
+            (EngineKind::Local, n, m) if n == m => format!(
+                "; {n} of its {} sessions re-run over zenoh, and {} its in-process twin byte for byte",
+                self.runs,
+                if n == 1 { "it matched" } else { "each matched" }
+            ),
+            (EngineKind::Local, n, m) => {
+                format!("; {n} of its {} sessions re-run over zenoh: {} did NOT match", self.runs, n - m)
+            }
+        };
+        let engine = match self.engine {
+            EngineKind::Zenoh => "over zenoh",
+            EngineKind::Local => "in-process",
+        };
+        format!("{:.0} s of wall time {engine} ({} runs, {} at once){checks}", self.seconds, self.runs, self.jobs)
+    }
+}
+
+/// The recordings of a sweep, from its `sweep.json`, in run order (runs
+/// that left no recording are skipped).
+pub fn recordings(dir: &Path) -> Result<Vec<PathBuf>> {
+    let index = dir.join(INDEX);
+    let text = std::fs::read_to_string(&index).with_context(|| format!("cannot read {}", index.display()))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{} is not JSON", index.display()))?;
+    let runs = v["runs"].as_array().with_context(|| format!("{}: no runs", index.display()))?;
+    Ok(runs.iter().filter_map(|r| r["recording"].as_str().map(PathBuf::from)).filter(|p| p.exists()).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_old_sweep_reads_as_over_zenoh_and_checks_are_described() {
+        let old: Done =
+            serde_json::from_str(r#"{"seconds": 219.4, "runs": 21, "jobs": 3, "failed": []}"#).expect("old");
+        assert_eq!(old.engine, EngineKind::Zenoh);
+        assert_eq!(old.describe(), "219 s of wall time over zenoh (21 runs, 3 at once)");
+        let mut new = Done { engine: EngineKind::Local, ..old };
+        new.checked.push(Check {
+            run: "a".into(),
+            twin: "t.mcap".into(),
+            matched: true,
+            differences: vec![],
+            seconds: 1.0,
+        });
+        assert!(new.ok());
+        assert!(
+            new.describe()
+                .ends_with("1 of its 21 sessions re-run over zenoh, and it matched its in-process twin byte for byte"),
+            "{}",
+            new.describe()
+        );
+        new.checked[0].matched = false;
+        assert!(!new.ok());
+        assert!(new.describe().contains("1 did NOT match"));
+    }
+}
