@@ -172,12 +172,18 @@ struct Sink<'a, F: FnMut(&Out)> {
 }
 
 impl<F: FnMut(&Out)> Sink<'_, F> {
+    /// One batch of the engine's output, stamped with one wall-clock time
+    /// (the time it was produced; over zenoh each is stamped on receipt).
     fn take(&mut self, outs: &[Out]) -> Result<()> {
+        let t = now_ns();
         for o in outs {
             (self.user)(o);
             if let Some(file) = self.file.as_mut() {
-                let key = self.keys.entry(o.stream.clone()).or_insert_with(|| o.stream.key(self.world));
-                file.write(key, Some(&o.stream), &o.bytes, now_ns())?;
+                if !self.keys.contains_key(&o.stream) {
+                    self.keys.insert(o.stream.clone(), o.stream.key(self.world));
+                }
+                let key = self.keys.get(&o.stream).map_or("", String::as_str);
+                file.write(key, Some(&o.stream), &o.bytes, t)?;
             }
         }
         Ok(())

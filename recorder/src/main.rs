@@ -396,6 +396,11 @@ const DIFFERENT: u8 = 7;
 /// same session.
 fn diff(left: &std::path::Path, right: &std::path::Path) -> Result<bool> {
     let (a, b) = (Recording::read(left)?, Recording::read(right)?);
+    for (rec, path) in [(&a, left), (&b, right)] {
+        if rec.meta("session").is_none() {
+            anyhow::bail!("{} holds no session metadata: not a recording of a session", path.display());
+        }
+    }
     let d = recording::diff::diff(&a, &b);
     print!("{}", d.render(&left.display().to_string(), &right.display().to_string()));
     Ok(d.is_same())

@@ -192,3 +192,117 @@ pub fn diff(a: &Recording, b: &Recording) -> Diff {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::session_file::{EngineKind, SessionFile};
+    use protocol::messages::Scenario;
+    use protocol::{Phase, SessionEnd, SessionStart, Stats, Truth, WorldId};
+
+    fn start(session: u64, seed: u64) -> SessionStart {
+        SessionStart {
+            session,
+            world: WorldId::new("w").expect("id"),
+            scenario: Scenario::Rescue,
+            manifest: "[world]".to_string(),
+            manifest_path: "m.toml".to_string(),
+            root_seed: seed,
+            protocol: protocol::PROTOCOL_VERSION,
+            software: protocol::SOFTWARE_VERSION.to_string(),
+            slots: vec![],
+            started_unix_ms: session * 1000,
+        }
+    }
+
+    fn truth(tick: u64, step: u32) -> Vec<u8> {
+        encode(&Truth { tick, episode: 0, step, phase: Phase::Task, agents: vec![], events: vec![] })
+    }
+
+    /// A recording of `ticks` truths between a session start and end, the
+    /// truth at `odd` (if any) one tick off; read back.
+    fn recording(
+        dir: &std::path::Path,
+        name: &str,
+        session: u64,
+        seed: u64,
+        ticks: u64,
+        odd: Option<u64>,
+        engine: EngineKind,
+    ) -> Recording {
+        let path = dir.join(name);
+        let s = start(session, seed);
+        let w = s.world.clone();
+        let mut f = SessionFile::open(&path, &s, false, engine).expect("open");
+        let session_key = keys::session(&w);
+        f.write(&session_key, Some(&Stream::Session), &encode(&SessionEvent::Start(s.clone())), session).expect("w");
+        for t in 0..ticks {
+            let step = if Some(t) == odd { 100 } else { t as u32 };
+            f.write(&keys::truth(&w), Some(&Stream::Truth), &truth(t, step), session + t).expect("w");
+        }
+        let end = SessionEnd {
+            session,
+            reason: protocol::EndReason::Completed,
+            ticks,
+            episodes: 0,
+            stats: Stats::default(),
+            published: vec![],
+        };
+        f.write(&session_key, Some(&Stream::Session), &encode(&SessionEvent::End(end)), session + ticks).expect("w");
+        f.finish("session-ended").expect("finish");
+        Recording::read(&path).expect("read")
+    }
+
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("diff-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).expect("dir");
+        d
+    }
+
+    #[test]
+    fn two_runs_of_one_session_are_the_same_whatever_their_ids_times_and_engines() {
+        let d = scratch("same");
+        let a = recording(&d, "a.mcap", 1, 7, 20, None, EngineKind::Local);
+        let b = recording(&d, "b.mcap", 99, 7, 20, None, EngineKind::Zenoh);
+        let r = diff(&a, &b);
+        assert!(r.is_same(), "{}", r.render("a", "b"));
+        assert_eq!((r.channels, r.messages), (2, 22));
+        let _ = std::fs::remove_dir_all(d);
+    }
+
+    #[test]
+    fn a_changed_message_is_found_on_its_channel_at_its_field() {
+        let d = scratch("changed");
+        let a = recording(&d, "a.mcap", 1, 7, 20, None, EngineKind::Local);
+        let b = recording(&d, "b.mcap", 2, 7, 20, Some(12), EngineKind::Local);
+        let r = diff(&a, &b);
+        assert_eq!(r.differences.len(), 1, "{}", r.render("a", "b"));
+        let x = &r.differences[0];
+        assert_eq!(x.channel, "empathy/w/truth");
+        assert!(x.what.starts_with("message 13 of 20 / 20 differs (first at `step`)"), "{}", x.what);
+        let _ = std::fs::remove_dir_all(d);
+    }
+
+    #[test]
+    fn a_shorter_file_and_other_metadata_differ() {
+        let d = scratch("short");
+        let a = recording(&d, "a.mcap", 1, 7, 20, None, EngineKind::Local);
+        let b = recording(&d, "b.mcap", 2, 8, 15, None, EngineKind::Local);
+        let r = diff(&a, &b);
+        let text = r.render("a", "b");
+        assert!(
+            r.differences
+                .iter()
+                .any(|x| x.channel == "empathy/w/truth" && x.what.contains("20 / 15 messages: the first 15 agree")),
+            "{text}"
+        );
+        assert!(
+            r.differences.iter().any(|x| x.channel == "metadata session" && x.what.contains("root_seed")),
+            "{text}"
+        );
+        // the session end differs too (its tick count)
+        assert!(r.differences.iter().any(|x| x.channel == "empathy/w/session"), "{text}");
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

@@ -33,14 +33,19 @@ impl Recording {
         let mut topics: HashMap<u16, String> = HashMap::new();
         let records = mcap::read::ChunkFlattener::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())?;
         let mut saw_end = false;
+        let mut read_any = false;
         for r in records {
             let r = match r {
                 Ok(r) => r,
+                // Nothing readable at all is not a cut recording but no
+                // recording (wrong magic, another format, an empty file).
+                Err(e) if !read_any => anyhow::bail!("not an MCAP recording: {e}"),
                 Err(e) => {
                     rec.truncated = Some(e.to_string());
                     break;
                 }
             };
+            read_any = true;
             match r {
                 mcap::records::Record::Channel(c) => {
                     topics.insert(c.id, c.topic);

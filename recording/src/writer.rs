@@ -20,10 +20,16 @@ pub const MESSAGE_ENCODING: &str = "postcard";
 pub struct RecordingWriter {
     path: PathBuf,
     w: mcap::Writer<BufWriter<File>>,
-    channels: HashMap<String, u16>,
-    sequence: HashMap<u16, u32>,
-    counts: BTreeMap<String, u64>,
+    /// Per key: its channel, the last sequence number, the messages written.
+    channels: HashMap<String, Channel>,
     unflushed: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Channel {
+    id: u16,
+    sequence: u32,
+    count: u64,
 }
 
 impl std::fmt::Debug for RecordingWriter {
@@ -55,14 +61,7 @@ impl RecordingWriter {
             .compression_level(1)
             .create(BufWriter::new(file))
             .with_context(|| format!("cannot start the recording {}", path.display()))?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            w,
-            channels: HashMap::new(),
-            sequence: HashMap::new(),
-            counts: BTreeMap::new(),
-            unflushed: false,
-        })
+        Ok(Self { path: path.to_path_buf(), w, channels: HashMap::new(), unflushed: false })
     }
 
     pub fn path(&self) -> &Path {
@@ -70,14 +69,11 @@ impl RecordingWriter {
     }
 
     /// Messages written per key.
-    pub fn counts(&self) -> &BTreeMap<String, u64> {
-        &self.counts
+    pub fn counts(&self) -> BTreeMap<String, u64> {
+        self.channels.iter().map(|(k, c)| (k.clone(), c.count)).collect()
     }
 
-    fn channel(&mut self, key: &str, stream: Option<&Stream>) -> Result<u16> {
-        if let Some(id) = self.channels.get(key) {
-            return Ok(*id);
-        }
+    fn add_channel(&mut self, key: &str, stream: Option<&Stream>) -> Result<Channel> {
         let type_name = stream.map_or("Unknown", |s| s.message_type());
         let schema = self.w.add_schema(
             &format!("empathy.{type_name}"),
@@ -91,23 +87,27 @@ impl RecordingWriter {
         let mut meta = BTreeMap::new();
         meta.insert("protocol".to_string(), protocol::PROTOCOL_VERSION.to_string());
         let id = self.w.add_channel(schema, key, MESSAGE_ENCODING, &meta)?;
-        self.channels.insert(key.to_string(), id);
-        Ok(id)
+        let c = Channel { id, sequence: 0, count: 0 };
+        self.channels.insert(key.to_string(), c);
+        Ok(c)
     }
 
     /// Writes one message as received at `log_time_ns` (wall clock).
     pub fn write(&mut self, key: &str, stream: Option<&Stream>, data: &[u8], log_time_ns: u64) -> Result<()> {
-        let channel_id = self.channel(key, stream)?;
-        let seq = self.sequence.entry(channel_id).or_insert(0);
-        *seq += 1;
+        if !self.channels.contains_key(key) {
+            self.add_channel(key, stream)?;
+        }
+        // Present now; looked up without allocating, as this runs per message.
+        let Some(c) = self.channels.get_mut(key) else { return Ok(()) };
+        c.sequence += 1;
+        c.count += 1;
         let header = mcap::records::MessageHeader {
-            channel_id,
-            sequence: *seq,
+            channel_id: c.id,
+            sequence: c.sequence,
             log_time: log_time_ns,
             publish_time: log_time_ns,
         };
         self.w.write_to_known_channel(&header, data)?;
-        *self.counts.entry(key.to_string()).or_default() += 1;
         self.unflushed = true;
         Ok(())
     }

@@ -27,7 +27,7 @@ use protocol::{
     LeaveReason, Observation, Phase, Refusal, RefusalReason, Role, RosterChange, RosterEvent, SessionEnd, SessionEvent,
     SessionStart, SlotInfo, SlotName, Stats, Truth, Welcome, WorldId, PROTOCOL_VERSION, SOFTWARE_VERSION,
 };
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 /// One message to publish: the stream it goes on and its encoded bytes.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,7 +79,10 @@ pub struct Engine {
     acc: Option<EpisodeAccumulator>,
     results: Vec<EpisodeSummary>,
     stats: Stats,
-    published: BTreeMap<String, u64>,
+    /// Messages published per stream since the start (keys are spelled out
+    /// only in the session end: formatting one per message was a tenth of
+    /// an in-process tick).
+    published: HashMap<Stream, u64>,
     started_unix_ms: u64,
     scratch: Vec<u8>,
     episode_ended: bool,
@@ -127,7 +130,7 @@ impl Engine {
             acc: None,
             results: Vec::new(),
             stats: Stats::default(),
-            published: BTreeMap::new(),
+            published: HashMap::new(),
             started_unix_ms: 0,
             scratch: Vec::with_capacity(256),
             episode_ended: false,
@@ -649,7 +652,13 @@ impl Engine {
             ticks: if was_running { self.tick + 1 } else { 0 },
             episodes: self.results.len() as u32,
             stats: self.stats.clone(),
-            published: self.published.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+            published: self
+                .published
+                .iter()
+                .map(|(s, n)| (s.key(&self.world_id), *n))
+                .collect::<BTreeMap<String, u64>>()
+                .into_iter()
+                .collect(),
         };
         // Not counted: it carries the counts.
         out.push(Out { stream: Stream::Session, bytes: encode(&SessionEvent::End(end)) });
@@ -663,7 +672,12 @@ impl Engine {
     /// its file complete.
     fn counted(&mut self, stream: Stream, bytes: Vec<u8>) -> Out {
         if self.state != State::Waiting {
-            *self.published.entry(stream.key(&self.world_id)).or_default() += 1;
+            match self.published.get_mut(&stream) {
+                Some(n) => *n += 1,
+                None => {
+                    self.published.insert(stream.clone(), 1);
+                }
+            }
         }
         Out { stream, bytes }
     }

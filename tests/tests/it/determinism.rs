@@ -1,5 +1,6 @@
 //! The same manifest and seeds give identical recorded episodes, over zenoh,
 //! across two runs — every message byte for byte, wall-clock fields aside.
+//! (In-process against zenoh is `local_engine.rs`.)
 
 use integration_tests::*;
 use protocol::keys::{self, Stream};
@@ -65,47 +66,5 @@ fn two_runs_record_identical_episodes() {
     // The streams a result depends on are all there.
     for needed in [keys::truth(&w), keys::episode(&w), keys::session(&w)] {
         assert!(a.get(&needed).is_some_and(|v| !v.is_empty()), "{needed} missing");
-    }
-}
-
-/// The same session driven in one process (the engine and the brains, no
-/// transport) and over zenoh (every agent its own process): the same
-/// episodes, message for message — including the spiking brain's
-/// self-experience, learning and telemetry.
-#[test]
-fn in_process_and_over_zenoh_give_the_same_episodes() {
-    let s = Scratch::new("equivalence");
-    let world = world("equiv");
-    let text = std::fs::read_to_string(repo().join("scenarios/rescue-empathic.toml"))
-        .expect("manifest")
-        .replace("id = \"empathic\"", &format!("id = \"{world}\""))
-        .replace("tcp/127.0.0.1:7461", &format!("tcp/127.0.0.1:{}", free_port()))
-        .replace("episodes = 2000", "episodes = 25")
-        .replace("[self_experience]\nsteps = 300", "[self_experience]\nsteps = 40");
-    let path = s.path("m.toml");
-    std::fs::write(&path, &text).expect("write");
-    let manifest = protocol::manifest::Manifest::load(&path).expect("valid");
-    let mut local: BTreeMap<String, Vec<Vec<u8>>> = BTreeMap::new();
-    let w = WorldId::new(world.clone()).expect("id");
-    local_engine::simulate(&manifest, |o| {
-        local.entry(o.stream.key(&w)).or_default().push(o.bytes.clone());
-    })
-    .expect("in-process run");
-
-    let rec = s.path("r.mcap");
-    let (status, _, err) = run(
-        &s,
-        "launch",
-        "env-server",
-        &["launch", path.to_str().unwrap_or_default(), "--out", rec.to_str().unwrap_or_default()],
-        Duration::from_secs(120),
-    );
-    assert!(status.success(), "{err}");
-    let remote = normalised(&rec, &w);
-    let session = keys::session(&w);
-    let compared: Vec<&String> = local.keys().filter(|k| **k != session && !k.contains("/roster")).collect();
-    assert!(compared.iter().any(|k| k.contains("/brain/")), "the brain's telemetry is compared too");
-    for key in compared {
-        assert_eq!(Some(&local[key]), remote.get(key), "{key} differs between in-process and zenoh");
     }
 }

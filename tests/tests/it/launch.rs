@@ -133,3 +133,29 @@ fn ctrl_c_stops_every_child_and_the_recording_is_whole() {
     assert!(status.success(), "{out}\n{err}");
     assert!(out.contains("complete: every message"), "{out}");
 }
+
+#[test]
+fn back_to_back_launches_name_their_recordings_apart() {
+    // Train-then-test scripting launches one manifest twice within a second;
+    // neither launch may be refused for a name the other took.
+    let s = Scratch::new("launch-names");
+    let world = world("names");
+    let manifest = demo_manifest(&s, &world, free_port(), 2, "");
+    for i in 0..2 {
+        let (status, _, err) = run(
+            &s,
+            &format!("launch-{i}"),
+            "env-server",
+            &["launch", manifest.to_str().unwrap_or_default()],
+            Duration::from_secs(60),
+        );
+        assert!(status.success(), "launch {i}: {err}");
+    }
+    let names: Vec<String> = std::fs::read_dir(s.path("recordings"))
+        .expect("the manifest's recorder.dir")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    assert!(names.iter().all(|n| n.starts_with(&world) && n.ends_with(".mcap")), "{names:?}");
+}

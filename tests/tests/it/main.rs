@@ -7,6 +7,7 @@ mod deception;
 mod determinism;
 mod faults;
 mod launch;
+mod local_engine;
 mod outside_clients;
 mod rescue_pipeline;
 mod snowdrift;

@@ -1,0 +1,165 @@
+//! The in-process engine against the runtime: `env-server simulate` writes
+//! the recording `recorder record` writes over zenoh (checked with
+//! `recorder diff`, which must also see a difference where there is one),
+//! carries brains from one session to the next, and a local sweep proves
+//! itself by re-running a session over zenoh.
+
+use integration_tests::*;
+use recording::sweep_dir::Done;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+const LONG: Duration = Duration::from_secs(300);
+
+/// The empathic rescue manifest, short, in world `world` on a free port,
+/// with root seed `seed`.
+fn empathic_manifest(s: &Scratch, world: &str, seed: u64) -> PathBuf {
+    let text = std::fs::read_to_string(repo().join("scenarios/rescue-empathic.toml"))
+        .expect("manifest")
+        .replace("id = \"empathic\"", &format!("id = \"{world}\""))
+        .replace("seed = 1\n", &format!("seed = {seed}\n"))
+        .replace("tcp/127.0.0.1:7461", &format!("tcp/127.0.0.1:{}", free_port()))
+        .replace("episodes = 2000", "episodes = 25")
+        .replace("[self_experience]\nsteps = 300", "[self_experience]\nsteps = 40");
+    let path = s.path(&format!("{world}-seed{seed}.toml"));
+    std::fs::write(&path, text).expect("write");
+    path
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap_or_default()
+}
+
+#[test]
+fn the_in_process_recording_is_the_one_the_recorder_writes_over_zenoh() {
+    let sc = Scratch::new("local-vs-zenoh");
+    let world = world("twin");
+    let m = empathic_manifest(&sc, &world, 1);
+    let (local, zenoh) = (sc.path("local.mcap"), sc.path("zenoh.mcap"));
+    let (status, _, err) = run(&sc, "simulate", "env-server", &["simulate", s(&m), "--out", s(&local)], LONG);
+    assert!(status.success(), "{err}");
+    let (status, _, err) = run(&sc, "launch", "env-server", &["launch", s(&m), "--out", s(&zenoh)], LONG);
+    assert!(status.success(), "{err}");
+
+    let (status, out, err) = run(&sc, "diff", "recorder", &["diff", s(&local), s(&zenoh)], LONG);
+    assert!(status.success(), "the recordings differ:\n{out}{err}");
+    assert!(out.starts_with("same: "), "{out}");
+    // Every channel, the brains' telemetry and the session's start and end included.
+    let rec = recording::reader::Recording::read(&local).expect("read");
+    let topics: std::collections::BTreeSet<&str> = rec.messages.iter().map(|m| m.topic.as_str()).collect();
+    for needed in ["/truth", "/episode", "/session", "/brain/helper", "/obs/helper", "/shown/helper"] {
+        assert!(topics.iter().any(|t| t.ends_with(needed)), "{needed} missing from {topics:?}");
+    }
+    assert_eq!(rec.meta("session").and_then(|m| m.get("engine")).map(String::as_str), Some("local"));
+    // The recorder's own analyses read the in-process file unchanged.
+    let (status, out, err) = run(&sc, "summary", "recorder", &["summary", s(&local)], LONG);
+    assert!(status.success(), "{out}{err}");
+    assert!(out.contains("total: 25 episodes"), "{out}");
+}
+
+#[test]
+fn recorder_diff_reports_where_two_sessions_part() {
+    let sc = Scratch::new("diff-differs");
+    let world = world("part");
+    let (a, b) = (sc.path("a.mcap"), sc.path("b.mcap"));
+    for (seed, out) in [(1, &a), (2, &b)] {
+        let m = empathic_manifest(&sc, &world, seed);
+        let (status, _, err) =
+            run(&sc, &format!("sim{seed}"), "env-server", &["simulate", s(&m), "--out", s(out)], LONG);
+        assert!(status.success(), "{err}");
+    }
+    let (status, out, _) = run(&sc, "diff", "recorder", &["diff", s(&a), s(&b)], LONG);
+    assert_eq!(status.code(), Some(7), "differing recordings exit 7:\n{out}");
+    assert!(out.contains("/truth: message "), "the first difference on the truth channel:\n{out}");
+    assert!(out.contains("metadata session: field `root_seed` differs"), "{out}");
+    // A file against itself is the same.
+    let (status, out, _) = run(&sc, "self", "recorder", &["diff", s(&a), s(&a)], LONG);
+    assert!(status.success(), "{out}");
+    // And a file that is not a recording is an error, not a difference.
+    std::fs::write(sc.path("junk.mcap"), b"not mcap").expect("write");
+    let (status, _, err) = run(&sc, "junk", "recorder", &["diff", s(&a), s(&sc.path("junk.mcap"))], LONG);
+    assert_eq!(status.code(), Some(1), "{err}");
+}
+
+#[test]
+fn simulate_carries_a_trained_brain_into_a_test_session() {
+    // As a new user would: train with the shipped manifest's save_brain,
+    // then run the test manifest that loads it, both in-process.
+    let sc = Scratch::new("simulate-brains");
+    let train = std::fs::read_to_string(repo().join("scenarios/deception-train.toml"))
+        .expect("manifest")
+        .replace("episodes = 2000", "episodes = 60")
+        .replace("steps = 300", "steps = 60");
+    std::fs::write(sc.path("train.toml"), train).expect("write");
+    std::fs::copy(repo().join("scenarios/deception-test.toml"), sc.path("test.toml")).expect("copy");
+    let (status, _, err) = run(&sc, "test-first", "env-server", &["simulate", "test.toml", "--no-record"], LONG);
+    assert_eq!(status.code(), Some(2), "no brain yet: refused up front\n{err}");
+    assert!(err.contains("load_brain") && err.contains("helper.brain"), "{err}");
+    let (status, _, err) = run(&sc, "train", "env-server", &["simulate", "train.toml", "--out", "train.mcap"], LONG);
+    assert!(status.success(), "{err}");
+    assert!(err.contains("saved its brain to helper.brain"), "{err}");
+    let brain = std::fs::read(sc.path("helper.brain")).expect("the brain was saved");
+    assert!(brain.len() > 1000);
+    let (status, out, err) = run(&sc, "test", "env-server", &["simulate", "test.toml", "--out", "test.mcap"], LONG);
+    assert!(status.success(), "{err}");
+    assert!(out.contains("total: 10 episodes"), "{out}");
+}
+
+#[test]
+fn a_local_sweep_checks_a_session_over_zenoh_brains_included() {
+    let sc = Scratch::new("local-sweep");
+    let out = sc.path("sweep");
+    let base = repo().join("scenarios/deception-train.toml");
+    let (status, _, err) = run(
+        &sc,
+        "sweep",
+        "env-server",
+        &[
+            "sweep",
+            s(&base),
+            "--param",
+            "slots.0.agent.defence=false,true",
+            "--set",
+            "world.episodes=80",
+            "--set",
+            "self_experience.steps=60",
+            "--set",
+            "slots.0.save_brain=\"{out}/{run}.brain\"",
+            "--engine",
+            "local",
+            "--check",
+            "1",
+            "--out",
+            s(&out),
+        ],
+        LONG,
+    );
+    assert!(status.success(), "{err}");
+    let done = Done::read(&out).expect("sweep-done.json");
+    assert_eq!(done.engine, recording::session_file::EngineKind::Local);
+    assert_eq!(done.checked.len(), 1, "{done:?}");
+    assert!(done.checked[0].matched, "{:?}", done.checked[0].differences);
+    assert!(done.checked[0].twin.is_file());
+    for run in ["defencefalse-seed1", "defencetrue-seed1"] {
+        assert!(out.join(format!("{run}.mcap")).is_file(), "{run}");
+        assert!(out.join(format!("{run}.brain")).is_file(), "{run}'s brain");
+        assert!(out.join(format!("{run}.json")).is_file(), "{run}'s results");
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
+        .expect("dir")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".local") || n.ends_with(".zenoh"))
+        .collect();
+    assert!(leftovers.is_empty(), "the twin's brains were compared and removed: {leftovers:?}");
+}
+
+#[test]
+fn a_local_sweep_refuses_to_check_nothing() {
+    let sc = Scratch::new("check0");
+    let base = repo().join("scenarios/rescue-demo.toml");
+    let (status, _, err) =
+        run(&sc, "sweep", "env-server", &["sweep", s(&base), "--check", "0", "--out", s(&sc.path("o"))], LONG);
+    assert_eq!(status.code(), Some(2), "{err}");
+    assert!(err.contains("--check 0"), "{err}");
+}
