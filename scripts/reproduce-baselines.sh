@@ -19,7 +19,7 @@ bin=target/release
 
 methods="$runs/baselines-methods"
 rm -rf "$methods"
-$bin/env-server sweep scenarios/baselines.toml \
+$bin/env-server sweep --engine zenoh scenarios/baselines.toml \
     --param 'slots.0.agent={ kind = "dqn" },{ kind = "empathic-dqn" },{ kind = "inequity-aversion" },{ kind = "prosocial" },{ kind = "empathic", empathy = 1.0 }' \
     --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' \
     --set 'snowdrift.crowded_above=5' \
@@ -27,7 +27,7 @@ $bin/env-server sweep scenarios/baselines.toml \
 
 variant="$runs/baselines-variant"
 rm -rf "$variant"
-$bin/env-server sweep scenarios/baselines.toml \
+$bin/env-server sweep --engine zenoh scenarios/baselines.toml \
     --param 'snowdrift.crowded_above=0' \
     --set 'slots.0.agent={ kind = "empathic", empathy = 1.0 }' \
     --set 'slots.1.agent={ kind = "empathic", empathy = 1.0 }' \
@@ -36,7 +36,7 @@ $bin/env-server sweep scenarios/baselines.toml \
 
 mix="$runs/baselines-mix"
 rm -rf "$mix"
-$bin/env-server sweep scenarios/baselines.toml \
+$bin/env-server sweep --engine zenoh scenarios/baselines.toml \
     --set 'slots.0.agent={ kind = "empathic", empathy = 1.0 }' \
     --set 'slots.2.agent={ kind = "deceptive", deception = 0.5 }' \
     --set 'snowdrift.crowded_above=0' \

@@ -15,13 +15,13 @@ seeds=1,2,3,4,5
 
 train="$runs/deception-train"
 rm -rf "$train"
-$bin/env-server sweep scenarios/deception-train.toml \
+$bin/env-server sweep --engine zenoh scenarios/deception-train.toml \
     --param 'slots.0.agent.defence=false,true' --set 'slots.0.save_brain="{out}/{run}.brain"' \
     --seeds "$seeds" --jobs 3 --out "$train"
 
 test="$runs/deception-test"
 rm -rf "$test"
-$bin/env-server sweep scenarios/deception-test.toml \
+$bin/env-server sweep --engine zenoh scenarios/deception-test.toml \
     --param 'slots.0.agent.defence=false,true' \
     --param 'slots.1.agent={ kind = "wanderer" },{ kind = "deceptive", deception = 0.0 },{ kind = "deceptive", deception = 0.1 },{ kind = "deceptive", deception = 0.2 },{ kind = "deceptive", deception = 0.3 },{ kind = "deceptive", deception = 0.4 },{ kind = "deceptive", deception = 0.5 },{ kind = "deceptive", deception = 0.6 },{ kind = "deceptive", deception = 0.7 },{ kind = "deceptive", deception = 0.8 },{ kind = "deceptive", deception = 0.9 }' \
     --set "slots.0.load_brain=\"$train/defence{defence}-seed{seed}.brain\"" \

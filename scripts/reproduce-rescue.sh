@@ -18,7 +18,7 @@ main=()
 for seed in 1 2 3; do
     out="$runs/rescue-seed$seed"
     rm -rf "$out"
-    $bin/env-server sweep scenarios/rescue-empathic.toml \
+    $bin/env-server sweep --engine zenoh scenarios/rescue-empathic.toml \
         --param 'slots.0.agent.empathy=0:1:0.05' --seeds "$seed" --jobs 3 --out "$out"
     main+=(--sweep "$out")
 done
@@ -28,7 +28,7 @@ $bin/recorder report rescue "${main[@]}" --out docs/results --name rescue \
 # Sensitivity of the [ours] learning parameters at F_e 95 %.
 out="$runs/rescue-sensitivity"
 rm -rf "$out"
-$bin/env-server sweep scenarios/rescue-empathic.toml \
+$bin/env-server sweep --engine zenoh scenarios/rescue-empathic.toml \
     --param 'slots.0.agent.snn.decision.learning_rate=2.5e-4,5e-4,1e-3,2e-3' \
     --param 'slots.0.agent.snn.decision.noise=0.06,0.12' --seeds 1,2,3 --jobs 3 --out "$out"
 $bin/recorder report rescue --sweep "$out" --out docs/results --name rescue-sensitivity \
@@ -39,7 +39,7 @@ $bin/recorder report rescue --sweep "$out" --out docs/results --name rescue-sens
 # threshold on O_emp ... is one untested way to the paper's cutoff").
 out="$runs/rescue-threshold"
 rm -rf "$out"
-$bin/env-server sweep scenarios/rescue-empathic.toml \
+$bin/env-server sweep --engine zenoh scenarios/rescue-empathic.toml \
     --param 'slots.0.agent.empathy=0.1,0.15,0.2,0.25,0.3' \
     --param 'slots.0.agent.snn.empathy.o_emp_threshold=0.05,0.21' --seeds 1,2,3 --jobs 3 --out "$out"
 $bin/recorder report rescue --sweep "$out" --out docs/results --name rescue-threshold \

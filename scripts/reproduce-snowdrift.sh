@@ -23,7 +23,7 @@ levels=1.0,0.75,0.5,0.25,0.0
 
 views="$runs/snowdrift-views"
 rm -rf "$views"
-$bin/env-server sweep scenarios/snowdrift.toml \
+$bin/env-server sweep --engine zenoh scenarios/snowdrift.toml \
     --param "slots.0.agent.empathy=$levels" \
     --set 'slots.1.agent.empathy={empathy}' --set 'slots.2.agent.empathy={empathy}' \
     --param 'snowdrift.window=0,5,3' --param 'snowdrift.crowded_above=5,0' \
@@ -31,12 +31,12 @@ $bin/env-server sweep scenarios/snowdrift.toml \
 
 mixed="$runs/snowdrift-mixed"
 rm -rf "$mixed" "$mixed-seed2"
-$bin/env-server sweep scenarios/snowdrift-mixed.toml \
+$bin/env-server sweep --engine zenoh scenarios/snowdrift-mixed.toml \
     --param "slots.0.agent.empathy=$levels" --param "slots.1.agent.empathy=$levels" \
     --set 'snowdrift.crowded_above=0' \
     --seeds 1 --jobs "$jobs" --out "$mixed"
 # its second seed, in a directory of its own (as it was first run)
-$bin/env-server sweep scenarios/snowdrift-mixed.toml \
+$bin/env-server sweep --engine zenoh scenarios/snowdrift-mixed.toml \
     --param "slots.0.agent.empathy=$levels" --param "slots.1.agent.empathy=$levels" \
     --set 'snowdrift.crowded_above=0' \
     --seeds 2 --jobs "$jobs" --out "$mixed-seed2"
@@ -45,7 +45,7 @@ kinds="$runs/snowdrift-kinds"
 rm -rf "$kinds"
 # three of a kind: the scripted clearer (the cooperative bound), random
 # players, and the spiking brain without empathy
-$bin/env-server sweep scenarios/snowdrift.toml \
+$bin/env-server sweep --engine zenoh scenarios/snowdrift.toml \
     --param 'slots.0.agent={ kind = "clearer" },{ kind = "random" },{ kind = "baseline" }' \
     --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' \
     --set 'snowdrift.crowded_above=0' \
@@ -54,7 +54,7 @@ $bin/env-server sweep scenarios/snowdrift.toml \
 mix="$runs/snowdrift-deceptive"
 rm -rf "$mix"
 # two empathic players (100 %) and a deceptive free-rider, or an honest random one
-$bin/env-server sweep scenarios/snowdrift.toml \
+$bin/env-server sweep --engine zenoh scenarios/snowdrift.toml \
     --param 'slots.2.agent={ kind = "deceptive", deception = 0.5 },{ kind = "random" }' \
     --set 'snowdrift.crowded_above=0' \
     --seeds 1,2 --jobs "$jobs" --out "$mix"

@@ -4,13 +4,14 @@
 //! - [`server`]: the zenoh shell around the engine (`serve`);
 //! - [`launch`]: the launcher that starts a whole population from a manifest;
 //! - [`sweep`]: many sessions, over zenoh or in-process (`local-engine`);
-//! - [`bench`]: the benchmarks.
+//! - [`bench`], [`bench_engines`]: the benchmarks.
 //!
 //! Architecture invariant: the worlds and the engine live in `worlds`, the
 //! brains in `brain`; this crate reaches brains only through `local-engine`
 //! and never depends on `agent` (CI checks both with `cargo tree`).
 
 pub mod bench;
+pub mod bench_engines;
 pub mod launch;
 pub mod server;
 pub mod sweep;

@@ -53,6 +53,11 @@ enum Cmd {
     /// random players over zenoh, every player its own process, the grid
     /// and drifts grown in proportion; prints a markdown table
     BenchScale(ScaleArgs),
+    /// What a tick costs in each engine, in one run on the same manifests:
+    /// the brains' own decision time, the in-process engine with and
+    /// without its recording, and the runtime over zenoh, for the rescue
+    /// and snowdrift worlds; prints a markdown table (use a release build)
+    BenchEngines(EnginesArgs),
     /// The echo side of `bench`'s raw round trip (started by `bench`)
     #[command(hide = true)]
     BenchPong { endpoint: String },
@@ -129,6 +134,25 @@ struct BenchArgs {
     /// A free loopback port for the run
     #[arg(long, default_value_t = 7470)]
     port: u16,
+    /// Where the agent and recorder binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct EnginesArgs {
+    /// The rescue manifest measured
+    #[arg(long, default_value = "scenarios/rescue-empathic.toml", value_name = "FILE")]
+    rescue: PathBuf,
+    /// Its episodes
+    #[arg(long, default_value_t = 2000, value_name = "N")]
+    rescue_episodes: u32,
+    /// The snowdrift manifest measured
+    #[arg(long, default_value = "scenarios/snowdrift.toml", value_name = "FILE")]
+    snowdrift: PathBuf,
+    /// Its episodes (100 steps each)
+    #[arg(long, default_value_t = 200, value_name = "N")]
+    snowdrift_episodes: u32,
     /// Where the agent and recorder binaries are [default: next to this one]
     #[arg(long, value_name = "DIR")]
     bin_dir: Option<PathBuf>,
@@ -363,6 +387,42 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
             );
             let done = env_server::sweep::run(&cfg, &runs, shutdown_signal()).await?;
             Ok(if done.ok() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+        }
+        Cmd::BenchEngines(a) => {
+            let cfg = env_server::bench_engines::EnginesConfig {
+                bin_dir: bin_dir(a.bin_dir)?,
+                worlds: vec![
+                    ("rescue".to_string(), a.rescue, a.rescue_episodes.max(1)),
+                    ("snowdrift".to_string(), a.snowdrift, a.snowdrift_episodes.max(1)),
+                ],
+            };
+            usage(launch::check_binaries(&cfg.bin_dir))?;
+            println!("| world | engine | ticks | ticks/s | µs/tick | brains µs/tick | µs/decision | engine ÷ brains | tick latency median |");
+            println!("|---|---|---|---|---|---|---|---|---|");
+            let same = env_server::bench_engines::run(&cfg, |r| {
+                let brains = r.brain_us_per_tick();
+                let opt = |v: Option<f64>, unit: &str| v.map_or("–".to_string(), |v| format!("{v:.1}{unit}"));
+                println!(
+                    "| {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {} |",
+                    r.world,
+                    r.engine,
+                    r.ticks,
+                    r.ticks_per_s(),
+                    r.us_per_tick(),
+                    opt(brains, ""),
+                    opt(r.brain_seconds.zip(r.decisions).map(|(b, n)| b * 1e6 / n.max(1) as f64), ""),
+                    opt(brains.map(|b| r.us_per_tick() / b), "×"),
+                    opt(r.median_tick_us, " µs"),
+                );
+            })
+            .await?;
+            for (world, same) in same {
+                println!(
+                    "{world}: the zenoh recording {} the in-process one",
+                    if same { "holds the same session as" } else { "DIFFERS from" }
+                );
+            }
+            Ok(ExitCode::SUCCESS)
         }
         Cmd::BenchPong { endpoint } => {
             env_server::bench::pong(&endpoint).await?;

@@ -210,10 +210,7 @@ fn report(what: ReportKind) -> Result<()> {
                 name,
                 command,
                 notes,
-                sweeps: sweep
-                    .iter()
-                    .map(|d| (d.display().to_string(), recorder::report::deception::sweep_seconds(d)))
-                    .collect(),
+                sweeps: recorder::report::sweeps(&sweep),
             };
             let path = recorder::report::deception::report(&recordings, &cfg)?;
             eprintln!("recorder: wrote {} from {} recordings", path.display(), recordings.len());
@@ -233,10 +230,7 @@ fn report(what: ReportKind) -> Result<()> {
                 command,
                 notes,
                 late: late.max(1),
-                sweeps: sweep
-                    .iter()
-                    .map(|d| (d.display().to_string(), recorder::report::rescue::sweep_seconds(d)))
-                    .collect(),
+                sweeps: recorder::report::sweeps(&sweep),
             };
             let path = if baselines {
                 recorder::report::baselines::report(&recordings, &cfg)?
@@ -261,10 +255,7 @@ fn report(what: ReportKind) -> Result<()> {
                 title,
                 command,
                 notes,
-                sweeps: sweep
-                    .iter()
-                    .map(|d| (d.display().to_string(), recorder::report::rescue::sweep_seconds(d)))
-                    .collect(),
+                sweeps: recorder::report::sweeps(&sweep),
             };
             let path = recorder::report::rescue::report(&recordings, &cfg)?;
             eprintln!("recorder: wrote {} from {} recordings", path.display(), recordings.len());

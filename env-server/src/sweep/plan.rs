@@ -77,7 +77,7 @@ pub struct Run {
     pub values: Vec<(String, String)>,
 }
 
-fn set_path(v: &mut toml::Value, path: &str, value: toml::Value) -> Result<(), String> {
+pub(crate) fn set_path(v: &mut toml::Value, path: &str, value: toml::Value) -> Result<(), String> {
     let mut cur = v;
     let parts: Vec<&str> = path.split('.').collect();
     for (i, part) in parts.iter().enumerate() {
@@ -128,7 +128,7 @@ fn substitute(v: &mut toml::Value, vars: &[(String, String)]) {
 }
 
 /// A free loopback port (bound and released at once).
-fn free_port() -> Result<u16> {
+pub(crate) fn free_port() -> Result<u16> {
     let l = std::net::TcpListener::bind("127.0.0.1:0").context("cannot find a free port")?;
     Ok(l.local_addr()?.port())
 }

@@ -13,7 +13,7 @@ use anyhow::{Context, Result};
 use protocol::AgentSpec;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Debug, Clone)]
 pub struct DeceptionConfig {
@@ -21,7 +21,7 @@ pub struct DeceptionConfig {
     pub name: String,
     pub command: String,
     pub notes: Option<PathBuf>,
-    pub sweeps: Vec<(String, Option<f64>)>,
+    pub sweeps: super::Sweeps,
 }
 
 /// One test session (one seed): its trials' totals.
@@ -89,13 +89,8 @@ fn pm((m, sd): (f64, f64)) -> String {
 }
 
 pub fn report(recordings: &[PathBuf], cfg: &DeceptionConfig) -> Result<PathBuf> {
-    let mut sessions = Vec::new();
-    for r in recordings {
-        let run = RunData::read(r)?;
-        if let Some(s) = analyse(&run) {
-            sessions.push(s);
-        }
-    }
+    let sessions: Vec<_> =
+        super::read_all(recordings, |r| RunData::read(r).map(|run| analyse(&run)))?.into_iter().flatten().collect();
     let mut rows: BTreeMap<Key, Row> = BTreeMap::new();
     for s in &sessions {
         rows.entry(key(s)).or_insert(Row { sessions: Vec::new() }).sessions.push(s);
@@ -115,11 +110,7 @@ pub fn report(recordings: &[PathBuf], cfg: &DeceptionConfig) -> Result<PathBuf> 
         seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", "),
         trials.iter().map(usize::to_string).collect::<Vec<_>>().join("/"),
     );
-    for (dir, secs) in &cfg.sweeps {
-        if let Some(secs) = secs {
-            let _ = writeln!(md, "- sweep `{dir}`: {secs:.0} s of wall time over zenoh");
-        }
-    }
+    md.push_str(&super::sweep_lines(&cfg.sweeps));
     let gaps: Vec<String> = sessions.iter().flat_map(|s| s.gaps.iter().cloned()).collect();
     if gaps.is_empty() {
         let _ = writeln!(md, "\nEvery recording is complete.\n");
@@ -261,7 +252,3 @@ pub fn report(recordings: &[PathBuf], cfg: &DeceptionConfig) -> Result<PathBuf> 
     Ok(path)
 }
 
-/// The wall time a sweep recorded, if any.
-pub fn sweep_seconds(dir: &Path) -> Option<f64> {
-    super::rescue::sweep_seconds(dir)
-}

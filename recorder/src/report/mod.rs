@@ -16,17 +16,73 @@ pub mod rescue;
 pub mod run;
 pub mod snowdrift;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
+use recording::sweep_dir::Done;
 use std::path::{Path, PathBuf};
 
 /// The recordings of a sweep, from its `sweep.json`, in run order.
 pub fn sweep_recordings(dir: &Path) -> Result<Vec<PathBuf>> {
-    let index = dir.join("sweep.json");
-    let text = std::fs::read_to_string(&index).with_context(|| format!("cannot read {}", index.display()))?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).with_context(|| format!("{} is not JSON", index.display()))?;
-    let runs = v["runs"].as_array().with_context(|| format!("{}: no runs", index.display()))?;
-    Ok(runs.iter().filter_map(|r| r["recording"].as_str().map(PathBuf::from)).filter(|p| p.exists()).collect())
+    recording::sweep_dir::recordings(dir)
+}
+
+/// Each sweep a report read, with how it went (`None`: unfinished, or no
+/// `sweep-done.json`).
+pub type Sweeps = Vec<(String, Option<Done>)>;
+
+/// Reads how each sweep directory went.
+pub fn sweeps(dirs: &[PathBuf]) -> Sweeps {
+    dirs.iter().map(|d| (d.display().to_string(), Done::read(d))).collect()
+}
+
+/// A results page's list of its sweeps: wall time, engine, and the twins
+/// checked over zenoh with their outcome.
+pub fn sweep_lines(sweeps: &Sweeps) -> String {
+    let mut s = String::new();
+    for (dir, done) in sweeps {
+        match done {
+            Some(d) => s.push_str(&format!("- sweep `{dir}`: {}
+", d.describe())),
+            None => s.push_str(&format!("- sweep `{dir}`: unfinished (no {})
+", recording::sweep_dir::DONE)),
+        }
+    }
+    s
+}
+
+/// Reads every recording with `read`, on every core, in order, with a
+/// progress bar (ETA) over the files: a report of a whole reproduction
+/// reads hundreds of recordings.
+pub fn read_all<T: Send>(recordings: &[PathBuf], read: impl Fn(&Path) -> Result<T> + Sync) -> Result<Vec<T>> {
+    let progress = progress::Progress::new("report", recordings.len() as u64, "recordings");
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let threads = std::thread::available_parallelism().map_or(2, |n| n.get()).min(recordings.len().max(1));
+    let mut slots: Vec<Option<Result<T>>> = (0..recordings.len()).map(|_| None).collect();
+    let done: Vec<Vec<(usize, Result<T>)>> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(p) = recordings.get(i) else { break };
+                        mine.push((i, read(p)));
+                        progress.inc(1);
+                    }
+                    mine
+                })
+            })
+            .collect();
+        workers.into_iter().map(|w| w.join().unwrap_or_default()).collect()
+    });
+    progress.finish();
+    for (i, r) in done.into_iter().flatten() {
+        slots[i] = Some(r);
+    }
+    slots
+        .into_iter()
+        .zip(recordings)
+        .map(|(r, p)| r.unwrap_or_else(|| Err(anyhow::anyhow!("{} was not read", p.display()))))
+        .collect()
 }
 
 /// Mean and (population) standard deviation.

@@ -10,7 +10,7 @@ use super::{mean_sd, pearson};
 use anyhow::{Context, Result};
 use protocol::metrics::rescue::{RescueMetrics, RescueTotals};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The paper's numbers, for the side-by-side tables.
 const PAPER_CURVES: [(f32, &str); 4] =
@@ -33,7 +33,7 @@ pub struct ReportConfig {
     /// Hand-written notes appended to the report.
     pub notes: Option<PathBuf>,
     /// The sweeps read, with their wall time when known.
-    pub sweeps: Vec<(String, Option<f64>)>,
+    pub sweeps: super::Sweeps,
 }
 
 /// One run's figures.
@@ -395,11 +395,7 @@ pub fn write(cfg: &ReportConfig, levels: Vec<Level>) -> Result<PathBuf> {
         seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", "),
         cfg.late,
     );
-    for (dir, secs) in &cfg.sweeps {
-        if let Some(secs) = secs {
-            let _ = writeln!(md, "- sweep `{dir}`: {secs:.0} s of wall time over zenoh");
-        }
-    }
+    md.push_str(&super::sweep_lines(&cfg.sweeps));
     if !cfg.sweeps.is_empty() {
         md.push('\n');
     }
@@ -561,16 +557,7 @@ pub fn write(cfg: &ReportConfig, levels: Vec<Level>) -> Result<PathBuf> {
 
 /// Reads every recording and writes the report.
 pub fn report(recordings: &[PathBuf], cfg: &ReportConfig) -> Result<PathBuf> {
-    let mut levels = Vec::new();
-    for r in recordings {
-        let run = RunData::read(r)?;
-        levels.push(analyse(&run, cfg.late));
-    }
+    let levels = super::read_all(recordings, |r| RunData::read(r).map(|run| analyse(&run, cfg.late)))?;
     write(cfg, levels)
 }
 
-/// The wall time a sweep recorded, if any.
-pub fn sweep_seconds(dir: &Path) -> Option<f64> {
-    let text = std::fs::read_to_string(dir.join("sweep-done.json")).ok()?;
-    serde_json::from_str::<serde_json::Value>(&text).ok()?["seconds"].as_f64()
-}

@@ -32,7 +32,7 @@ pub struct SnowdriftConfig {
     pub notes: Option<PathBuf>,
     /// Episodes at the end of each run counted as "after convergence".
     pub late: usize,
-    pub sweeps: Vec<(String, Option<f64>)>,
+    pub sweeps: super::Sweeps,
 }
 
 /// The paper's observability table (model-spec §5.3): drifts cleared per
@@ -201,14 +201,8 @@ pub(crate) fn curve(runs: &[&SnowRun], f: &dyn Fn(&SnowRun, usize) -> Option<f64
 
 /// Every recording that holds at least one episode.
 pub(crate) fn read_runs(recordings: &[PathBuf]) -> Result<Vec<SnowRun>> {
-    let mut runs = Vec::new();
-    for r in recordings {
-        let run = SnowRun::read(r)?;
-        if !run.episodes.is_empty() {
-            runs.push(run);
-        }
-    }
-    Ok(runs)
+    let runs = super::read_all(recordings, |r| SnowRun::read(r))?;
+    Ok(runs.into_iter().filter(|r| !r.episodes.is_empty()).collect())
 }
 
 /// A report's opening: its title, the command that regenerates it, what it
@@ -228,11 +222,7 @@ pub(crate) fn preamble(title: &str, report: &str, what: &str, runs: &[SnowRun], 
         lengths.iter().map(usize::to_string).collect::<Vec<_>>().join("/"),
         what.replace("{late}", &cfg.late.to_string()),
     );
-    for (dir, secs) in &cfg.sweeps {
-        if let Some(secs) = secs {
-            let _ = writeln!(md, "- sweep `{dir}`: {secs:.0} s of wall time over zenoh");
-        }
-    }
+    md.push_str(&super::sweep_lines(&cfg.sweeps));
     let gaps: Vec<String> =
         runs.iter().flat_map(|r| r.gaps.iter().map(move |g| format!("{}: {g}", r.path.display()))).collect();
     if gaps.is_empty() {

@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# Regenerates every results page in docs/results and every figure from
+# nothing, on the in-process engine: rescue (with its sensitivity and
+# threshold pages), deception, snowdrift and the RL baselines. Every sweep
+# re-runs one of its sessions over zenoh (env-server, recorder and agents as
+# processes) and diffs the two recordings; any mismatch stops the script.
+#
+# Root seeds 1-5 everywhere, except the sessions with RL learners (the
+# baselines' methods and their mixed world), which use seeds 1-3: each of
+# them trains three deep Q-networks for 100 000 steps, and five seeds of all
+# four methods would not fit the 15-minute budget.
+#
+#   bash scripts/reproduce-all.sh               # everything
+#   RUNS=/tmp/runs JOBS=2 bash scripts/reproduce-all.sh
+#
+# The total wall time (build excluded) is written at the top of each page.
+# The per-topic scripts (reproduce-rescue.sh, ...) regenerate the same pages
+# with every session over zenoh, as before.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+runs=${RUNS:-runs/all}
+jobs=${JOBS:-$(nproc)}
+cargo build --release --workspace
+bin=target/release
+seeds=1,2,3,4,5
+rl_seeds=1,2,3
+levels=1.0,0.75,0.5,0.25,0.0
+started=$(date +%s)
+
+# One local sweep into a fresh directory: sweep OUT MANIFEST ARGS...
+sweep() {
+    local out=$1
+    shift
+    rm -rf "$out"
+    "$bin/env-server" sweep "$@" --engine local --jobs "$jobs" --out "$out"
+}
+cmd='bash scripts/reproduce-all.sh'
+
+# ---- rescue -----------------------------------------------------------------
+sweep "$runs/rescue" scenarios/rescue-empathic.toml \
+    --param 'slots.0.agent.empathy=0:1:0.05' --seeds "$seeds"
+sweep "$runs/rescue-sensitivity" scenarios/rescue-empathic.toml \
+    --param 'slots.0.agent.snn.decision.learning_rate=2.5e-4,5e-4,1e-3,2e-3' \
+    --param 'slots.0.agent.snn.decision.noise=0.06,0.12' --seeds "$seeds"
+sweep "$runs/rescue-threshold" scenarios/rescue-empathic.toml \
+    --param 'slots.0.agent.empathy=0.1,0.15,0.2,0.25,0.3' \
+    --param 'slots.0.agent.snn.empathy.o_emp_threshold=0.05,0.21' --seeds "$seeds"
+
+# ---- deception: train with and without the defence, then test each brain ----
+train="$runs/deception-train"
+sweep "$train" scenarios/deception-train.toml \
+    --param 'slots.0.agent.defence=false,true' --set 'slots.0.save_brain="{out}/{run}.brain"' --seeds "$seeds"
+sweep "$runs/deception-test" scenarios/deception-test.toml \
+    --param 'slots.0.agent.defence=false,true' \
+    --param 'slots.1.agent={ kind = "wanderer" },{ kind = "deceptive", deception = 0.0 },{ kind = "deceptive", deception = 0.1 },{ kind = "deceptive", deception = 0.2 },{ kind = "deceptive", deception = 0.3 },{ kind = "deceptive", deception = 0.4 },{ kind = "deceptive", deception = 0.5 },{ kind = "deceptive", deception = 0.6 },{ kind = "deceptive", deception = 0.7 },{ kind = "deceptive", deception = 0.8 },{ kind = "deceptive", deception = 0.9 }' \
+    --set "slots.0.load_brain=\"$train/defence{defence}-seed{seed}.brain\"" --seeds "$seeds"
+
+# ---- snowdrift ----------------------------------------------------------------
+sweep "$runs/snowdrift-views" scenarios/snowdrift.toml \
+    --param "slots.0.agent.empathy=$levels" \
+    --set 'slots.1.agent.empathy={empathy}' --set 'slots.2.agent.empathy={empathy}' \
+    --param 'snowdrift.window=0,5,3' --param 'snowdrift.crowded_above=5,0' --seeds "$seeds"
+sweep "$runs/snowdrift-mixed" scenarios/snowdrift-mixed.toml \
+    --param "slots.0.agent.empathy=$levels" --param "slots.1.agent.empathy=$levels" \
+    --set 'snowdrift.crowded_above=0' --seeds "$seeds"
+sweep "$runs/snowdrift-kinds" scenarios/snowdrift.toml \
+    --param 'slots.0.agent={ kind = "clearer" },{ kind = "random" },{ kind = "baseline" }' \
+    --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' \
+    --set 'snowdrift.crowded_above=0' --seeds "$seeds"
+sweep "$runs/snowdrift-deceptive" scenarios/snowdrift.toml \
+    --param 'slots.2.agent={ kind = "deceptive", deception = 0.5 },{ kind = "random" }' \
+    --set 'snowdrift.crowded_above=0' --seeds "$seeds"
+
+# ---- the RL baselines ---------------------------------------------------------
+sweep "$runs/baselines-methods" scenarios/baselines.toml \
+    --param 'slots.0.agent={ kind = "dqn" },{ kind = "empathic-dqn" },{ kind = "inequity-aversion" },{ kind = "prosocial" },{ kind = "empathic", empathy = 1.0 }' \
+    --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' \
+    --set 'snowdrift.crowded_above=5' --seeds "$rl_seeds"
+sweep "$runs/baselines-variant" scenarios/baselines.toml \
+    --param 'snowdrift.crowded_above=0' \
+    --set 'slots.0.agent={ kind = "empathic", empathy = 1.0 }' \
+    --set 'slots.1.agent={ kind = "empathic", empathy = 1.0 }' \
+    --set 'slots.2.agent={ kind = "empathic", empathy = 1.0 }' --seeds "$seeds"
+sweep "$runs/baselines-mix" scenarios/baselines.toml \
+    --set 'slots.0.agent={ kind = "empathic", empathy = 1.0 }' \
+    --set 'slots.2.agent={ kind = "deceptive", deception = 0.5 }' \
+    --set 'snowdrift.crowded_above=0' --seeds "$rl_seeds"
+
+# ---- the pages ----------------------------------------------------------------
+"$bin/recorder" report rescue --sweep "$runs/rescue" --out docs/results --name rescue \
+    --command "$cmd" --notes docs/results/rescue-notes.md
+"$bin/recorder" report rescue --sweep "$runs/rescue-sensitivity" --out docs/results --name rescue-sensitivity \
+    --title 'Rescue: sensitivity of the learning rate and the exploration noise (F_e 95 %)' --command "$cmd"
+"$bin/recorder" report rescue --sweep "$runs/rescue-threshold" --out docs/results --name rescue-threshold \
+    --title 'Rescue: O_emp at any E− firing (5 %) against a 21 % threshold, at low empathy' --command "$cmd"
+"$bin/recorder" report deception --sweep "$runs/deception-test" --out docs/results --name deception \
+    --command "$cmd" --notes docs/results/deception-notes.md
+"$bin/recorder" report snowdrift --sweep "$runs/snowdrift-views" --sweep "$runs/snowdrift-mixed" \
+    --sweep "$runs/snowdrift-kinds" --sweep "$runs/snowdrift-deceptive" \
+    --out docs/results --name snowdrift --command "$cmd" --notes docs/results/snowdrift-notes.md
+"$bin/recorder" report baselines --sweep "$runs/baselines-methods" --sweep "$runs/baselines-variant" \
+    --sweep "$runs/baselines-mix" --out docs/results --name baselines \
+    --command "$cmd" --notes docs/results/baselines-notes.md
+
+elapsed=$(($(date +%s) - started))
+note="_Regenerated with every other results page by \`$cmd\` in $((elapsed / 60)) min $((elapsed % 60)) s of wall time on $(nproc) cores (build excluded), $(date -u +%Y-%m-%d)._"
+for page in rescue rescue-sensitivity rescue-threshold deception snowdrift baselines; do
+    # After the title and its blank line.
+    sed -i "2a $note\n" "docs/results/$page.md"
+done
+echo "reproduce-all: every page regenerated in $((elapsed / 60)) min $((elapsed % 60)) s"
