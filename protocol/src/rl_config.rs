@@ -79,7 +79,7 @@ pub const RL_PARAMS: &[RlParam] = &[
     RlParam {
         name: "dqn.hidden",
         source: "[ours]",
-        why: "64 units per layer; the input is 3 one-hot maps of the grid (192 values on 8×8)",
+        why: "64 units per layer; the input is 3 egocentric one-hot maps (675 values on 8×8)",
     },
     RlParam { name: "dqn.learning_rate", source: "Kingma & Ba 2015", why: "Adam's suggested step size, 1e-3" },
     RlParam {

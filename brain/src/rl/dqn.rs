@@ -1,6 +1,15 @@
-//! A deep Q-learner on candle (CPU): an MLP Q-network, its target copy,
-//! a uniform replay buffer and Adam, with the Huber loss of Mnih et al.
-//! 2015.
+//! A deep Q-learner: an MLP Q-network (ReLU between layers), its target
+//! copy, a uniform replay buffer and Adam, with the Huber loss of Mnih et
+//! al. 2015 — written out in plain Rust, backpropagation included.
+//!
+//! Why by hand: the network is tiny (about 48 k weights) and its input is
+//! sparse (one-hot maps, about a quarter ones), so the cost is in the
+//! bookkeeping, not the arithmetic. On candle, a tensor library, one act of
+//! a learner cost about 400 µs here (fresh tensors for every op, page
+//! faults, a gemm thread pool for 64-wide matrices); written out, with
+//! zero inputs skipped, it costs a few tens of µs, which is what lets the
+//! baselines run at the speed of the other experiments. The gradients are
+//! checked against finite differences in the tests.
 //!
 //! The learning target is generic over *views* of the next state: view 0 is
 //! the agent's own, views 1.. are the same state seen from another player's
@@ -8,38 +17,183 @@
 //! `r + γ·(1 − done)·(w₀·V(s'₀) + (1 − w₀)·mean_k V(s'_k))` with
 //! `V = max_a Q_target`; plain DQN is `w₀ = 1`.
 //!
-//! Determinism: candle's own random initialisers draw from an unseeded
-//! generator, so every weight is drawn here from the brain's seeded ChaCha
-//! (PyTorch's default `U(−1/√fan_in, 1/√fan_in)`), and minibatches are drawn
-//! from it too. CPU matmuls split work over output blocks, never over the
-//! sum, so the same seed gives the same run (tested).
+//! Determinism: every weight is drawn from the brain's seeded ChaCha
+//! (PyTorch's default `U(−1/√fan_in, 1/√fan_in)`), minibatches too, and
+//! every sum runs in a fixed order, so the same seed gives the same run on
+//! any machine (tested).
 
-use candle_core::{DType, Device, Tensor, Var, D};
-use candle_nn::{AdamW, Optimizer, ParamsAdamW};
 use protocol::rl_config::DqnConfig;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-type Result<T> = candle_core::Result<T>;
+/// Adam's moment decays and its ε (Kingma & Ba 2015; PyTorch's defaults).
+const BETA1: f32 = 0.9;
+const BETA2: f32 = 0.999;
+const ADAM_EPS: f32 = 1e-8;
+/// The Huber loss's δ (Mnih et al. 2015 clip the error at 1).
+const HUBER_DELTA: f32 = 1.0;
 
-/// One dense layer's weight `[out, in]` and bias `[out]`.
-struct Layer {
-    w: Var,
-    b: Var,
+/// An MLP. Layer `l` maps `sizes[l]` inputs to `sizes[l + 1]` outputs; its
+/// weights are stored input-major (`w[l][i * out + o]`), so an input's
+/// contribution is one contiguous row — and a zero input is skipped.
+#[derive(Debug, Clone, PartialEq)]
+struct Mlp {
+    sizes: Vec<usize>,
+    w: Vec<Vec<f32>>,
+    b: Vec<Vec<f32>>,
+}
+
+/// `y += a·x`.
+fn axpy(a: f32, x: &[f32], y: &mut [f32]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y += a * x;
+    }
+}
+
+fn dot(x: &[f32], y: &[f32]) -> f32 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+impl Mlp {
+    fn layers(&self) -> usize {
+        self.w.len()
+    }
+
+    /// Layer `l` of one sample: `out = b + Σ_i x_i·W[i]`, ReLU unless last.
+    fn layer(&self, l: usize, x: &[f32], out: &mut [f32]) {
+        let o = self.sizes[l + 1];
+        out.copy_from_slice(&self.b[l]);
+        for (i, &xi) in x.iter().enumerate() {
+            if xi != 0.0 {
+                axpy(xi, &self.w[l][i * o..(i + 1) * o], out);
+            }
+        }
+        if l + 1 < self.layers() {
+            for v in out.iter_mut() {
+                *v = v.max(0.0);
+            }
+        }
+    }
+
+    /// Runs `n` samples (`x` is `[n, inputs]`); `acts[l]` receives layer
+    /// `l`'s outputs `[n, sizes[l + 1]]` (the last is the Q-values).
+    fn forward(&self, x: &[f32], n: usize, acts: &mut [Vec<f32>]) {
+        for (l, size) in self.sizes.windows(2).enumerate() {
+            let (i, o) = (size[0], size[1]);
+            acts[l].resize(n * o, 0.0);
+            let (before, rest) = acts.split_at_mut(l);
+            let out = &mut rest[0];
+            for s in 0..n {
+                let input = if l == 0 { &x[s * i..(s + 1) * i] } else { &before[l - 1][s * i..(s + 1) * i] };
+                self.layer(l, input, &mut out[s * o..(s + 1) * o]);
+            }
+        }
+    }
+
+    /// Scratch buffers for [`Mlp::forward`], one per layer.
+    fn scratch(&self) -> Vec<Vec<f32>> {
+        vec![Vec::new(); self.layers()]
+    }
+}
+
+/// The gradients of an [`Mlp`]'s parameters, shaped like them.
+#[derive(Debug, Clone)]
+struct Grads {
+    w: Vec<Vec<f32>>,
+    b: Vec<Vec<f32>>,
+}
+
+impl Grads {
+    fn zeros(m: &Mlp) -> Grads {
+        Grads {
+            w: m.w.iter().map(|w| vec![0.0; w.len()]).collect(),
+            b: m.b.iter().map(|b| vec![0.0; b.len()]).collect(),
+        }
+    }
+}
+
+/// Backpropagates `d_out` (`[n, outputs]`: ∂loss/∂Q) through the
+/// activations of a forward pass of `x`; returns the parameters' gradients.
+fn backward(m: &Mlp, x: &[f32], n: usize, acts: &[Vec<f32>], d_out: &[f32], g: &mut Grads) {
+    for w in &mut g.w {
+        w.fill(0.0);
+    }
+    for b in &mut g.b {
+        b.fill(0.0);
+    }
+    let mut delta = d_out.to_vec();
+    for l in (0..m.layers()).rev() {
+        let (i_n, o_n) = (m.sizes[l], m.sizes[l + 1]);
+        let input: &[f32] = if l == 0 { x } else { &acts[l - 1] };
+        for s in 0..n {
+            let d = &delta[s * o_n..(s + 1) * o_n];
+            axpy(1.0, d, &mut g.b[l]);
+            for (i, &a) in input[s * i_n..(s + 1) * i_n].iter().enumerate() {
+                if a != 0.0 {
+                    axpy(a, d, &mut g.w[l][i * o_n..(i + 1) * o_n]);
+                }
+            }
+        }
+        if l > 0 {
+            // Through the ReLU of the layer below: zero where it was off.
+            let mut below = vec![0.0; n * i_n];
+            for s in 0..n {
+                let d = &delta[s * o_n..(s + 1) * o_n];
+                for i in 0..i_n {
+                    if input[s * i_n + i] > 0.0 {
+                        below[s * i_n + i] = dot(&m.w[l][i * o_n..(i + 1) * o_n], d);
+                    }
+                }
+            }
+            delta = below;
+        }
+    }
+}
+
+/// Adam's moments for every parameter of an [`Mlp`].
+#[derive(Debug, Clone)]
+struct Adam {
+    lr: f32,
+    t: i32,
+    m: Grads,
+    v: Grads,
+}
+
+impl Adam {
+    fn step(&mut self, net: &mut Mlp, g: &Grads) {
+        self.t += 1;
+        let scale_m = 1.0 / (1.0 - BETA1.powi(self.t));
+        let scale_v = 1.0 / (1.0 - BETA2.powi(self.t));
+        let lr = self.lr;
+        let update = |p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]| {
+            for (((p, g), m), v) in p.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
+                *m = BETA1 * *m + (1.0 - BETA1) * g;
+                *v = BETA2 * *v + (1.0 - BETA2) * g * g;
+                *p -= lr * (*m * scale_m) / ((*v * scale_v).sqrt() + ADAM_EPS);
+            }
+        };
+        for l in 0..net.layers() {
+            update(&mut net.w[l], &g.w[l], &mut self.m.w[l], &mut self.v.w[l]);
+            update(&mut net.b[l], &g.b[l], &mut self.m.b[l], &mut self.v.b[l]);
+        }
+    }
 }
 
 /// The online network, its target copy and the optimiser.
+#[derive(Clone)]
 pub struct QNet {
-    layers: Vec<Layer>,
-    target: Vec<(Tensor, Tensor)>,
-    opt: AdamW,
+    online: Mlp,
+    target: Mlp,
+    adam: Adam,
+    grads: Grads,
+    acts: Vec<Vec<f32>>,
     pub inputs: usize,
     pub actions: usize,
 }
 
 impl std::fmt::Debug for QNet {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "QNet({} → {} layers → {})", self.inputs, self.layers.len(), self.actions)
+        write!(f, "QNet({:?})", self.online.sizes)
     }
 }
 
@@ -48,81 +202,86 @@ fn uniform(rng: &mut ChaCha8Rng, n: usize, bound: f32) -> Vec<f32> {
 }
 
 impl QNet {
-    pub fn new(cfg: &DqnConfig, inputs: usize, actions: usize, rng: &mut ChaCha8Rng) -> Result<QNet> {
+    pub fn new(cfg: &DqnConfig, inputs: usize, actions: usize, rng: &mut ChaCha8Rng) -> QNet {
         let mut sizes = vec![inputs];
         sizes.extend(std::iter::repeat_n(cfg.hidden as usize, cfg.layers as usize));
         sizes.push(actions);
-        let mut layers = Vec::new();
+        let (mut w, mut b) = (Vec::new(), Vec::new());
         for io in sizes.windows(2) {
             let (fan_in, out) = (io[0], io[1]);
             let bound = 1.0 / (fan_in as f32).sqrt();
-            let w =
-                Var::from_tensor(&Tensor::from_vec(uniform(rng, out * fan_in, bound), (out, fan_in), &Device::Cpu)?)?;
-            let b = Var::from_tensor(&Tensor::from_vec(uniform(rng, out, bound), out, &Device::Cpu)?)?;
-            layers.push(Layer { w, b });
+            // Drawn output-major (`[out, in]`, as PyTorch lays them out),
+            // stored input-major.
+            let drawn = uniform(rng, out * fan_in, bound);
+            let mut t = vec![0.0; out * fan_in];
+            for o in 0..out {
+                for i in 0..fan_in {
+                    t[i * out + o] = drawn[o * fan_in + i];
+                }
+            }
+            w.push(t);
+            b.push(uniform(rng, out, bound));
         }
-        let vars = layers.iter().flat_map(|l| [l.w.clone(), l.b.clone()]).collect();
-        // Adam: AdamW without weight decay.
-        let opt = AdamW::new(
-            vars,
-            ParamsAdamW { lr: f64::from(cfg.learning_rate), weight_decay: 0.0, ..Default::default() },
-        )?;
-        let mut net = QNet { layers, target: Vec::new(), opt, inputs, actions };
-        net.update_target()?;
-        Ok(net)
+        let online = Mlp { sizes, w, b };
+        let zeros = Grads::zeros(&online);
+        QNet {
+            target: online.clone(),
+            adam: Adam { lr: cfg.learning_rate, t: 0, m: zeros.clone(), v: zeros.clone() },
+            grads: zeros,
+            acts: online.scratch(),
+            online,
+            inputs,
+            actions,
+        }
     }
 
     /// Copies the online weights into the target network.
-    pub fn update_target(&mut self) -> Result<()> {
-        self.target = self
-            .layers
-            .iter()
-            .map(|l| Ok((l.w.as_tensor().detach().copy()?, l.b.as_tensor().detach().copy()?)))
-            .collect::<Result<_>>()?;
-        Ok(())
-    }
-
-    fn run<'a>(layers: impl ExactSizeIterator<Item = (&'a Tensor, &'a Tensor)>, x: &Tensor) -> Result<Tensor> {
-        let n = layers.len();
-        let mut h = x.clone();
-        for (i, (w, b)) in layers.enumerate() {
-            h = h.matmul(&w.t()?)?.broadcast_add(b)?;
-            if i + 1 < n {
-                h = h.relu()?;
-            }
-        }
-        Ok(h)
-    }
-
-    /// Q-values of the online network for `x` `[batch, inputs]`.
-    pub fn q(&self, x: &Tensor) -> Result<Tensor> {
-        Self::run(self.layers.iter().map(|l| (l.w.as_tensor(), l.b.as_tensor())), x)
-    }
-
-    /// Q-values of the target network.
-    pub fn q_target(&self, x: &Tensor) -> Result<Tensor> {
-        Self::run(self.target.iter().map(|(w, b)| (w, b)), x)
+    pub fn update_target(&mut self) {
+        self.target.w.clone_from(&self.online.w);
+        self.target.b.clone_from(&self.online.b);
     }
 
     /// The online network's Q-values for one state.
-    pub fn q_one(&self, state: &[f32]) -> Result<Vec<f32>> {
-        let x = Tensor::from_slice(state, (1, self.inputs), &Device::Cpu)?;
-        self.q(&x)?.squeeze(0)?.to_vec1::<f32>()
+    pub fn q_one(&mut self, state: &[f32]) -> Vec<f32> {
+        self.online.forward(state, 1, &mut self.acts);
+        self.acts[self.online.layers() - 1].clone()
     }
 
-    /// One gradient step of the Huber loss between Q(s, a) and `targets`;
-    /// returns the loss.
-    pub fn train(&mut self, states: &Tensor, actions: &Tensor, targets: &Tensor) -> Result<f32> {
-        let q = self.q(states)?.gather(&actions.unsqueeze(1)?, 1)?.squeeze(1)?;
-        let loss = candle_nn::loss::huber(&q, targets, 1.0)?;
-        self.opt.backward_step(&loss)?;
-        loss.to_scalar::<f32>()
+    /// The target network's Q-values for `n` states (`[n, actions]`).
+    pub fn q_target(&self, x: &[f32], n: usize) -> Vec<f32> {
+        let mut acts = self.target.scratch();
+        self.target.forward(x, n, &mut acts);
+        acts.pop().unwrap_or_default()
+    }
+
+    /// One Adam step on the mean Huber loss between Q(s, a) and `targets`
+    /// over the batch; returns the loss.
+    pub fn train(&mut self, b: &Batch, targets: &[f32]) -> f32 {
+        let n = b.actions.len();
+        self.online.forward(&b.states, n, &mut self.acts);
+        let q = &self.acts[self.online.layers() - 1];
+        let mut d_out = vec![0.0; n * self.actions];
+        let mut loss = 0.0;
+        for s in 0..n {
+            let a = b.actions[s] as usize;
+            let diff = q[s * self.actions + a] - targets[s];
+            let (l, d) = if diff.abs() <= HUBER_DELTA {
+                (0.5 * diff * diff, diff)
+            } else {
+                (HUBER_DELTA * (diff.abs() - 0.5 * HUBER_DELTA), HUBER_DELTA * diff.signum())
+            };
+            loss += l;
+            d_out[s * self.actions + a] = d / n as f32;
+        }
+        backward(&self.online, &b.states, n, &self.acts, &d_out, &mut self.grads);
+        self.adam.step(&mut self.online, &self.grads);
+        loss / n as f32
     }
 }
 
 /// A uniform replay buffer of fixed capacity over flat arrays: nothing is
 /// allocated once it is full.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Replay {
     cap: usize,
     inputs: usize,
@@ -140,17 +299,19 @@ pub struct Replay {
     next_valid: Vec<f32>,
 }
 
-/// One minibatch, as tensors.
-#[derive(Debug)]
+/// One minibatch, flat.
+#[derive(Debug, Clone, Default)]
 pub struct Batch {
-    pub states: Tensor,
-    pub actions: Tensor,
-    pub rewards: Tensor,
-    pub dones: Tensor,
-    /// `[batch * views, inputs]`
-    pub next_states: Tensor,
-    /// `[batch, views]`
-    pub next_valid: Tensor,
+    /// `[n, inputs]`
+    pub states: Vec<f32>,
+    pub actions: Vec<u32>,
+    pub rewards: Vec<f32>,
+    pub dones: Vec<f32>,
+    /// `[n * views, inputs]`
+    pub next_states: Vec<f32>,
+    /// `[n, views]`
+    pub next_valid: Vec<f32>,
+    pub views: usize,
 }
 
 impl Replay {
@@ -204,58 +365,49 @@ impl Replay {
         self.len = (self.len + 1).min(self.cap);
     }
 
-    /// Draws `n` transitions uniformly, with replacement.
-    pub fn sample(&self, n: usize, rng: &mut ChaCha8Rng) -> Result<Batch> {
+    /// Draws `n` transitions uniformly, with replacement, into `b`.
+    pub fn sample(&self, n: usize, rng: &mut ChaCha8Rng, b: &mut Batch) {
         let (d, v) = (self.inputs, self.views);
-        let mut states = Vec::with_capacity(n * d);
-        let mut actions = Vec::with_capacity(n);
-        let mut rewards = Vec::with_capacity(n);
-        let mut dones = Vec::with_capacity(n);
-        let mut next_states = Vec::with_capacity(n * v * d);
-        let mut next_valid = Vec::with_capacity(n * v);
+        b.views = v;
+        for x in [&mut b.states, &mut b.rewards, &mut b.dones, &mut b.next_states, &mut b.next_valid] {
+            x.clear();
+        }
+        b.actions.clear();
         for _ in 0..n {
             let i = rng.gen_range(0..self.len);
-            states.extend_from_slice(&self.states[i * d..(i + 1) * d]);
-            actions.push(self.actions[i]);
-            rewards.push(self.rewards[i]);
-            dones.push(self.dones[i]);
-            next_states.extend_from_slice(&self.next_states[i * v * d..(i + 1) * v * d]);
-            next_valid.extend_from_slice(&self.next_valid[i * v..(i + 1) * v]);
+            b.states.extend_from_slice(&self.states[i * d..(i + 1) * d]);
+            b.actions.push(self.actions[i]);
+            b.rewards.push(self.rewards[i]);
+            b.dones.push(self.dones[i]);
+            b.next_states.extend_from_slice(&self.next_states[i * v * d..(i + 1) * v * d]);
+            b.next_valid.extend_from_slice(&self.next_valid[i * v..(i + 1) * v]);
         }
-        let cpu = &Device::Cpu;
-        Ok(Batch {
-            states: Tensor::from_vec(states, (n, d), cpu)?,
-            actions: Tensor::from_vec(actions, n, cpu)?,
-            rewards: Tensor::from_vec(rewards, n, cpu)?,
-            dones: Tensor::from_vec(dones, n, cpu)?,
-            next_states: Tensor::from_vec(next_states, (n * v, d), cpu)?,
-            next_valid: Tensor::from_vec(next_valid, (n, v), cpu)?,
-        })
     }
 }
 
 /// The Q-learning targets of a batch: `r + γ(1 − done)·V̄(s')`, where V̄
 /// weighs the own view by `own_weight` and the mean of the other valid views
 /// by `1 − own_weight` (all on the own view when no other is valid).
-pub fn targets(net: &QNet, b: &Batch, gamma: f32, own_weight: f32) -> Result<Tensor> {
-    let n = b.rewards.dim(0)?;
-    let views = b.next_valid.dim(1)?;
-    let v = net.q_target(&b.next_states)?.max(D::Minus1)?.reshape((n, views))?;
-    let next_value = if views == 1 {
-        v.squeeze(1)?
-    } else {
-        let own = v.narrow(1, 0, 1)?.squeeze(1)?;
-        let others_valid = b.next_valid.narrow(1, 1, views - 1)?;
-        let others = (v.narrow(1, 1, views - 1)? * &others_valid)?.sum(1)?;
-        let count = others_valid.sum(1)?;
-        // With no other located, V̄ is the own value alone.
-        let has = count.gt(0.0)?.to_dtype(DType::F32)?;
-        let mean_others = (others / count.clamp(1.0, f64::MAX)?)?;
-        let mixed = ((&own * f64::from(own_weight))? + (mean_others * f64::from(1.0 - own_weight))?)?;
-        ((&mixed * &has)? + (own * (1.0 - &has)?)?)?
-    };
-    let not_done = (1.0 - &b.dones)?;
-    b.rewards.clone() + (next_value * not_done)?.affine(f64::from(gamma), 0.0)?
+pub fn targets(net: &QNet, b: &Batch, gamma: f32, own_weight: f32) -> Vec<f32> {
+    let n = b.rewards.len();
+    let views = b.views.max(1);
+    let q = net.q_target(&b.next_states, n * views);
+    let a = net.actions;
+    let value = |row: usize| q[row * a..(row + 1) * a].iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    (0..n)
+        .map(|s| {
+            let own = value(s * views);
+            let (mut sum, mut count) = (0.0f32, 0.0f32);
+            for k in 1..views {
+                let valid = b.next_valid[s * views + k];
+                sum += value(s * views + k) * valid;
+                count += valid;
+            }
+            // With no other located, V̄ is the own value alone.
+            let next = if count > 0.0 { own * own_weight + (sum / count) * (1.0 - own_weight) } else { own };
+            b.rewards[s] + gamma * (1.0 - b.dones[s]) * next
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -263,48 +415,150 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
 
-    fn net(views_inputs: usize) -> QNet {
-        let cfg = DqnConfig { layers: 1, hidden: 8, ..DqnConfig::default() };
-        QNet::new(&cfg, views_inputs, 3, &mut ChaCha8Rng::seed_from_u64(1)).expect("net")
+    fn net(inputs: usize, layers: u32) -> QNet {
+        // (seed 1)
+        let cfg = DqnConfig { layers, hidden: 8, ..DqnConfig::default() };
+        QNet::new(&cfg, inputs, 3, &mut ChaCha8Rng::seed_from_u64(1))
     }
 
     #[test]
     fn targets_mix_the_own_and_the_others_values() {
-        let q = net(2);
+        let q = net(2, 1);
         let mut replay = Replay::new(4, 2, 3);
         // next views: own [1,0], other [0,1], a third not located
         replay.push(&[0.0, 0.0], 1, 2.0, &[1.0, 0.0, 0.0, 1.0, 5.0, 5.0], &[true, true, false], false);
-        let b = replay.sample(1, &mut ChaCha8Rng::seed_from_u64(0)).expect("batch");
-        let y = targets(&q, &b, 0.5, 0.25).expect("targets").to_vec1::<f32>().expect("vec")[0];
-        let v = |x: [f32; 2]| {
-            let t = Tensor::from_slice(&x, (1, 2), &Device::Cpu).expect("t");
-            q.q_target(&t).expect("q").max(1).expect("max").to_vec1::<f32>().expect("v")[0]
-        };
+        let mut b = Batch::default();
+        replay.sample(1, &mut ChaCha8Rng::seed_from_u64(0), &mut b);
+        let y = targets(&q, &b, 0.5, 0.25)[0];
+        let v = |x: [f32; 2]| q.q_target(&x, 1).into_iter().fold(f32::NEG_INFINITY, f32::max);
         let expected = 2.0 + 0.5 * (0.25 * v([1.0, 0.0]) + 0.75 * v([0.0, 1.0]));
         assert!((y - expected).abs() < 1e-5, "{y} vs {expected}");
         // terminal: the reward alone
         replay.push(&[0.0, 0.0], 0, -3.0, &[9.0; 6], &[true; 3], true);
         let mut rng = ChaCha8Rng::seed_from_u64(0);
         let found = (0..20).any(|_| {
-            let b = replay.sample(1, &mut rng).expect("b");
-            let r = b.rewards.to_vec1::<f32>().expect("r")[0];
-            let y = targets(&q, &b, 0.5, 0.25).expect("t").to_vec1::<f32>().expect("y")[0];
-            r == -3.0 && y == -3.0
+            replay.sample(1, &mut rng, &mut b);
+            let y = targets(&q, &b, 0.5, 0.25)[0];
+            b.rewards[0] == -3.0 && y == -3.0
         });
         assert!(found);
     }
 
     #[test]
     fn a_gradient_step_moves_q_towards_the_target() {
-        let mut q = net(2);
-        let x = Tensor::from_slice(&[1.0f32, 0.5], (1, 2), &Device::Cpu).expect("x");
-        let a = Tensor::from_slice(&[2u32], 1, &Device::Cpu).expect("a");
-        let before = q.q_one(&[1.0, 0.5]).expect("q")[2];
-        let y = Tensor::from_slice(&[before + 1.0], 1, &Device::Cpu).expect("y");
+        let mut q = net(2, 1);
+        let b = Batch { states: vec![1.0, 0.5], actions: vec![2], views: 1, ..Batch::default() };
+        let before = q.q_one(&[1.0, 0.5])[2];
         for _ in 0..400 {
-            q.train(&x, &a, &y).expect("train");
+            q.train(&b, &[before + 1.0]);
         }
-        let after = q.q_one(&[1.0, 0.5]).expect("q")[2];
+        let after = q.q_one(&[1.0, 0.5])[2];
         assert!((after - (before + 1.0)).abs() < 0.05, "{before} → {after}, target {}", before + 1.0);
+    }
+
+    /// The mean Huber loss of the online network on a batch.
+    fn loss(m: &Mlp, b: &Batch, y: &[f32]) -> f64 {
+        let mut acts = m.scratch();
+        let n = b.actions.len();
+        m.forward(&b.states, n, &mut acts);
+        let q = &acts[m.layers() - 1];
+        let a = m.sizes[m.layers()];
+        (0..n)
+            .map(|s| {
+                let d = f64::from(q[s * a + b.actions[s] as usize] - y[s]);
+                if d.abs() <= 1.0 {
+                    0.5 * d * d
+                } else {
+                    d.abs() - 0.5
+                }
+            })
+            .sum::<f64>()
+            / n as f64
+    }
+
+    #[test]
+    fn backpropagation_agrees_with_finite_differences() {
+        // Two hidden layers, sparse and dense inputs, errors inside and
+        // outside the Huber loss's quadratic zone.
+        let b = Batch {
+            states: vec![1.0, 0.0, 0.0, 1.0, 0.0, 0.3, -0.7, 0.0, 0.9, 0.2, 0.0, 1.0, 1.0, 0.0, 0.5],
+            actions: vec![0, 2, 1],
+            views: 1,
+            ..Batch::default()
+        };
+        let y = [0.4, -2.5, 3.0];
+        let n = b.actions.len();
+        let h = 1e-3f32;
+        // A finite difference across a ReLU's kink measures half a slope:
+        // take the first seed whose hidden units all stay clear of theirs.
+        let mut q = (1..50)
+            .map(|seed| {
+                let cfg = DqnConfig { layers: 2, hidden: 8, ..DqnConfig::default() };
+                QNet::new(&cfg, 5, 3, &mut ChaCha8Rng::seed_from_u64(seed))
+            })
+            .find(|q| {
+                let mut acts = q.online.scratch();
+                q.online.forward(&b.states, n, &mut acts);
+                acts[..q.online.layers() - 1].iter().flatten().all(|a| *a == 0.0 || *a > 20.0 * h)
+            })
+            .expect("a well-conditioned seed");
+        q.online.forward(&b.states, n, &mut q.acts);
+        let qv = q.acts[q.online.layers() - 1].clone();
+        let mut d_out = vec![0.0; n * q.actions];
+        for s in 0..n {
+            let a = b.actions[s] as usize;
+            let diff = qv[s * q.actions + a] - y[s];
+            d_out[s * q.actions + a] = diff.clamp(-1.0, 1.0) / n as f32;
+        }
+        let mut g = Grads::zeros(&q.online);
+        backward(&q.online, &b.states, n, &q.acts, &d_out, &mut g);
+        let numeric = |perturb: &dyn Fn(&mut Mlp, f32)| {
+            let (mut plus, mut minus) = (q.online.clone(), q.online.clone());
+            perturb(&mut plus, h);
+            perturb(&mut minus, -h);
+            (loss(&plus, &b, &y) - loss(&minus, &b, &y)) / (2.0 * f64::from(h))
+        };
+        let close = |analytic: f32, numeric: f64| (numeric - f64::from(analytic)).abs() < 1e-3 + 0.02 * numeric.abs();
+        let mut checked = 0;
+        for l in 0..q.online.layers() {
+            for (k, analytic) in g.w[l].iter().enumerate() {
+                let num = numeric(&|m, d| m.w[l][k] += d);
+                assert!(close(*analytic, num), "layer {l} weight {k}: backprop {analytic}, finite differences {num}");
+                checked += 1;
+            }
+            for (k, analytic) in g.b[l].iter().enumerate() {
+                let num = numeric(&|m, d| m.b[l][k] += d);
+                assert!(close(*analytic, num), "layer {l} bias {k}: backprop {analytic}, finite differences {num}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 100);
+        assert!(g.w[0].iter().any(|x| *x != 0.0), "the first layer learns");
+    }
+
+    #[test]
+    fn skipping_zero_inputs_computes_the_dense_product() {
+        let mut q = net(6, 2);
+        let x = [0.0, 1.0, 0.0, 0.0, 0.25, 0.0];
+        let sparse = q.q_one(&x);
+        // The dense product, by hand, output-major.
+        let m = &q.online;
+        let mut h = x.to_vec();
+        for l in 0..m.layers() {
+            let (i_n, o_n) = (m.sizes[l], m.sizes[l + 1]);
+            let mut out = m.b[l].clone();
+            for (o, out) in out.iter_mut().enumerate() {
+                for (i, hi) in h.iter().enumerate().take(i_n) {
+                    *out += hi * m.w[l][i * o_n + o];
+                }
+                if l + 1 < m.layers() {
+                    *out = out.max(0.0);
+                }
+            }
+            h = out;
+        }
+        for (a, b) in sparse.iter().zip(&h) {
+            assert!((a - b).abs() < 1e-6, "{sparse:?} vs {h:?}");
+        }
     }
 }

@@ -23,7 +23,7 @@ pub mod features;
 pub mod shaping;
 
 use crate::{honest_expression, Brain, Decision};
-use dqn::{QNet, Replay};
+use dqn::{Batch, QNet, Replay};
 use features::Maps;
 use protocol::rl_config::DqnConfig;
 use protocol::{Act, AgentSpec, Observation, Phase, SnowdriftView, View};
@@ -45,6 +45,7 @@ struct Learner {
     maps: Maps,
     net: QNet,
     replay: Replay,
+    batch: Batch,
     /// The other players whose positions the target is computed from
     /// (empathic DQN only).
     perspectives: Vec<u8>,
@@ -68,7 +69,6 @@ pub struct RlBrain {
     learner: Option<Learner>,
     acts: u64,
     grad_steps: u64,
-    errors: u64,
     last: Telemetry,
 }
 
@@ -106,7 +106,6 @@ impl RlBrain {
             learner: None,
             acts: 0,
             grad_steps: 0,
-            errors: 0,
             last: Telemetry::default(),
         })
     }
@@ -129,7 +128,7 @@ impl RlBrain {
     }
 
     /// Builds the learner for this view's grid if it has none yet.
-    fn ensure_learner(&mut self, v: &SnowdriftView) -> candle_core::Result<()> {
+    fn ensure_learner(&mut self, v: &SnowdriftView) {
         if self.learner.as_ref().is_some_and(|l| l.maps != Maps::new(v.grid)) {
             // A different grid (a new world): start over.
             self.learner = None;
@@ -141,11 +140,12 @@ impl RlBrain {
                 _ => Vec::new(),
             };
             let views = 1 + perspectives.len();
-            let net = QNet::new(&self.cfg, maps.len(), Act::SNOWDRIFT.len(), &mut self.rng)?;
+            let net = QNet::new(&self.cfg, maps.len(), Act::SNOWDRIFT.len(), &mut self.rng);
             self.learner = Some(Learner {
                 maps,
                 net,
                 replay: Replay::new(self.cfg.replay as usize, maps.len(), views),
+                batch: Batch::default(),
                 perspectives,
                 state: vec![0.0; maps.len()],
                 next_views: vec![0.0; views * maps.len()],
@@ -153,12 +153,11 @@ impl RlBrain {
                 prev: None,
             });
         }
-        Ok(())
     }
 
     /// Stores the transition that ends in `obs` and learns; then (unless
     /// `done`) chooses the next act.
-    fn step(&mut self, obs: &Observation, v: &SnowdriftView, done: bool) -> candle_core::Result<Option<Act>> {
+    fn step(&mut self, obs: &Observation, v: &SnowdriftView, done: bool) -> Option<Act> {
         let r = self.learned_reward(obs.reward, v);
         self.last.reward = obs.reward;
         self.last.learned = r;
@@ -167,8 +166,8 @@ impl RlBrain {
             _ => 1.0,
         };
         let gamma = self.cfg.gamma;
-        self.ensure_learner(v)?;
-        let Some(learner) = self.learner.as_mut() else { return Ok(None) };
+        self.ensure_learner(v);
+        let learner = self.learner.as_mut()?;
         let n = learner.maps.len();
         learner.maps.own(v, &mut learner.state);
         learner.next_views[..n].copy_from_slice(&learner.state);
@@ -182,28 +181,28 @@ impl RlBrain {
         // learn
         let cfg = &self.cfg;
         if self.acts % u64::from(cfg.train_every) == 0 && learner.replay.len() >= cfg.learn_start as usize {
-            let batch = learner.replay.sample(cfg.batch as usize, &mut self.rng)?;
-            let y = dqn::targets(&learner.net, &batch, gamma, own_weight)?;
-            self.last.loss = learner.net.train(&batch.states, &batch.actions, &y)?;
+            learner.replay.sample(cfg.batch as usize, &mut self.rng, &mut learner.batch);
+            let y = dqn::targets(&learner.net, &learner.batch, gamma, own_weight);
+            self.last.loss = learner.net.train(&learner.batch, &y);
             self.grad_steps += 1;
             if self.grad_steps % u64::from(cfg.target_update) == 0 {
-                learner.net.update_target()?;
+                learner.net.update_target();
             }
         }
         if done {
-            return Ok(None);
+            return None;
         }
         // act, ε-greedy
         let eps = cfg.epsilon(self.acts);
         self.last.epsilon = eps;
         self.acts += 1;
-        let q = learner.net.q_one(&learner.state)?;
+        let q = learner.net.q_one(&learner.state);
         let best = (0..q.len()).fold(0, |b, i| if q[i] > q[b] { i } else { b });
         self.last.q_max = q[best];
         let a = if self.rng.gen::<f32>() < eps { self.rng.gen_range(0..q.len()) } else { best };
         let state = std::mem::replace(&mut learner.state, vec![0.0; n]);
         learner.prev = Some(Prev { episode: obs.episode, state, action: a as u32 });
-        Ok(Some(Act::SNOWDRIFT[a]))
+        Some(Act::SNOWDRIFT[a])
     }
 }
 
@@ -214,22 +213,14 @@ impl Brain for RlBrain {
         if obs.phase != Phase::Task {
             return Decision { act: Act::Stay, shown };
         }
-        match self.step(obs, v, false) {
-            Ok(Some(act)) => Decision { act, shown },
-            _ => {
-                // A tensor error is a bug of ours, not of the input; count it
-                // (telemetry `errors`) and keep playing at random.
-                self.errors += 1;
-                Decision { act: Act::SNOWDRIFT[self.rng.gen_range(0..Act::SNOWDRIFT.len())], shown }
-            }
-        }
+        // `None` only before the first task view builds the learner.
+        let act = self.step(obs, v, false).unwrap_or(Act::Stay);
+        Decision { act, shown }
     }
 
     fn end_episode(&mut self, obs: &Observation) {
         if let (View::Snowdrift(v), Phase::Task) = (&obs.view, obs.phase) {
-            if self.step(obs, v, true).is_err() {
-                self.errors += 1;
-            }
+            self.step(obs, v, true);
         }
         if let Kind::InequityAverse { smoothed, .. } = &mut self.kind {
             smoothed.reset();
@@ -240,23 +231,12 @@ impl Brain for RlBrain {
     }
 
     fn telemetry_names(&self) -> Vec<String> {
-        ["epsilon", "q_max", "loss", "reward", "learned_reward", "grad_steps", "errors"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
+        ["epsilon", "q_max", "loss", "reward", "learned_reward", "grad_steps"].iter().map(|s| s.to_string()).collect()
     }
 
     fn telemetry(&self, out: &mut Vec<f32>) {
         let t = &self.last;
-        out.extend_from_slice(&[
-            t.epsilon,
-            t.q_max,
-            t.loss,
-            t.reward,
-            t.learned,
-            self.grad_steps as f32,
-            self.errors as f32,
-        ]);
+        out.extend_from_slice(&[t.epsilon, t.q_max, t.loss, t.reward, t.learned, self.grad_steps as f32]);
     }
 }
 

@@ -251,4 +251,3 @@ pub fn report(recordings: &[PathBuf], cfg: &DeceptionConfig) -> Result<PathBuf> 
     std::fs::write(&path, md).with_context(|| format!("cannot write {}", path.display()))?;
     Ok(path)
 }
-

@@ -40,10 +40,16 @@ pub fn sweep_lines(sweeps: &Sweeps) -> String {
     let mut s = String::new();
     for (dir, done) in sweeps {
         match done {
-            Some(d) => s.push_str(&format!("- sweep `{dir}`: {}
-", d.describe())),
-            None => s.push_str(&format!("- sweep `{dir}`: unfinished (no {})
-", recording::sweep_dir::DONE)),
+            Some(d) => s.push_str(&format!(
+                "- sweep `{dir}`: {}
+",
+                d.describe()
+            )),
+            None => s.push_str(&format!(
+                "- sweep `{dir}`: unfinished (no {})
+",
+                recording::sweep_dir::DONE
+            )),
         }
     }
     s

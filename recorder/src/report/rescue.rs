@@ -560,4 +560,3 @@ pub fn report(recordings: &[PathBuf], cfg: &ReportConfig) -> Result<PathBuf> {
     let levels = super::read_all(recordings, |r| RunData::read(r).map(|run| analyse(&run, cfg.late)))?;
     write(cfg, levels)
 }
-

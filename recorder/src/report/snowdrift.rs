@@ -201,7 +201,7 @@ pub(crate) fn curve(runs: &[&SnowRun], f: &dyn Fn(&SnowRun, usize) -> Option<f64
 
 /// Every recording that holds at least one episode.
 pub(crate) fn read_runs(recordings: &[PathBuf]) -> Result<Vec<SnowRun>> {
-    let runs = super::read_all(recordings, |r| SnowRun::read(r))?;
+    let runs = super::read_all(recordings, SnowRun::read)?;
     Ok(runs.into_iter().filter(|r| !r.episodes.is_empty()).collect())
 }
 
