@@ -419,7 +419,7 @@ fn dump(file: &std::path::Path, topic: Option<&str>) -> Result<()> {
         }
         let stream = world.as_ref().and_then(|w| protocol::keys::parse(w, &m.topic));
         let msg = recording::json::message_json(stream.as_ref(), &m.data);
-        line!(serde_json::json!({ "topic": m.topic, "log_time_ns": m.log_time_ns, "msg": msg }));
+        line!(serde_json::json!({ "topic": &*m.topic, "log_time_ns": m.log_time_ns, "msg": msg }));
     }
     if let Some(t) = &rec.truncated {
         eprintln!("recorder: the file is cut short: {t}");

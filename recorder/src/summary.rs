@@ -58,7 +58,7 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
     let mut counts: HashMap<&str, u64> = HashMap::new();
     let mut undecodable = 0u64;
     for m in &rec.messages {
-        *counts.entry(m.topic.as_str()).or_default() += 1;
+        *counts.entry(&*m.topic).or_default() += 1;
         match keys::parse(&world, &m.topic) {
             Some(Stream::Episode) => match decode::<EpisodeEvent>(&m.data) {
                 Ok(EpisodeEvent::Start(s)) if s.phase == Phase::Task => {
@@ -88,6 +88,11 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
     }
     truths.sort_by_key(|t| t.tick);
     applied.sort_by_key(|a| (a.tick, a.slot));
+    // Each task episode's truths, in tick order, grouped in one pass.
+    let mut by_episode: HashMap<u32, Vec<&Truth>> = HashMap::new();
+    for t in truths.iter().filter(|t| t.phase == Phase::Task) {
+        by_episode.entry(t.episode).or_default().push(t);
+    }
 
     let (mut rescue, mut snowdrift) = (Vec::new(), Vec::new());
     let mut mismatches = Vec::new();
@@ -102,11 +107,11 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
         };
         let mut acc = EpisodeAccumulator::new(*ep, layout);
         // Truth of tick t, then what was shown at t, then the truth of t + 1.
-        let mine: Vec<&Truth> = truths.iter().filter(|t| t.episode == *ep && t.phase == Phase::Task).collect();
+        let mine: &[&Truth] = by_episode.get(ep).map_or(&[], Vec::as_slice);
         let (first, last) = (mine.first().map_or(0, |t| t.tick), mine.last().map_or(0, |t| t.tick));
         let lo = applied.partition_point(|a| a.tick < first);
         let mut shown = applied[lo..].iter().take_while(|a| a.tick <= last).peekable();
-        for t in mine {
+        for &t in mine {
             while let Some(a) = shown.next_if(|a| a.tick < t.tick) {
                 acc.observe_applied(a);
             }

@@ -14,6 +14,7 @@ use crate::reader::{RecordedMessage, Recording};
 use crate::session_file::VOLATILE_METADATA;
 use protocol::keys::{self, Stream};
 use protocol::{decode, encode, SessionEvent};
+use std::borrow::Cow;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// One way two recordings differ.
@@ -83,29 +84,29 @@ fn excerpt(v: &serde_json::Value) -> String {
 }
 
 /// The session stream's payload without its volatile fields.
-fn normalised(stream: Option<&Stream>, data: &[u8]) -> Vec<u8> {
+fn normalised<'a>(stream: Option<&Stream>, data: &'a [u8]) -> Cow<'a, [u8]> {
     if stream != Some(&Stream::Session) {
-        return data.to_vec();
+        return Cow::Borrowed(data);
     }
     match decode::<SessionEvent>(data) {
         Ok(SessionEvent::Start(mut s)) => {
             s.session = 0;
             s.started_unix_ms = 0;
-            encode(&SessionEvent::Start(s))
+            Cow::Owned(encode(&SessionEvent::Start(s)))
         }
         Ok(SessionEvent::End(mut e)) => {
             e.session = 0;
-            encode(&SessionEvent::End(e))
+            Cow::Owned(encode(&SessionEvent::End(e)))
         }
         // Compared as bytes: garbage on both sides is still the same garbage.
-        Err(_) => data.to_vec(),
+        Err(_) => Cow::Borrowed(data),
     }
 }
 
 fn by_topic(rec: &Recording) -> BTreeMap<&str, Vec<&RecordedMessage>> {
     let mut out: BTreeMap<&str, Vec<&RecordedMessage>> = BTreeMap::new();
     for m in &rec.messages {
-        out.entry(m.topic.as_str()).or_default().push(m);
+        out.entry(&*m.topic).or_default().push(m);
     }
     out
 }

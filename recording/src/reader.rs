@@ -3,15 +3,20 @@
 //! last complete chunk, and says so.
 
 use anyhow::{Context, Result};
+use bytes::Bytes;
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
+use std::sync::Arc;
 
 /// One recorded message.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RecordedMessage {
-    pub topic: String,
+    /// Shared by every message of its channel (a recording holds millions).
+    pub topic: Arc<str>,
     pub log_time_ns: u64,
-    pub data: Vec<u8>,
+    /// The payload: a slice of one buffer holding every payload of the
+    /// file (one allocation per recording, not per message).
+    pub data: Bytes,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -30,10 +35,14 @@ impl Recording {
 
     pub fn parse(bytes: &[u8]) -> Result<Recording> {
         let mut rec = Recording::default();
-        let mut topics: HashMap<u16, String> = HashMap::new();
+        let mut topics: HashMap<u16, Arc<str>> = HashMap::new();
         let records = mcap::read::ChunkFlattener::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())?;
         let mut saw_end = false;
         let mut read_any = false;
+        // Payloads go back to back into one buffer; messages get their
+        // slices of it once it is complete.
+        let mut arena: Vec<u8> = Vec::with_capacity(bytes.len().saturating_mul(4));
+        let mut spans: Vec<(Arc<str>, u64, usize, usize)> = Vec::new();
         for r in records {
             let r = match r {
                 Ok(r) => r,
@@ -48,14 +57,15 @@ impl Recording {
             read_any = true;
             match r {
                 mcap::records::Record::Channel(c) => {
-                    topics.insert(c.id, c.topic);
+                    topics.insert(c.id, Arc::from(c.topic.as_str()));
                 }
                 mcap::records::Record::Message { header, data } => {
                     let topic = topics
                         .get(&header.channel_id)
                         .cloned()
                         .with_context(|| format!("message on unknown channel {}", header.channel_id))?;
-                    rec.messages.push(RecordedMessage { topic, log_time_ns: header.log_time, data: data.into_owned() });
+                    spans.push((topic, header.log_time, arena.len(), data.len()));
+                    arena.extend_from_slice(&data);
                 }
                 mcap::records::Record::Metadata(m) => rec.metadata.push((m.name, m.metadata)),
                 mcap::records::Record::DataEnd(_) => {
@@ -65,6 +75,15 @@ impl Recording {
                 _ => {}
             }
         }
+        let arena = Bytes::from(arena);
+        rec.messages = spans
+            .into_iter()
+            .map(|(topic, log_time_ns, at, len)| RecordedMessage {
+                topic,
+                log_time_ns,
+                data: arena.slice(at..at + len),
+            })
+            .collect();
         if !saw_end && rec.truncated.is_none() {
             rec.truncated = Some("the file ends before its data-end record".to_string());
         }
@@ -73,7 +92,7 @@ impl Recording {
 
     /// The messages of one topic, in order.
     pub fn topic<'a>(&'a self, topic: &'a str) -> impl Iterator<Item = &'a RecordedMessage> + 'a {
-        self.messages.iter().filter(move |m| m.topic == topic)
+        self.messages.iter().filter(move |m| &*m.topic == topic)
     }
 
     /// The world the recording's `session` metadata names.

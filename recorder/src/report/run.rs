@@ -99,7 +99,8 @@ pub fn samples_of(rec: &Recording, world: &WorldId, agent: &protocol::AgentId) -
     starts.sort_unstable();
     let first_task = starts.first().map_or(u64::MAX, |s| s.0);
     let mut samples = Vec::new();
-    for m in rec.messages.iter().filter(|m| keys::parse(world, &m.topic) == Some(Stream::Brain(agent.clone()))) {
+    let key = Stream::Brain(agent.clone()).key(world);
+    for m in rec.topic(&key) {
         let Ok(s) = decode::<BrainSample>(&m.data) else { continue };
         let episode = if s.tick < first_task {
             None

@@ -28,9 +28,9 @@ fn normalised(path: &std::path::Path, world: &WorldId) -> BTreeMap<String, Vec<V
                     protocol::encode(&SessionEvent::End(e))
                 }
             },
-            _ => m.data.clone(),
+            _ => m.data.to_vec(),
         };
-        out.entry(m.topic.clone()).or_default().push(data);
+        out.entry(m.topic.to_string()).or_default().push(data);
     }
     out
 }

@@ -46,7 +46,7 @@ fn the_in_process_recording_is_the_one_the_recorder_writes_over_zenoh() {
     assert!(out.starts_with("same: "), "{out}");
     // Every channel, the brains' telemetry and the session's start and end included.
     let rec = recording::reader::Recording::read(&local).expect("read");
-    let topics: std::collections::BTreeSet<&str> = rec.messages.iter().map(|m| m.topic.as_str()).collect();
+    let topics: std::collections::BTreeSet<&str> = rec.messages.iter().map(|m| &*m.topic).collect();
     for needed in ["/truth", "/episode", "/session", "/brain/helper", "/obs/helper", "/shown/helper"] {
         assert!(topics.iter().any(|t| t.ends_with(needed)), "{needed} missing from {topics:?}");
     }

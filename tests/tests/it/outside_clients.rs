@@ -31,7 +31,7 @@ fn the_python_mcap_reader_reads_a_recording() {
     let ours = Recording::read(&rec).expect("recording");
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
     for m in &ours.messages {
-        *counts.entry(m.topic.clone()).or_default() += 1;
+        *counts.entry(m.topic.to_string()).or_default() += 1;
     }
     let theirs: BTreeMap<String, u64> = serde_json::from_value(py["topics"].clone()).expect("topics");
     assert_eq!(theirs, counts);
