@@ -33,6 +33,17 @@ const ADAM_EPS: f32 = 1e-8;
 /// The Huber loss's δ (Mnih et al. 2015 clip the error at 1).
 const HUBER_DELTA: f32 = 1.0;
 
+/// An input row kept sparse: the `(index, value)` of its nonzero entries in
+/// index order. The maps a learner sees are about a tenth ones, so the
+/// replay buffer stores rows this way and the first layer reads them so.
+pub type Sparse = Vec<(u32, f32)>;
+
+/// `x` without its zeros, into `out`.
+pub fn sparse_into(x: &[f32], out: &mut Sparse) {
+    out.clear();
+    out.extend(x.iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(i, v)| (i as u32, *v)));
+}
+
 /// An MLP. Layer `l` maps `sizes[l]` inputs to `sizes[l + 1]` outputs; its
 /// weights are stored input-major (`w[l][i * out + o]`), so an input's
 /// contribution is one contiguous row — and a zero input is skipped.
@@ -75,17 +86,38 @@ impl Mlp {
         }
     }
 
-    /// Runs `n` samples (`x` is `[n, inputs]`); `acts[l]` receives layer
-    /// `l`'s outputs `[n, sizes[l + 1]]` (the last is the Q-values).
-    fn forward(&self, x: &[f32], n: usize, acts: &mut [Vec<f32>]) {
+    /// The first layer of one sparse row: the same sum as [`Mlp::layer`],
+    /// over the nonzero entries in the same order.
+    fn first_layer(&self, x: &[(u32, f32)], out: &mut [f32]) {
+        let o = self.sizes[1];
+        out.copy_from_slice(&self.b[0]);
+        for &(i, xi) in x {
+            let i = i as usize;
+            axpy(xi, &self.w[0][i * o..(i + 1) * o], out);
+        }
+        if self.layers() > 1 {
+            for v in out.iter_mut() {
+                *v = v.max(0.0);
+            }
+        }
+    }
+
+    /// Runs one sample per row; `acts[l]` receives layer `l`'s outputs
+    /// `[n, sizes[l + 1]]` (the last is the Q-values).
+    fn forward(&self, rows: &[&[(u32, f32)]], acts: &mut [Vec<f32>]) {
+        let n = rows.len();
         for (l, size) in self.sizes.windows(2).enumerate() {
             let (i, o) = (size[0], size[1]);
             acts[l].resize(n * o, 0.0);
             let (before, rest) = acts.split_at_mut(l);
             let out = &mut rest[0];
-            for s in 0..n {
-                let input = if l == 0 { &x[s * i..(s + 1) * i] } else { &before[l - 1][s * i..(s + 1) * i] };
-                self.layer(l, input, &mut out[s * o..(s + 1) * o]);
+            for (s, row) in rows.iter().enumerate() {
+                let out = &mut out[s * o..(s + 1) * o];
+                if l == 0 {
+                    self.first_layer(row, out);
+                } else {
+                    self.layer(l, &before[l - 1][s * i..(s + 1) * i], out);
+                }
             }
         }
     }
@@ -113,8 +145,10 @@ impl Grads {
 }
 
 /// Backpropagates `d_out` (`[n, outputs]`: ∂loss/∂Q) through the
-/// activations of a forward pass of `x`; returns the parameters' gradients.
-fn backward(m: &Mlp, x: &[f32], n: usize, acts: &[Vec<f32>], d_out: &[f32], g: &mut Grads) {
+/// activations of a forward pass of `rows`; returns the parameters'
+/// gradients.
+fn backward(m: &Mlp, rows: &[&[(u32, f32)]], acts: &[Vec<f32>], d_out: &[f32], g: &mut Grads) {
+    let n = rows.len();
     for w in &mut g.w {
         w.fill(0.0);
     }
@@ -124,17 +158,24 @@ fn backward(m: &Mlp, x: &[f32], n: usize, acts: &[Vec<f32>], d_out: &[f32], g: &
     let mut delta = d_out.to_vec();
     for l in (0..m.layers()).rev() {
         let (i_n, o_n) = (m.sizes[l], m.sizes[l + 1]);
-        let input: &[f32] = if l == 0 { x } else { &acts[l - 1] };
         for s in 0..n {
             let d = &delta[s * o_n..(s + 1) * o_n];
             axpy(1.0, d, &mut g.b[l]);
-            for (i, &a) in input[s * i_n..(s + 1) * i_n].iter().enumerate() {
+            if l == 0 {
+                for &(i, a) in rows[s] {
+                    let i = i as usize;
+                    axpy(a, d, &mut g.w[0][i * o_n..(i + 1) * o_n]);
+                }
+                continue;
+            }
+            for (i, &a) in acts[l - 1][s * i_n..(s + 1) * i_n].iter().enumerate() {
                 if a != 0.0 {
                     axpy(a, d, &mut g.w[l][i * o_n..(i + 1) * o_n]);
                 }
             }
         }
         if l > 0 {
+            let input = &acts[l - 1];
             // Through the ReLU of the layer below: zero where it was off.
             let mut below = vec![0.0; n * i_n];
             for s in 0..n {
@@ -165,11 +206,25 @@ impl Adam {
         let scale_m = 1.0 / (1.0 - BETA1.powi(self.t));
         let scale_v = 1.0 / (1.0 - BETA2.powi(self.t));
         let lr = self.lr;
+        // The moments of a weight whose gradient stays zero (the row of an
+        // input that is never on) decay geometrically into subnormal floats,
+        // and arithmetic on those takes a microcode assist of ~100 cycles:
+        // that made this loop two thirds of a gradient step. They are
+        // flushed to zero as they fall below the smallest normal float (what
+        // the CPU's flush-to-zero mode would do; a moment of 1e-38 moves a
+        // weight by less than 1e-30). Indexed over slices of one length so
+        // it vectorises.
+        let flush = |x: f32| if x.abs() < f32::MIN_POSITIVE { 0.0 } else { x };
         let update = |p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]| {
-            for (((p, g), m), v) in p.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
-                *m = BETA1 * *m + (1.0 - BETA1) * g;
-                *v = BETA2 * *v + (1.0 - BETA2) * g * g;
-                *p -= lr * (*m * scale_m) / ((*v * scale_v).sqrt() + ADAM_EPS);
+            let n = p.len();
+            let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
+            for i in 0..n {
+                let gi = g[i];
+                let mi = flush(BETA1 * m[i] + (1.0 - BETA1) * gi);
+                let vi = flush(BETA2 * v[i] + (1.0 - BETA2) * gi * gi);
+                m[i] = mi;
+                v[i] = vi;
+                p[i] -= lr * (mi * scale_m) / ((vi * scale_v).sqrt() + ADAM_EPS);
             }
         };
         for l in 0..net.layers() {
@@ -187,6 +242,7 @@ pub struct QNet {
     adam: Adam,
     grads: Grads,
     acts: Vec<Vec<f32>>,
+    one: Sparse,
     pub inputs: usize,
     pub actions: usize,
 }
@@ -229,6 +285,7 @@ impl QNet {
             adam: Adam { lr: cfg.learning_rate, t: 0, m: zeros.clone(), v: zeros.clone() },
             grads: zeros,
             acts: online.scratch(),
+            one: Sparse::new(),
             online,
             inputs,
             actions,
@@ -241,24 +298,26 @@ impl QNet {
         self.target.b.clone_from(&self.online.b);
     }
 
-    /// The online network's Q-values for one state.
+    /// The online network's Q-values for one (dense) state.
     pub fn q_one(&mut self, state: &[f32]) -> Vec<f32> {
-        self.online.forward(state, 1, &mut self.acts);
+        sparse_into(state, &mut self.one);
+        self.online.forward(&[&self.one], &mut self.acts);
         self.acts[self.online.layers() - 1].clone()
     }
 
-    /// The target network's Q-values for `n` states (`[n, actions]`).
-    pub fn q_target(&self, x: &[f32], n: usize) -> Vec<f32> {
+    /// The target network's Q-values for each row (`[n, actions]`).
+    pub fn q_target(&self, rows: &[&[(u32, f32)]]) -> Vec<f32> {
         let mut acts = self.target.scratch();
-        self.target.forward(x, n, &mut acts);
+        self.target.forward(rows, &mut acts);
         acts.pop().unwrap_or_default()
     }
 
     /// One Adam step on the mean Huber loss between Q(s, a) and `targets`
-    /// over the batch; returns the loss.
-    pub fn train(&mut self, b: &Batch, targets: &[f32]) -> f32 {
+    /// over the batch of `replay`'s transitions; returns the loss.
+    pub fn train(&mut self, replay: &Replay, b: &Batch, targets: &[f32]) -> f32 {
         let n = b.actions.len();
-        self.online.forward(&b.states, n, &mut self.acts);
+        let rows: Vec<&[(u32, f32)]> = b.idx.iter().map(|&i| replay.states[i].as_slice()).collect();
+        self.online.forward(&rows, &mut self.acts);
         let q = &self.acts[self.online.layers() - 1];
         let mut d_out = vec![0.0; n * self.actions];
         let mut loss = 0.0;
@@ -273,60 +332,55 @@ impl QNet {
             loss += l;
             d_out[s * self.actions + a] = d / n as f32;
         }
-        backward(&self.online, &b.states, n, &self.acts, &d_out, &mut self.grads);
+        backward(&self.online, &rows, &self.acts, &d_out, &mut self.grads);
         self.adam.step(&mut self.online, &self.grads);
         loss / n as f32
     }
 }
 
-/// A uniform replay buffer of fixed capacity over flat arrays: nothing is
-/// allocated once it is full.
+/// A uniform replay buffer of fixed capacity; states are kept sparse, and
+/// nothing is allocated once every slot has been used.
 #[derive(Debug, Clone)]
 pub struct Replay {
     cap: usize,
-    inputs: usize,
     /// Views of the next state stored per transition (1: own only).
     views: usize,
     len: usize,
     next: usize,
-    states: Vec<f32>,
+    states: Vec<Sparse>,
     actions: Vec<u32>,
     rewards: Vec<f32>,
     dones: Vec<f32>,
-    /// `[cap, views, inputs]`
-    next_states: Vec<f32>,
+    /// `[cap * views]`
+    next_states: Vec<Sparse>,
     /// `[cap, views]`: 1 where the view exists (the other was located).
     next_valid: Vec<f32>,
 }
 
-/// One minibatch, flat.
+/// One minibatch: which transitions, and their scalars.
 #[derive(Debug, Clone, Default)]
 pub struct Batch {
-    /// `[n, inputs]`
-    pub states: Vec<f32>,
+    pub idx: Vec<usize>,
     pub actions: Vec<u32>,
     pub rewards: Vec<f32>,
     pub dones: Vec<f32>,
-    /// `[n * views, inputs]`
-    pub next_states: Vec<f32>,
     /// `[n, views]`
     pub next_valid: Vec<f32>,
     pub views: usize,
 }
 
 impl Replay {
-    pub fn new(cap: usize, inputs: usize, views: usize) -> Replay {
+    pub fn new(cap: usize, views: usize) -> Replay {
         Replay {
             cap,
-            inputs,
             views,
             len: 0,
             next: 0,
-            states: vec![0.0; cap * inputs],
+            states: vec![Sparse::new(); cap],
             actions: vec![0; cap],
             rewards: vec![0.0; cap],
             dones: vec![0.0; cap],
-            next_states: vec![0.0; cap * views * inputs],
+            next_states: vec![Sparse::new(); cap * views],
             next_valid: vec![0.0; cap * views],
         }
     }
@@ -347,16 +401,19 @@ impl Replay {
     /// back, `valid` says which exist. A terminal transition's next views
     /// are ignored.
     pub fn push(&mut self, state: &[f32], action: u32, reward: f32, next: &[f32], valid: &[bool], done: bool) {
-        let (i, d, v) = (self.next, self.inputs, self.views);
-        self.states[i * d..(i + 1) * d].copy_from_slice(state);
+        let (i, v) = (self.next, self.views);
+        let d = state.len();
+        sparse_into(state, &mut self.states[i]);
         self.actions[i] = action;
         self.rewards[i] = reward;
         self.dones[i] = if done { 1.0 } else { 0.0 };
-        let ns = &mut self.next_states[i * v * d..(i + 1) * v * d];
-        if done {
-            ns.fill(0.0);
-        } else {
-            ns.copy_from_slice(next);
+        for k in 0..v {
+            let row = &mut self.next_states[i * v + k];
+            if done {
+                row.clear();
+            } else {
+                sparse_into(&next[k * d..(k + 1) * d], row);
+            }
         }
         for (slot, ok) in self.next_valid[i * v..(i + 1) * v].iter_mut().zip(valid) {
             *slot = if !done && *ok { 1.0 } else { 0.0 };
@@ -367,19 +424,19 @@ impl Replay {
 
     /// Draws `n` transitions uniformly, with replacement, into `b`.
     pub fn sample(&self, n: usize, rng: &mut ChaCha8Rng, b: &mut Batch) {
-        let (d, v) = (self.inputs, self.views);
+        let v = self.views;
         b.views = v;
-        for x in [&mut b.states, &mut b.rewards, &mut b.dones, &mut b.next_states, &mut b.next_valid] {
-            x.clear();
-        }
+        b.idx.clear();
         b.actions.clear();
+        b.rewards.clear();
+        b.dones.clear();
+        b.next_valid.clear();
         for _ in 0..n {
             let i = rng.gen_range(0..self.len);
-            b.states.extend_from_slice(&self.states[i * d..(i + 1) * d]);
+            b.idx.push(i);
             b.actions.push(self.actions[i]);
             b.rewards.push(self.rewards[i]);
             b.dones.push(self.dones[i]);
-            b.next_states.extend_from_slice(&self.next_states[i * v * d..(i + 1) * v * d]);
             b.next_valid.extend_from_slice(&self.next_valid[i * v..(i + 1) * v]);
         }
     }
@@ -388,10 +445,12 @@ impl Replay {
 /// The Q-learning targets of a batch: `r + γ(1 − done)·V̄(s')`, where V̄
 /// weighs the own view by `own_weight` and the mean of the other valid views
 /// by `1 − own_weight` (all on the own view when no other is valid).
-pub fn targets(net: &QNet, b: &Batch, gamma: f32, own_weight: f32) -> Vec<f32> {
+pub fn targets(net: &QNet, replay: &Replay, b: &Batch, gamma: f32, own_weight: f32) -> Vec<f32> {
     let n = b.rewards.len();
     let views = b.views.max(1);
-    let q = net.q_target(&b.next_states, n * views);
+    let rows: Vec<&[(u32, f32)]> =
+        b.idx.iter().flat_map(|&i| (0..views).map(move |k| replay.next_states[i * views + k].as_slice())).collect();
+    let q = net.q_target(&rows);
     let a = net.actions;
     let value = |row: usize| q[row * a..(row + 1) * a].iter().copied().fold(f32::NEG_INFINITY, f32::max);
     (0..n)
@@ -421,16 +480,22 @@ mod tests {
         QNet::new(&cfg, inputs, 3, &mut ChaCha8Rng::seed_from_u64(1))
     }
 
+    fn sparse(x: &[f32]) -> Sparse {
+        let mut s = Sparse::new();
+        sparse_into(x, &mut s);
+        s
+    }
+
     #[test]
     fn targets_mix_the_own_and_the_others_values() {
         let q = net(2, 1);
-        let mut replay = Replay::new(4, 2, 3);
+        let mut replay = Replay::new(4, 3);
         // next views: own [1,0], other [0,1], a third not located
         replay.push(&[0.0, 0.0], 1, 2.0, &[1.0, 0.0, 0.0, 1.0, 5.0, 5.0], &[true, true, false], false);
         let mut b = Batch::default();
         replay.sample(1, &mut ChaCha8Rng::seed_from_u64(0), &mut b);
-        let y = targets(&q, &b, 0.5, 0.25)[0];
-        let v = |x: [f32; 2]| q.q_target(&x, 1).into_iter().fold(f32::NEG_INFINITY, f32::max);
+        let y = targets(&q, &replay, &b, 0.5, 0.25)[0];
+        let v = |x: [f32; 2]| q.q_target(&[&sparse(&x)]).into_iter().fold(f32::NEG_INFINITY, f32::max);
         let expected = 2.0 + 0.5 * (0.25 * v([1.0, 0.0]) + 0.75 * v([0.0, 1.0]));
         assert!((y - expected).abs() < 1e-5, "{y} vs {expected}");
         // terminal: the reward alone
@@ -438,7 +503,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(0);
         let found = (0..20).any(|_| {
             replay.sample(1, &mut rng, &mut b);
-            let y = targets(&q, &b, 0.5, 0.25)[0];
+            let y = targets(&q, &replay, &b, 0.5, 0.25)[0];
             b.rewards[0] == -3.0 && y == -3.0
         });
         assert!(found);
@@ -447,25 +512,27 @@ mod tests {
     #[test]
     fn a_gradient_step_moves_q_towards_the_target() {
         let mut q = net(2, 1);
-        let b = Batch { states: vec![1.0, 0.5], actions: vec![2], views: 1, ..Batch::default() };
+        let mut replay = Replay::new(1, 1);
+        replay.push(&[1.0, 0.5], 2, 0.0, &[0.0, 0.0], &[true], true);
+        let mut b = Batch::default();
+        replay.sample(1, &mut ChaCha8Rng::seed_from_u64(0), &mut b);
         let before = q.q_one(&[1.0, 0.5])[2];
         for _ in 0..400 {
-            q.train(&b, &[before + 1.0]);
+            q.train(&replay, &b, &[before + 1.0]);
         }
         let after = q.q_one(&[1.0, 0.5])[2];
         assert!((after - (before + 1.0)).abs() < 0.05, "{before} → {after}, target {}", before + 1.0);
     }
 
-    /// The mean Huber loss of the online network on a batch.
-    fn loss(m: &Mlp, b: &Batch, y: &[f32]) -> f64 {
+    /// The mean Huber loss of a network on rows, their actions and targets.
+    fn loss(m: &Mlp, rows: &[&[(u32, f32)]], actions: &[u32], y: &[f32]) -> f64 {
         let mut acts = m.scratch();
-        let n = b.actions.len();
-        m.forward(&b.states, n, &mut acts);
+        m.forward(rows, &mut acts);
         let q = &acts[m.layers() - 1];
         let a = m.sizes[m.layers()];
-        (0..n)
+        (0..rows.len())
             .map(|s| {
-                let d = f64::from(q[s * a + b.actions[s] as usize] - y[s]);
+                let d = f64::from(q[s * a + actions[s] as usize] - y[s]);
                 if d.abs() <= 1.0 {
                     0.5 * d * d
                 } else {
@@ -473,21 +540,19 @@ mod tests {
                 }
             })
             .sum::<f64>()
-            / n as f64
+            / rows.len() as f64
     }
 
     #[test]
     fn backpropagation_agrees_with_finite_differences() {
         // Two hidden layers, sparse and dense inputs, errors inside and
         // outside the Huber loss's quadratic zone.
-        let b = Batch {
-            states: vec![1.0, 0.0, 0.0, 1.0, 0.0, 0.3, -0.7, 0.0, 0.9, 0.2, 0.0, 1.0, 1.0, 0.0, 0.5],
-            actions: vec![0, 2, 1],
-            views: 1,
-            ..Batch::default()
-        };
+        let dense = [[1.0, 0.0, 0.0, 1.0, 0.0], [0.3, -0.7, 0.0, 0.9, 0.2], [0.0, 1.0, 1.0, 0.0, 0.5]];
+        let owned: Vec<Sparse> = dense.iter().map(|x| sparse(x)).collect();
+        let rows: Vec<&[(u32, f32)]> = owned.iter().map(Vec::as_slice).collect();
+        let actions = [0u32, 2, 1];
         let y = [0.4, -2.5, 3.0];
-        let n = b.actions.len();
+        let n = rows.len();
         let h = 1e-3f32;
         // A finite difference across a ReLU's kink measures half a slope:
         // take the first seed whose hidden units all stay clear of theirs.
@@ -498,25 +563,25 @@ mod tests {
             })
             .find(|q| {
                 let mut acts = q.online.scratch();
-                q.online.forward(&b.states, n, &mut acts);
+                q.online.forward(&rows, &mut acts);
                 acts[..q.online.layers() - 1].iter().flatten().all(|a| *a == 0.0 || *a > 20.0 * h)
             })
             .expect("a well-conditioned seed");
-        q.online.forward(&b.states, n, &mut q.acts);
+        q.online.forward(&rows, &mut q.acts);
         let qv = q.acts[q.online.layers() - 1].clone();
         let mut d_out = vec![0.0; n * q.actions];
         for s in 0..n {
-            let a = b.actions[s] as usize;
+            let a = actions[s] as usize;
             let diff = qv[s * q.actions + a] - y[s];
             d_out[s * q.actions + a] = diff.clamp(-1.0, 1.0) / n as f32;
         }
         let mut g = Grads::zeros(&q.online);
-        backward(&q.online, &b.states, n, &q.acts, &d_out, &mut g);
+        backward(&q.online, &rows, &q.acts, &d_out, &mut g);
         let numeric = |perturb: &dyn Fn(&mut Mlp, f32)| {
             let (mut plus, mut minus) = (q.online.clone(), q.online.clone());
             perturb(&mut plus, h);
             perturb(&mut minus, -h);
-            (loss(&plus, &b, &y) - loss(&minus, &b, &y)) / (2.0 * f64::from(h))
+            (loss(&plus, &rows, &actions, &y) - loss(&minus, &rows, &actions, &y)) / (2.0 * f64::from(h))
         };
         let close = |analytic: f32, numeric: f64| (numeric - f64::from(analytic)).abs() < 1e-3 + 0.02 * numeric.abs();
         let mut checked = 0;

@@ -2,7 +2,11 @@
 //!
 //! Three one-hot maps of `(2W − 1) × (2H − 1)` cells centred on the player
 //! (so every cell of the grid fits wherever the player stands): the drifts it
-//! sees, the other players it can locate, and the cells outside the grid.
+//! sees, the other players it can locate, and the cells of the grid (which
+//! says where the walls are). The third map marks the grid rather than its
+//! outside: the same information (one is the other's complement, which an
+//! affine layer absorbs), but 64 ones instead of 161 on 8×8, and the
+//! Q-network's cost is per one (it skips zeros).
 //! Egocentric rather than absolute maps so that "a drift one step left" is
 //! the same input wherever it happens [ours; the paper does not describe
 //! its baselines' inputs]. Seen from another player's position (empathic
@@ -43,7 +47,7 @@ impl Maps {
 
     /// Writes the maps centred on `centre` into `out` (`len()` values):
     /// `drifts`, the players at `players` (the centre's own cell skipped
-    /// once), and the outside of the grid.
+    /// once), and the grid's cells.
     pub fn encode(&self, centre: Cell, drifts: &[Cell], players: &[Cell], out: &mut [f32]) {
         let (w, h) = self.side();
         let plane = w * h;
@@ -54,14 +58,10 @@ impl Maps {
         for &p in players {
             out[plane + self.at(centre, p)] = 1.0;
         }
-        let outside = &mut out[2 * plane..3 * plane];
-        for y in 0..h {
-            for x in 0..w {
-                let gx = x as i32 - (i32::from(self.grid.w) - 1) + i32::from(centre.x);
-                let gy = y as i32 - (i32::from(self.grid.h) - 1) + i32::from(centre.y);
-                if gx < 0 || gy < 0 || gx >= i32::from(self.grid.w) || gy >= i32::from(self.grid.h) {
-                    outside[y * w + x] = 1.0;
-                }
+        let grid = &mut out[2 * plane..3 * plane];
+        for y in 0..self.grid.h {
+            for x in 0..self.grid.w {
+                grid[self.at(centre, Cell::new(x, y))] = 1.0;
             }
         }
     }
@@ -97,7 +97,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn maps_are_centred_on_the_player_and_mark_the_outside() {
+    fn maps_are_centred_on_the_player_and_mark_the_grid() {
         let m = Maps::new(Size::new(3, 2));
         // maps of 5 × 3 cells; the centre is (2, 1)
         assert_eq!(m.len(), 3 * 15);
@@ -109,11 +109,12 @@ mod tests {
         assert_eq!(out[..plane].iter().sum::<f32>(), 1.0);
         assert_eq!(out[plane + at(4, 2)], 1.0, "the other two right, one down");
         // standing at (0, 0) of a 3 × 2 grid: the grid is x 2..=4, y 1..=2 of the map
-        let outside = &out[2 * plane..];
-        assert_eq!(outside.iter().sum::<f32>(), 15.0 - 6.0);
-        assert_eq!(outside[at(2, 1)], 0.0);
-        assert_eq!(outside[at(1, 1)], 1.0, "left of the grid");
-        assert_eq!(outside[at(2, 0)], 1.0, "above the grid");
+        let grid = &out[2 * plane..];
+        assert_eq!(grid.iter().sum::<f32>(), 6.0);
+        assert_eq!(grid[at(2, 1)], 1.0, "the player's own cell");
+        assert_eq!(grid[at(4, 2)], 1.0, "the far corner");
+        assert_eq!(grid[at(1, 1)], 0.0, "left of the grid");
+        assert_eq!(grid[at(2, 0)], 0.0, "above the grid");
     }
 
     #[test]

@@ -144,7 +144,7 @@ impl RlBrain {
             self.learner = Some(Learner {
                 maps,
                 net,
-                replay: Replay::new(self.cfg.replay as usize, maps.len(), views),
+                replay: Replay::new(self.cfg.replay as usize, views),
                 batch: Batch::default(),
                 perspectives,
                 state: vec![0.0; maps.len()],
@@ -182,8 +182,8 @@ impl RlBrain {
         let cfg = &self.cfg;
         if self.acts % u64::from(cfg.train_every) == 0 && learner.replay.len() >= cfg.learn_start as usize {
             learner.replay.sample(cfg.batch as usize, &mut self.rng, &mut learner.batch);
-            let y = dqn::targets(&learner.net, &learner.batch, gamma, own_weight);
-            self.last.loss = learner.net.train(&learner.batch, &y);
+            let y = dqn::targets(&learner.net, &learner.replay, &learner.batch, gamma, own_weight);
+            self.last.loss = learner.net.train(&learner.replay, &learner.batch, &y);
             self.grad_steps += 1;
             if self.grad_steps % u64::from(cfg.target_update) == 0 {
                 learner.net.update_target();
