@@ -5,7 +5,6 @@
 //! gradient step, as in a session). Prints a markdown table;
 //! `BENCH_ACTS` sets the count (default 20 000).
 
-use brain::Brain;
 use protocol::rl_config::DqnConfig;
 use protocol::{AgentSpec, Cell, Emotion, Observation, Phase, Size, SnowdriftOther, SnowdriftView, View};
 use std::hint::black_box;
