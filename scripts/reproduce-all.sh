@@ -72,15 +72,14 @@ sweep "$runs/snowdrift-deceptive" scenarios/snowdrift.toml \
     --set 'snowdrift.crowded_above=0' --seeds "$seeds"
 
 # ---- the RL baselines ---------------------------------------------------------
+# The proposed model's rows are the snowdrift sweep's full-view sessions of
+# three 100 % players under both mood rules: the same sessions the
+# baselines' manifest would give (the spiking brain reads neither the
+# shared positions, which a full view shows anyway, nor the shared rewards).
 sweep "$runs/baselines-methods" scenarios/baselines.toml \
-    --param 'slots.0.agent={ kind = "dqn" },{ kind = "empathic-dqn" },{ kind = "inequity-aversion" },{ kind = "prosocial" },{ kind = "empathic", empathy = 1.0 }' \
+    --param 'slots.0.agent={ kind = "dqn" },{ kind = "empathic-dqn" },{ kind = "inequity-aversion" },{ kind = "prosocial" }' \
     --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' \
     --set 'snowdrift.crowded_above=5' --seeds "$rl_seeds"
-sweep "$runs/baselines-variant" scenarios/baselines.toml \
-    --param 'snowdrift.crowded_above=0' \
-    --set 'slots.0.agent={ kind = "empathic", empathy = 1.0 }' \
-    --set 'slots.1.agent={ kind = "empathic", empathy = 1.0 }' \
-    --set 'slots.2.agent={ kind = "empathic", empathy = 1.0 }' --seeds "$seeds"
 sweep "$runs/baselines-mix" scenarios/baselines.toml \
     --set 'slots.0.agent={ kind = "empathic", empathy = 1.0 }' \
     --set 'slots.2.agent={ kind = "deceptive", deception = 0.5 }' \
@@ -98,9 +97,9 @@ sweep "$runs/baselines-mix" scenarios/baselines.toml \
 "$bin/recorder" report snowdrift --sweep "$runs/snowdrift-views" --sweep "$runs/snowdrift-mixed" \
     --sweep "$runs/snowdrift-kinds" --sweep "$runs/snowdrift-deceptive" \
     --out docs/results --name snowdrift --command "$cmd" --notes docs/results/snowdrift-notes.md
-"$bin/recorder" report baselines --sweep "$runs/baselines-methods" --sweep "$runs/baselines-variant" \
-    --sweep "$runs/baselines-mix" --out docs/results --name baselines \
-    --command "$cmd" --notes docs/results/baselines-notes.md
+"$bin/recorder" report baselines --sweep "$runs/baselines-methods" --sweep "$runs/baselines-mix" \
+    "$runs"/snowdrift-views/empathy1p0-window0-crowded_above{5,0}-seed*.mcap \
+    --out docs/results --name baselines --command "$cmd" --notes docs/results/baselines-notes.md
 
 elapsed=$(($(date +%s) - started))
 note="_Regenerated with every other results page by \`$cmd\` in $((elapsed / 60)) min $((elapsed % 60)) s of wall time on $(nproc) cores (build excluded), $(date -u +%Y-%m-%d)._"

@@ -54,13 +54,33 @@ struct Mlp {
     b: Vec<Vec<f32>>,
 }
 
+/// Whether to run the AVX2 copies of the network's passes (eight lanes
+/// instead of SSE2's four). Every operation in them is elementwise IEEE
+/// arithmetic or a sum in a fixed order — no fused multiply-add, no
+/// reordering — so both copies give the same bits (a test checks a whole
+/// training run). What the passes reach is `#[inline(always)]`, so it is
+/// compiled into each copy.
+#[inline(always)]
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// `y += a·x`.
+#[inline(always)]
 fn axpy(a: f32, x: &[f32], y: &mut [f32]) {
     for (y, x) in y.iter_mut().zip(x) {
         *y += a * x;
     }
 }
 
+#[inline(always)]
 fn dot(x: &[f32], y: &[f32]) -> f32 {
     x.iter().zip(y).map(|(a, b)| a * b).sum()
 }
@@ -71,6 +91,7 @@ impl Mlp {
     }
 
     /// Layer `l` of one sample: `out = b + Σ_i x_i·W[i]`, ReLU unless last.
+    #[inline(always)]
     fn layer(&self, l: usize, x: &[f32], out: &mut [f32]) {
         let o = self.sizes[l + 1];
         out.copy_from_slice(&self.b[l]);
@@ -88,6 +109,7 @@ impl Mlp {
 
     /// The first layer of one sparse row: the same sum as [`Mlp::layer`],
     /// over the nonzero entries in the same order.
+    #[inline(always)]
     fn first_layer(&self, x: &[(u32, f32)], out: &mut [f32]) {
         let o = self.sizes[1];
         out.copy_from_slice(&self.b[0]);
@@ -104,6 +126,7 @@ impl Mlp {
 
     /// Runs one sample per row; `acts[l]` receives layer `l`'s outputs
     /// `[n, sizes[l + 1]]` (the last is the Q-values).
+    #[inline(always)]
     fn forward(&self, rows: &[&[(u32, f32)]], acts: &mut [Vec<f32>]) {
         let n = rows.len();
         for (l, size) in self.sizes.windows(2).enumerate() {
@@ -128,6 +151,12 @@ impl Mlp {
     }
 }
 
+/// [`Mlp::forward`] compiled for AVX2 (see [`has_avx2`]).
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2"))]
+unsafe fn forward_avx2(m: &Mlp, rows: &[&[(u32, f32)]], acts: &mut [Vec<f32>]) {
+    m.forward(rows, acts);
+}
+
 /// The gradients of an [`Mlp`]'s parameters, shaped like them.
 #[derive(Debug, Clone)]
 struct Grads {
@@ -147,6 +176,7 @@ impl Grads {
 /// Backpropagates `d_out` (`[n, outputs]`: ∂loss/∂Q) through the
 /// activations of a forward pass of `rows`; returns the parameters'
 /// gradients.
+#[inline(always)]
 fn backward(m: &Mlp, rows: &[&[(u32, f32)]], acts: &[Vec<f32>], d_out: &[f32], g: &mut Grads) {
     let n = rows.len();
     for w in &mut g.w {
@@ -201,6 +231,7 @@ struct Adam {
 }
 
 impl Adam {
+    #[inline(always)]
     fn step(&mut self, net: &mut Mlp, g: &Grads) {
         self.t += 1;
         let scale_m = 1.0 / (1.0 - BETA1.powi(self.t));
@@ -243,6 +274,8 @@ pub struct QNet {
     grads: Grads,
     acts: Vec<Vec<f32>>,
     one: Sparse,
+    /// Never take the AVX2 copies (the test that they agree sets it).
+    portable: bool,
     pub inputs: usize,
     pub actions: usize,
 }
@@ -286,6 +319,7 @@ impl QNet {
             grads: zeros,
             acts: online.scratch(),
             one: Sparse::new(),
+            portable: false,
             online,
             inputs,
             actions,
@@ -301,20 +335,46 @@ impl QNet {
     /// The online network's Q-values for one (dense) state.
     pub fn q_one(&mut self, state: &[f32]) -> Vec<f32> {
         sparse_into(state, &mut self.one);
-        self.online.forward(&[&self.one], &mut self.acts);
+        let (online, one) = (&self.online, self.one.as_slice());
+        if has_avx2() && !self.portable {
+            // SAFETY: the CPU supports AVX2.
+            unsafe { forward_avx2(online, &[one], &mut self.acts) };
+        } else {
+            online.forward(&[one], &mut self.acts);
+        }
         self.acts[self.online.layers() - 1].clone()
     }
 
     /// The target network's Q-values for each row (`[n, actions]`).
     pub fn q_target(&self, rows: &[&[(u32, f32)]]) -> Vec<f32> {
         let mut acts = self.target.scratch();
-        self.target.forward(rows, &mut acts);
+        if has_avx2() && !self.portable {
+            // SAFETY: the CPU supports AVX2.
+            unsafe { forward_avx2(&self.target, rows, &mut acts) };
+        } else {
+            self.target.forward(rows, &mut acts);
+        }
         acts.pop().unwrap_or_default()
     }
 
     /// One Adam step on the mean Huber loss between Q(s, a) and `targets`
     /// over the batch of `replay`'s transitions; returns the loss.
     pub fn train(&mut self, replay: &Replay, b: &Batch, targets: &[f32]) -> f32 {
+        if has_avx2() && !self.portable {
+            // SAFETY: the CPU supports AVX2.
+            unsafe { self.train_avx2(replay, b, targets) }
+        } else {
+            self.train_step(replay, b, targets)
+        }
+    }
+
+    #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2"))]
+    unsafe fn train_avx2(&mut self, replay: &Replay, b: &Batch, targets: &[f32]) -> f32 {
+        self.train_step(replay, b, targets)
+    }
+
+    #[inline(always)]
+    fn train_step(&mut self, replay: &Replay, b: &Batch, targets: &[f32]) -> f32 {
         let n = b.actions.len();
         let rows: Vec<&[(u32, f32)]> = b.idx.iter().map(|&i| replay.states[i].as_slice()).collect();
         self.online.forward(&rows, &mut self.acts);
@@ -599,6 +659,32 @@ mod tests {
         }
         assert!(checked > 100);
         assert!(g.w[0].iter().any(|x| *x != 0.0), "the first layer learns");
+    }
+
+    #[test]
+    fn the_avx2_passes_train_the_same_bits_as_the_portable_ones() {
+        let run = |portable: bool| {
+            let cfg = DqnConfig { hidden: 16, ..DqnConfig::default() };
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            let mut q = QNet::new(&cfg, 30, 6, &mut rng);
+            q.portable = portable;
+            let mut replay = Replay::new(64, 2);
+            let mut b = Batch::default();
+            for step in 0..300u32 {
+                let state: Vec<f32> = (0..30).map(|i| if (i * 7 + step) % 5 == 0 { 1.0 } else { 0.0 }).collect();
+                let next: Vec<f32> = (0..60).map(|i| if (i * 3 + step) % 4 == 0 { 1.0 } else { 0.0 }).collect();
+                replay.push(&state, step % 6, (step % 7) as f32 - 3.0, &next, &[true, step % 3 == 0], step % 50 == 49);
+                replay.sample(8, &mut rng, &mut b);
+                let y = targets(&q, &replay, &b, 0.9, 0.5);
+                q.train(&replay, &b, &y);
+                if step % 40 == 0 {
+                    q.update_target();
+                }
+            }
+            let bits = |m: &Mlp| m.w.iter().chain(&m.b).flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+            (bits(&q.online), q.q_one(&[1.0; 30]).iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+        };
+        assert_eq!(run(true), run(false));
     }
 
     #[test]

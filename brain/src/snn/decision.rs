@@ -117,6 +117,88 @@ pub struct Decision {
     pub ops: u64,
 }
 
+/// One decision window's neurons and constants: the hot loop of the
+/// spiking brain, kept apart so it can be compiled twice (see
+/// [`Window::run`]).
+struct Window<'a> {
+    v: &'a mut [f32],
+    noise: &'a [f32],
+    row: &'a [f32],
+    e: &'a mut [f32],
+    y: &'a mut [f32],
+    spikes: &'a mut [f32],
+    to_end: &'a [f32],
+    lif: &'a Lif,
+    state_drive: f32,
+    a_plus: f32,
+    a_minus: f32,
+    d: f32,
+}
+
+impl Window<'_> {
+    /// Simulates the window from rest. On a CPU with AVX2 the same code runs
+    /// compiled for it (eight lanes instead of SSE2's four): every lane's
+    /// arithmetic is the same sequence of IEEE operations either way (no
+    /// fused multiply-add, no reordered sum), so both give the same bits;
+    /// a test checks it.
+    fn run(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { self.run_avx2() };
+            return;
+        }
+        self.run_portable();
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2(&mut self) {
+        self.run_portable();
+    }
+
+    #[inline(always)]
+    fn run_portable(&mut self) {
+        self.v.fill(0.0);
+        self.y.fill(0.0);
+        self.e.fill(0.0);
+        self.spikes.fill(0.0);
+        let (a_plus, a_minus, d) = (self.a_plus, self.a_minus, self.d);
+        let (decay, threshold, reset) = (self.lif.decay, self.lif.threshold, self.lif.reset);
+        let mut v_state = 0.0f32;
+        let mut x_pre = 0.0f32;
+        let mut pre_prev = false;
+        for &wt in self.to_end {
+            let pre = self.lif.step(&mut v_state, self.state_drive);
+            // Post before pre: depression with the post traces of earlier ms.
+            if pre {
+                let k = a_minus * wt;
+                for (e, y) in self.e.iter_mut().zip(self.y.iter()) {
+                    *e -= k * y;
+                }
+            }
+            // Action neurons: the state spike of the last ms arrives now.
+            // Branch-free so it vectorises: inputs are ≥ 0 (noise and
+            // weights are), so potentials never need the floor, and the
+            // traces live one window from 0, far from denormals.
+            let k = a_plus * x_pre * wt;
+            let gate = if pre_prev { 1.0 } else { 0.0 };
+            let lanes = self.v.iter_mut().zip(self.noise).zip(self.row).zip(self.e.iter_mut()).zip(self.y.iter_mut());
+            for (((((v, noise), w), e), y), spikes) in lanes.zip(self.spikes.iter_mut()) {
+                let x = *v * decay + noise + gate * w;
+                let m = if x >= threshold { 1.0 } else { 0.0 };
+                *v = x + m * (reset - x);
+                // Pre before post: potentiation with the pre trace.
+                *e += k * m;
+                *y = *y * d + m;
+                *spikes += m;
+            }
+            x_pre = x_pre * d + if pre { 1.0 } else { 0.0 };
+            pre_prev = pre;
+        }
+    }
+}
+
 impl Decision {
     /// `n_actions` populations (at most [`MAX_ACTIONS`]) for `n_states`
     /// state neurons.
@@ -208,46 +290,23 @@ impl Decision {
         for x in &mut self.noise {
             *x = if cfg.noise > 0.0 { rng.gen_range(0.0..cfg.noise) } else { 0.0 };
         }
-        self.v.fill(0.0);
-        self.y.fill(0.0);
-        self.e.fill(0.0);
         let row = &self.w[state * n..(state + 1) * n];
         let mut counts = [0u32; MAX_ACTIONS];
-        let mut v_state = 0.0f32;
-        let mut x_pre = 0.0f32;
-        let mut pre_prev = false;
-        let (a_plus, a_minus, d) = (cfg.a_plus, cfg.a_minus, self.d_stdp);
-        let (decay, threshold, reset) = (self.lif.decay, self.lif.threshold, self.lif.reset);
-        self.spikes.fill(0.0);
-        for t in 0..cfg.window_ms as usize {
-            let wt = self.to_end[t];
-            let pre = self.lif.step(&mut v_state, cfg.state_drive);
-            // Post before pre: depression with the post traces of earlier ms.
-            if pre {
-                let k = a_minus * wt;
-                for (e, y) in self.e.iter_mut().zip(&self.y) {
-                    *e -= k * y;
-                }
-            }
-            // Action neurons: the state spike of the last ms arrives now.
-            // Branch-free so it vectorises: inputs are ≥ 0 (noise and
-            // weights are), so potentials never need the floor, and the
-            // traces live one window from 0, far from denormals.
-            let k = a_plus * x_pre * wt;
-            let gate = if pre_prev { 1.0 } else { 0.0 };
-            let lanes = self.v.iter_mut().zip(&self.noise).zip(row).zip(self.e.iter_mut()).zip(self.y.iter_mut());
-            for (((((v, noise), w), e), y), spikes) in lanes.zip(self.spikes.iter_mut()) {
-                let x = *v * decay + noise + gate * w;
-                let m = if x >= threshold { 1.0 } else { 0.0 };
-                *v = x + m * (reset - x);
-                // Pre before post: potentiation with the pre trace.
-                *e += k * m;
-                *y = *y * d + m;
-                *spikes += m;
-            }
-            x_pre = x_pre * d + if pre { 1.0 } else { 0.0 };
-            pre_prev = pre;
-        }
+        let mut w = Window {
+            v: &mut self.v,
+            noise: &self.noise,
+            row,
+            e: &mut self.e,
+            y: &mut self.y,
+            spikes: &mut self.spikes,
+            to_end: &self.to_end,
+            lif: &self.lif,
+            state_drive: cfg.state_drive,
+            a_plus: cfg.a_plus,
+            a_minus: cfg.a_minus,
+            d: self.d_stdp,
+        };
+        w.run();
         for (a, c) in counts.iter_mut().take(self.n_actions).enumerate() {
             *c = self.spikes[a * self.per..(a + 1) * self.per].iter().sum::<f32>() as u32;
         }
@@ -316,6 +375,51 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let d = Decision::new(&cfg, Lif::new(10.0, 0.5, 0.0), 2, 4, &mut rng);
         (d, rng)
+    }
+
+    #[test]
+    fn the_avx2_window_gives_the_portable_windows_bits() {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            let cfg = DecisionConfig::default();
+            let lif = Lif::new(10.0, 0.5, 0.0);
+            let mut rng = ChaCha8Rng::seed_from_u64(11);
+            let n = 6 * 50;
+            let t = cfg.window_ms as usize;
+            let to_end: Vec<f32> = (0..t).map(|i| (-((t - 1 - i) as f32) / cfg.tau_e_ms).exp()).collect();
+            for _ in 0..50 {
+                let noise: Vec<f32> = (0..n).map(|_| rng.gen_range(0.0..0.3)).collect();
+                let row: Vec<f32> = (0..n).map(|_| rng.gen_range(0.0..1.0)).collect();
+                let mut out = Vec::new();
+                for avx in [false, true] {
+                    let (mut v, mut e, mut y, mut spikes) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                    let mut w = Window {
+                        v: &mut v,
+                        noise: &noise,
+                        row: &row,
+                        e: &mut e,
+                        y: &mut y,
+                        spikes: &mut spikes,
+                        to_end: &to_end,
+                        lif: &lif,
+                        state_drive: cfg.state_drive,
+                        a_plus: cfg.a_plus,
+                        a_minus: cfg.a_minus,
+                        d: (-1.0 / cfg.tau_stdp_ms).exp(),
+                    };
+                    if avx {
+                        // SAFETY: AVX2 was detected above.
+                        unsafe { w.run_avx2() };
+                    } else {
+                        w.run_portable();
+                    }
+                    let bits = |x: &[f32]| x.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+                    out.push((bits(&v), bits(&e), bits(&y), bits(&spikes)));
+                }
+                assert_eq!(out[0], out[1]);
+                assert!(out[0].3.iter().any(|b| *b != 0), "some neurons fired");
+            }
+        }
     }
 
     #[test]
