@@ -255,10 +255,10 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("decision.tau_stdp_ms", Tag::Paper, "τ+ = τ− = 20 ms"),
     ("decision.tau_e_ms", Tag::Paper, "τe = 10 ms"),
     ("decision.step_decay", Tag::Ours, "model-spec §4: with τe alone the trace does not outlive one window and only the last step gets credit; 0.9 carries credit back about ten steps"),
-    ("decision.learning_rate", Tag::Ours, "model-spec §4: 2e-4 to 2e-3 worked in a prototype; the rescue sweep in docs/results/rescue.md measured 5e-4 best of 2.5e-4, 5e-4, 1e-3, 2e-3 (at 2e-3 the negative DA of a long distress erodes the weights of distress states until they choose nearly by noise; see docs/results/rescue.md)"),
+    ("decision.learning_rate", Tag::Ours, "model-spec §4: 2e-4 to 2e-3 worked in a prototype; the rescue sensitivity sweep (docs/results/rescue-sensitivity.md, 5 seeds) has 2.5e-4 and 5e-4 level (94-95 % of late opportunities), 1e-3 a little lower, 2e-3 far lower (64 %: the negative DA of a long distress erodes the weights of distress states until they choose nearly by noise; see docs/results/rescue.md)"),
     ("decision.w_init", Tag::Ours, "small random weights, so early choices are driven by noise"),
     ("decision.w_max", Tag::Ours, "one state spike per ms then drives an action neuron to fire every ms"),
-    ("decision.noise", Tag::Ours, "membrane noise alone explores (model-spec §4); 0.06 measured better than 0.12 and 0.2 (fewer wasted steps once learned)"),
+    ("decision.noise", Tag::Ours, "membrane noise alone explores (model-spec §4); 0.06 measured better than 0.2 on 3 seeds; against 0.12 it is level on 5 seeds (docs/results/rescue-sensitivity.md)"),
     ("decision.credit_executed_only", Tag::Ours, "model-spec §4: the neurons of actions not taken should not learn from the reward"),
 ];
 
