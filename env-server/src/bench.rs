@@ -20,7 +20,7 @@ use protocol::net::NetArgs;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::{Duration, Instant};
-use tokio::process::Command;
+use tokio::process::{Child, Command};
 use zenoh::qos::CongestionControl;
 
 const PING: &str = "empathy-bench/ping";
@@ -158,6 +158,40 @@ agent = {{ kind = "wanderer" }}
     Ok(Manifest::parse(&text, &path)?)
 }
 
+/// One `agent` process per slot of `m` and, with `recording`, a `recorder`
+/// writing there, all connected to the manifest's endpoint, their output
+/// discarded (the benchmarks' populations).
+pub(crate) fn spawn_population(bin_dir: &Path, m: &Manifest, recording: Option<&Path>) -> Result<Vec<Child>> {
+    let endpoint = m.network.endpoint.clone();
+    let world = m.world.id.to_string();
+    let mut children = Vec::new();
+    for s in &m.slots {
+        children.push(
+            Command::new(bin_dir.join("agent"))
+                .args(["--world", &world, "--slot", s.name.as_str(), "--connect", &endpoint])
+                .stdin(Stdio::null())
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .kill_on_drop(true)
+                .spawn()
+                .context("cannot start an agent")?,
+        );
+    }
+    if let Some(file) = recording {
+        children.push(
+            Command::new(bin_dir.join("recorder"))
+                .args(["record", "--world", &world, "--connect", &endpoint, "--file"])
+                .arg(file)
+                .stdin(Stdio::null())
+                .stderr(Stdio::null())
+                .kill_on_drop(true)
+                .spawn()
+                .context("cannot start the recorder")?,
+        );
+    }
+    Ok(children)
+}
+
 /// What one bench run measured.
 #[derive(Debug, Clone, Copy)]
 pub struct BenchResult {
@@ -173,29 +207,8 @@ pub async fn run(cfg: BenchConfig) -> Result<BenchResult> {
     std::fs::create_dir_all(&dir)?;
     let m = bench_manifest(&cfg, &dir)?;
     let endpoint = m.network.endpoint.clone();
-    let mut children = Vec::new();
-    for slot in ["helper", "wanderer"] {
-        children.push(
-            Command::new(cfg.bin_dir.join("agent"))
-                .args(["--world", "bench", "--slot", slot, "--connect", &endpoint])
-                .stdin(Stdio::null())
-                .kill_on_drop(true)
-                .spawn()
-                .context("cannot start an agent")?,
-        );
-    }
-    if cfg.recorder {
-        let file = dir.join("bench.mcap");
-        children.push(
-            Command::new(cfg.bin_dir.join("recorder"))
-                .args(["record", "--world", "bench", "--connect", &endpoint, "--file"])
-                .arg(&file)
-                .stdin(Stdio::null())
-                .kill_on_drop(true)
-                .spawn()
-                .context("cannot start the recorder")?,
-        );
-    }
+    let file = dir.join("bench.mcap");
+    let children = spawn_population(&cfg.bin_dir, &m, cfg.recorder.then_some(file.as_path()))?;
     let serve = ServeConfig {
         net: net(Some(&endpoint), None)?,
         manifest: m,
@@ -295,31 +308,8 @@ pub async fn scale(cfg: ScaleConfig, mut each: impl FnMut(&ScaleRow)) -> Result<
     for &n in &cfg.agents {
         let m = scale_manifest(&cfg, n, &dir)?;
         let endpoint = m.network.endpoint.clone();
-        let world = m.world.id.to_string();
-        let mut children = Vec::new();
-        for i in 0..n {
-            children.push(
-                Command::new(cfg.bin_dir.join("agent"))
-                    .args(["--world", &world, "--slot", &format!("p{i}"), "--connect", &endpoint])
-                    .stdin(Stdio::null())
-                    .stdout(Stdio::null())
-                    .kill_on_drop(true)
-                    .spawn()
-                    .context("cannot start an agent")?,
-            );
-        }
-        if cfg.recorder {
-            let file = dir.join(format!("scale-{n}.mcap"));
-            children.push(
-                Command::new(cfg.bin_dir.join("recorder"))
-                    .args(["record", "--world", &world, "--connect", &endpoint, "--file"])
-                    .arg(&file)
-                    .stdin(Stdio::null())
-                    .kill_on_drop(true)
-                    .spawn()
-                    .context("cannot start the recorder")?,
-            );
-        }
+        let file = dir.join(format!("scale-{n}.mcap"));
+        let children = spawn_population(&cfg.bin_dir, &m, cfg.recorder.then_some(file.as_path()))?;
         let serve = ServeConfig {
             net: net(Some(&endpoint), None)?,
             manifest: m,

@@ -15,9 +15,7 @@ use protocol::manifest::Manifest;
 use protocol::net::NetArgs;
 use recording::reader::Recording;
 use std::path::{Path, PathBuf};
-use std::process::Stdio;
 use std::time::Duration;
-use tokio::process::Command;
 
 #[derive(Debug, Clone)]
 pub struct EnginesConfig {
@@ -95,29 +93,7 @@ fn local_row(label: &str, m: &Manifest, recording: Option<PathBuf>) -> Result<En
 
 async fn zenoh_row(label: &str, m: &Manifest, bin_dir: &Path, file: &Path) -> Result<EngineRow> {
     let endpoint = m.network.endpoint.clone();
-    let world = m.world.id.to_string();
-    let mut children = Vec::new();
-    for s in &m.slots {
-        children.push(
-            Command::new(bin_dir.join("agent"))
-                .args(["--world", &world, "--slot", s.name.as_str(), "--connect", &endpoint])
-                .stdin(Stdio::null())
-                .stderr(Stdio::null())
-                .kill_on_drop(true)
-                .spawn()
-                .context("cannot start an agent")?,
-        );
-    }
-    children.push(
-        Command::new(bin_dir.join("recorder"))
-            .args(["record", "--world", &world, "--connect", &endpoint, "--file"])
-            .arg(file)
-            .stdin(Stdio::null())
-            .stderr(Stdio::null())
-            .kill_on_drop(true)
-            .spawn()
-            .context("cannot start the recorder")?,
-    );
+    let children = crate::bench::spawn_population(bin_dir, m, Some(file))?;
     let net = NetArgs { listen: vec![endpoint.clone()], ..Default::default() }
         .resolve(&[], &[])
         .map_err(|e| anyhow!("{e}"))?;

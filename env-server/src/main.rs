@@ -102,19 +102,37 @@ struct SweepArgs {
     bin_dir: Option<PathBuf>,
 }
 
+/// Where a session's recording and results go (`launch` and `simulate`).
 #[derive(Debug, Args)]
-struct SimulateArgs {
-    /// The scenario manifest (TOML)
-    manifest: PathBuf,
+struct SessionOutputs {
     /// The recording to write [default: <recorder.dir>/<world>-<UTC time>-<random>.mcap]
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
-    /// Write no recording
+    /// Write no recording (`launch`: only for manifests with recorder.required = false)
     #[arg(long, conflicts_with = "out")]
     no_record: bool,
     /// Also write every episode's measures to this file as JSON
     #[arg(long, value_name = "FILE")]
     results_json: Option<PathBuf>,
+}
+
+impl SessionOutputs {
+    /// The recording to write, if any.
+    fn recording(&self, m: &Manifest) -> Option<PathBuf> {
+        if self.no_record {
+            None
+        } else {
+            Some(self.out.clone().unwrap_or_else(|| launch::default_recording(m)))
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+struct SimulateArgs {
+    /// The scenario manifest (TOML)
+    manifest: PathBuf,
+    #[command(flatten)]
+    outputs: SessionOutputs,
     /// Episodes listed one per row in the results table
     #[arg(long, default_value_t = 50, value_name = "N")]
     table_rows: usize,
@@ -212,15 +230,8 @@ struct ServeArgs {
 struct LaunchArgs {
     /// The scenario manifest (TOML)
     manifest: PathBuf,
-    /// The recording to write [default: <recorder.dir>/<world>-<UTC time>.mcap]
-    #[arg(long, value_name = "FILE")]
-    out: Option<PathBuf>,
-    /// Start no recorder (only for manifests with recorder.required = false)
-    #[arg(long, conflicts_with = "out")]
-    no_record: bool,
-    /// Also write every episode's measures to this file as JSON
-    #[arg(long, value_name = "FILE")]
-    results_json: Option<PathBuf>,
+    #[command(flatten)]
+    outputs: SessionOutputs,
     /// Where the agent and recorder binaries are [default: next to this one]
     #[arg(long, value_name = "DIR")]
     bin_dir: Option<PathBuf>,
@@ -503,13 +514,12 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
         Cmd::Launch(a) => {
             let m = usage(Manifest::load(&a.manifest))?;
             let bin_dir = bin_dir(a.bin_dir)?;
-            let recording =
-                if a.no_record { None } else { Some(a.out.unwrap_or_else(|| launch::default_recording(&m))) };
+            let recording = a.outputs.recording(&m);
             let cfg = LaunchConfig {
                 manifest: m,
                 bin_dir,
                 recording,
-                results_json: a.results_json,
+                results_json: a.outputs.results_json,
                 start_timeout: usage(seconds("start-timeout", a.start_timeout))?,
                 grace: usage(seconds("grace", a.grace))?,
             };
@@ -533,7 +543,7 @@ async fn simulate(a: SimulateArgs) -> Result<ExitCode> {
             .into());
         }
     }
-    let recording = if a.no_record { None } else { Some(a.out.unwrap_or_else(|| launch::default_recording(&m))) };
+    let recording = a.outputs.recording(&m);
     if let Some(rec) = &recording {
         if rec.exists() {
             return Err(Usage(format!("{} exists already: a recording is never overwritten", rec.display())).into());
@@ -542,7 +552,7 @@ async fn simulate(a: SimulateArgs) -> Result<ExitCode> {
             std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
         }
     }
-    let cfg = local_engine::LocalConfig { manifest: m.clone(), recording, results_json: a.results_json };
+    let cfg = local_engine::LocalConfig { manifest: m.clone(), recording, results_json: a.outputs.results_json };
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let (c, s) = (cfg.clone(), stop.clone());
     let work = tokio::task::spawn_blocking(move || {
