@@ -90,8 +90,9 @@ struct SweepArgs {
     #[arg(long, short)]
     jobs: Option<usize>,
     /// With --engine local: sessions re-run over zenoh and compared with
-    /// their in-process twins, spread over the plan (at least 1); any
-    /// mismatch fails the sweep
+    /// their in-process twins, spread over the plan; any mismatch fails the
+    /// sweep. 0 skips the proof (for quick exploration: the sweep's
+    /// sweep-done.json and every page drawn from it then say so)
     #[arg(long, default_value_t = 1, value_name = "N")]
     check: usize,
     /// The directory for manifests, recordings, logs and sweep.json
@@ -354,11 +355,10 @@ async fn main_impl(cli: Cli) -> Result<ExitCode> {
             if jobs == 0 || jobs > 64 {
                 return Err(Usage(format!("--jobs {jobs}: must be 1..=64")).into());
             }
-            if a.check == 0 {
-                return Err(Usage(
-                    "--check 0: a local sweep re-runs at least one session over zenoh to prove it".to_string(),
-                )
-                .into());
+            if a.check == 0 && a.engine == env_server::sweep::Engine::Local {
+                eprintln!(
+                    "sweep: --check 0: no session will be re-run over zenoh; sweep-done.json, and any results page drawn from this sweep, will say so"
+                );
             }
             let sets = usage(
                 a.sets

@@ -155,11 +155,20 @@ fn a_local_sweep_checks_a_session_over_zenoh_brains_included() {
 }
 
 #[test]
-fn a_local_sweep_refuses_to_check_nothing() {
+fn a_local_sweep_without_checks_says_so() {
     let sc = Scratch::new("check0");
     let base = repo().join("scenarios/rescue-demo.toml");
-    let (status, _, err) =
-        run(&sc, "sweep", "env-server", &["sweep", s(&base), "--check", "0", "--out", s(&sc.path("o"))], LONG);
-    assert_eq!(status.code(), Some(2), "{err}");
-    assert!(err.contains("--check 0"), "{err}");
+    let out = sc.path("o");
+    let (status, _, err) = run(
+        &sc,
+        "sweep",
+        "env-server",
+        &["sweep", s(&base), "--param", "world.episodes=3", "--check", "0", "--out", s(&out)],
+        LONG,
+    );
+    assert!(status.success(), "{err}");
+    assert!(err.contains("--check 0"), "it warns: {err}");
+    let done = Done::read(&out).expect("sweep-done.json");
+    assert!(done.checked.is_empty());
+    assert!(done.describe().contains("no session was checked over zenoh"), "{}", done.describe());
 }
