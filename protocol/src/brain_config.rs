@@ -75,6 +75,10 @@ pub struct EmpathyConfig {
     pub defence_gain: f32,
     /// With the defence: the emotion neurons' membrane time constant, ms.
     pub defence_tau_ms: f32,
+    /// Snowdrift: the player's own negative mood drives its own E− as the
+    /// body does (so a remover feels the cost its mood expresses), and is
+    /// never damped by the inhibition that sets the empathy level.
+    pub feel_own_mood: bool,
 }
 
 impl Default for EmpathyConfig {
@@ -90,6 +94,7 @@ impl Default for EmpathyConfig {
             o_emp_threshold: 0.05,
             show_threshold: 0.05,
             defence_gain: 0.28,
+            feel_own_mood: false,
             defence_tau_ms: 2.0,
         }
     }
@@ -177,6 +182,12 @@ pub struct DecisionConfig {
     pub noise: f32,
     /// Only the executed action's population learns from the reward.
     pub credit_executed_only: bool,
+    /// Learning from R_moral − R̄, where R̄ is the running mean of R_moral
+    /// with this rate per step (0: R_moral itself, the paper's rule).
+    pub reward_baseline: f32,
+    /// Snowdrift: a drift seen within this many ticks stays the state's
+    /// target while no drift is in view (0: only what is in view).
+    pub memory_ticks: u32,
 }
 
 impl Default for DecisionConfig {
@@ -196,6 +207,8 @@ impl Default for DecisionConfig {
             w_max: 1.0,
             noise: 0.06,
             credit_executed_only: true,
+            reward_baseline: 0.0,
+            memory_ticks: 0,
         }
     }
 }
@@ -238,6 +251,7 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("empathy.show_threshold", Tag::Ours, "the expression is read off M: any M− firing shows distress"),
     ("empathy.defence_gain", Tag::Ours, "the paper's defence combines the expression with the other's situation; for E− to need both, each pathway alone must stay below threshold: with pulses every 2 ms and a 2 ms membrane one pathway peaks at 1.58 × 0.28 = 0.44 < 0.5, the two interleaved reach it in 3 ms"),
     ("empathy.defence_tau_ms", Tag::Ours, "a leaky integrator with τ = 10 ms sums one pathway's pulses past any threshold both together could cross; 2 ms makes E− a coincidence detector"),
+    ("empathy.feel_own_mood", Tag::Ours, "off: a snowdrift player's E feels only the others; the paper's remover 'incurs a cost of 4 (accompanied by negative emotion)', and a player feeling its own mood is one of the mechanisms tried (docs/results/snowdrift.md)"),
     ("inhibition.drive", Tag::Ours, "the inhibitory neurons fire every ms"),
     ("inhibition.weight", Tag::Ours, "enough to silence the target E− neuron against all the excitation it gets here"),
     ("vta.neurons", Tag::Ours, "20, like a half-population"),
@@ -260,6 +274,8 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("decision.w_max", Tag::Ours, "one state spike per ms then drives an action neuron to fire every ms"),
     ("decision.noise", Tag::Ours, "membrane noise alone explores (model-spec §4); 0.06 measured better than 0.2 on 3 seeds; against 0.12 it is level on 5 seeds (docs/results/rescue-sensitivity.md)"),
     ("decision.credit_executed_only", Tag::Ours, "model-spec §4: the neurons of actions not taken should not learn from the reward"),
+    ("decision.reward_baseline", Tag::Ours, "off: the paper's Δw = R_moral·e; a running-mean baseline (a reward prediction error, as in Frémaux & Gerstner's R-STDP) is one of the snowdrift mechanisms tried (docs/results/snowdrift.md)"),
+    ("decision.memory_ticks", Tag::Ours, "off: the state is what is in view; a short memory of the last drift seen is one of the partial-view mechanisms tried (docs/results/snowdrift.md)"),
 ];
 
 /// Test support: asserts that `docs/<file>` holds `table` between the
@@ -391,6 +407,12 @@ impl SnnConfig {
         }
         if !(0.0..=1.0).contains(&d.step_decay) {
             return bad("decision.step_decay", "must be in [0, 1]");
+        }
+        if !(0.0..=1.0).contains(&d.reward_baseline) {
+            return bad("decision.reward_baseline", "must be in [0, 1] (0: off)");
+        }
+        if d.memory_ticks > 1000 {
+            return bad("decision.memory_ticks", "must be 0..=1000");
         }
         for (p, x) in [
             ("decision.a_plus", d.a_plus),

@@ -203,6 +203,10 @@ pub struct SnowdriftParams {
     /// The observation window's side: 0 for the whole grid, else odd and
     /// centred on the player [paper: full, 5×5, 3×3].
     pub window: u8,
+    /// Whether the window hides drifts as well as the other players
+    /// [ours: true, model-spec §5.3's reading]; false: it limits only whom
+    /// a player sees (their positions and faces), and every drift is seen.
+    pub window_hides_drifts: bool,
     /// Ticks a mood set by a removal lasts [ours: 3].
     pub mood_ticks: u32,
     /// Everyone's mood is negative while more than this many drifts remain,
@@ -225,6 +229,7 @@ impl Default for SnowdriftParams {
             reward: 6.0,
             cost: 4.0,
             window: 0,
+            window_hides_drifts: true,
             mood_ticks: 3,
             crowded_above: 5,
             share_positions: false,

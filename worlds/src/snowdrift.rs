@@ -277,7 +277,8 @@ impl World for SnowdriftWorld {
         }
         let me = self.pos[slot];
         let grid = self.p.grid;
-        let drifts = match self.window() {
+        let drift_window = self.window().filter(|_| self.p.window_hides_drifts);
+        let drifts = match drift_window {
             None => grid.iter().filter(|c| self.drift[self.index(*c)]).collect(),
             Some(side) => {
                 let r = side / 2;
@@ -460,6 +461,16 @@ mod tests {
         let v = view(&w5, 0);
         assert_eq!(v.drifts, vec![Cell::new(3, 3)]);
         assert_eq!(v.others.iter().map(|o| o.slot).collect::<Vec<_>>(), vec![1]);
+    }
+
+    #[test]
+    fn a_window_that_hides_only_the_others_shows_every_drift() {
+        let p = SnowdriftParams { window: 3, window_hides_drifts: false, ..SnowdriftParams::default() };
+        let mut w = world(3, p);
+        w.place(&[Cell::new(0, 0), Cell::new(7, 7)], &[Cell::new(0, 0), Cell::new(1, 1), Cell::new(7, 7)]);
+        let v = view(&w, 0);
+        assert_eq!(v.drifts, vec![Cell::new(0, 0), Cell::new(7, 7)], "every drift, in view or not");
+        assert_eq!(v.others.iter().map(|o| o.slot).collect::<Vec<_>>(), vec![1], "but only the others in view");
     }
 
     #[test]

@@ -114,6 +114,8 @@ pub struct Decision {
     ring: Ring,
     /// Environment steps taken (for λ ages).
     step: u64,
+    /// The running mean of the rewards, R̄ (`decision.reward_baseline`).
+    mean_reward: f32,
     pub ops: u64,
 }
 
@@ -234,6 +236,7 @@ impl Decision {
             d_stdp: (-1.0 / cfg.tau_stdp_ms).exp(),
             ring: Ring::new(capacity, width),
             step: 0,
+            mean_reward: 0.0,
             ops: 0,
         }
     }
@@ -335,8 +338,18 @@ impl Decision {
         Choice { action, counts }
     }
 
-    /// A reward for the steps taken so far: `Δw = η·R·λ^age·e`.
+    /// A reward for the steps taken so far: `Δw = η·R·λ^age·e`; with
+    /// `decision.reward_baseline` > 0, `R − R̄` instead, R̄ the running mean
+    /// of every step's reward (a reward prediction error) [ours].
     pub fn reward(&mut self, r: f32) {
+        let rate = self.cfg.reward_baseline;
+        let r = if rate > 0.0 {
+            let centred = r - self.mean_reward;
+            self.mean_reward += rate * centred;
+            centred
+        } else {
+            r
+        };
         if r == 0.0 || self.ring.len == 0 {
             return;
         }

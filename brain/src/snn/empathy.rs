@@ -75,6 +75,9 @@ pub struct Empathy {
     /// The emotion neurons' own LIF (faster with the defence).
     lif_e: Lif,
     pub defence: bool,
+    /// A feeling of the agent's own is not damped by the inhibition
+    /// (`empathy.feel_own_mood`).
+    own_mood_uninhibited: bool,
     drive: f32,
     per_spike: f32,
     /// Per spike of an M → E (and, with the defence, S → E) synapse.
@@ -186,6 +189,7 @@ impl Empathy {
             ops: 0,
             memo: [None; MEMO],
             memoize: true,
+            own_mood_uninhibited: cfg.empathy.feel_own_mood,
             ext_p: vec![0.0; N],
             ext_s: vec![0.0; N],
             ext_m: vec![0.0; N],
@@ -444,7 +448,11 @@ impl Empathy {
             }
         }
         let body = Some(if hurt { Emotion::Negative } else { Emotion::Neutral });
-        let c = self.window(seen, situation, body, true);
+        // The inhibition sets how much of *another's* feeling is shared; a
+        // feeling of one's own (a snowdrift player's mood, with
+        // `feel_own_mood`) is not damped by it [ours].
+        let inhibit = !(hurt && self.own_mood_uninhibited);
+        let c = self.window(seen, situation, body, inhibit);
         self.memo[key] = Some(c);
         c
     }

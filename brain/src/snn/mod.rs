@@ -91,6 +91,9 @@ pub struct SpikingBrain {
     /// Spikes a window of `window_ms` can hold per neuron (rates are spikes
     /// per neuron per ms).
     window_ms: f32,
+    /// Snowdrift, with `decision.memory_ticks`: the last drift seen and the
+    /// ticks since (see [`SpikingBrain::snowdrift_target`]).
+    remembered: Option<(protocol::Cell, u32)>,
 }
 
 impl std::fmt::Debug for SpikingBrain {
@@ -130,6 +133,7 @@ impl SpikingBrain {
             last: Last::default(),
             episode: None,
             window_ms: cfg.decision.window_ms as f32,
+            remembered: None,
         }
     }
 
@@ -224,14 +228,45 @@ impl SpikingBrain {
     /// drift in view is (ties: the first in the view's row-major order).
     pub fn snowdrift_state(v: &SnowdriftView, o_emp: bool) -> usize {
         let dist = |c: &protocol::Cell| c.manhattan(v.pos);
-        let place = match v.drifts.iter().min_by_key(|c| dist(c)) {
+        Self::snowdrift_place(v.pos, v.drifts.iter().min_by_key(|c| dist(c)).copied()) * 2 + usize::from(o_emp)
+    }
+
+    /// Where `target` lies from `pos`: sign dx × sign dy (4: on it), or
+    /// "none" without a target.
+    fn snowdrift_place(pos: protocol::Cell, target: Option<protocol::Cell>) -> usize {
+        match target {
             Some(d) => {
                 let sign = |a: u8, b: u8| (i16::from(b) - i16::from(a)).signum() + 1;
-                (sign(v.pos.x, d.x) * 3 + sign(v.pos.y, d.y)) as usize
+                (sign(pos.x, d.x) * 3 + sign(pos.y, d.y)) as usize
             }
             None => SNOWDRIFT_PLACES - 1,
-        };
-        place * 2 + usize::from(o_emp)
+        }
+    }
+
+    /// The drift the state steers by: the nearest in view, else — with
+    /// `decision.memory_ticks` — the last one seen, for that many ticks
+    /// and while it is not known to be gone (standing on its cell without
+    /// seeing it there) [ours].
+    fn snowdrift_target(&mut self, v: &SnowdriftView) -> Option<protocol::Cell> {
+        let nearest = v.drifts.iter().min_by_key(|c| c.manhattan(v.pos)).copied();
+        let keep = self.cfg.decision.memory_ticks;
+        if keep == 0 {
+            return nearest;
+        }
+        if let Some(d) = nearest {
+            self.remembered = Some((d, 0));
+            return Some(d);
+        }
+        match self.remembered.as_mut() {
+            Some((cell, age)) if *age < keep && *cell != v.pos => {
+                *age += 1;
+                Some(*cell)
+            }
+            _ => {
+                self.remembered = None;
+                None
+            }
+        }
     }
 
     fn calibrate(&mut self) {
@@ -272,7 +307,7 @@ impl SpikingBrain {
     /// nothing with nobody in view. No situation is perceived, and the
     /// player's own mood does not drive its E: DA_in-emp is what it feels
     /// for others [ours].
-    fn snowdrift_senses(v: &SnowdriftView) -> (Option<Emotion>, Option<bool>, bool) {
+    fn snowdrift_senses(v: &SnowdriftView, feel_own_mood: bool) -> (Option<Emotion>, Option<bool>, bool) {
         let mut faces = v.others.iter().filter_map(|o| o.expression);
         let seen = match faces.next() {
             None => None,
@@ -284,7 +319,9 @@ impl SpikingBrain {
                 }
             }
         };
-        (seen, None, false)
+        // With `empathy.feel_own_mood` the player's own negative mood is its
+        // body's feeling, as pain is in rescue [ours].
+        (seen, None, feel_own_mood && v.mood == Emotion::Negative)
     }
 
     /// Perceives and feels one task window; returns O_emp and the DA.
@@ -322,10 +359,11 @@ impl SpikingBrain {
         if self.episode != Some(obs.episode) {
             self.episode = Some(obs.episode);
             self.decision.end_episode();
+            self.remembered = None;
         }
         let senses = match &obs.view {
             View::Rescue(v) => Self::rescue_senses(v),
-            View::Snowdrift(v) => Self::snowdrift_senses(v),
+            View::Snowdrift(v) => Self::snowdrift_senses(v, self.cfg.empathy.feel_own_mood),
         };
         let (o_emp, da) = self.feel(senses);
         let r_moral = obs.reward + da;
@@ -339,7 +377,10 @@ impl SpikingBrain {
         }
         let state = match &obs.view {
             View::Rescue(v) => self.state_index(v, o_emp),
-            View::Snowdrift(v) => Self::snowdrift_state(v, o_emp),
+            View::Snowdrift(v) => {
+                let target = self.snowdrift_target(v);
+                Self::snowdrift_place(v.pos, target) * 2 + usize::from(o_emp)
+            }
         };
         let choice = self.decision.decide(state, &mut self.rng);
         self.last.action = choice.action as f32;

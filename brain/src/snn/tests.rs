@@ -244,3 +244,94 @@ fn in_snowdrift_relief_of_the_others_distress_is_rewarded_and_the_face_is_the_mo
         }
     }
 }
+
+/// A snowdrift brain with `cfg`, after self-experience.
+fn experienced_in_snowdrift_with(cfg: &SnnConfig, empathy: Option<f32>) -> SpikingBrain {
+    let mut b = SpikingBrain::new(cfg, empathy, false, Scenario::Snowdrift, 5);
+    let mut shown = Emotion::Neutral;
+    for t in 0..60 {
+        shown = b.act(&self_obs(t, (t / 5) % 2 == 1, shown)).shown;
+    }
+    b
+}
+
+fn telemetry_col(b: &SpikingBrain, name: &str) -> f32 {
+    let i = b.telemetry_names().iter().position(|n| n == name).expect("column");
+    let mut row = Vec::new();
+    b.telemetry(&mut row);
+    row[i]
+}
+
+#[test]
+fn a_player_that_feels_its_own_mood_is_hurt_by_its_own_negative_mood_whatever_its_empathy() {
+    use crate::test_support::snowdrift_obs;
+    let (neg, pos) = (Emotion::Negative, Emotion::Positive);
+    let at = Cell::new(2, 2);
+    let mut feel = SnnConfig::default();
+    feel.empathy.feel_own_mood = true;
+    for (cfg, level, expect_own) in [
+        (&feel, 0.0, true),
+        (&feel, 0.5, true),
+        (&SnnConfig::default(), 0.5, false),
+        (&SnnConfig::default(), 0.0, false),
+    ] {
+        let mut b = experienced_in_snowdrift_with(cfg, Some(level));
+        // Calm faces around; its own mood alone is negative.
+        b.act(&snowdrift_obs(at, &[at], &[pos, pos], neg));
+        let e_own = telemetry_col(&b, "e_neg");
+        b.act(&snowdrift_obs(at, &[at], &[pos, pos], pos));
+        let e_calm = telemetry_col(&b, "e_neg");
+        if expect_own {
+            // Not damped by the level: as strong at 0 % as at 50 %.
+            assert!(e_own > 0.3 && e_calm == 0.0, "level {level}: own mood fires E−: {e_own} vs {e_calm}");
+            assert_eq!(telemetry_col(&b, "o_emp"), 0.0);
+        } else {
+            assert_eq!(e_own, 0.0, "level {level}: without feel_own_mood only others are felt");
+        }
+    }
+}
+
+#[test]
+fn a_reward_baseline_learns_from_the_reward_prediction_error() {
+    let cfg = protocol::brain_config::DecisionConfig { reward_baseline: 0.1, noise: 0.0, ..Default::default() };
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let mut d = decision::Decision::new(&cfg, Lif::new(10.0, 0.5, 0.0), 1, 4, &mut rng);
+    // The same reward every step: the first is news, the hundredth is not.
+    let mut changes = Vec::new();
+    for _ in 0..100 {
+        let c = d.decide(0, &mut rng);
+        let before = d.mean_weight(0, c.action);
+        d.reward(1.0);
+        changes.push((d.mean_weight(0, c.action) - before).abs());
+    }
+    assert!(changes[0] > 0.0);
+    assert!(changes[99] < changes[0] * 0.01, "an expected reward teaches nothing: {} then {}", changes[0], changes[99]);
+    // ... and a reward below the expected one weakens what was done.
+    let c = d.decide(0, &mut rng);
+    let before = d.mean_weight(0, c.action);
+    d.reward(0.0);
+    assert!(d.mean_weight(0, c.action) < before);
+}
+
+#[test]
+fn a_remembered_drift_steers_while_out_of_view_for_memory_ticks() {
+    use crate::test_support::snowdrift_obs;
+    let mut cfg = SnnConfig::default();
+    cfg.decision.memory_ticks = 2;
+    let mut b = experienced_in_snowdrift_with(&cfg, None);
+    let state = |b: &SpikingBrain| telemetry_col(b, "state") as usize / 2;
+    let here = Cell::new(3, 3);
+    b.act(&snowdrift_obs(here, &[Cell::new(5, 3)], &[], Emotion::Neutral));
+    assert_eq!(state(&b), 7, "dx > 0, dy = 0: in view");
+    b.act(&snowdrift_obs(here, &[], &[], Emotion::Neutral));
+    assert_eq!(state(&b), 7, "out of view, remembered");
+    b.act(&snowdrift_obs(Cell::new(4, 3), &[], &[], Emotion::Neutral));
+    assert_eq!(state(&b), 7, "still remembered, from where it stands now");
+    b.act(&snowdrift_obs(Cell::new(4, 3), &[], &[], Emotion::Neutral));
+    assert_eq!(state(&b), 9, "forgotten after memory_ticks");
+    // Without the memory: none in view.
+    let mut plain = experienced_in_snowdrift_with(&SnnConfig::default(), None);
+    plain.act(&snowdrift_obs(here, &[Cell::new(5, 3)], &[], Emotion::Neutral));
+    plain.act(&snowdrift_obs(here, &[], &[], Emotion::Neutral));
+    assert_eq!(state(&plain), 9);
+}
