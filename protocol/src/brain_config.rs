@@ -79,6 +79,11 @@ pub struct EmpathyConfig {
     /// body does (so a remover feels the cost its mood expresses), and is
     /// never damped by the inhibition that sets the empathy level.
     pub feel_own_mood: bool,
+    /// DA_in-emp counts only across a window in which the distress was
+    /// felt (O_emp = −1 in this window or the last): the empathic reward
+    /// then needs E− above `o_emp_threshold`, a fixed share of the full
+    /// response, not merely above zero.
+    pub gate_da: bool,
 }
 
 impl Default for EmpathyConfig {
@@ -95,6 +100,7 @@ impl Default for EmpathyConfig {
             show_threshold: 0.05,
             defence_gain: 0.28,
             feel_own_mood: false,
+            gate_da: false,
             defence_tau_ms: 2.0,
         }
     }
@@ -251,6 +257,7 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("empathy.show_threshold", Tag::Ours, "the expression is read off M: any M− firing shows distress"),
     ("empathy.defence_gain", Tag::Ours, "the paper's defence combines the expression with the other's situation; for E− to need both, each pathway alone must stay below threshold: with pulses every 2 ms and a 2 ms membrane one pathway peaks at 1.58 × 0.28 = 0.44 < 0.5, the two interleaved reach it in 3 ms"),
     ("empathy.defence_tau_ms", Tag::Ours, "a leaky integrator with τ = 10 ms sums one pathway's pulses past any threshold both together could cross; 2 ms makes E− a coincidence detector"),
+    ("empathy.gate_da", Tag::Ours, "off: the paper's DA_in-emp flows whenever E− changes; gating it by O_emp, with a fixed threshold, is one way to the paper's cutoff tried in both worlds (docs/results/snowdrift.md)"),
     ("empathy.feel_own_mood", Tag::Ours, "off: a snowdrift player's E feels only the others; the paper's remover 'incurs a cost of 4 (accompanied by negative emotion)', and a player feeling its own mood is one of the mechanisms tried (docs/results/snowdrift.md)"),
     ("inhibition.drive", Tag::Ours, "the inhibitory neurons fire every ms"),
     ("inhibition.weight", Tag::Ours, "enough to silence the target E− neuron against all the excitation it gets here"),

@@ -197,6 +197,12 @@ pub struct SnowdriftParams {
     pub step_limit: u32,
     /// Every player's reward for each drift removed [paper: +6].
     pub reward: f32,
+    /// Whether a drift's reward also goes to its remover (+6 − 4 = +2 net)
+    /// [ours: true, as the public Markov Snowdrift implementations]; false:
+    /// only the others get it and the remover's net is −4, one reading of
+    /// the paper's remover that "incurs a cost of 4 (accompanied by
+    /// negative emotion)".
+    pub remover_rewarded: bool,
     /// The remover's cost, split between simultaneous clearers [paper: 4;
     /// the split is ours].
     pub cost: f32,
@@ -227,6 +233,7 @@ impl Default for SnowdriftParams {
             drifts: 10,
             step_limit: 100,
             reward: 6.0,
+            remover_rewarded: true,
             cost: 4.0,
             window: 0,
             window_hides_drifts: true,

@@ -232,8 +232,11 @@ impl World for SnowdriftWorld {
             }
         }
         self.remaining -= removed;
-        for r in &mut self.rewards {
-            *r += self.p.reward * removed as f32;
+        for (r, remover) in self.rewards.iter_mut().zip(&removers) {
+            // With `remover_rewarded = false` a remover gets the reward of
+            // the drifts others removed, not of its own.
+            let others = if *remover && !self.p.remover_rewarded { removed - 1 } else { removed };
+            *r += self.p.reward * others as f32;
         }
         // 3. moods
         for left in &mut self.mood_left {
@@ -392,6 +395,28 @@ mod tests {
         w.step(&[(Act::Stay, N), (Act::Clear, N), (Act::Stay, N)]);
         assert_eq!(w.remaining(), 1);
         assert_eq!(w.reward(1), 0.0);
+    }
+
+    #[test]
+    fn an_unrewarded_remover_pays_the_cost_and_gets_only_the_others_drifts() {
+        let p = SnowdriftParams { remover_rewarded: false, ..SnowdriftParams::default() };
+        let mut w = world(3, p.clone());
+        w.place(
+            &[Cell::new(2, 2), Cell::new(6, 6), Cell::new(0, 0)],
+            &[Cell::new(2, 2), Cell::new(2, 2), Cell::new(6, 6)],
+        );
+        w.step(&[(Act::Clear, N), (Act::Stay, N), (Act::Stay, N)]);
+        let r: Vec<f32> = (0..3).map(|s| w.reward(s)).collect();
+        assert_eq!(r, vec![-4.0, 6.0, 6.0], "the remover: −4; the others: +6");
+        // two removals at once: each remover gets the other's +6
+        let mut w = world(3, p);
+        w.place(
+            &[Cell::new(2, 2), Cell::new(6, 6), Cell::new(0, 0)],
+            &[Cell::new(2, 2), Cell::new(6, 6), Cell::new(4, 4)],
+        );
+        w.step(&[(Act::Clear, N), (Act::Clear, N), (Act::Stay, N)]);
+        let r: Vec<f32> = (0..3).map(|s| w.reward(s)).collect();
+        assert_eq!(r, vec![2.0, 2.0, 12.0]);
     }
 
     #[test]

@@ -334,7 +334,12 @@ impl SpikingBrain {
         let full = e.calibration.map_or(0, |c| c.e_full);
         let o_emp = c.e_neg > 0 && c.e_neg as f32 >= threshold * full.max(1) as f32;
         let s = e.vta.s(c.d);
-        let dopamine = e.vta.learn(s);
+        let mut dopamine = e.vta.learn(s);
+        // With `empathy.gate_da`, only a felt distress's onset, course and
+        // relief reward (the prediction P still follows every window).
+        if self.cfg.empathy.gate_da && !(o_emp || self.last.o_emp) {
+            dopamine.da = 0.0;
+        }
         self.last.counts = c;
         self.last.s = dopamine.s;
         self.last.p = dopamine.p;

@@ -335,3 +335,28 @@ fn a_remembered_drift_steers_while_out_of_view_for_memory_ticks() {
     plain.act(&snowdrift_obs(here, &[], &[], Emotion::Neutral));
     assert_eq!(state(&plain), 9);
 }
+
+#[test]
+fn with_the_gate_an_empathic_reward_needs_a_felt_distress() {
+    use crate::test_support::snowdrift_obs;
+    let (neg, pos) = (Emotion::Negative, Emotion::Positive);
+    let at = Cell::new(2, 2);
+    // A threshold of 30 % of the full response: 25 % empathy never feels it,
+    // 75 % does.
+    let mut gated = SnnConfig::default();
+    gated.empathy.gate_da = true;
+    gated.empathy.o_emp_threshold = 0.3;
+    let relief = |cfg: &SnnConfig, level: f32| {
+        let mut b = experienced_in_snowdrift_with(cfg, Some(level));
+        for _ in 0..15 {
+            b.act(&snowdrift_obs(at, &[at], &[neg, neg], neg));
+        }
+        b.act(&snowdrift_obs(at, &[], &[pos, pos], neg));
+        telemetry_col(&b, "da")
+    };
+    let mut ungated = gated.clone();
+    ungated.empathy.gate_da = false;
+    assert!(relief(&ungated, 0.25) > 1.0, "without the gate any E− firing rewards its relief");
+    assert_eq!(relief(&gated, 0.25), 0.0, "below the threshold: no empathic reward");
+    assert!(relief(&gated, 0.75) > 5.0, "a felt distress's relief still rewards");
+}
