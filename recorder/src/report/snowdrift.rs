@@ -62,39 +62,107 @@ pub struct SnowRun {
     pub inside: BTreeMap<u32, Inside>,
 }
 
-/// Per-episode means of the main player's telemetry.
+/// Per-episode means of the main player's telemetry. The `*_clear`
+/// fields are over its clears made standing on a drift (NaN in an episode
+/// without one).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Inside {
     pub da: f64,
     pub o_emp: f64,
     pub clear: f64,
+    /// Share of steps standing on a drift, and with no drift in view.
+    pub on_drift: f64,
+    pub none_in_view: f64,
+    /// P(Clear | standing on a drift).
+    pub clear_on_drift: f64,
+    /// What a clear earned: the DA at the next step, and the DA the
+    /// R-STDP trace credits to it (the next ten steps' DA, each weighted
+    /// by λ^age, λ = 0.9 as `decision.step_decay`).
+    pub da_after_clear: f64,
+    pub credit_after_clear: f64,
+    /// The remover's own reward at the next step (its +6 − 4, split).
+    pub r_self_after_clear: f64,
 }
+
+/// The R-STDP trace's per-step decay the report credits with
+/// (`decision.step_decay`'s default).
+const CREDIT_DECAY: f64 = 0.9;
+/// Steps the credit is summed over (0.9^10 ≈ 0.35).
+const CREDIT_STEPS: usize = 10;
 
 /// Averages telemetry per task episode (samples are dropped after: a long
 /// run holds hundreds of thousands).
 fn inside(names: &[String], samples: &[Sample]) -> BTreeMap<u32, Inside> {
     let col = |n: &str| names.iter().position(|x| x == n);
-    let (Some(da), Some(o_emp), Some(action)) = (col("da"), col("o_emp"), col("action")) else {
+    let (Some(da), Some(o_emp), Some(action), Some(state), Some(r_self)) =
+        (col("da"), col("o_emp"), col("action"), col("state"), col("r_self"))
+    else {
         return BTreeMap::new();
     };
     let clear = protocol::Act::SNOWDRIFT.iter().position(|a| *a == protocol::Act::Clear).unwrap_or(5) as f32;
-    let mut sums: BTreeMap<u32, (Inside, u32)> = BTreeMap::new();
-    for s in samples {
-        let (Some(e), Some(d), Some(o), Some(a)) =
-            (s.episode, s.values.get(da), s.values.get(o_emp), s.values.get(action))
+    // State neurons are place × 2 + O_emp; place 4 stands on a drift, 9 sees none.
+    let place = |s: &Sample| s.values.get(state).map(|v| (*v as usize) / 2);
+    #[derive(Default)]
+    struct Acc {
+        da: f64,
+        o_emp: f64,
+        clear: f64,
+        on: f64,
+        none: f64,
+        clear_on: f64,
+        n: f64,
+        clears: f64,
+        da_after: f64,
+        credit: f64,
+        r_after: f64,
+    }
+    let mut sums: BTreeMap<u32, Acc> = BTreeMap::new();
+    for (i, s) in samples.iter().enumerate() {
+        let (Some(e), Some(d), Some(o), Some(a), Some(p)) =
+            (s.episode, s.values.get(da), s.values.get(o_emp), s.values.get(action), place(s))
         else {
             continue;
         };
-        let (acc, n) = sums.entry(e).or_default();
+        let acc = sums.entry(e).or_default();
         acc.da += f64::from(*d);
         acc.o_emp += f64::from(-*o);
         acc.clear += if *a == clear { 1.0 } else { 0.0 };
-        *n += 1;
+        acc.on += if p == 4 { 1.0 } else { 0.0 };
+        acc.none += if p == 9 { 1.0 } else { 0.0 };
+        acc.n += 1.0;
+        if p == 4 && *a == clear {
+            acc.clear_on += 1.0;
+            // The steps after it, in this episode.
+            let after: Vec<&Sample> =
+                samples[i + 1..].iter().take(CREDIT_STEPS).take_while(|x| x.episode == Some(e)).collect();
+            if let Some(next) = after.first() {
+                acc.clears += 1.0;
+                acc.da_after += f64::from(next.values.get(da).copied().unwrap_or(0.0));
+                acc.r_after += f64::from(next.values.get(r_self).copied().unwrap_or(0.0));
+                acc.credit += after
+                    .iter()
+                    .enumerate()
+                    .map(|(k, x)| CREDIT_DECAY.powi(k as i32) * f64::from(x.values.get(da).copied().unwrap_or(0.0)))
+                    .sum::<f64>();
+            }
+        }
     }
     sums.into_iter()
-        .map(|(e, (a, n))| {
-            let n = f64::from(n.max(1));
-            (e, Inside { da: a.da / n, o_emp: a.o_emp / n, clear: a.clear / n })
+        .map(|(e, a)| {
+            let n = a.n.max(1.0);
+            let per_clear = |x: f64| if a.clears > 0.0 { x / a.clears } else { f64::NAN };
+            let inside = Inside {
+                da: a.da / n,
+                o_emp: a.o_emp / n,
+                clear: a.clear / n,
+                on_drift: a.on / n,
+                none_in_view: a.none / n,
+                clear_on_drift: if a.on > 0.0 { a.clear_on / a.on } else { f64::NAN },
+                da_after_clear: per_clear(a.da_after),
+                credit_after_clear: per_clear(a.credit),
+                r_self_after_clear: per_clear(a.r_after),
+            };
+            (e, inside)
         })
         .collect()
 }
@@ -333,7 +401,7 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
         // Inside the main player's brain, late episodes.
         let _ = writeln!(
             md,
-            "Inside the main player (slot 0), mean over its last {late} episodes: dopamine from empathy per step (DA), the share of steps it felt the others' distress (O_emp) and the share it chose `Clear`.\n"
+            "Inside the main player (slot 0), mean over its last {late} episodes: dopamine from empathy per step (DA), the share of steps it felt the others' distress (O_emp) and the share it chose `Clear`; where it stood (on a drift, or with none in view) and how often it cleared when on one; and what a clear standing on a drift earned it — the DA at the next step, the DA the R-STDP trace credits to the clear (the next {CREDIT_STEPS} steps' DA weighted by λ = {CREDIT_DECAY} per step), and its own reward at the next step (the snowdrift analogue of the paper's Fig. 10: the empathic reward of an altruistic act against what the act costs, here 4 against the others' +6).\n"
         );
         let _ = writeln!(md, "| view | | {} |", LEVELS.map(|l| format!("{l} %")).join(" | "));
         let _ = writeln!(md, "|---|---|{}", "---|".repeat(LEVELS.len()));
@@ -342,6 +410,12 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
                 ("DA", (|x: &Inside| x.da) as fn(&Inside) -> f64),
                 ("O_emp", |x: &Inside| x.o_emp),
                 ("Clear", |x: &Inside| x.clear),
+                ("on a drift", |x: &Inside| x.on_drift),
+                ("no drift in view", |x: &Inside| x.none_in_view),
+                ("Clear when on a drift", |x: &Inside| x.clear_on_drift),
+                ("DA after a clear", |x: &Inside| x.da_after_clear),
+                ("DA credited to a clear", |x: &Inside| x.credit_after_clear),
+                ("own reward after a clear", |x: &Inside| x.r_self_after_clear),
             ] {
                 let cells: Vec<String> = LEVELS
                     .iter()
@@ -351,6 +425,7 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
                             .into_iter()
                             .flatten()
                             .flat_map(|r| r.late(late).iter().filter_map(|m| r.inside.get(&m.episode).map(f)))
+                            .filter(|v| v.is_finite())
                             .collect();
                         if vals.is_empty() {
                             "–".to_string()
