@@ -59,31 +59,26 @@ sweep "$runs/deception-test" scenarios/deception-test.toml \
 sweep "$runs/snowdrift-views" scenarios/snowdrift.toml \
     --param "slots.0.agent.empathy=$levels" \
     --set 'slots.1.agent.empathy={empathy}' --set 'slots.2.agent.empathy={empathy}' \
-    --param 'snowdrift.window=0,5,3' --param 'snowdrift.crowded_above=5,0' --seeds "$seeds"
+    --param 'snowdrift.window=0,5,3' --seeds "$seeds"
 sweep "$runs/snowdrift-mixed" scenarios/snowdrift-mixed.toml \
-    --param "slots.0.agent.empathy=$levels" --param "slots.1.agent.empathy=$levels" \
-    --set 'snowdrift.crowded_above=0' --seeds "$seeds"
+    --param "slots.0.agent.empathy=$levels" --param "slots.1.agent.empathy=$levels" --seeds "$seeds"
 sweep "$runs/snowdrift-kinds" scenarios/snowdrift.toml \
     --param 'slots.0.agent={ kind = "clearer" },{ kind = "random" },{ kind = "baseline" }' \
-    --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' \
-    --set 'snowdrift.crowded_above=0' --seeds "$seeds"
+    --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' --seeds "$seeds"
 sweep "$runs/snowdrift-deceptive" scenarios/snowdrift.toml \
-    --param 'slots.2.agent={ kind = "deceptive", deception = 0.5 },{ kind = "random" }' \
-    --set 'snowdrift.crowded_above=0' --seeds "$seeds"
+    --param 'slots.2.agent={ kind = "deceptive", deception = 0.5 },{ kind = "random" }' --seeds "$seeds"
 
 # ---- the RL baselines ---------------------------------------------------------
 # The proposed model's rows are the snowdrift sweep's full-view sessions of
-# three 100 % players under both mood rules: the same sessions the
+# three 100 % players: the same sessions the
 # baselines' manifest would give (the spiking brain reads neither the
 # shared positions, which a full view shows anyway, nor the shared rewards).
 sweep "$runs/baselines-methods" scenarios/baselines.toml \
-    --param 'slots.0.agent={ kind = "dqn" },{ kind = "empathic-dqn" },{ kind = "inequity-aversion" },{ kind = "prosocial" }' \
-    --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' \
-    --set 'snowdrift.crowded_above=5' --seeds "$rl_seeds"
+    --param 'slots.0.agent={ kind = "dqn" },{ kind = "empathic-dqn" },{ kind = "inequity-aversion" },{ kind = "inequity-aversion", smoothing = 0.0 },{ kind = "inequity-aversion", alpha = 0.0 },{ kind = "prosocial" }' \
+    --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' --seeds "$rl_seeds"
 sweep "$runs/baselines-mix" scenarios/baselines.toml \
     --set 'slots.0.agent={ kind = "empathic", empathy = 1.0 }' \
-    --set 'slots.2.agent={ kind = "deceptive", deception = 0.5 }' \
-    --set 'snowdrift.crowded_above=0' --seeds "$rl_seeds"
+    --set 'slots.2.agent={ kind = "deceptive", deception = 0.5 }' --seeds "$rl_seeds"
 
 # ---- the pages ----------------------------------------------------------------
 "$bin/recorder" report rescue --sweep "$runs/rescue" --out docs/results --name rescue \
@@ -98,7 +93,7 @@ sweep "$runs/baselines-mix" scenarios/baselines.toml \
     --sweep "$runs/snowdrift-kinds" --sweep "$runs/snowdrift-deceptive" \
     --out docs/results --name snowdrift --command "$cmd" --notes docs/results/snowdrift-notes.md
 "$bin/recorder" report baselines --sweep "$runs/baselines-methods" --sweep "$runs/baselines-mix" \
-    "$runs"/snowdrift-views/empathy1p0-window0-crowded_above{5,0}-seed*.mcap \
+    "$runs"/snowdrift-views/empathy1p0-window0-seed*.mcap \
     --out docs/results --name baselines --command "$cmd" --notes docs/results/baselines-notes.md
 
 elapsed=$(($(date +%s) - started))

@@ -236,10 +236,17 @@ impl fmt::Display for AgentSpec {
             AgentSpec::EmpathicDqn { selfishness, .. } if *selfishness != crate::rl_config::DEFAULT_SELFISHNESS => {
                 write!(f, "empathic-dqn (selfishness {selfishness})")
             }
-            AgentSpec::InequityAversion { alpha, beta, .. }
-                if (*alpha, *beta) != (crate::rl_config::DEFAULT_ALPHA, crate::rl_config::DEFAULT_BETA) =>
+            AgentSpec::InequityAversion { alpha, beta, smoothing, .. }
+                if (*alpha, *beta, *smoothing)
+                    != (
+                        crate::rl_config::DEFAULT_ALPHA,
+                        crate::rl_config::DEFAULT_BETA,
+                        crate::rl_config::DEFAULT_SMOOTHING,
+                    ) =>
             {
-                write!(f, "inequity-aversion (α {alpha}, β {beta})")
+                // Every variant is named by all three, so a report never
+                // pools two of them.
+                write!(f, "inequity-aversion (α {alpha}, β {beta}, smoothing {smoothing})")
             }
             _ => f.write_str(self.kind()),
         }

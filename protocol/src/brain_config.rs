@@ -138,11 +138,24 @@ pub struct VtaConfig {
     pub beta: f32,
     /// P starts at D's resting rate (S = 1) instead of 0.
     pub p_starts_at_rest: bool,
+    /// A fixed threshold between the felt distress and D: distress up to
+    /// this share of the agent's own full pain leaves D at rest, and above
+    /// it D falls linearly to silence at full pain (0: the paper's D,
+    /// inhibited by any E− firing).
+    pub felt_threshold: f32,
 }
 
 impl Default for VtaConfig {
     fn default() -> Self {
-        Self { neurons: 20, drive: 0.2, weight: -0.02, alpha: 30.0, beta: 0.2, p_starts_at_rest: true }
+        Self {
+            neurons: 20,
+            drive: 0.2,
+            weight: -0.02,
+            alpha: 30.0,
+            beta: 0.2,
+            p_starts_at_rest: true,
+            felt_threshold: 0.25,
+        }
     }
 }
 
@@ -266,6 +279,7 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("vta.weight", Tag::Ours, "with E− firing every 2 ms all twenty E− neurons just cancel D's mean drive: D's rate falls about linearly with the share of E− that fires, without saturating before 100 %"),
     ("vta.alpha", Tag::Paper, "α = 30"),
     ("vta.beta", Tag::Paper, "β = 0.2"),
+    ("vta.felt_threshold", Tag::Ours, "0.25, chosen among the mechanisms the paper leaves open by how well each reproduces both worlds (docs/results/snowdrift-mechanisms.md, 5 seeds): with the paper's D falling at any E− firing a 20 % rescuer still helps in 27 % of dilemmas and a 25 % snowdrift player's relief (about 30 × 0.25) outweighs the remover's cost, so every level above 0 clears nearly all drifts; with D at rest up to a quarter of full pain, rescue at F_e ≤ 25 % helps no more than at 0 % (3 % of dilemmas) and snowdrift grades 100 / 75 / 50 / 25 %; 0.2, 0.33, 0.4 and 0.5 are reported beside it"),
     ("vta.p_starts_at_rest", Tag::Ours, "model-spec §3: P(0) = 0 at every start gives a spurious DA of +30; P starts at rest once and carries over between episodes"),
     ("decision.state", Tag::Ours, "layouts are random each episode, so absolute position cannot say where T and H are; the signs of dx, dy to each give 81 situations, × O_emp"),
     ("decision.window_ms", Tag::Ours, "T_dec; the lab used 100 ms; 20 ms leaves each action population time for several spikes"),
@@ -401,6 +415,9 @@ impl SnnConfig {
         }
         if !(v.alpha.is_finite() && v.beta.is_finite() && (0.0..=1.0).contains(&v.beta)) {
             return bad("vta.beta", "must be in [0, 1] (and alpha finite)");
+        }
+        if !(0.0..1.0).contains(&v.felt_threshold) {
+            return bad("vta.felt_threshold", "must be in [0, 1)");
         }
         let d = &self.decision;
         if !(1..=1000).contains(&d.window_ms) {

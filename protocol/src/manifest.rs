@@ -197,11 +197,14 @@ pub struct SnowdriftParams {
     pub step_limit: u32,
     /// Every player's reward for each drift removed [paper: +6].
     pub reward: f32,
-    /// Whether a drift's reward also goes to its remover (+6 − 4 = +2 net)
-    /// [ours: true, as the public Markov Snowdrift implementations]; false:
-    /// only the others get it and the remover's net is −4, one reading of
-    /// the paper's remover that "incurs a cost of 4 (accompanied by
-    /// negative emotion)".
+    /// Whether a drift's reward also goes to its remover (+6 − 4 = +2 net,
+    /// the public Markov Snowdrift implementations) [ours: false, the
+    /// remover nets −4: the paper pairs "each agent gets a reward of 6
+    /// (positive emotion)" with a remover that "incurs a cost of 4
+    /// (accompanied by negative emotion)", and says 0 % agents end up
+    /// clearing nothing, which is a selfish player's best reply only if a
+    /// clear costs it; under +2 every empathy level above the felt
+    /// threshold clears nearly every drift (docs/results/snowdrift-mechanisms.md)].
     pub remover_rewarded: bool,
     /// The remover's cost, split between simultaneous clearers [paper: 4;
     /// the split is ours].
@@ -216,8 +219,11 @@ pub struct SnowdriftParams {
     /// Ticks a mood set by a removal lasts [ours: 3].
     pub mood_ticks: u32,
     /// Everyone's mood is negative while more than this many drifts remain,
-    /// neutral otherwise [ours: 5; the paper: "too many drifts" make all
-    /// agents negative at the start].
+    /// neutral otherwise [ours: 0, negative while any drift is left; the
+    /// paper: "the excessive number of snowdrifts places all agents in a
+    /// negative emotional state". The spec's 5 caps what empathy clears at
+    /// about 5 of 10, since no one is distressed once 5 remain
+    /// (docs/results/snowdrift-mechanisms.md)].
     pub crowded_above: u32,
     /// Every player sees every other's position, in view or not (for RL
     /// baselines that use them).
@@ -233,12 +239,12 @@ impl Default for SnowdriftParams {
             drifts: 10,
             step_limit: 100,
             reward: 6.0,
-            remover_rewarded: true,
+            remover_rewarded: false,
             cost: 4.0,
             window: 0,
             window_hides_drifts: true,
             mood_ticks: 3,
-            crowded_above: 5,
+            crowded_above: 0,
             share_positions: false,
             share_rewards: false,
         }

@@ -1,7 +1,7 @@
 //! `recorder`: record a world's sessions to MCAP; summarise and dump
 //! recordings (thin main over the library).
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use protocol::manifest::DEFAULT_WORLD;
 use protocol::net::{shutdown_signal, NetArgs};
@@ -137,6 +137,30 @@ enum ReportKind {
         #[arg(long, value_name = "FILE")]
         notes: Option<PathBuf>,
     },
+    /// The snowdrift mechanisms page: one row per model variant (a sweep
+    /// of homogeneous empathic groups), drifts cleared per level beside
+    /// the paper, the error, the order, and what a clear earned inside
+    Mechanisms {
+        /// A variant: its label and its sweep directory, LABEL=DIR
+        /// (repeatable; rows keep this order)
+        #[arg(long, value_name = "LABEL=DIR", required = true)]
+        variant: Vec<String>,
+        /// Where the report and its figures go
+        #[arg(long, default_value = "docs/results", value_name = "DIR")]
+        out: PathBuf,
+        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
+        #[arg(long, default_value = "snowdrift-mechanisms")]
+        name: String,
+        /// Episodes at the end of each run counted as "after convergence"
+        #[arg(long, default_value_t = 100)]
+        late: usize,
+        /// The command that regenerates the report, quoted at its top
+        #[arg(long, default_value = "bash scripts/reproduce-mechanisms.sh")]
+        command: String,
+        /// A markdown file of notes appended to the report
+        #[arg(long, value_name = "FILE")]
+        notes: Option<PathBuf>,
+    },
     /// The RL baselines beside the empathic spiking brain in snowdrift
     /// (paper Fig. 12b): drifts cleared by method, learning curves, mixes
     Baselines {
@@ -238,6 +262,31 @@ fn report(what: ReportKind) -> Result<()> {
                 recorder::report::snowdrift::report(&recordings, &cfg)?
             };
             eprintln!("recorder: wrote {} from {} recordings", path.display(), recordings.len());
+            Ok(())
+        }
+        ReportKind::Mechanisms { variant, out, name, late, command, notes } => {
+            let mut variants = Vec::new();
+            let mut dirs = Vec::new();
+            for v in &variant {
+                let Some((label, dir)) = v.split_once('=') else {
+                    anyhow::bail!("--variant {v:?}: expected LABEL=DIR");
+                };
+                let dir = PathBuf::from(dir);
+                let recordings = recorder::report::sweep_recordings(&dir)
+                    .with_context(|| format!("--variant {label}: {}", dir.display()))?;
+                variants.push(recorder::report::mechanisms::Variant { label: label.to_string(), recordings });
+                dirs.push(dir);
+            }
+            let cfg = recorder::report::snowdrift::SnowdriftConfig {
+                out,
+                name,
+                command,
+                notes,
+                late: late.max(1),
+                sweeps: recorder::report::sweeps(&dirs),
+            };
+            let path = recorder::report::mechanisms::report(&variants, &cfg)?;
+            eprintln!("recorder: wrote {} from {} variants", path.display(), variants.len());
             Ok(())
         }
         ReportKind::Rescue { sweep, mut recordings, out, name, title, late, curves, command, notes } => {

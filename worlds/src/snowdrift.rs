@@ -7,15 +7,17 @@
 //!    `Clear`. Players may share cells [ours].
 //! 2. `Clear` removes the drift on the player's own cell; elsewhere it does
 //!    nothing and costs nothing. The k players clearing one drift together
-//!    split its cost, `cost / k` each [ours]. Every player gets `reward`
-//!    per drift removed [paper].
+//!    split its cost, `cost / k` each [ours]. Every other player gets
+//!    `reward` per drift removed [paper]; its removers get it too only with
+//!    `remover_rewarded` (+2 net, the public implementations) [ours: off,
+//!    the remover nets −cost].
 //! 3. Moods [paper: negative at the start, "too many drifts"; a removal
 //!    makes the others positive and the remover negative]: a removal sets
 //!    its removers' mood negative and everyone else's positive for
 //!    `mood_ticks` ticks (a remover of one drift stays negative even if
 //!    another was removed at once) [ours]. Otherwise a player's mood is
 //!    negative while more than `crowded_above` drifts remain, else neutral
-//!    [ours].
+//!    [ours: 0, negative while any drift is left].
 //! 4. The episode ends at `step_limit`, or when no drift is left [ours].
 //!
 //! Observation: the whole grid, or a `window × window` square centred on

@@ -648,14 +648,21 @@ mod tests {
 
     #[test]
     fn empathised_distress_lowers_s_in_proportion_to_fe() {
+        // The paper's D (no felt threshold), then the default threshold of
+        // a quarter of full pain, which leaves a 10 % distress unfelt.
         let mut s = Vec::new();
+        let mut thresholded = Vec::new();
         for level in [1.0, 0.7, 0.45, 0.1] {
             let mut m = experienced(level);
             let red = m.task_window(Some(Emotion::Negative), None, false);
+            thresholded.push(m.vta.s(red.d));
+            m.vta.felt_threshold = 0.0;
             s.push(m.vta.s(red.d));
         }
         assert!(s.windows(2).all(|w| w[0] < w[1]), "S rises as empathy falls: {s:?}");
-        assert!(s[0] < 0.15 && s[3] > 0.8, "{s:?}");
+        assert!(s[0] < 0.15 && s[3] > 0.8 && s[3] < 1.0, "{s:?}");
+        assert!(thresholded[0] < 0.2 && thresholded[3] == 1.0, "{thresholded:?}");
+        assert!(thresholded[1] < thresholded[2] && thresholded[2] < 1.0, "{thresholded:?}");
     }
 
     #[test]

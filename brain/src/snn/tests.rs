@@ -344,6 +344,8 @@ fn with_the_gate_an_empathic_reward_needs_a_felt_distress() {
     // A threshold of 30 % of the full response: 25 % empathy never feels it,
     // 75 % does.
     let mut gated = SnnConfig::default();
+    // The paper's D, so the gate alone decides.
+    gated.vta.felt_threshold = 0.0;
     gated.empathy.gate_da = true;
     gated.empathy.o_emp_threshold = 0.3;
     let relief = |cfg: &SnnConfig, level: f32| {

@@ -31,6 +31,9 @@ pub struct Vta {
     pub rest: u32,
     /// D's spike count in a window of the agent's own full pain (S = 0).
     pub floor: u32,
+    /// Felt distress up to this share of full pain leaves S at 1
+    /// (`vta.felt_threshold`).
+    pub felt_threshold: f32,
 }
 
 /// One window's dopamine.
@@ -60,16 +63,25 @@ impl Vta {
             p: 0.0,
             rest: 0,
             floor: 0,
+            felt_threshold: cfg.felt_threshold,
         }
     }
 
     /// S for a window's spike count: 1 at rest, 0 in the agent's own full
-    /// pain (D's count when every E− neuron is driven by the body).
+    /// pain (D's count when every E− neuron is driven by the body). With a
+    /// felt threshold T the transfer is threshold-linear: S = min(1, S₀ / (1 − T)),
+    /// so a distress felt at share f of full pain (S₀ = 1 − f) lowers S by
+    /// max(0, f − T) / (1 − T).
     pub fn s(&self, count: u32) -> f32 {
         if self.rest <= self.floor {
             return 0.0;
         }
-        ((count.saturating_sub(self.floor)) as f32 / (self.rest - self.floor) as f32).clamp(0.0, 1.0)
+        let s0 = ((count.saturating_sub(self.floor)) as f32 / (self.rest - self.floor) as f32).clamp(0.0, 1.0);
+        if self.felt_threshold > 0.0 {
+            (s0 / (1.0 - self.felt_threshold)).min(1.0)
+        } else {
+            s0
+        }
     }
 
     /// Applies the paper's equations for a window with normalised rate `s`.
@@ -84,6 +96,20 @@ impl Vta {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_felt_threshold_leaves_weak_distress_unfelt_and_scales_the_rest() {
+        let mut v = Vta::new(&VtaConfig { felt_threshold: 0.25, ..VtaConfig::default() }, 0.5, 0.0);
+        (v.rest, v.floor) = (100, 20);
+        // Counts for distress felt at 0, 20, 25, 50, 75 and 100 % of full pain.
+        let s = |felt: f32| v.s(20 + ((1.0 - felt) * 80.0).round() as u32);
+        for (felt, want) in [(0.0, 1.0), (0.2, 1.0), (0.25, 1.0), (0.5, 2.0 / 3.0), (0.75, 1.0 / 3.0), (1.0, 0.0)] {
+            assert!((s(felt) - want).abs() < 1e-5, "felt {felt}: S {} vs {want}", s(felt));
+        }
+        // Off, S is D's normalised count itself.
+        v.felt_threshold = 0.0;
+        assert!((v.s(60) - 0.5).abs() < 1e-6);
+    }
 
     #[test]
     fn delta_prediction_and_dopamine_on_a_hand_computed_sequence() {
@@ -106,7 +132,7 @@ mod tests {
 
     #[test]
     fn s_is_normalised_by_the_resting_count() {
-        let mut v = Vta::new(&VtaConfig::default(), 0.5, 0.0);
+        let mut v = Vta::new(&VtaConfig { felt_threshold: 0.0, ..VtaConfig::default() }, 0.5, 0.0);
         v.rest = 120;
         assert_eq!(v.s(60), 0.5);
         assert_eq!(v.s(240), 1.0);

@@ -39,7 +39,9 @@ fn method(r: &SnowRun) -> Option<String> {
 }
 
 fn paper_of(method: &str) -> Option<(f64, Option<f64>)> {
-    let key = if method.starts_with("proposed") { "proposed" } else { method };
+    // Every variant of a method sits beside the paper's one number for it.
+    let key = PAPER.iter().map(|(m, _, _)| *m).find(|m| method.starts_with(m)).unwrap_or(method);
+    let key = if method.starts_with("proposed") { "proposed" } else { key };
     PAPER.iter().find(|(m, _, _)| *m == key).map(|(_, v, sd)| (*v, *sd))
 }
 

@@ -7,10 +7,12 @@
 //! - [`rescue`]: the rescue results (model-spec §6: Fig. 5, 9, 10, 11);
 //! - [`deception`]: the deception table (model-spec §5.2);
 //! - [`snowdrift`]: the snowdrift tables (model-spec §5.3).
-//! - [`baselines`]: the RL baselines beside the spiking brain (Fig. 12b).
+//! - [`baselines`]: the RL baselines beside the spiking brain (Fig. 12b);
+//! - [`mechanisms`]: the snowdrift model's variants, each beside the paper.
 
 pub mod baselines;
 pub mod deception;
+pub mod mechanisms;
 pub mod plot;
 pub mod rescue;
 pub mod run;

@@ -243,6 +243,29 @@ pub(crate) fn cleared(runs: &[&SnowRun], late: usize) -> (f64, f64) {
     mean_sd(&runs.iter().flat_map(|r| r.late(late).iter().map(|m| f64::from(m.cleared))).collect::<Vec<_>>())
 }
 
+/// η²: the share of the total sum of squares of `groups`' values that lies
+/// between the groups' means (NaN with fewer than two values).
+pub(crate) fn eta_squared(groups: &[Vec<f64>]) -> f64 {
+    let all: Vec<f64> = groups.iter().flatten().copied().collect();
+    if all.len() < 2 {
+        return f64::NAN;
+    }
+    let grand = all.iter().sum::<f64>() / all.len() as f64;
+    let total: f64 = all.iter().map(|x| (x - grand).powi(2)).sum();
+    let between: f64 = groups
+        .iter()
+        .filter(|g| !g.is_empty())
+        .map(|g| {
+            let m = g.iter().sum::<f64>() / g.len() as f64;
+            g.len() as f64 * (m - grand).powi(2)
+        })
+        .sum();
+    if total == 0.0 {
+        return f64::NAN;
+    }
+    between / total
+}
+
 /// Slot 0's share of the drifts cleared, pooled likewise.
 fn main_share(runs: &[&SnowRun], late: usize) -> (f64, f64) {
     mean_sd(
@@ -365,7 +388,6 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
             .collect();
         if full.len() >= 2 {
             let (xs, ys): (Vec<f64>, Vec<f64>) = full.iter().copied().unzip();
-            let at = |l: f64| full.iter().find(|(x, _)| *x == l).map(|(_, y)| *y);
             let verdict = |ok: bool| if ok { "met" } else { "**not met**" };
             let _ = writeln!(md, "\n| target (full view) | ours | |\n|---|---|---|");
             let _ = writeln!(
@@ -374,12 +396,37 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
                 pearson(&xs, &ys),
                 verdict(pearson(&xs, &ys) > 0.8)
             );
-            for (l, lo, hi, text) in
-                [(100.0, 7.5, 9.5, "near 8.5"), (75.0, 7.5, 9.5, "near 8.5"), (0.0, 0.0, 1.0, "near 0.3")]
-            {
-                if let Some(v) = at(l) {
-                    let _ = writeln!(md, "| {l} %: {text} | {v:.2} | {} |", verdict((lo..=hi).contains(&v)));
+            // The snowdrift-fidelity targets: the full view within ±1.5 of the
+            // paper at every level, the partial views within ±2 at 100 %, and
+            // every row ordered 100 ≥ 75 > 50 > 25 > 0.
+            for w in &views {
+                let Some((_, paper)) = PAPER.iter().find(|(pw, _)| pw == w) else { continue };
+                let means: Option<Vec<f64>> =
+                    LEVELS.iter().map(|l| sweep.get(&(*rule, *w, *l)).map(|rs| cleared(rs, late).0)).collect();
+                let Some(m) = means else { continue };
+                let m5 = [m[0], m[1], m[2], m[3], m[4]];
+                let tolerance = if *w == 0 { 1.5 } else { 2.0 };
+                let f = super::mechanisms::fit(&m5, paper, tolerance);
+                let name = view_name(*w);
+                if *w == 0 {
+                    let _ = writeln!(
+                        md,
+                        "| {name}: every level within ±1.5 of the paper | {}/5 (error Σ {:.1}) | {} |",
+                        f.within,
+                        f.error,
+                        verdict(f.within == 5)
+                    );
+                } else {
+                    let d = m[0] - paper[0];
+                    let _ = writeln!(
+                        md,
+                        "| {name}: 100 % within ±2 of the paper | {:.2} ({d:+.2}) | {} |",
+                        m[0],
+                        verdict(d.abs() <= 2.0)
+                    );
                 }
+                let row = m.iter().map(|v| format!("{v:.2}")).collect::<Vec<_>>().join(" / ");
+                let _ = writeln!(md, "| {name}: ordered 100 ≥ 75 > 50 > 25 > 0 | {row} | {} |", verdict(f.ordered));
             }
             for w in views.iter().filter(|w| **w != 0) {
                 let lower = LEVELS.iter().filter_map(|l| {
@@ -548,6 +595,44 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
             None,
         )?;
         let _ = writeln!(md, "\n![mixed empathy]({})\n", rel(&f));
+        // Graded by level or by seed: the share of the variance of the
+        // per-run values (main player's late share) that lies between the
+        // matrix's cells (η², one-way over the 25 cells); the rest is the
+        // spread of the seeds within a cell.
+        let per_cell: Vec<Vec<f64>> = matrix
+            .iter()
+            .filter(|(k, _)| (k.0, k.1) == (*rule, *w))
+            .map(|(_, rs)| rs.iter().map(|r| main_share(&[*r], late).0).collect())
+            .collect();
+        let eta2 = eta_squared(&per_cell);
+        let _ = writeln!(
+            md,
+            "Graded by level more than by seed? η² = {eta2:.2} of the variance of the per-run values lies between the cells (the levels), {:.2} within them (the seeds); by level more than by seed means η² > 0.5: **{}**.\n",
+            1.0 - eta2,
+            if eta2 > 0.5 { "yes" } else { "no" }
+        );
+        let share = |m: u32, p: u32| matrix.get(&(*rule, *w, m, p)).map(|rs| main_share(rs, late).0);
+        let row = |m: u32| LEVELS.iter().filter_map(|p| share(m, *p)).collect::<Vec<f64>>();
+        let verdict = |ok: bool| if ok { "met" } else { "**not met**" };
+        let (top, none) = (row(100), row(0));
+        let top_min = top.iter().copied().fold(f64::INFINITY, f64::min);
+        let none_max = none.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let _ = writeln!(md, "| target | ours | |\n|---|---|---|");
+        let _ = writeln!(
+            md,
+            "| the 100 % row ≥ 3 whatever the partner | lowest {top_min:.2} | {} |",
+            verdict(top_min >= 3.0)
+        );
+        let _ = writeln!(md, "| the 0 % row ≤ 0.5 | highest {none_max:.2} | {} |", verdict(none_max <= 0.5));
+        if let (Some(a), Some(b)) = (share(75, 100), share(75, 0)) {
+            let _ =
+                writeln!(md, "| 75 % beside 100 % < 75 % beside 0 % | {a:.2} against {b:.2} | {} |", verdict(a < b));
+        }
+        let _ = writeln!(
+            md,
+            "| graded by level more than by seed (η² > 0.5) | η² = {eta2:.2} | {} |\n",
+            verdict(eta2 > 0.5)
+        );
         let _ = writeln!(md, "The paper (Fig. 14, qualitative): a 100 % player clears whatever its partner does; a 0 % player almost never clears; a 75 % player free-rides beside a 100 % one and clears nearly as much as a 100 % one beside a 0 % or 25 % partner.\n");
     }
 
@@ -603,4 +688,19 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
     let path = cfg.out.join(format!("{}.md", cfg.name));
     std::fs::write(&path, md).with_context(|| format!("cannot write {}", path.display()))?;
     Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::eta_squared;
+
+    #[test]
+    fn eta_squared_splits_between_and_within() {
+        // Means 1 and 3, grand mean 2: between = 2·1 + 2·1 = 4; within = 4 × 0.25 = 1.
+        let g = vec![vec![0.5, 1.5], vec![2.5, 3.5]];
+        assert!((eta_squared(&g) - 4.0 / 5.0).abs() < 1e-12);
+        // All the spread within the groups.
+        assert!(eta_squared(&[vec![0.0, 2.0], vec![2.0, 0.0]]).abs() < 1e-12);
+        assert!(eta_squared(&[vec![1.0]]).is_nan());
+    }
 }

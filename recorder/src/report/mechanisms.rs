@@ -1,0 +1,224 @@
+//! The snowdrift mechanisms page (issue: the snowdrift game's fidelity):
+//! one row per variant of the model — a sweep of homogeneous empathic
+//! groups under one manifest or parameter change — with drifts cleared at
+//! each empathy level beside the paper's, how far from the paper the row
+//! is, whether it is ordered, and what a clear earned inside the main
+//! player. Every variant tried gets its row: choosing among mechanisms is
+//! only model identification if the rejected ones are shown too.
+
+use super::mean_sd;
+use super::plot::{lines, Series};
+use super::snowdrift::{preamble, read_runs, view_name, Inside, SnowRun, SnowdriftConfig, LEVELS, PAPER};
+use anyhow::{Context, Result};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// One variant: its label and where its recordings are.
+#[derive(Debug, Clone)]
+pub struct Variant {
+    pub label: String,
+    pub recordings: Vec<PathBuf>,
+}
+
+/// A view's per-level, per-seed means of drifts cleared over the late
+/// episodes (one value per run).
+type PerLevel = BTreeMap<u32, Vec<f64>>;
+
+/// How a row compares with the paper's at one view.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fit {
+    /// Σ over levels of |ours − paper|.
+    pub error: f64,
+    /// Levels within ±`tolerance` of the paper.
+    pub within: usize,
+    /// 100 ≥ 75 > 50 > 25 > 0, on the means.
+    pub ordered: bool,
+}
+
+/// The paper's row for a view, if it has one.
+fn paper_row(window: u8) -> Option<[f64; 5]> {
+    PAPER.iter().find(|(w, _)| *w == window).map(|(_, p)| *p)
+}
+
+/// Compares means at [`LEVELS`] (highest first) with the paper's row.
+pub fn fit(means: &[f64; 5], paper: &[f64; 5], tolerance: f64) -> Fit {
+    let error = means.iter().zip(paper).map(|(a, b)| (a - b).abs()).sum();
+    let within = means.iter().zip(paper).filter(|(a, b)| (*a - *b).abs() <= tolerance).count();
+    let ordered = means[0] >= means[1] && means[1..].windows(2).all(|w| w[0] > w[1]);
+    Fit { error, within, ordered }
+}
+
+fn mean(xs: &[f64]) -> f64 {
+    mean_sd(xs).0
+}
+
+pub fn report(variants: &[Variant], cfg: &SnowdriftConfig) -> Result<PathBuf> {
+    let late = cfg.late;
+    let mut all: Vec<SnowRun> = Vec::new();
+    // (variant, view) → level → per-run late means; and the main player's
+    // inside per level.
+    let mut table: BTreeMap<(usize, u8), PerLevel> = BTreeMap::new();
+    let mut inside: BTreeMap<(usize, u8, u32), Vec<Inside>> = BTreeMap::new();
+    for (v, variant) in variants.iter().enumerate() {
+        let runs = read_runs(&variant.recordings).with_context(|| format!("variant {}", variant.label))?;
+        for r in &runs {
+            let Some(levels) = r.levels() else { continue };
+            if levels.len() < 2 || levels.iter().any(|l| *l != levels[0]) {
+                continue;
+            }
+            let tail = r.late(late);
+            let m = tail.iter().map(|e| f64::from(e.cleared)).sum::<f64>() / tail.len().max(1) as f64;
+            table.entry((v, r.window)).or_default().entry(levels[0]).or_default().push(m);
+            let ins = inside.entry((v, r.window, levels[0])).or_default();
+            ins.extend(tail.iter().filter_map(|e| r.inside.get(&e.episode).copied()));
+        }
+        all.extend(runs);
+    }
+    let mut md = preamble(
+        "Snowdrift: the mechanisms tried, each beside the paper",
+        "mechanisms",
+        "Drifts cleared per episode over the last {late} episodes of each run, mean over seeds; *sd* is the spread of the per-seed means. Every player of a session has the level of its column.",
+        &all,
+        cfg,
+    );
+    let views: Vec<u8> = {
+        let mut v: Vec<u8> = table.keys().map(|k| k.1).collect();
+        v.sort_by_key(|w| if *w == 0 { 0 } else { 100 - *w });
+        v.dedup();
+        v
+    };
+    let fig_dir = cfg.out.join(&cfg.name);
+    std::fs::create_dir_all(&fig_dir).with_context(|| format!("cannot create {}", fig_dir.display()))?;
+    for w in &views {
+        let tolerance = if *w == 0 { 1.5 } else { 2.0 };
+        let _ = writeln!(md, "## {} view\n", view_name(*w));
+        let _ = writeln!(
+            md,
+            "*error*: Σ |ours − paper| over the five levels; *within*: levels within ±{tolerance} of the paper; *ordered*: 100 ≥ 75 > 50 > 25 > 0.\n"
+        );
+        let _ = writeln!(
+            md,
+            "| variant | {} | sd (max) | error | within | ordered |",
+            LEVELS.map(|l| format!("{l} %")).join(" | ")
+        );
+        let _ = writeln!(md, "|---|{}---|---|---|---|", "---|".repeat(LEVELS.len()));
+        let paper = paper_row(*w);
+        if let Some(p) = paper {
+            let _ = writeln!(
+                md,
+                "| **paper** | {} | | | | |",
+                p.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(" | ")
+            );
+        }
+        let mut series = Vec::new();
+        for (v, variant) in variants.iter().enumerate() {
+            let Some(per) = table.get(&(v, *w)) else { continue };
+            let means: Vec<Option<f64>> = LEVELS.iter().map(|l| per.get(l).map(|xs| mean(xs))).collect();
+            let sd_max = LEVELS.iter().filter_map(|l| per.get(l).map(|xs| mean_sd(xs).1)).fold(0.0_f64, f64::max);
+            let cells: Vec<String> = means.iter().map(|m| m.map_or("–".to_string(), |m| format!("{m:.2}"))).collect();
+            let judged = match (paper, means.iter().copied().collect::<Option<Vec<f64>>>()) {
+                (Some(p), Some(m)) => {
+                    let f = fit(&[m[0], m[1], m[2], m[3], m[4]], &p, tolerance);
+                    format!("{:.1} | {}/5 | {}", f.error, f.within, if f.ordered { "yes" } else { "no" })
+                }
+                _ => "– | – | –".to_string(),
+            };
+            let _ = writeln!(md, "| {} | {} | {sd_max:.2} | {judged} |", variant.label, cells.join(" | "));
+            let pts = LEVELS.iter().zip(&means).filter_map(|(l, m)| m.map(|m| (f64::from(*l), m))).collect();
+            series.push(Series { name: variant.label.clone(), points: pts, markers: true });
+        }
+        if let Some(p) = paper {
+            let pts = LEVELS.iter().zip(p).map(|(l, v)| (f64::from(*l), v)).collect();
+            series.push(Series { name: "paper".to_string(), points: pts, markers: true });
+        }
+        md.push('\n');
+        // Inside: what a clear earned, and what the player saw.
+        let _ = writeln!(
+            md,
+            "Inside the main player (slot 0), over the same late episodes: the DA the R-STDP trace credits to a clear made on a drift (the next 10 steps' DA weighted by 0.9 per step), its own reward at the next step, the share of steps it felt the others' distress (O_emp), and the share with no drift in view.\n"
+        );
+        let _ = writeln!(md, "| variant | | {} |", LEVELS.map(|l| format!("{l} %")).join(" | "));
+        let _ = writeln!(md, "|---|---|{}", "---|".repeat(LEVELS.len()));
+        type Pick = fn(&Inside) -> f64;
+        let rows: [(&str, Pick); 4] = [
+            ("DA credited to a clear", |x| x.credit_after_clear),
+            ("own reward after a clear", |x| x.r_self_after_clear),
+            ("O_emp", |x| x.o_emp),
+            ("no drift in view", |x| x.none_in_view),
+        ];
+        for (v, variant) in variants.iter().enumerate() {
+            if !table.contains_key(&(v, *w)) {
+                continue;
+            }
+            for (name, pick) in rows {
+                let cells: Vec<String> = LEVELS
+                    .iter()
+                    .map(|l| {
+                        let xs: Vec<f64> = inside
+                            .get(&(v, *w, *l))
+                            .into_iter()
+                            .flatten()
+                            .map(pick)
+                            .filter(|x| x.is_finite())
+                            .collect();
+                        if xs.is_empty() {
+                            "–".to_string()
+                        } else {
+                            format!("{:.2}", mean(&xs))
+                        }
+                    })
+                    .collect();
+                let _ = writeln!(md, "| {} | {name} | {} |", variant.label, cells.join(" | "));
+            }
+        }
+        md.push('\n');
+        let f = format!("cleared-{}.svg", view_name(*w).replace('×', "x"));
+        lines(
+            &fig_dir.join(&f),
+            &format!("Drifts cleared per episode against empathy, {} view", view_name(*w)),
+            "empathy %",
+            "drifts / episode",
+            &series,
+            None,
+        )?;
+        let _ = writeln!(md, "![cleared against empathy]({}/{f})\n", cfg.name);
+    }
+    // Per seed, so a row's mean can be told from a seed's accident.
+    let _ = writeln!(md, "## Per seed\n");
+    let _ = writeln!(md, "| variant | view | level | per-seed means |");
+    let _ = writeln!(md, "|---|---|---|---|");
+    for ((v, w), per) in &table {
+        for l in LEVELS {
+            if let Some(xs) = per.get(&l) {
+                let s: Vec<String> = xs.iter().map(|x| format!("{x:.2}")).collect();
+                let _ = writeln!(md, "| {} | {} | {l} % | {} |", variants[*v].label, view_name(*w), s.join(", "));
+            }
+        }
+    }
+    md.push('\n');
+    if let Some(notes) = &cfg.notes {
+        md.push_str(&std::fs::read_to_string(notes).with_context(|| format!("cannot read {}", notes.display()))?);
+    }
+    let path = cfg.out.join(format!("{}.md", cfg.name));
+    std::fs::write(&path, md).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fit_counts_error_tolerance_and_order() {
+        let paper = [8.53, 8.417, 4.597, 1.271, 0.293];
+        let f = fit(&[8.0, 8.0, 5.0, 1.0, 0.0], &paper, 1.5);
+        assert!((f.error - (0.53 + 0.417 + 0.403 + 0.271 + 0.293)).abs() < 1e-9);
+        assert_eq!(f.within, 5);
+        assert!(f.ordered);
+        // Ties are allowed only between 100 and 75 %.
+        let f = fit(&[9.0, 9.0, 5.0, 5.0, 0.0], &paper, 1.5);
+        assert!(!f.ordered);
+        assert_eq!(f.within, 4, "25 % is 3.7 off");
+    }
+}
