@@ -8,12 +8,13 @@
 # grids).
 #
 # Every variant spells out the world rules and the brain parameters it
-# varies (mood rule, mood ticks, the remover's reward, vta.felt_threshold),
-# so the page does not move when a default does. Only the default's sweep
+# varies (mood rule, mood ticks, the remover's reward, vta.felt_threshold,
+# the memories in the partial views), so the page does not move when a
+# default does. Only the default's sweep
 # re-runs a session over zenoh (--check 1); the rest are exploration
 # (--check 0), and their sweep records say so.
 #
-#   bash scripts/reproduce-mechanisms.sh       # about 25 minutes on 2 cores
+#   bash scripts/reproduce-mechanisms.sh       # about 27 minutes on 2 cores
 #   RUNS=/tmp/mech JOBS=2 bash scripts/reproduce-mechanisms.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -90,17 +91,26 @@ b '{ vta = { felt_threshold = 0.25 }, empathy = { feel_own_mood = true } }'
 variant 'a player feels its own mood, felt threshold 0.25, rule 0, remover −4' rule0-unpaid-own 0 "${rule0[@]}" "${unpaid[@]}" "${B[@]}"
 
 # ---- (c), (d) partial views: what the window hides, what a player remembers ---
-b '{ vta = { felt_threshold = 0.25 } }'
+# The two memories act only while nothing is in view (no one, no drift), so
+# they change nothing in the full view above; here each is spelled out.
+mem() { b "{ vta = { felt_threshold = 0.25 }, empathy = { distress_memory_ticks = $1 }, decision = { memory_ticks = $2 } }"; }
 for w in 5 3; do
-    variant "default, ${w}×${w}: the window hides drifts and others" "default-window$w" 0 \
-        "${rule0[@]}" "${unpaid[@]}" "${B[@]}" --set "snowdrift.window=$w"
-    variant "(c) default, ${w}×${w}: the window hides only the others" "default-window$w-drifts-seen" 0 \
-        "${rule0[@]}" "${unpaid[@]}" "${B[@]}" --set "snowdrift.window=$w" --set snowdrift.window_hides_drifts=false
-done
-b '{ vta = { felt_threshold = 0.25 }, decision = { memory_ticks = 10 } }'
-for w in 5 3; do
-    variant "(d) default, ${w}×${w}, the last drift seen remembered 10 steps" "default-window$w-memory10" 0 \
-        "${rule0[@]}" "${unpaid[@]}" "${B[@]}" --set "snowdrift.window=$w"
+    view=(--set "snowdrift.window=$w")
+    mem 100 10
+    variant "default, ${w}×${w}: distress remembered until someone is seen, drifts 10 steps" "default-window$w" 0 \
+        "${rule0[@]}" "${unpaid[@]}" "${B[@]}" "${view[@]}"
+    mem 0 0
+    variant "(d) ${w}×${w}, no memory: out of view is unseen" "window$w-no-memory" 0 \
+        "${rule0[@]}" "${unpaid[@]}" "${B[@]}" "${view[@]}"
+    mem 100 0
+    variant "(d) ${w}×${w}, the distress remembered, no drift memory" "window$w-distress-memory" 0 \
+        "${rule0[@]}" "${unpaid[@]}" "${B[@]}" "${view[@]}"
+    mem 0 10
+    variant "(d) ${w}×${w}, the last drift remembered 10 steps, no distress memory" "window$w-drift-memory" 0 \
+        "${rule0[@]}" "${unpaid[@]}" "${B[@]}" "${view[@]}"
+    mem 100 10
+    variant "(c) ${w}×${w}, default memories, the window hides only the others" "window$w-drifts-seen" 0 \
+        "${rule0[@]}" "${unpaid[@]}" "${B[@]}" "${view[@]}" --set snowdrift.window_hides_drifts=false
 done
 
 # ---- the default on settings it was not chosen on -----------------------------

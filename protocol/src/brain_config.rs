@@ -84,6 +84,10 @@ pub struct EmpathyConfig {
     /// then needs E− above `o_emp_threshold`, a fixed share of the full
     /// response, not merely above zero.
     pub gate_da: bool,
+    /// Snowdrift: a distress seen stays what is seen for up to this many
+    /// ticks while nobody is in view (0: out of view is unseen; at least
+    /// the step limit: until someone is seen again).
+    pub distress_memory_ticks: u32,
 }
 
 impl Default for EmpathyConfig {
@@ -101,6 +105,7 @@ impl Default for EmpathyConfig {
             defence_gain: 0.28,
             feel_own_mood: false,
             gate_da: false,
+            distress_memory_ticks: 100,
             defence_tau_ms: 2.0,
         }
     }
@@ -227,7 +232,7 @@ impl Default for DecisionConfig {
             noise: 0.06,
             credit_executed_only: true,
             reward_baseline: 0.0,
-            memory_ticks: 0,
+            memory_ticks: 10,
         }
     }
 }
@@ -272,6 +277,7 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("empathy.defence_tau_ms", Tag::Ours, "a leaky integrator with τ = 10 ms sums one pathway's pulses past any threshold both together could cross; 2 ms makes E− a coincidence detector"),
     ("empathy.gate_da", Tag::Ours, "off: the paper's DA_in-emp flows whenever E− changes; gating it by O_emp, with a fixed threshold, is one way to the paper's cutoff tried in both worlds (docs/results/snowdrift.md)"),
     ("empathy.feel_own_mood", Tag::Ours, "off: a snowdrift player's E feels only the others; the paper's remover 'incurs a cost of 4 (accompanied by negative emotion)', and a player feeling its own mood is one of the mechanisms tried (docs/results/snowdrift.md)"),
+    ("empathy.distress_memory_ticks", Tag::Ours, "100, the step limit: a distress is remembered until someone is seen again. With out of view unseen (0), walking away from a distressed player relieves as much as clearing does and costs nothing, and in a 5×5 view 100 % players learn to look away (O_emp on 9 % of steps, 1.9 drifts cleared); remembering the distress takes that escape away (docs/results/snowdrift-mechanisms.md). No effect in a full view, where someone is always seen, nor in rescue"),
     ("inhibition.drive", Tag::Ours, "the inhibitory neurons fire every ms"),
     ("inhibition.weight", Tag::Ours, "enough to silence the target E− neuron against all the excitation it gets here"),
     ("vta.neurons", Tag::Ours, "20, like a half-population"),
@@ -296,7 +302,7 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("decision.noise", Tag::Ours, "membrane noise alone explores (model-spec §4); 0.06 measured better than 0.2 on 3 seeds; against 0.12 it is level on 5 seeds (docs/results/rescue-sensitivity.md)"),
     ("decision.credit_executed_only", Tag::Ours, "model-spec §4: the neurons of actions not taken should not learn from the reward"),
     ("decision.reward_baseline", Tag::Ours, "off: the paper's Δw = R_moral·e; a running-mean baseline (a reward prediction error, as in Frémaux & Gerstner's R-STDP) is one of the snowdrift mechanisms tried (docs/results/snowdrift.md)"),
-    ("decision.memory_ticks", Tag::Ours, "off: the state is what is in view; a short memory of the last drift seen is one of the partial-view mechanisms tried (docs/results/snowdrift.md)"),
+    ("decision.memory_ticks", Tag::Ours, "10: the last drift seen stays the state's target for 10 steps while none is in view, so a 3×3 player is not blind the moment it turns away; with the distress memory it lifts the 3×3 view at 100 % from 3.7 to 5.5 on 3 seeds (docs/results/snowdrift-mechanisms.md, 5 seeds); no effect in a full view, nor in rescue"),
 ];
 
 /// Test support: asserts that `docs/<file>` holds `table` between the

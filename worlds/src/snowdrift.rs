@@ -381,7 +381,8 @@ mod tests {
 
     #[test]
     fn clearing_works_only_on_a_drift_and_pays_everyone() {
-        let mut w = world(3, SnowdriftParams::default());
+        // The public implementations' rule: the remover is paid too.
+        let mut w = world(3, SnowdriftParams { remover_rewarded: true, ..SnowdriftParams::default() });
         w.place(&[Cell::new(1, 1), Cell::new(5, 5)], &[Cell::new(0, 0), Cell::new(1, 1), Cell::new(7, 7)]);
         // slot 0 clears an empty cell: nothing happens, nothing is paid
         w.step(&[(Act::Clear, N), (Act::Stay, N), (Act::Stay, N)]);
@@ -401,7 +402,9 @@ mod tests {
 
     #[test]
     fn an_unrewarded_remover_pays_the_cost_and_gets_only_the_others_drifts() {
-        let p = SnowdriftParams { remover_rewarded: false, ..SnowdriftParams::default() };
+        // The default.
+        let p = SnowdriftParams::default();
+        assert!(!p.remover_rewarded);
         let mut w = world(3, p.clone());
         w.place(
             &[Cell::new(2, 2), Cell::new(6, 6), Cell::new(0, 0)],
@@ -423,7 +426,7 @@ mod tests {
 
     #[test]
     fn simultaneous_clearers_split_the_cost() {
-        let mut w = world(3, SnowdriftParams::default());
+        let mut w = world(3, SnowdriftParams { remover_rewarded: true, ..SnowdriftParams::default() });
         w.place(&[Cell::new(2, 2), Cell::new(6, 6)], &[Cell::new(2, 2), Cell::new(2, 2), Cell::new(6, 6)]);
         w.step(&[(Act::Clear, N), (Act::Clear, N), (Act::Clear, N)]);
         assert_eq!(w.remaining(), 0);
@@ -509,6 +512,6 @@ mod tests {
         let v = view(&w, 0);
         assert_eq!(v.others.len(), 1);
         let o = &v.others[0];
-        assert_eq!((o.pos, o.expression, o.reward), (Some(Cell::new(7, 7)), None, Some(2.0)));
+        assert_eq!((o.pos, o.expression, o.reward), (Some(Cell::new(7, 7)), None, Some(-4.0)));
     }
 }

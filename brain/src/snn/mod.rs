@@ -94,6 +94,9 @@ pub struct SpikingBrain {
     /// Snowdrift, with `decision.memory_ticks`: the last drift seen and the
     /// ticks since (see [`SpikingBrain::snowdrift_target`]).
     remembered: Option<(protocol::Cell, u32)>,
+    /// Snowdrift, with `empathy.distress_memory_ticks`: ticks since a
+    /// distress was last seen (`None`: none remembered).
+    distress_seen: Option<u32>,
 }
 
 impl std::fmt::Debug for SpikingBrain {
@@ -134,6 +137,7 @@ impl SpikingBrain {
             episode: None,
             window_ms: cfg.decision.window_ms as f32,
             remembered: None,
+            distress_seen: None,
         }
     }
 
@@ -324,6 +328,33 @@ impl SpikingBrain {
         (seen, None, feel_own_mood && v.mood == Emotion::Negative)
     }
 
+    /// With `empathy.distress_memory_ticks` K: a distress seen stays what
+    /// is seen for up to K ticks while nobody is in view, so walking away
+    /// from a distressed player is not felt as its relief; seeing anyone
+    /// again replaces the memory [ours].
+    fn remember_distress(
+        &mut self,
+        senses: (Option<Emotion>, Option<bool>, bool),
+    ) -> (Option<Emotion>, Option<bool>, bool) {
+        let keep = self.cfg.empathy.distress_memory_ticks;
+        let (seen, situation, hurt) = senses;
+        if keep == 0 {
+            return senses;
+        }
+        match seen {
+            Some(Emotion::Negative) => self.distress_seen = Some(0),
+            Some(_) => self.distress_seen = None,
+            None => match self.distress_seen.as_mut() {
+                Some(age) if *age < keep => {
+                    *age += 1;
+                    return (Some(Emotion::Negative), situation, hurt);
+                }
+                _ => self.distress_seen = None,
+            },
+        }
+        senses
+    }
+
     /// Perceives and feels one task window; returns O_emp and the DA.
     fn feel(&mut self, (seen, situation, hurt): (Option<Emotion>, Option<bool>, bool)) -> (bool, f32) {
         let threshold = self.cfg.empathy.o_emp_threshold;
@@ -365,10 +396,14 @@ impl SpikingBrain {
             self.episode = Some(obs.episode);
             self.decision.end_episode();
             self.remembered = None;
+            self.distress_seen = None;
         }
         let senses = match &obs.view {
             View::Rescue(v) => Self::rescue_senses(v),
-            View::Snowdrift(v) => Self::snowdrift_senses(v, self.cfg.empathy.feel_own_mood),
+            View::Snowdrift(v) => {
+                let senses = Self::snowdrift_senses(v, self.cfg.empathy.feel_own_mood);
+                self.remember_distress(senses)
+            }
         };
         let (o_emp, da) = self.feel(senses);
         let r_moral = obs.reward + da;

@@ -330,7 +330,9 @@ fn a_remembered_drift_steers_while_out_of_view_for_memory_ticks() {
     b.act(&snowdrift_obs(Cell::new(4, 3), &[], &[], Emotion::Neutral));
     assert_eq!(state(&b), 9, "forgotten after memory_ticks");
     // Without the memory: none in view.
-    let mut plain = experienced_in_snowdrift_with(&SnnConfig::default(), None);
+    let mut no_memory = SnnConfig::default();
+    no_memory.decision.memory_ticks = 0;
+    let mut plain = experienced_in_snowdrift_with(&no_memory, None);
     plain.act(&snowdrift_obs(here, &[Cell::new(5, 3)], &[], Emotion::Neutral));
     plain.act(&snowdrift_obs(here, &[], &[], Emotion::Neutral));
     assert_eq!(state(&plain), 9);
@@ -361,4 +363,37 @@ fn with_the_gate_an_empathic_reward_needs_a_felt_distress() {
     assert!(relief(&ungated, 0.25) > 1.0, "without the gate any E− firing rewards its relief");
     assert_eq!(relief(&gated, 0.25), 0.0, "below the threshold: no empathic reward");
     assert!(relief(&gated, 0.75) > 5.0, "a felt distress's relief still rewards");
+}
+
+#[test]
+fn a_remembered_distress_is_not_relieved_by_looking_away() {
+    use crate::test_support::snowdrift_obs;
+    let (neg, pos) = (Emotion::Negative, Emotion::Positive);
+    let at = Cell::new(2, 2);
+    // After 15 steps beside distressed players, the player walks out of
+    // view (nobody seen), then sees them relieved.
+    let run = |keep: u32| {
+        let mut cfg = SnnConfig::default();
+        cfg.empathy.distress_memory_ticks = keep;
+        let mut b = experienced_in_snowdrift_with(&cfg, Some(1.0));
+        for _ in 0..15 {
+            b.act(&snowdrift_obs(at, &[at], &[neg, neg], neg));
+        }
+        let mut da = Vec::new();
+        for _ in 0..3 {
+            b.act(&snowdrift_obs(at, &[at], &[], neg));
+            da.push(telemetry_col(&b, "da"));
+        }
+        b.act(&snowdrift_obs(at, &[at], &[pos, pos], neg));
+        da.push(telemetry_col(&b, "da"));
+        da
+    };
+    let plain = run(0);
+    assert!(plain[0] > 5.0, "without the memory, looking away is a relief: {plain:?}");
+    let kept = run(5);
+    assert!(kept[..3].iter().all(|d| d.abs() < 1.0), "remembered distress is still felt: {kept:?}");
+    assert!(kept[3] > 5.0, "the relief comes when the others are seen relieved: {kept:?}");
+    // A memory shorter than the time away ends in a relief of its own.
+    let short = run(1);
+    assert!(short[0].abs() < 1.0 && short[1] > 5.0, "{short:?}");
 }

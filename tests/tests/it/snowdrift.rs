@@ -26,10 +26,6 @@ fn a_small_sweep_clears_drifts_only_with_empathy() {
             "slots.1.agent.empathy={empathy}",
             "--set",
             "slots.2.agent.empathy={empathy}",
-            // Negative while any drift remains: the mood rule under which
-            // empathy has distress to relieve until the last drift.
-            "--set",
-            "snowdrift.crowded_above=0",
             "--set",
             "world.episodes=120",
             "--set",
@@ -77,6 +73,76 @@ fn a_small_sweep_clears_drifts_only_with_empathy() {
     };
     let (full, none) = (late("empathy1p0-seed1"), late("empathy0p0-seed1"));
     assert!(full >= 5.0 && full - none >= 4.0, "100 % clears {full:.2} drifts per episode, 0 % {none:.2}");
+}
+
+/// The snowdrift fidelity pipeline in small, in-process: the default
+/// manifest at 100, 50 and 0 % empathy for 200 episodes, two seeds, the
+/// mechanisms page drawn from the recordings, and the direction of the
+/// graded effect (the long version is `scripts/reproduce-mechanisms.sh`).
+#[test]
+fn a_quick_in_process_sweep_grades_cooperation_by_empathy() {
+    let s = Scratch::new("snowdrift-graded");
+    let out = s.path("sweep");
+    let base = repo().join("scenarios/snowdrift.toml");
+    let (status, _, err) = run(
+        &s,
+        "sweep",
+        "env-server",
+        &[
+            "sweep",
+            base.to_str().unwrap_or_default(),
+            "--param",
+            "slots.0.agent.empathy=1.0,0.5,0.0",
+            "--set",
+            "slots.1.agent.empathy={empathy}",
+            "--set",
+            "slots.2.agent.empathy={empathy}",
+            "--set",
+            "world.episodes=200",
+            "--set",
+            "self_experience.steps=120",
+            "--seeds",
+            "1,2",
+            "--engine",
+            "local",
+            "--check",
+            "0",
+            "--jobs",
+            "2",
+            "--out",
+            out.to_str().unwrap_or_default(),
+        ],
+        // A guard against a hang: about 10 s of work.
+        Duration::from_secs(600),
+    );
+    assert!(status.success(), "{err}");
+    let docs = s.path("docs");
+    let variant = format!("default={}", out.display());
+    let (status, _, err) = run(
+        &s,
+        "report",
+        "recorder",
+        &["report", "mechanisms", "--variant", &variant, "--out", docs.to_str().unwrap_or_default()],
+        Duration::from_secs(120),
+    );
+    assert!(status.success(), "{err}");
+    let md = std::fs::read_to_string(docs.join("snowdrift-mechanisms.md")).expect("the page");
+    assert!(md.contains("| **paper** | 8.53") && md.contains("| default | "), "{md}");
+    // The direction, read back from the recordings: 100 % clears more than
+    // 50 %, which clears more than 0 %, on every seed.
+    for seed in [1, 2] {
+        let late = |level: &str| {
+            let run = SnowRun::read(&out.join(format!("empathy{level}-seed{seed}.mcap"))).expect("recording");
+            assert_eq!(run.episodes.len(), 200);
+            let tail = run.late(100);
+            tail.iter().map(|m| f64::from(m.cleared)).sum::<f64>() / tail.len() as f64
+        };
+        let (full, half, none) = (late("1p0"), late("0p5"), late("0p0"));
+        assert!(
+            full > half + 1.5 && half > none + 1.5,
+            "seed {seed}: 100 % clears {full:.2}, 50 % {half:.2}, 0 % {none:.2}"
+        );
+    }
 }
 
 /// Launches the manifest (every player its own process) and reads its
