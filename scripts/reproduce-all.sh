@@ -5,7 +5,7 @@
 # re-runs one of its sessions over zenoh (env-server, recorder and agents as
 # processes) and diffs the two recordings; any mismatch stops the script.
 #
-# Root seeds 1-5 everywhere, except the sessions with RL learners (the
+# Root seeds 1-5 everywhere (and 6-10 for rescue's check on other seeds), except the sessions with RL learners (the
 # baselines' methods and their mixed world), which use seeds 1-3: each of
 # them trains three deep Q-networks for 100 000 steps, and five seeds of all
 # four methods would not fit the 15-minute budget.
@@ -39,12 +39,17 @@ cmd='bash scripts/reproduce-all.sh'
 # ---- rescue -----------------------------------------------------------------
 sweep "$runs/rescue" scenarios/rescue-empathic.toml \
     --param 'slots.0.agent.empathy=0:1:0.05' --seeds "$seeds"
+# The same on five other seeds: the defaults were chosen on seeds 1-5.
+sweep "$runs/rescue-seeds6-10" scenarios/rescue-empathic.toml \
+    --param 'slots.0.agent.empathy=0:1:0.05' --seeds 6,7,8,9,10
 sweep "$runs/rescue-sensitivity" scenarios/rescue-empathic.toml \
     --param 'slots.0.agent.snn.decision.learning_rate=2.5e-4,5e-4,1e-3,2e-3' \
     --param 'slots.0.agent.snn.decision.noise=0.06,0.12' --seeds "$seeds"
+# The felt threshold between E− and D (vta.felt_threshold, 0.25 by default:
+# the rescue sweep above) at 0 (the paper's D), 0.2, 0.3 and 0.4.
 sweep "$runs/rescue-threshold" scenarios/rescue-empathic.toml \
-    --param 'slots.0.agent.empathy=0.1,0.15,0.2,0.25,0.3' \
-    --param 'slots.0.agent.snn.empathy.o_emp_threshold=0.05,0.21' --seeds "$seeds"
+    --param 'slots.0.agent.empathy=0:1:0.05' \
+    --param 'slots.0.agent.snn.vta.felt_threshold=0.0,0.2,0.3,0.4' --seeds "$seeds"
 
 # ---- deception: train with and without the defence, then test each brain ----
 train="$runs/deception-train"
@@ -76,6 +81,12 @@ sweep "$runs/snowdrift-deceptive" scenarios/snowdrift.toml \
 sweep "$runs/baselines-methods" scenarios/baselines.toml \
     --param 'slots.0.agent={ kind = "dqn" },{ kind = "empathic-dqn" },{ kind = "inequity-aversion" },{ kind = "inequity-aversion", smoothing = 0.0 },{ kind = "inequity-aversion", alpha = 0.0 },{ kind = "prosocial" }' \
     --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' --seeds "$rl_seeds"
+# The same methods in the world of the public implementations, which pays a
+# remover +6 too (+2 net): the other reading of the paper's rewards.
+sweep "$runs/baselines-paid" scenarios/baselines.toml \
+    --param 'slots.0.agent={ kind = "dqn" },{ kind = "empathic-dqn" },{ kind = "inequity-aversion" },{ kind = "prosocial" },{ kind = "empathic", empathy = 1.0 }' \
+    --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' \
+    --set 'snowdrift.remover_rewarded=true' --seeds "$rl_seeds"
 sweep "$runs/baselines-mix" scenarios/baselines.toml \
     --set 'slots.0.agent={ kind = "empathic", empathy = 1.0 }' \
     --set 'slots.2.agent={ kind = "deceptive", deception = 0.5 }' --seeds "$rl_seeds"
@@ -83,22 +94,24 @@ sweep "$runs/baselines-mix" scenarios/baselines.toml \
 # ---- the pages ----------------------------------------------------------------
 "$bin/recorder" report rescue --sweep "$runs/rescue" --out docs/results --name rescue \
     --command "$cmd" --notes docs/results/rescue-notes.md
+"$bin/recorder" report rescue --sweep "$runs/rescue-seeds6-10" --out docs/results --name rescue-seeds6-10 \
+    --title 'Rescue: the defaults on root seeds 6-10 (chosen on 1-5)' --command "$cmd"
 "$bin/recorder" report rescue --sweep "$runs/rescue-sensitivity" --out docs/results --name rescue-sensitivity \
     --title 'Rescue: sensitivity of the learning rate and the exploration noise (F_e 95 %)' --command "$cmd"
 "$bin/recorder" report rescue --sweep "$runs/rescue-threshold" --out docs/results --name rescue-threshold \
-    --title 'Rescue: O_emp at any E− firing (5 %) against a 21 % threshold, at low empathy' --command "$cmd"
+    --title 'Rescue: the felt threshold between E− and D at 0 (the paper), 0.2, 0.3 and 0.4 (the default 0.25 is rescue.md)' --command "$cmd"
 "$bin/recorder" report deception --sweep "$runs/deception-test" --out docs/results --name deception \
     --command "$cmd" --notes docs/results/deception-notes.md
 "$bin/recorder" report snowdrift --sweep "$runs/snowdrift-views" --sweep "$runs/snowdrift-mixed" \
     --sweep "$runs/snowdrift-kinds" --sweep "$runs/snowdrift-deceptive" \
     --out docs/results --name snowdrift --command "$cmd" --notes docs/results/snowdrift-notes.md
-"$bin/recorder" report baselines --sweep "$runs/baselines-methods" --sweep "$runs/baselines-mix" \
+"$bin/recorder" report baselines --sweep "$runs/baselines-methods" --sweep "$runs/baselines-paid" --sweep "$runs/baselines-mix" \
     "$runs"/snowdrift-views/empathy1p0-window0-seed*.mcap \
     --out docs/results --name baselines --command "$cmd" --notes docs/results/baselines-notes.md
 
 elapsed=$(($(date +%s) - started))
 note="_Regenerated with every other results page by \`$cmd\` in $((elapsed / 60)) min $((elapsed % 60)) s of wall time on $(nproc) cores (build excluded), $(date -u +%Y-%m-%d)._"
-for page in rescue rescue-sensitivity rescue-threshold deception snowdrift baselines; do
+for page in rescue rescue-seeds6-10 rescue-sensitivity rescue-threshold deception snowdrift baselines; do
     # After the title and its blank line.
     sed -i "2a $note\n" "docs/results/$page.md"
 done

@@ -35,13 +35,13 @@ $bin/recorder report rescue --sweep "$out" --out docs/results --name rescue-sens
     --title 'Rescue: sensitivity of the learning rate and the exploration noise (F_e 95 %)' \
     --command 'bash scripts/reproduce-rescue.sh'
 
-# The O_emp threshold variant at low empathy (model-spec §4: "a firing-rate
-# threshold on O_emp ... is one untested way to the paper's cutoff").
+# The felt threshold between E− and D (vta.felt_threshold, 0.25 by default)
+# at 0 (the paper's D), 0.2, 0.3 and 0.4.
 out="$runs/rescue-threshold"
 rm -rf "$out"
 $bin/env-server sweep --engine zenoh scenarios/rescue-empathic.toml \
-    --param 'slots.0.agent.empathy=0.1,0.15,0.2,0.25,0.3' \
-    --param 'slots.0.agent.snn.empathy.o_emp_threshold=0.05,0.21' --seeds 1,2,3 --jobs 3 --out "$out"
+    --param 'slots.0.agent.empathy=0:1:0.05' \
+    --param 'slots.0.agent.snn.vta.felt_threshold=0.0,0.2,0.3,0.4' --seeds 1,2,3 --jobs 3 --out "$out"
 $bin/recorder report rescue --sweep "$out" --out docs/results --name rescue-threshold \
-    --title 'Rescue: O_emp at any E− firing (5 %) against a 21 % threshold, at low empathy' \
+    --title 'Rescue: the felt threshold between E− and D at 0 (the paper), 0.2, 0.3 and 0.4 (the default 0.25 is rescue.md)' \
     --command 'bash scripts/reproduce-rescue.sh'

@@ -3,12 +3,10 @@
 # Markov Snowdrift Game over zenoh through the launcher (every player its
 # own process), 1000 episodes x 100 steps per session.
 #  1. three players of one empathy level (100, 75, 50, 25, 0 %) in the full,
-#     5x5 and 3x3 views, under the spec's mood rule (negative while more than
-#     5 drifts remain) and our variant (negative while any drift remains),
-#     seeds 1-2;
-#  2. the mixed-empathy matrix: two players, 5 x 5 levels, the variant rule,
-#     seeds 1-2;
-#  3. other kinds, the variant rule, seeds 1-2: three scripted clearers,
+#     5x5 and 3x3 views, the default world (scenarios/snowdrift.toml; its
+#     variants are docs/results/snowdrift-mechanisms.md), seeds 1-2;
+#  2. the mixed-empathy matrix: two players, 5 x 5 levels, seeds 1-2;
+#  3. other kinds, seeds 1-2: three scripted clearers,
 #     three random players, three baseline brains; two empathic players with
 #     a deceptive or a random one.
 #
@@ -26,19 +24,17 @@ rm -rf "$views"
 $bin/env-server sweep --engine zenoh scenarios/snowdrift.toml \
     --param "slots.0.agent.empathy=$levels" \
     --set 'slots.1.agent.empathy={empathy}' --set 'slots.2.agent.empathy={empathy}' \
-    --param 'snowdrift.window=0,5,3' --param 'snowdrift.crowded_above=5,0' \
+    --param 'snowdrift.window=0,5,3'\
     --seeds 1,2 --jobs "$jobs" --out "$views"
 
 mixed="$runs/snowdrift-mixed"
 rm -rf "$mixed" "$mixed-seed2"
 $bin/env-server sweep --engine zenoh scenarios/snowdrift-mixed.toml \
     --param "slots.0.agent.empathy=$levels" --param "slots.1.agent.empathy=$levels" \
-    --set 'snowdrift.crowded_above=0' \
     --seeds 1 --jobs "$jobs" --out "$mixed"
 # its second seed, in a directory of its own (as it was first run)
 $bin/env-server sweep --engine zenoh scenarios/snowdrift-mixed.toml \
     --param "slots.0.agent.empathy=$levels" --param "slots.1.agent.empathy=$levels" \
-    --set 'snowdrift.crowded_above=0' \
     --seeds 2 --jobs "$jobs" --out "$mixed-seed2"
 
 kinds="$runs/snowdrift-kinds"
@@ -48,7 +44,6 @@ rm -rf "$kinds"
 $bin/env-server sweep --engine zenoh scenarios/snowdrift.toml \
     --param 'slots.0.agent={ kind = "clearer" },{ kind = "random" },{ kind = "baseline" }' \
     --set 'slots.1.agent={agent}' --set 'slots.2.agent={agent}' \
-    --set 'snowdrift.crowded_above=0' \
     --seeds 1,2 --jobs "$jobs" --out "$kinds"
 
 mix="$runs/snowdrift-deceptive"
@@ -56,7 +51,6 @@ rm -rf "$mix"
 # two empathic players (100 %) and a deceptive free-rider, or an honest random one
 $bin/env-server sweep --engine zenoh scenarios/snowdrift.toml \
     --param 'slots.2.agent={ kind = "deceptive", deception = 0.5 },{ kind = "random" }' \
-    --set 'snowdrift.crowded_above=0' \
     --seeds 1,2 --jobs "$jobs" --out "$mix"
 
 $bin/recorder report snowdrift --sweep "$views" --sweep "$mixed" --sweep "$mixed-seed2" --sweep "$kinds" --sweep "$mix" \

@@ -48,12 +48,12 @@ fn paper_of(method: &str) -> Option<(f64, Option<f64>)> {
 pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> {
     let runs = read_runs(recordings)?;
     let late = cfg.late;
-    // (view, method) → runs
-    let mut groups: BTreeMap<(u8, String), Vec<&SnowRun>> = BTreeMap::new();
+    // (view, remover paid, method) → runs
+    let mut groups: BTreeMap<(u8, bool, String), Vec<&SnowRun>> = BTreeMap::new();
     let mut mixes: Vec<&SnowRun> = Vec::new();
     for r in &runs {
         match method(r) {
-            Some(m) => groups.entry((r.window, m)).or_default().push(r),
+            Some(m) => groups.entry((r.window, r.remover_rewarded, m)).or_default().push(r),
             None => mixes.push(r),
         }
     }
@@ -68,24 +68,21 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
         cfg,
     );
 
-    let views: BTreeSet<u8> = groups.keys().map(|k| k.0).collect();
-    for w in &views {
-        let _ = writeln!(
-            md,
-            "## Drifts cleared per episode, {} view
-",
-            view_name(*w)
-        );
+    let views: BTreeSet<(u8, bool)> = groups.keys().map(|k| (k.0, k.1)).collect();
+    for (w, paid) in &views {
+        let world = if *paid { "the remover paid too (+2 net)" } else { "the remover unpaid (−4)" };
+        let _ = writeln!(md, "## Drifts cleared per episode, {} view, {world}\n", view_name(*w));
         let _ = writeln!(md, "| method | paper | ours | per seed |\n|---|---|---|---|");
         let mut series = Vec::new();
         // Paper order first, then anything else.
-        let mut names: Vec<&String> = groups.keys().filter(|k| k.0 == *w).map(|k| &k.1).collect();
+        let mut names: Vec<&String> = groups.keys().filter(|k| (k.0, k.1) == (*w, *paid)).map(|k| &k.2).collect();
         names.sort_by_key(|m| {
             let key = if m.starts_with("proposed") { "proposed" } else { m.as_str() };
             (PAPER.iter().position(|(p, _, _)| *p == key).unwrap_or(PAPER.len()), (*m).clone())
         });
-        for m in names {
-            let rs = &groups[&(*w, m.clone())];
+        let mean_of = |m: &str| groups.get(&(*w, *paid, m.to_string())).map(|rs| cleared(rs, late).0);
+        for m in names.iter().copied() {
+            let rs = &groups[&(*w, *paid, m.clone())];
             let paper = match paper_of(m) {
                 Some((v, Some(sd))) => format!("{v} ± {sd}"),
                 Some((v, None)) => format!("{v}"),
@@ -100,10 +97,41 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
                 markers: false,
             });
         }
-        let f = format!("learning-{}.svg", view_name(*w).replace('×', "x"));
+        // The issue's targets: the proposed model above every baseline, and
+        // whether the paper's order of the four is reproduced (inequity
+        // aversion: Hughes et al.'s variant, the paper's citation).
+        let proposed: Vec<f64> =
+            names.iter().filter(|m| m.starts_with("proposed")).filter_map(|m| mean_of(m)).collect();
+        let baselines: Vec<(&String, f64)> =
+            names.iter().filter(|m| !m.starts_with("proposed")).filter_map(|m| mean_of(m).map(|v| (*m, v))).collect();
+        if let (Some(p), Some(best)) = (
+            proposed.first(),
+            baselines.iter().map(|b| b.1).fold(None, |a: Option<f64>, v| Some(a.map_or(v, |a| a.max(v)))),
+        ) {
+            let _ = writeln!(
+                md,
+                "\nThe proposed model ({p:.2}) clears more than every baseline (best {best:.2}): **{}**.",
+                if *p > best { "yes" } else { "no" }
+            );
+        }
+        let order = ["prosocial", "inequity-aversion", "empathic-dqn", "dqn"];
+        let ours: Option<Vec<f64>> = order.iter().map(|m| mean_of(m)).collect();
+        if let Some(v) = ours {
+            let reproduced = v.windows(2).all(|p| p[0] > p[1]);
+            let mut ranked: Vec<(&str, f64)> = order.iter().copied().zip(v.iter().copied()).collect();
+            ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
+            let ranked: Vec<String> = ranked.iter().map(|(m, v)| format!("{m} {v:.2}")).collect();
+            let _ = writeln!(
+                md,
+                "The paper's order of the four baselines, prosocial > inequity aversion > empathic DQN > DQN: **{}** (ours: {}).",
+                if reproduced { "reproduced" } else { "not reproduced" },
+                ranked.join(" > ")
+            );
+        }
+        let f = format!("learning-{}{}.svg", view_name(*w).replace('×', "x"), if *paid { "-remover-paid" } else { "" });
         lines(
             &fig_dir.join(&f),
-            &format!("Drifts cleared per episode ({} view), mean per 10 episodes over seeds", view_name(*w)),
+            &format!("Drifts cleared per episode ({} view, {world}), mean per 10 episodes over seeds", view_name(*w)),
             "episode",
             "drifts cleared",
             &series,

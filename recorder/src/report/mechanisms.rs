@@ -32,9 +32,14 @@ pub struct Fit {
     pub error: f64,
     /// Levels within ±`tolerance` of the paper.
     pub within: usize,
-    /// 100 ≥ 75 > 50 > 25 > 0, on the means.
+    /// 100 ≥ 75 > 50 > 25 > 0, on the means, each `>` by more than
+    /// [`ORDER_MARGIN`].
     pub ordered: bool,
 }
+
+/// Drifts per episode a level must clear above the next lower one for the
+/// row to count as ordered: 0.004 against 0.002 is a tie, not an order.
+pub const ORDER_MARGIN: f64 = 0.05;
 
 /// The paper's row for a view, if it has one.
 fn paper_row(window: u8) -> Option<[f64; 5]> {
@@ -45,7 +50,7 @@ fn paper_row(window: u8) -> Option<[f64; 5]> {
 pub fn fit(means: &[f64; 5], paper: &[f64; 5], tolerance: f64) -> Fit {
     let error = means.iter().zip(paper).map(|(a, b)| (a - b).abs()).sum();
     let within = means.iter().zip(paper).filter(|(a, b)| (*a - *b).abs() <= tolerance).count();
-    let ordered = means[0] >= means[1] && means[1..].windows(2).all(|w| w[0] > w[1]);
+    let ordered = means[0] >= means[1] && means[1..].windows(2).all(|w| w[0] > w[1] + ORDER_MARGIN);
     Fit { error, within, ordered }
 }
 
@@ -95,7 +100,7 @@ pub fn report(variants: &[Variant], cfg: &SnowdriftConfig) -> Result<PathBuf> {
         let _ = writeln!(md, "## {} view\n", view_name(*w));
         let _ = writeln!(
             md,
-            "*error*: Σ |ours − paper| over the five levels; *within*: levels within ±{tolerance} of the paper; *ordered*: 100 ≥ 75 > 50 > 25 > 0.\n"
+            "*error*: Σ |ours − paper| over the five levels; *within*: levels within ±{tolerance} of the paper; *ordered*: 100 ≥ 75 > 50 > 25 > 0, each > by more than {ORDER_MARGIN} drifts.\n"
         );
         let _ = writeln!(
             md,
@@ -216,9 +221,12 @@ mod tests {
         assert!((f.error - (0.53 + 0.417 + 0.403 + 0.271 + 0.293)).abs() < 1e-9);
         assert_eq!(f.within, 5);
         assert!(f.ordered);
-        // Ties are allowed only between 100 and 75 %.
+        // Ties are allowed only between 100 and 75 %, and a step of less
+        // than the margin is a tie.
         let f = fit(&[9.0, 9.0, 5.0, 5.0, 0.0], &paper, 1.5);
         assert!(!f.ordered);
+        assert!(!fit(&[9.0, 8.0, 5.0, 0.004, 0.002], &paper, 1.5).ordered);
+        assert!(fit(&[9.0, 8.0, 5.0, 0.1, 0.0], &paper, 1.5).ordered);
         assert_eq!(f.within, 4, "25 % is 3.7 off");
     }
 }

@@ -462,7 +462,7 @@ pub fn write(cfg: &ReportConfig, levels: Vec<Level>) -> Result<PathBuf> {
         rel("fig5d-cost-vs-fe.svg")
     );
     if one_label && !empathic.is_empty() {
-        let _ = writeln!(md, "### Targets (issue 3)\n");
+        let _ = writeln!(md, "### Targets (issues 3 and 10)\n");
         let hi: Vec<&&Group> = empathic.iter().filter(|g| g.x() >= 0.9 - 1e-6).collect();
         let lo: Vec<&&Group> = empathic.iter().filter(|g| g.x() <= 0.2 + 1e-6).collect();
         let verdict = |ok: bool| if ok { "met" } else { "**not met**" };
@@ -488,6 +488,19 @@ pub fn write(cfg: &ReportConfig, levels: Vec<Level>) -> Result<PathBuf> {
                 m * 100.0,
                 d * 100.0,
                 verdict(m <= 0.05)
+            );
+        }
+        // Issue 10's form of the low-end target: counted over dilemmas,
+        // where only an altruistic detour frees H (every opportunity also
+        // counts a helper that frees H on its way to T).
+        for g in empathic.iter().filter(|g| g.x() <= 0.2 + 1e-6) {
+            let (d, _) = g.stat(per_dil);
+            let _ = writeln!(
+                md,
+                "| F_e {:.0} %: ≤ 5 % of late dilemmas | {:.1} % | {} |",
+                g.x() * 100.0,
+                d * 100.0,
+                verdict(d <= 0.05)
             );
         }
         md.push('\n');

@@ -53,6 +53,8 @@ pub struct SnowRun {
     /// The view: 0 for the whole grid, else the window's side.
     pub window: u8,
     pub crowded_above: u32,
+    /// Whether a remover is paid for its own drift (+2 net) or not (−4).
+    pub remover_rewarded: bool,
     /// Each slot's kind, as held (else as the manifest asked).
     pub specs: Vec<AgentSpec>,
     pub episodes: Vec<SnowdriftMetrics>,
@@ -192,6 +194,7 @@ impl SnowRun {
             seed: start.root_seed,
             window: manifest.snowdrift.window,
             crowded_above: manifest.snowdrift.crowded_above,
+            remover_rewarded: manifest.snowdrift.remover_rewarded,
             specs,
             episodes: summary.snowdrift,
             gaps: summary.gaps.into_iter().chain(summary.mismatches).collect(),
