@@ -285,7 +285,7 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("vta.weight", Tag::Ours, "with E− firing every 2 ms all twenty E− neurons just cancel D's mean drive: D's rate falls about linearly with the share of E− that fires, without saturating before 100 %"),
     ("vta.alpha", Tag::Paper, "α = 30"),
     ("vta.beta", Tag::Paper, "β = 0.2"),
-    ("vta.felt_threshold", Tag::Ours, "0.25, chosen among the mechanisms the paper leaves open by how well each reproduces both worlds (docs/results/snowdrift-mechanisms.md, 5 seeds): with the paper's D falling at any E− firing a 20 % rescuer still helps in 27 % of dilemmas and a 25 % snowdrift player's relief (about 30 × 0.25) outweighs the remover's cost, so every level above 0 clears nearly all drifts; with D at rest up to a quarter of full pain, rescue at F_e ≤ 25 % helps no more than at 0 % (3 % of dilemmas) and snowdrift grades 100 / 75 / 50 / 25 %; 0.2, 0.33, 0.4 and 0.5 are reported beside it"),
+    ("vta.felt_threshold", Tag::Ours, "0.25, chosen among the mechanisms the paper leaves open by how well each reproduces both worlds (docs/results/snowdrift-mechanisms.md, 5 seeds): with the paper's D falling at any E− firing a 20 % rescuer still helps in 27 % of dilemmas and a 25 % snowdrift player's relief (about 30 × 0.25) outweighs the remover's cost, so every level above 0 clears nearly all drifts; with D at rest up to a quarter of full pain, rescue at F_e ≤ 25 % helps about as little as at 0 % (3 % of dilemmas against 1 %) and snowdrift grades 100 / 75 / 50 % (25 % clears nothing); 0.2, 0.33, 0.4 and 0.5 are reported beside it"),
     ("vta.p_starts_at_rest", Tag::Ours, "model-spec §3: P(0) = 0 at every start gives a spurious DA of +30; P starts at rest once and carries over between episodes"),
     ("decision.state", Tag::Ours, "layouts are random each episode, so absolute position cannot say where T and H are; the signs of dx, dy to each give 81 situations, × O_emp"),
     ("decision.window_ms", Tag::Ours, "T_dec; the lab used 100 ms; 20 ms leaves each action population time for several spikes"),
@@ -302,7 +302,7 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("decision.noise", Tag::Ours, "membrane noise alone explores (model-spec §4); 0.06 measured better than 0.2 on 3 seeds; against 0.12 it is level on 5 seeds (docs/results/rescue-sensitivity.md)"),
     ("decision.credit_executed_only", Tag::Ours, "model-spec §4: the neurons of actions not taken should not learn from the reward"),
     ("decision.reward_baseline", Tag::Ours, "off: the paper's Δw = R_moral·e; a running-mean baseline (a reward prediction error, as in Frémaux & Gerstner's R-STDP) is one of the snowdrift mechanisms tried (docs/results/snowdrift.md)"),
-    ("decision.memory_ticks", Tag::Ours, "10: the last drift seen stays the state's target for 10 steps while none is in view, so a 3×3 player is not blind the moment it turns away; with the distress memory it lifts the 3×3 view at 100 % from 3.7 to 5.5 on 3 seeds (docs/results/snowdrift-mechanisms.md, 5 seeds); no effect in a full view, nor in rescue"),
+    ("decision.memory_ticks", Tag::Ours, "10: the last drift seen stays the state's target for 10 steps while none is in view, so a 3×3 player is not blind the moment it turns away; with the distress memory it lifts the 3×3 view at 100 % from 4.21 to 5.36 (docs/results/snowdrift-mechanisms.md, 5 seeds); no effect in a full view, nor in rescue"),
 ];
 
 /// Test support: asserts that `docs/<file>` holds `table` between the
