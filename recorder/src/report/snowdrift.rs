@@ -550,14 +550,52 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
             &curves(&inside(|x| x.clear)),
             None,
         )?;
+        // The snowdrift analogue of Fig. 10: per level, what a clear earned
+        // (the DA the trace credits to it) against what it cost the remover
+        // (its own reward at the next step), late episodes, full view.
+        let per_level = |f: fn(&Inside) -> f64| -> Vec<(f64, f64)> {
+            LEVELS
+                .iter()
+                .filter_map(|l| {
+                    let xs: Vec<f64> = sweep
+                        .get(&(*rule, 0, *l))?
+                        .iter()
+                        .flat_map(|r| r.late(late).iter().filter_map(|m| r.inside.get(&m.episode).map(f)))
+                        .filter(|v| v.is_finite())
+                        .collect();
+                    (!xs.is_empty()).then(|| (f64::from(*l), mean_sd(&xs).0))
+                })
+                .collect()
+        };
+        let f6 = format!("clear-earned-vs-cost-rule{rule}.svg");
+        lines(
+            &fig(&f6),
+            "What a clear earned against what it cost (full view, late episodes)",
+            "empathy %",
+            "per clear",
+            &[
+                Series {
+                    name: "DA credited to a clear".to_string(),
+                    points: per_level(|x| x.credit_after_clear),
+                    markers: true,
+                },
+                Series {
+                    name: "own reward after a clear".to_string(),
+                    points: per_level(|x| x.r_self_after_clear),
+                    markers: true,
+                },
+            ],
+            None,
+        )?;
         let _ = writeln!(
             md,
-            "![cleared against empathy]({})\n\n![learning curves]({})\n\n![DA]({})\n\n![O_emp]({})\n\n![Clear chosen]({})\n",
+            "![cleared against empathy]({})\n\n![learning curves]({})\n\n![DA]({})\n\n![O_emp]({})\n\n![Clear chosen]({})\n\n![what a clear earned against its cost]({})\n",
             rel(&f1),
             rel(&f2),
             rel(&f3),
             rel(&f4),
-            rel(&f5)
+            rel(&f5),
+            rel(&f6)
         );
     }
 
