@@ -202,12 +202,7 @@ pub fn report(variants: &[Variant], cfg: &SnowdriftConfig) -> Result<PathBuf> {
         }
     }
     md.push('\n');
-    if let Some(notes) = &cfg.notes {
-        md.push_str(&std::fs::read_to_string(notes).with_context(|| format!("cannot read {}", notes.display()))?);
-    }
-    let path = cfg.out.join(format!("{}.md", cfg.name));
-    std::fs::write(&path, md).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(path)
+    super::write_page(md, &cfg.out, &cfg.name, cfg.notes.as_deref())
 }
 
 #[cfg(test)]

@@ -93,6 +93,18 @@ pub fn read_all<T: Send>(recordings: &[PathBuf], read: impl Fn(&Path) -> Result<
         .collect()
 }
 
+/// Writes a results page: `md`, then the notes file if there is one, to
+/// `<out>/<name>.md`; returns its path.
+pub fn write_page(mut md: String, out: &Path, name: &str, notes: Option<&Path>) -> Result<PathBuf> {
+    use anyhow::Context;
+    if let Some(notes) = notes {
+        md.push_str(&std::fs::read_to_string(notes).with_context(|| format!("cannot read {}", notes.display()))?);
+    }
+    let path = out.join(format!("{name}.md"));
+    std::fs::write(&path, md).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
+
 /// Mean and (population) standard deviation.
 pub fn mean_sd(xs: &[f64]) -> (f64, f64) {
     if xs.is_empty() {

@@ -559,13 +559,7 @@ pub fn write(cfg: &ReportConfig, levels: Vec<Level>) -> Result<PathBuf> {
         md,
         "Paper: 80–100 % helps regardless of distance (a 0–1 difference); 30–75 % helps less the farther H is; 5–25 % helps only when H is very close.\n"
     );
-    if let Some(notes) = &cfg.notes {
-        let text = std::fs::read_to_string(notes).with_context(|| format!("cannot read {}", notes.display()))?;
-        md.push_str(&text);
-    }
-    let path = cfg.out.join(format!("{}.md", cfg.name));
-    std::fs::write(&path, md).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(path)
+    super::write_page(md, &cfg.out, &cfg.name, cfg.notes.as_deref())
 }
 
 /// Reads every recording and writes the report.
