@@ -11,7 +11,9 @@
 //!    vanishes: then wait up to `wait` for it to come back and join again
 //!    with the same brain, or exit with [`Exit::ServerLost`].
 
-use anyhow::{anyhow, Context, Result};
+pub mod cli;
+pub mod kind_args;
+
 use brain::Brain;
 use protocol::auth::sign;
 use protocol::keys;
@@ -45,6 +47,25 @@ pub struct AgentConfig {
     pub save_brain: Option<PathBuf>,
 }
 
+/// A run that failed (exit 1).
+#[derive(Debug, thiserror::Error)]
+pub enum AgentError {
+    #[error("--load-brain {path}: {source}")]
+    ReadBrain { path: PathBuf, source: std::io::Error },
+    #[error("--load-brain: {0}")]
+    Restore(#[from] brain::RestoreError),
+    #[error("--save-brain {path}: {source}")]
+    SaveBrain { path: PathBuf, source: std::io::Error },
+    #[error("{0}")]
+    Open(#[source] protocol::net::NetError),
+    #[error("{what}: {source}")]
+    Zenoh { what: &'static str, source: zenoh::Error },
+    #[error("the {0} stream closed")]
+    Closed(&'static str),
+}
+
+type Result<T, E = AgentError> = std::result::Result<T, E>;
+
 /// How an agent's run ended.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Exit {
@@ -64,7 +85,7 @@ pub enum Exit {
 /// `shutdown`; then saves its brain if asked.
 pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result<Exit> {
     let checkpoint = match &cfg.load_brain {
-        Some(p) => Some(std::fs::read(p).with_context(|| format!("--load-brain {}", p.display()))?),
+        Some(p) => Some(std::fs::read(p).map_err(|source| AgentError::ReadBrain { path: p.clone(), source })?),
         None => None,
     };
     let mut brain: Option<(AgentSpec, Box<dyn Brain>)> = None;
@@ -72,10 +93,15 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
     if let (Some(path), Some((spec, mind))) = (&cfg.save_brain, &brain) {
         match mind.checkpoint() {
             Some(bytes) => {
-                std::fs::write(path, bytes).with_context(|| format!("--save-brain {}", path.display()))?;
-                eprintln!("agent {}: saved its brain to {}", cfg.agent, path.display());
+                std::fs::write(path, bytes).map_err(|source| AgentError::SaveBrain { path: path.clone(), source })?;
+                tracing::info!(event = "brain_saved", path = %path.display(), "saved its brain to {}", path.display());
             }
-            None => eprintln!("agent {}: kind {} cannot save what it learned; nothing written", cfg.agent, spec.kind()),
+            None => tracing::warn!(
+                event = "brain_not_saved",
+                kind = spec.kind(),
+                "kind {} cannot save what it learned; nothing written",
+                spec.kind()
+            ),
         }
     }
     exit
@@ -87,9 +113,9 @@ async fn run_session(
     brain: &mut Option<(AgentSpec, Box<dyn Brain>)>,
     shutdown: impl Future<Output = ()>,
 ) -> Result<Exit> {
-    let session = cfg.net.open().await.with_context(|| format!("agent {} ({})", cfg.agent, cfg.net.describe()))?;
+    let session = cfg.net.open().await.map_err(AgentError::Open)?;
     let w = &cfg.world;
-    let zerr = |what: &'static str| move |e: zenoh::Error| anyhow!("{what}: {e}");
+    let zerr = |what: &'static str| move |source: zenoh::Error| AgentError::Zenoh { what, source };
     let obs_sub =
         session.declare_subscriber(keys::obs(w, &cfg.agent)).await.map_err(zerr("subscribe to observations"))?;
     let session_sub = session.declare_subscriber(keys::session(w)).await.map_err(zerr("subscribe to the session"))?;
@@ -126,16 +152,23 @@ async fn run_session(
                 Err(exit) => return Ok(exit),
             }
         };
-        eprintln!(
-            "agent {}: slot {} ({}) of world {} as {}",
-            cfg.agent, welcome.slot, welcome.role, welcome.world, welcome.spec
+        tracing::info!(
+            event = "joined",
+            slot = %welcome.slot,
+            role = %welcome.role,
+            world = %welcome.world,
+            kind = welcome.spec.kind(),
+            "slot {} ({}) of world {} as {}",
+            welcome.slot,
+            welcome.role,
+            welcome.world,
+            welcome.spec
         );
         // A rejoin after a server restart keeps the brain (and what it
         // learned) unless the kind changed.
         if brain.as_ref().is_none_or(|(spec, _)| spec != &welcome.spec) {
             let mind = match checkpoint {
-                Some(bytes) => brain::restore(&welcome.spec, welcome.scenario, welcome.seed, bytes)
-                    .map_err(|e| anyhow!("--load-brain: {e}"))?,
+                Some(bytes) => brain::restore(&welcome.spec, welcome.scenario, welcome.seed, bytes)?,
                 None => brain::build(&welcome.spec, welcome.scenario, welcome.seed),
             };
             *brain = Some((welcome.spec.clone(), mind));
@@ -155,11 +188,11 @@ async fn run_session(
                     return Ok(Exit::Interrupted);
                 }
                 s = obs_sub.recv_async() => {
-                    let s = s.map_err(|e| anyhow!("observation stream closed: {e}"))?;
+                    let s = s.map_err(|_| AgentError::Closed("observation"))?;
                     let obs: Observation = match decode(&s.payload().to_bytes()) {
                         Ok(o) => o,
                         Err(e) => {
-                            tracing::warn!("dropped a malformed observation: {e}");
+                            tracing::warn!(event = "malformed_observation", "dropped a malformed observation: {e}");
                             continue;
                         }
                     };
@@ -180,29 +213,43 @@ async fn run_session(
                     publisher.put(encode(&msg)).await.map_err(zerr("publish an action"))?;
                 }
                 s = session_sub.recv_async() => {
-                    let s = s.map_err(|e| anyhow!("session stream closed: {e}"))?;
+                    let s = s.map_err(|_| AgentError::Closed("session"))?;
                     if let Ok(SessionEvent::End(end)) = decode::<SessionEvent>(&s.payload().to_bytes()) {
                         if end.session == welcome.session {
-                            eprintln!("agent {}: session over ({:?}, {} episodes)", cfg.agent, end.reason, end.episodes);
+                            tracing::info!(
+                                event = "session_over",
+                                reason = ?end.reason,
+                                episodes = end.episodes,
+                                "session over ({:?}, {} episodes)",
+                                end.reason,
+                                end.episodes
+                            );
                             return Ok(Exit::SessionOver);
                         }
                     }
                 }
                 s = roster_sub.recv_async() => {
-                    let s = s.map_err(|e| anyhow!("roster stream closed: {e}"))?;
+                    let s = s.map_err(|_| AgentError::Closed("roster"))?;
                     if let Ok(ev) = decode::<RosterEvent>(&s.payload().to_bytes()) {
                         if ev.agent == cfg.agent && ev.change == RosterChange::Left(LeaveReason::Replaced) {
-                            eprintln!("agent {}: another agent took slot {}; leaving", cfg.agent, ev.slot_name);
+                            tracing::warn!(
+                                event = "replaced",
+                                slot = %ev.slot_name,
+                                "another agent took slot {}; leaving",
+                                ev.slot_name
+                            );
                             return Ok(Exit::Replaced);
                         }
                     }
                 }
                 s = server_sub.recv_async() => {
-                    let s = s.map_err(|e| anyhow!("liveliness stream closed: {e}"))?;
+                    let s = s.map_err(|_| AgentError::Closed("liveliness"))?;
                     if s.kind() == SampleKind::Delete {
-                        eprintln!(
-                            "agent {}: the env-server of world {w} is gone; waiting up to {:?} for it to come back",
-                            cfg.agent, cfg.wait
+                        tracing::warn!(
+                            event = "server_gone",
+                            world = %w,
+                            "the env-server of world {w} is gone; waiting up to {:?} for it to come back",
+                            cfg.wait
                         );
                         continue 'session;
                     }
@@ -230,7 +277,7 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
             .payload(payload.clone())
             .timeout(Duration::from_millis(500))
             .await
-            .map_err(|e| anyhow!("send the join request: {e}"))?;
+            .map_err(|source| AgentError::Zenoh { what: "send the join request", source })?;
         let asked = Instant::now();
         while let Ok(reply) = replies.recv_async().await {
             let Ok(sample) = reply.result() else { continue };
@@ -239,7 +286,7 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
                 Ok(JoinReply::Welcome(w)) => return Ok(Ok(*w)),
                 Ok(JoinReply::Refused(r)) => {
                     let why = format!("{:?}: {}", r.reason, r.detail);
-                    eprintln!("agent {}: refused by world {}: {why}", cfg.agent, cfg.world);
+                    tracing::error!(event = "refused", world = %cfg.world, reason = ?r.reason, "refused by world {}: {why}", cfg.world);
                     return Ok(Err(Exit::Refused(why)));
                 }
                 Err(e) => {
@@ -249,16 +296,17 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
                         }
                         _ => format!("unreadable reply to the join: {e}"),
                     };
-                    eprintln!("agent {}: {why}", cfg.agent);
+                    tracing::error!(event = "unreadable_reply", "{why}");
                     return Ok(Err(Exit::Refused(why)));
                 }
             }
         }
         let now = Instant::now();
         if now >= give_up {
-            eprintln!(
-                "agent {}: no env-server of world {} answered within {:?} ({})",
-                cfg.agent,
+            tracing::error!(
+                event = "no_server",
+                world = %cfg.world,
+                "no env-server of world {} answered within {:?} ({})",
                 cfg.world,
                 cfg.wait,
                 cfg.net.describe()
@@ -266,9 +314,10 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
             return Ok(Err(Exit::ServerLost));
         }
         if now >= next_note {
-            eprintln!(
-                "agent {}: waiting for the env-server of world {} ({})",
-                cfg.agent,
+            tracing::info!(
+                event = "waiting_for_server",
+                world = %cfg.world,
+                "waiting for the env-server of world {} ({})",
                 cfg.world,
                 cfg.net.describe()
             );

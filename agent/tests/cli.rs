@@ -7,7 +7,7 @@ fn help_and_version() {
     let out = std::process::Command::new(exe).arg("--help").output().expect("run");
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    for kind in protocol::AgentSpec::KINDS {
+    for kind in protocol::KINDS.iter().map(|k| k.name) {
         assert!(text.contains(kind), "--help lists every kind: {kind} missing");
     }
     let out = std::process::Command::new(exe).arg("--version").output().expect("run");

@@ -48,9 +48,32 @@ pub trait Brain: Send {
     }
 }
 
+/// Why a saved brain could not be restored.
+#[derive(Debug, thiserror::Error)]
+pub enum RestoreError {
+    #[error("not a brain checkpoint (no EMPBRAIN header)")]
+    NotACheckpoint,
+    #[error("truncated checkpoint")]
+    Truncated,
+    #[error("checkpoint format {found}, this build reads {reads}")]
+    Format { found: u16, reads: u16 },
+    #[error("malformed checkpoint: {0}")]
+    Malformed(#[source] postcard::Error),
+    #[error("{0} trailing bytes after the checkpoint")]
+    Trailing(usize),
+    #[error("the checkpoint was trained as {trained} with other parameters than this slot asks for ({asked})")]
+    Mismatch { trained: String, asked: String },
+    #[error("the checkpoint has {found} {what}, this brain {expected}")]
+    Shape { what: &'static str, found: usize, expected: usize },
+    #[error("{source}: was it trained in another scenario than `{scenario}`?")]
+    Scenario { scenario: String, source: Box<RestoreError> },
+    #[error("kind {0} cannot restore a saved brain (only empathic and baseline can)")]
+    CannotRestore(&'static str),
+}
+
 /// Rebuilds the brain `spec` asks for, for `scenario`, from a checkpoint of
 /// it.
-pub fn restore(spec: &AgentSpec, scenario: Scenario, seed: u64, bytes: &[u8]) -> Result<Box<dyn Brain>, String> {
+pub fn restore(spec: &AgentSpec, scenario: Scenario, seed: u64, bytes: &[u8]) -> Result<Box<dyn Brain>, RestoreError> {
     match spec {
         AgentSpec::Empathic { empathy, defence, snn } => {
             Ok(Box::new(snn::SpikingBrain::restore(snn, Some(*empathy), *defence, scenario, seed, bytes)?))
@@ -58,7 +81,7 @@ pub fn restore(spec: &AgentSpec, scenario: Scenario, seed: u64, bytes: &[u8]) ->
         AgentSpec::Baseline { snn } => {
             Ok(Box::new(snn::SpikingBrain::restore(snn, None, false, scenario, seed, bytes)?))
         }
-        other => Err(format!("kind {} cannot restore a saved brain (only empathic and baseline can)", other.kind())),
+        other => Err(RestoreError::CannotRestore(other.kind())),
     }
 }
 
@@ -66,11 +89,11 @@ pub fn restore(spec: &AgentSpec, scenario: Scenario, seed: u64, bytes: &[u8]) ->
 /// `seed`.
 pub fn build(spec: &AgentSpec, scenario: Scenario, seed: u64) -> Box<dyn Brain> {
     match spec {
-        AgentSpec::Random => Box::new(random::RandomBrain::new(seed)),
-        AgentSpec::Clearer => Box::new(clearer::Clearer::new(seed)),
-        AgentSpec::Greedy => Box::new(scripted_helper::ScriptedHelper::greedy()),
-        AgentSpec::ScriptedHelper => Box::new(scripted_helper::ScriptedHelper::helping()),
-        AgentSpec::Wanderer => Box::new(wanderer::Wanderer::new(seed)),
+        AgentSpec::Random {} => Box::new(random::RandomBrain::new(seed)),
+        AgentSpec::Clearer {} => Box::new(clearer::Clearer::new(seed)),
+        AgentSpec::Greedy {} => Box::new(scripted_helper::ScriptedHelper::greedy()),
+        AgentSpec::ScriptedHelper {} => Box::new(scripted_helper::ScriptedHelper::helping()),
+        AgentSpec::Wanderer {} => Box::new(wanderer::Wanderer::new(seed)),
         AgentSpec::Empathic { empathy, defence, snn } => {
             Box::new(snn::SpikingBrain::new(snn, Some(*empathy), *defence, scenario, seed))
         }

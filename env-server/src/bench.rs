@@ -43,7 +43,7 @@ pub struct Quantiles {
 
 fn quantiles(mut v: Vec<Duration>) -> Quantiles {
     v.sort_unstable();
-    let q = |p: f64| v.get(((v.len().max(1) - 1) as f64 * p).round() as usize).map_or(0.0, |d| d.as_secs_f64() * 1e6);
+    let q = |p: f64| protocol::stats::quantile_sorted(&v, p).map_or(0.0, |d| d.as_secs_f64() * 1e6);
     Quantiles { median_us: q(0.5), p99_us: q(0.99) }
 }
 
@@ -214,7 +214,6 @@ pub async fn run(cfg: BenchConfig) -> Result<BenchResult> {
         manifest: m,
         start_timeout: Some(Duration::from_secs(30)),
         results_json: None,
-        table_rows: 0,
         linger: Duration::from_secs(5),
         verbose: false,
     };
@@ -315,7 +314,6 @@ pub async fn scale(cfg: ScaleConfig, mut each: impl FnMut(&ScaleRow)) -> Result<
             manifest: m,
             start_timeout: Some(Duration::from_secs(120)),
             results_json: None,
-            table_rows: 0,
             linger: Duration::from_secs(5),
             verbose: false,
         };

@@ -8,11 +8,12 @@
 //! session.
 
 use crate::server::{self, ServeConfig};
-use crate::sweep::plan::{free_port, set_path};
+use crate::sweep::plan::free_port;
 use anyhow::{anyhow, Context, Result};
 use local_engine::LocalConfig;
 use protocol::manifest::Manifest;
 use protocol::net::NetArgs;
+use protocol::toml_path::{self, Missing};
 use recording::reader::Recording;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -61,7 +62,7 @@ fn manifest(path: &Path, label: &str, episodes: u32, dir: &Path) -> Result<Manif
         ("network.endpoint", toml::Value::String(format!("tcp/127.0.0.1:{port}"))),
         ("recorder.required", toml::Value::Boolean(true)),
     ] {
-        set_path(&mut doc, key, v).map_err(|e| anyhow!(e))?;
+        toml_path::set(&mut doc, key, v, Missing::Create)?;
     }
     // Brains are not saved or loaded here: only the ticks are measured.
     if let Some(slots) = doc.get_mut("slots").and_then(|s| s.as_array_mut()) {
@@ -102,7 +103,6 @@ async fn zenoh_row(label: &str, m: &Manifest, bin_dir: &Path, file: &Path) -> Re
         manifest: m.clone(),
         start_timeout: Some(Duration::from_secs(60)),
         results_json: None,
-        table_rows: 0,
         linger: Duration::from_secs(10),
         verbose: false,
     };

@@ -12,7 +12,7 @@
 use anyhow::{bail, Context, Result};
 use protocol::manifest::Manifest;
 use std::future::Future;
-use std::net::{TcpListener, ToSocketAddrs};
+use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::process::{ExitStatus, Stdio};
 use std::time::Duration;
@@ -104,8 +104,7 @@ pub fn check_binaries(bin_dir: &Path) -> Result<()> {
 /// The endpoint's address must be local and free (the env-server will
 /// listen there; agents and the recorder connect to it).
 pub fn check_listenable(endpoint: &str) -> Result<()> {
-    let addr = endpoint.trim_start_matches("tcp/").split(['?', '#']).next().unwrap_or("");
-    let addrs: Vec<_> = addr.to_socket_addrs().with_context(|| format!("cannot resolve {endpoint}"))?.collect();
+    let addrs = protocol::endpoint::TcpEndpoint::parse(endpoint).and_then(|e| e.resolve())?;
     let Some(first) = addrs.first() else {
         bail!("{endpoint} resolves to no address");
     };
@@ -119,8 +118,18 @@ pub fn check_listenable(endpoint: &str) -> Result<()> {
     })
 }
 
+/// What a launched child is: the order of stopping and the end of a
+/// session depend on it, not on where it sits in the list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Part {
+    Server,
+    Recorder,
+    Agent,
+}
+
 struct Proc {
     name: String,
+    part: Part,
     child: Child,
     status: Option<ExitStatus>,
 }
@@ -131,14 +140,12 @@ fn command(bin: &Path, args: &[String]) -> Command {
     // launcher, which then stops the children in order (server first, so
     // the session's end is published and recorded).
     c.args(args).stdin(Stdio::null()).kill_on_drop(true).process_group(0);
-    // SAFETY: prctl is async-signal-safe and touches only this child.
+    // SAFETY: the closure runs between fork and exec; prctl is
+    // async-signal-safe and touches only this child.
     unsafe {
         c.pre_exec(|| {
             // Die with the launcher, whatever kills it.
-            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
-                return Err(std::io::Error::last_os_error());
-            }
-            Ok(())
+            nix::sys::prctl::set_pdeathsig(nix::sys::signal::Signal::SIGTERM).map_err(std::io::Error::from)
         });
     }
     c
@@ -154,9 +161,9 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
     let manifest_path = m.path.display().to_string();
 
     let mut procs: Vec<Proc> = Vec::new();
-    let mut spawn = |name: String, bin: &str, args: Vec<String>| -> Result<()> {
+    let mut spawn = |name: String, part: Part, bin: &str, args: Vec<String>| -> Result<()> {
         let child = command(&cfg.bin_dir.join(bin), &args).spawn().with_context(|| format!("cannot start {name}"))?;
-        procs.push(Proc { name, child, status: None });
+        procs.push(Proc { name, part, child, status: None });
         Ok(())
     };
     let mut server_args = vec![
@@ -168,10 +175,11 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
     if let Some(j) = &cfg.results_json {
         server_args.extend(["--results-json".to_string(), j.display().to_string()]);
     }
-    spawn("env-server".to_string(), "env-server", server_args)?;
+    spawn("env-server".to_string(), Part::Server, "env-server", server_args)?;
     if let Some(rec) = &cfg.recording {
         spawn(
             "recorder".to_string(),
+            Part::Recorder,
             "recorder",
             vec![
                 "record".to_string(),
@@ -199,7 +207,7 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
         if let Some(p) = &s.save_brain {
             args.extend(["--save-brain".to_string(), p.display().to_string()]);
         }
-        spawn(format!("agent {}", s.name), "agent", args)?;
+        spawn(format!("agent {}", s.name), Part::Agent, "agent", args)?;
     }
 
     tokio::pin!(shutdown);
@@ -219,12 +227,20 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
                 let status = status.with_context(|| format!("cannot wait for {}", procs[i].name))?;
                 procs[i].status = Some(status);
                 if !status.success() {
+                    tracing::error!(
+                        event = "child_failed",
+                        process = %procs[i].name,
+                        code = status.code(),
+                        "{} exited with {}",
+                        procs[i].name,
+                        describe(status)
+                    );
                     failure = Some(format!("{} exited with {}", procs[i].name, describe(status)));
                     break;
                 }
                 // The session is over once the env-server is done; give the
                 // others a grace period to finish on their own.
-                if i == 0 {
+                if procs[i].part == Part::Server {
                     let until = tokio::time::Instant::now() + cfg.grace + Duration::from_secs(5);
                     for p in procs.iter_mut().filter(|p| p.status.is_none()) {
                         match tokio::time::timeout_at(until, p.child.wait()).await {
@@ -248,13 +264,19 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
     }
     stop_all(&mut procs, cfg.grace).await;
     if interrupted {
-        eprintln!("launcher: interrupted; stopped every process");
+        tracing::warn!(event = "launch_interrupted", "launcher: interrupted; stopped every process");
     } else if let Some(f) = failure {
         bail!("{f}; stopped the others");
     }
     if let Some(rec) = &cfg.recording {
         if rec.exists() {
-            eprintln!("launcher: recording {} (read it with `recorder summary {}`)", rec.display(), rec.display());
+            tracing::info!(
+                event = "recording_written",
+                path = %rec.display(),
+                "launcher: recording {} (read it with `recorder summary {}`)",
+                rec.display(),
+                rec.display()
+            );
         }
     }
     Ok(LaunchReport { recording: cfg.recording.clone(), interrupted })
@@ -270,17 +292,16 @@ fn terminate(p: &Proc) {
 /// not reaped (the launcher's population, a sweep's launchers), so the pid
 /// cannot have been reused. The one place this crate signals a process.
 pub(crate) fn sigterm(pid: u32) {
-    // SAFETY: kill(2) has no memory effects; the caller owns the child.
-    unsafe {
-        libc::kill(pid as libc::pid_t, libc::SIGTERM);
-    }
+    let Ok(pid) = i32::try_from(pid) else { return };
+    // A child that already exited is no error: it is what we wanted.
+    let _ = nix::sys::signal::kill(nix::unistd::Pid::from_raw(pid), nix::sys::signal::Signal::SIGTERM);
 }
 
 /// Stops the children in order: SIGTERM to the env-server (it ends the
 /// session; agents and recorder then leave by themselves), SIGTERM to
 /// whoever is left after `grace`, SIGKILL after another `grace`; reaps all.
 async fn stop_all(procs: &mut [Proc], grace: Duration) {
-    if let Some(server) = procs.first().filter(|p| p.status.is_none()) {
+    if let Some(server) = procs.iter().find(|p| p.part == Part::Server && p.status.is_none()) {
         terminate(server);
         let until = tokio::time::Instant::now() + grace;
         for p in procs.iter_mut().filter(|p| p.status.is_none()) {
@@ -299,7 +320,7 @@ async fn stop_all(procs: &mut [Proc], grace: Duration) {
             _ => {
                 let _ = p.child.kill().await;
                 p.status = p.child.wait().await.ok();
-                eprintln!("launcher: killed {} after {:?}", p.name, grace);
+                tracing::warn!(event = "killed", process = %p.name, "launcher: killed {} after {:?}", p.name, grace);
             }
         }
     }

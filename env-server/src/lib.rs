@@ -12,6 +12,7 @@
 
 pub mod bench;
 pub mod bench_engines;
+pub mod cli;
 pub mod launch;
 pub mod server;
 pub mod sweep;

@@ -15,7 +15,7 @@ use protocol::metrics::Results;
 use protocol::net::NetConfig;
 use protocol::{decode, encode, AgentId, EndReason, EpisodeSummary, Join, JoinReply, Refusal, RefusalReason, Stats};
 use rand::RngCore;
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeSet, HashMap, HashSet};
 use std::future::Future;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -37,8 +37,6 @@ pub struct ServeConfig {
     pub start_timeout: Option<Duration>,
     /// Also write every episode's measures here as JSON.
     pub results_json: Option<PathBuf>,
-    /// Episodes listed one per row in the results table; more are grouped.
-    pub table_rows: usize,
     /// How long to wait at the end for the recorder and agents to leave.
     pub linger: Duration,
     /// Print progress and the results table.
@@ -48,6 +46,7 @@ pub struct ServeConfig {
 /// How a served session went.
 #[derive(Debug)]
 pub struct ServeReport {
+    pub scenario: protocol::Scenario,
     pub end: EndReason,
     pub results: Vec<EpisodeSummary>,
     pub stats: Stats,
@@ -60,7 +59,8 @@ enum Event {
     Agent(AgentId, Vec<u8>),
     BadKey,
     AgentGone(AgentId),
-    Recorder(bool),
+    /// A recorder's liveliness token (its key) appeared or went.
+    Recorder(String, bool),
 }
 
 /// A bounded inbox fed from zenoh's callback threads. Full means a flood;
@@ -130,17 +130,18 @@ struct DropLog {
 
 impl DropLog {
     fn check(&mut self, now: &Stats, from: &str) {
+        // (the `Stats` field, what it means)
         let kinds = [
-            ("malformed", now.malformed, self.last.malformed),
-            ("unauthorized", now.unauthorized, self.last.unauthorized),
-            ("from an agent holding no slot", now.unknown_agent, self.last.unknown_agent),
-            ("stale", now.stale, self.last.stale),
-            ("duplicate", now.duplicate, self.last.duplicate),
-            ("an act the world does not allow", now.invalid_act, self.last.invalid_act),
+            ("malformed", "malformed", now.malformed, self.last.malformed),
+            ("unauthorized", "unauthorized", now.unauthorized, self.last.unauthorized),
+            ("unknown_agent", "from an agent holding no slot", now.unknown_agent, self.last.unknown_agent),
+            ("stale", "stale", now.stale, self.last.stale),
+            ("duplicate", "duplicate", now.duplicate, self.last.duplicate),
+            ("invalid_act", "an act the world does not allow", now.invalid_act, self.last.invalid_act),
         ];
-        for (what, n, before) in kinds {
+        for (kind, what, n, before) in kinds {
             if n > before && (n <= 5 || n % 100 == 0) {
-                tracing::warn!(from, total = n, "dropped a message: {what}");
+                tracing::warn!(event = "dropped", kind, from, total = n, "dropped a message: {what}");
             }
         }
         self.last = now.clone();
@@ -205,7 +206,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         .liveliness()
         .declare_subscriber(keys::alive_recorders(&world))
         .history(true)
-        .callback(move |s| i.send(Event::Recorder(s.kind() == SampleKind::Put)))
+        .callback(move |s| i.send(Event::Recorder(s.key_expr().to_string(), s.kind() == SampleKind::Put)))
         .await
         .map_err(zerr("watch recorders' liveliness"))?;
     let _token = session
@@ -215,15 +216,19 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         .map_err(zerr("declare the server's liveliness token"))?;
 
     let mut pubs = Publishers { session: session.clone(), world: world.clone(), map: HashMap::new() };
-    let mut recorders: i64 = 0;
+    // The recorders present, by token: a repeated put or a stray delete
+    // cannot make the count wrong.
+    let mut recorders: BTreeSet<String> = BTreeSet::new();
     let mut drops = DropLog::default();
     let mut live_agents: HashSet<AgentId> = HashSet::new();
     let scenario = m.world.scenario;
     tokio::pin!(shutdown);
 
     if cfg.verbose {
-        eprintln!(
-            "env-server: world {world} ({}, {} episodes, seed {}) on {}",
+        tracing::info!(
+            event = "serving",
+            world = %world,
+            "world {world} ({}, {} episodes, seed {}) on {}",
             m.world.scenario,
             m.world.episodes,
             m.world.seed,
@@ -236,7 +241,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     let mut next_note = waiting_since + Duration::from_secs(2);
     let mut interrupted = false;
     loop {
-        let recorder_missing = m.recorder.required && recorders <= 0;
+        let recorder_missing = m.recorder.required && recorders.is_empty();
         let missing = engine.waiting_for();
         if missing.is_empty() && !recorder_missing {
             break;
@@ -251,7 +256,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
             _ = sleep_until(next_note.into()) => {
                 let mut what = missing.clone();
                 if recorder_missing { what.push("a recorder".to_string()); }
-                eprintln!("env-server: world {world} waiting for {}", what.join(", "));
+                tracing::info!(event = "waiting", missing = %what.join(", "), "world {world} waiting for {}", what.join(", "));
                 next_note = Instant::now() + Duration::from_secs(5);
             }
             _ = async { match give_up { Some(t) => sleep_until(t.into()).await, None => std::future::pending().await } } => {
@@ -294,7 +299,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
                     handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
                 }
                 _ = sleep_until(deadline.into()) => {
-                    tracing::debug!(tick = engine.tick(), "deadline passed");
+                    tracing::debug!(event = "deadline", tick = engine.tick(), "deadline passed");
                     break;
                 }
             }
@@ -303,7 +308,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         let dropped = inbox.dropped.swap(0, Ordering::Relaxed);
         if dropped > 0 {
             engine.note_overflow(dropped);
-            tracing::warn!(dropped, "inbox full: messages dropped");
+            tracing::warn!(event = "overflow", dropped, "inbox full: messages dropped");
         }
         if !pace.is_zero() {
             let until = tick_start + pace;
@@ -331,7 +336,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
 
     // ---- let the recorder and the agents finish --------------------------
     let linger_until = Instant::now() + cfg.linger;
-    while (recorders > 0 || !live_agents.is_empty()) && Instant::now() < linger_until {
+    while (!recorders.is_empty() || !live_agents.is_empty()) && Instant::now() < linger_until {
         tokio::select! {
             ev = rx.recv() => {
                 let Some(ev) = ev else { break };
@@ -340,8 +345,8 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
             _ = sleep_until(linger_until.into()) => break,
         }
     }
-    if recorders > 0 {
-        tracing::warn!("the recorder had not finished when the server stopped waiting");
+    if !recorders.is_empty() {
+        tracing::warn!(event = "recorder_unfinished", "the recorder had not finished when the server stopped waiting");
     }
 
     let end = if interrupted { EndReason::Interrupted } else { EndReason::Completed };
@@ -350,19 +355,16 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     if let Some(path) = &cfg.results_json {
         write_results_json(path, &table)?;
     }
-    if cfg.verbose {
-        print_results(&table, engine.stats(), &timing, cfg.table_rows, &end);
-    }
     drop(pubs);
     session.close().await.map_err(zerr("close the zenoh session"))?;
-    Ok(ServeReport { end, results, stats: engine.stats().clone(), timing })
+    Ok(ServeReport { scenario, end, results, stats: engine.stats().clone(), timing })
 }
 
 async fn handle(
     ev: Event,
     engine: &mut Engine,
     pubs: &mut Publishers,
-    recorders: &mut i64,
+    recorders: &mut BTreeSet<String>,
     drops: &mut DropLog,
     live_agents: &mut HashSet<AgentId>,
 ) -> Result<()> {
@@ -374,11 +376,11 @@ async fn handle(
                     let (reply, outs) = engine.join(join, fresh_secret());
                     match &reply {
                         JoinReply::Welcome(w) => {
-                            tracing::info!(%agent, slot = %w.slot, kind = %w.spec, "agent joined");
+                            tracing::info!(event = "agent_joined", %agent, slot = %w.slot, kind = %w.spec, "agent joined");
                             live_agents.insert(agent);
                         }
                         JoinReply::Refused(r) => {
-                            tracing::warn!(%agent, reason = ?r.reason, "join refused: {}", r.detail)
+                            tracing::warn!(event = "join_refused", %agent, reason = ?r.reason, "join refused: {}", r.detail)
                         }
                     }
                     pubs.publish(outs).await?;
@@ -394,14 +396,14 @@ async fn handle(
                 }),
             };
             if let Err(e) = q.reply(q.key_expr().clone(), encode(&reply)).await {
-                tracing::warn!("cannot answer a join: {e}");
+                tracing::warn!(event = "join_unanswered", "cannot answer a join: {e}");
             }
         }
         Event::SessionQuery(q) => {
             if engine.state() != State::Waiting {
                 let start = protocol::SessionEvent::Start(engine.session_start());
                 if let Err(e) = q.reply(q.key_expr().clone(), encode(&start)).await {
-                    tracing::warn!("cannot answer a session query: {e}");
+                    tracing::warn!(event = "query_unanswered", "cannot answer a session query: {e}");
                 }
             }
         }
@@ -418,12 +420,16 @@ async fn handle(
             live_agents.remove(&agent);
             let outs = engine.vanished(&agent);
             if !outs.is_empty() && engine.state() == State::Running {
-                tracing::warn!(%agent, "agent vanished; its slot is free for it to come back");
+                tracing::warn!(event = "agent_vanished", %agent, "agent vanished; its slot is free for it to come back");
             }
             pubs.publish(outs).await?;
         }
-        Event::Recorder(alive) => {
-            *recorders += if alive { 1 } else { -1 };
+        Event::Recorder(key, alive) => {
+            if alive {
+                recorders.insert(key);
+            } else {
+                recorders.remove(&key);
+            }
         }
     }
     Ok(())
@@ -432,35 +438,4 @@ async fn handle(
 fn write_results_json(path: &std::path::Path, results: &Results) -> Result<()> {
     let json = serde_json::to_string_pretty(results)?;
     std::fs::write(path, json).with_context(|| format!("cannot write {}", path.display()))
-}
-
-fn print_results(results: &Results, stats: &Stats, timing: &TickTiming, rows: usize, end: &EndReason) {
-    let s = timing.summary();
-    println!("{}", results.table(rows).trim_end());
-    eprintln!(
-        "env-server: session {}: {} ticks in {:.2} s ({:.0} ticks/s; tick latency median {:.0} µs, p99 {:.0} µs)",
-        match end {
-            EndReason::Completed => "completed",
-            EndReason::Interrupted => "interrupted",
-            EndReason::Failed(_) => "failed",
-        },
-        s.ticks,
-        timing.wall.as_secs_f64(),
-        s.ticks_per_s,
-        s.median_us,
-        s.p99_us
-    );
-    let dropped = stats.malformed + stats.unauthorized + stats.unknown_agent + stats.stale + stats.duplicate;
-    eprintln!(
-        "env-server: {} actions accepted; dropped {dropped} (malformed {}, unauthorized {}, unknown agent {}, stale {}, duplicate {}); filled {} missed, {} vacant; {} invalid acts",
-        stats.accepted,
-        stats.malformed,
-        stats.unauthorized,
-        stats.unknown_agent,
-        stats.stale,
-        stats.duplicate,
-        stats.missed,
-        stats.vacant,
-        stats.invalid_act
-    );
 }

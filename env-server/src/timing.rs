@@ -29,13 +29,7 @@ impl TickTiming {
     pub fn summary(&self) -> TimingSummary {
         let mut v = self.latencies_ns.clone();
         v.sort_unstable();
-        let q = |p: f64| -> f64 {
-            if v.is_empty() {
-                return 0.0;
-            }
-            let i = ((v.len() - 1) as f64 * p).round() as usize;
-            v[i] as f64 / 1000.0
-        };
+        let q = |p: f64| protocol::stats::quantile_sorted(&v, p).map_or(0.0, |ns| ns as f64 / 1000.0);
         let secs = self.wall.as_secs_f64();
         TimingSummary {
             ticks: v.len() as u64,

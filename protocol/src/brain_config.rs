@@ -362,29 +362,15 @@ impl SnnConfig {
     }
 
     /// Sets one parameter by its dotted name from a TOML value text
-    /// (`decision.learning_rate`, `2e-3`), checking name and type.
-    pub fn set(&mut self, name: &str, value: &str) -> Result<(), String> {
-        let (section, field) = name
-            .split_once('.')
-            .ok_or_else(|| format!("`{name}`: expected section.field, e.g. decision.learning_rate"))?;
-        let parsed: toml::Value = format!("v = {value}")
-            .parse::<toml::Table>()
-            .map_err(|e| format!("`{name} = {value}`: {}", e.message()))?
-            .remove("v")
-            .ok_or_else(|| format!("`{name}`: no value"))?;
-        let mut all = toml::Value::try_from(&*self).map_err(|e| e.to_string())?;
-        let slot = all
-            .get_mut(section)
-            .and_then(|s| s.get_mut(field))
-            .ok_or_else(|| format!("`{name}`: no such parameter (see `agent params`)"))?;
-        *slot = parsed;
-        *self = all.try_into().map_err(|e: toml::de::Error| format!("`{name} = {value}`: {}", e.message()))?;
-        self.validate().map_err(|e| e.to_string())
+    /// (`decision.learning_rate`, `2e-3`), checking name, type and range.
+    pub fn set(&mut self, name: &str, value: &str) -> Result<(), SetError> {
+        crate::toml_path::set_field(self, name, value, "agent params")?;
+        Ok(self.validate()?)
     }
 
     /// Range checks; `Err` names the parameter.
-    pub fn validate(&self) -> Result<(), crate::agent_spec::SpecError> {
-        use crate::agent_spec::SpecError;
+    pub fn validate(&self) -> Result<(), crate::kinds::SpecError> {
+        use crate::kinds::SpecError;
         let bad = |param: &'static str, reason: &str| Err(SpecError { param, reason: reason.to_string() });
         let pos = |v: f32| v.is_finite() && v > 0.0;
         let n = &self.neuron;
@@ -506,4 +492,14 @@ mod tests {
         assert!(c.set("vta.beta", "2").is_err());
         assert!(c.set("nosection", "1").is_err());
     }
+}
+
+/// A parameter that could not be set: no such name or type, or out of
+/// range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SetError {
+    #[error(transparent)]
+    Path(#[from] crate::toml_path::PathError),
+    #[error(transparent)]
+    Range(#[from] crate::kinds::SpecError),
 }

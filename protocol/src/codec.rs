@@ -9,8 +9,9 @@
 use serde::{de::DeserializeOwned, Serialize};
 
 /// The wire version this build speaks. Bump it whenever any message's
-/// encoding changes.
-pub const PROTOCOL_VERSION: u8 = 5;
+/// encoding changes. (v6: agent specs travel as a versioned TOML blob,
+/// `kinds::SPEC_FORMAT`, so adding a brain parameter no longer bumps it.)
+pub const PROTOCOL_VERSION: u8 = 6;
 
 /// Why bytes could not be decoded as a message.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

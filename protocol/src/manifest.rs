@@ -5,9 +5,7 @@
 //! error names the file, the field and the reason, so a bad manifest is
 //! refused before any process starts. Every default lives here, once.
 
-use crate::brain_config::SnnConfig;
 use crate::messages::Scenario;
-use crate::rl_config::DqnConfig;
 use crate::{AgentSpec, Role, Size, SlotName, WorldId};
 use serde::Deserialize;
 use std::fmt;
@@ -284,6 +282,14 @@ impl fmt::Display for ManifestError {
     }
 }
 
+/// One field of a parsed manifest that does not hold: which, and why (the
+/// file is added by [`Manifest::parse`]).
+#[derive(Debug, Clone, PartialEq)]
+struct Invalid {
+    field: String,
+    reason: String,
+}
+
 // ---- the raw TOML shape ----------------------------------------------------
 
 #[derive(Deserialize)]
@@ -311,107 +317,11 @@ struct RawManifest {
 struct RawSlot {
     name: SlotName,
     role: Role,
-    agent: TomlAgent,
+    agent: AgentSpec,
     #[serde(default)]
     load_brain: Option<PathBuf>,
     #[serde(default)]
     save_brain: Option<PathBuf>,
-}
-
-/// [`AgentSpec`] as written in TOML: `agent = { kind = "greedy" }`. The
-/// wire form is postcard's (externally tagged), which cannot read an
-/// internally tagged enum, hence this mirror; a test checks that every kind
-/// of [`AgentSpec::KINDS`] parses.
-#[derive(Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-enum TomlAgent {
-    // `{}` rather than unit variants: serde ignores unknown fields of unit
-    // variants of an internally tagged enum, and a typo must be refused.
-    Random {},
-    Greedy {},
-    ScriptedHelper {},
-    Wanderer {},
-    Empathic {
-        empathy: f32,
-        #[serde(default)]
-        defence: bool,
-        #[serde(default)]
-        snn: SnnConfig,
-    },
-    Baseline {
-        #[serde(default)]
-        snn: SnnConfig,
-    },
-    Deceptive {
-        deception: f32,
-    },
-    Clearer {},
-    Dqn {
-        #[serde(default)]
-        dqn: DqnConfig,
-    },
-    EmpathicDqn {
-        #[serde(default = "default_selfishness")]
-        selfishness: f32,
-        #[serde(default)]
-        dqn: DqnConfig,
-    },
-    InequityAversion {
-        #[serde(default = "default_alpha")]
-        alpha: f32,
-        #[serde(default = "default_beta")]
-        beta: f32,
-        #[serde(default = "default_smoothing")]
-        smoothing: f32,
-        #[serde(default)]
-        dqn: DqnConfig,
-    },
-    Prosocial {
-        #[serde(default)]
-        dqn: DqnConfig,
-    },
-}
-
-fn default_selfishness() -> f32 {
-    crate::rl_config::DEFAULT_SELFISHNESS
-}
-fn default_alpha() -> f32 {
-    crate::rl_config::DEFAULT_ALPHA
-}
-fn default_beta() -> f32 {
-    crate::rl_config::DEFAULT_BETA
-}
-fn default_smoothing() -> f32 {
-    crate::rl_config::DEFAULT_SMOOTHING
-}
-
-impl From<TomlAgent> for AgentSpec {
-    fn from(t: TomlAgent) -> Self {
-        match t {
-            TomlAgent::Random {} => AgentSpec::Random,
-            TomlAgent::Greedy {} => AgentSpec::Greedy,
-            TomlAgent::ScriptedHelper {} => AgentSpec::ScriptedHelper,
-            TomlAgent::Wanderer {} => AgentSpec::Wanderer,
-            TomlAgent::Empathic { empathy, defence, snn } => AgentSpec::Empathic { empathy, defence, snn },
-            TomlAgent::Deceptive { deception } => AgentSpec::Deceptive { deception },
-            TomlAgent::Clearer {} => AgentSpec::Clearer,
-            TomlAgent::Baseline { snn } => AgentSpec::Baseline { snn },
-            TomlAgent::Dqn { dqn } => AgentSpec::Dqn { dqn },
-            TomlAgent::EmpathicDqn { selfishness, dqn } => AgentSpec::EmpathicDqn { selfishness, dqn },
-            TomlAgent::InequityAversion { alpha, beta, smoothing, dqn } => {
-                AgentSpec::InequityAversion { alpha, beta, smoothing, dqn }
-            }
-            TomlAgent::Prosocial { dqn } => AgentSpec::Prosocial { dqn },
-        }
-    }
-}
-
-/// Parses an agent spec from its TOML form, e.g. `kind = "greedy"`.
-pub fn parse_agent_spec(toml_text: &str) -> Result<AgentSpec, String> {
-    let t: TomlAgent = toml::from_str(toml_text).map_err(|e| e.message().to_string())?;
-    let spec = AgentSpec::from(t);
-    spec.validate().map_err(|e| e.to_string())?;
-    Ok(spec)
 }
 
 impl Manifest {
@@ -435,7 +345,7 @@ impl Manifest {
             .map(|s| SlotSpec {
                 name: s.name,
                 role: s.role,
-                agent: s.agent.into(),
+                agent: s.agent,
                 load_brain: s.load_brain,
                 save_brain: s.save_brain,
             })
@@ -452,7 +362,7 @@ impl Manifest {
             path: path.to_path_buf(),
             text: text.to_string(),
         };
-        m.validate().map_err(|(field, reason)| ManifestError { file, field, reason })?;
+        m.validate().map_err(|Invalid { field, reason }| ManifestError { file, field, reason })?;
         Ok(m)
     }
 
@@ -461,13 +371,13 @@ impl Manifest {
         self.slots.iter().enumerate().find(|(_, s)| &s.name == name)
     }
 
-    fn validate(&self) -> Result<(), (String, String)> {
-        let err = |field: &str, reason: String| Err((field.to_string(), reason));
+    fn validate(&self) -> Result<(), Invalid> {
+        let err = |field: &str, reason: String| Err(Invalid { field: field.to_string(), reason });
         if self.world.episodes == 0 || self.world.episodes > 10_000_000 {
             return err("world.episodes", format!("{} is out of range 1..=10000000", self.world.episodes));
         }
         if let Err(reason) = validate_endpoint(&self.network.endpoint) {
-            return err("network.endpoint", reason);
+            return err("network.endpoint", reason.to_string());
         }
         let t = &self.timing;
         if t.action_deadline_ms == 0 || t.action_deadline_ms > 3_600_000 {
@@ -486,13 +396,13 @@ impl Manifest {
         for (i, s) in self.slots.iter().enumerate() {
             if (s.save_brain.is_some() || s.load_brain.is_some()) && !s.agent.saves_brain() {
                 let field = if s.save_brain.is_some() { "save_brain" } else { "load_brain" };
-                return Err((
-                    format!("slots[{i}].{field}"),
-                    format!(
+                return Err(Invalid {
+                    field: format!("slots[{i}].{field}"),
+                    reason: format!(
                         "kind `{}` cannot save or load a brain (only `empathic` and `baseline` can)",
                         s.agent.kind()
                     ),
-                ));
+                });
             }
         }
         match self.world.scenario {
@@ -501,8 +411,8 @@ impl Manifest {
         }
     }
 
-    fn validate_self_experience(&self) -> Result<(), (String, String)> {
-        let err = |field: &str, reason: String| Err((field.to_string(), reason));
+    fn validate_self_experience(&self) -> Result<(), Invalid> {
+        let err = |field: &str, reason: String| Err(Invalid { field: field.to_string(), reason });
         let se = &self.self_experience;
         if se.steps > 1_000_000 {
             return err("self_experience.steps", format!("{} is out of range 0..=1000000", se.steps));
@@ -530,8 +440,8 @@ impl Manifest {
         Ok(())
     }
 
-    fn validate_snowdrift(&self) -> Result<(), (String, String)> {
-        let err = |field: &str, reason: String| Err((field.to_string(), reason));
+    fn validate_snowdrift(&self) -> Result<(), Invalid> {
+        let err = |field: &str, reason: String| Err(Invalid { field: field.to_string(), reason });
         let p = &self.snowdrift;
         if p.grid.w < 2 || p.grid.h < 2 {
             return err("snowdrift.grid", format!("{} is too small: width and height must be 2..=255", p.grid));
@@ -565,19 +475,22 @@ impl Manifest {
         }
         for (i, s) in self.slots.iter().enumerate() {
             if self.slots[..i].iter().any(|o| o.name == s.name) {
-                return Err((format!("slots[{i}].name"), format!("slot name `{}` is used twice", s.name)));
+                return Err(Invalid {
+                    field: format!("slots[{i}].name"),
+                    reason: format!("slot name `{}` is used twice", s.name),
+                });
             }
             if s.role != Role::Player {
-                return Err((
-                    format!("slots[{i}].role"),
-                    format!("`snowdrift` has only the role `player`, not `{}`", s.role),
-                ));
+                return Err(Invalid {
+                    field: format!("slots[{i}].role"),
+                    reason: format!("`snowdrift` has only the role `player`, not `{}`", s.role),
+                });
             }
             if let Some(problem) = self.slot_problem(&s.agent, s.role) {
-                return Err((format!("slots[{i}].agent"), problem));
+                return Err(Invalid { field: format!("slots[{i}].agent"), reason: problem });
             }
             if let Err(e) = s.agent.validate() {
-                return Err((format!("slots[{i}].agent.{}", e.param), e.reason));
+                return Err(Invalid { field: format!("slots[{i}].agent.{}", e.param), reason: e.reason });
             }
         }
         Ok(())
@@ -612,8 +525,8 @@ impl Manifest {
         None
     }
 
-    fn validate_rescue(&self) -> Result<(), (String, String)> {
-        let err = |field: &str, reason: String| Err((field.to_string(), reason));
+    fn validate_rescue(&self) -> Result<(), Invalid> {
+        let err = |field: &str, reason: String| Err(Invalid { field: field.to_string(), reason });
         let r = &self.rescue;
         for (field, z) in [("rescue.helper_zone", r.helper_zone), ("rescue.wanderer_zone", r.wanderer_zone)] {
             if !(2..=32).contains(&z.w) || !(2..=32).contains(&z.h) {
@@ -654,33 +567,39 @@ impl Manifest {
 
     /// Slots must be exactly `roles` (one each, any order), with unique
     /// names and kinds that can play their role.
-    fn validate_slots(&self, roles: &[Role]) -> Result<(), (String, String)> {
+    fn validate_slots(&self, roles: &[Role]) -> Result<(), Invalid> {
         let scenario = self.world.scenario;
         for (i, s) in self.slots.iter().enumerate() {
             let field = format!("slots[{i}]");
             if self.slots[..i].iter().any(|o| o.name == s.name) {
-                return Err((format!("{field}.name"), format!("slot name `{}` is used twice", s.name)));
+                return Err(Invalid {
+                    field: format!("{field}.name"),
+                    reason: format!("slot name `{}` is used twice", s.name),
+                });
             }
             if !roles.contains(&s.role) {
-                return Err((format!("{field}.role"), format!("`{scenario}` has no role `{}`", s.role)));
+                return Err(Invalid {
+                    field: format!("{field}.role"),
+                    reason: format!("`{scenario}` has no role `{}`", s.role),
+                });
             }
             if !s.agent.can_play(s.role) {
-                return Err((
-                    format!("{field}.agent.kind"),
-                    format!("kind `{}` cannot play role `{}`", s.agent.kind(), s.role),
-                ));
+                return Err(Invalid {
+                    field: format!("{field}.agent.kind"),
+                    reason: format!("kind `{}` cannot play role `{}`", s.agent.kind(), s.role),
+                });
             }
             if let Err(e) = s.agent.validate() {
-                return Err((format!("{field}.agent.{}", e.param), e.reason));
+                return Err(Invalid { field: format!("{field}.agent.{}", e.param), reason: e.reason });
             }
         }
         for role in roles {
             let n = self.slots.iter().filter(|s| s.role == *role).count();
             if n != 1 {
-                return Err((
-                    "slots".to_string(),
-                    format!("`{scenario}` needs exactly one slot with role `{role}`, the manifest has {n}"),
-                ));
+                return Err(Invalid {
+                    field: "slots".to_string(),
+                    reason: format!("`{scenario}` needs exactly one slot with role `{role}`, the manifest has {n}"),
+                });
             }
         }
         Ok(())
@@ -690,18 +609,8 @@ impl Manifest {
 /// Checks that `ep` is a TCP endpoint `tcp/HOST:PORT` (the only transport
 /// this build carries). Whether it can be reached is checked where it is
 /// used.
-pub fn validate_endpoint(ep: &str) -> Result<(), String> {
-    let addr = ep
-        .strip_prefix("tcp/")
-        .ok_or_else(|| format!("`{ep}` is not a TCP endpoint: expected `tcp/HOST:PORT`, e.g. `{DEFAULT_ENDPOINT}`"))?;
-    // zenoh endpoints may carry `?metadata` or `#config` after the address.
-    let addr = addr.split(['?', '#']).next().unwrap_or("");
-    let (host, port) = addr.rsplit_once(':').ok_or_else(|| format!("`{ep}` has no port: expected `tcp/HOST:PORT`"))?;
-    if host.is_empty() {
-        return Err(format!("`{ep}` has no host"));
-    }
-    port.parse::<u16>().map_err(|_| format!("`{ep}`: port `{port}` is not a number in 0..=65535"))?;
-    Ok(())
+pub fn validate_endpoint(ep: &str) -> Result<(), crate::endpoint::EndpointError> {
+    crate::endpoint::TcpEndpoint::parse(ep).map(drop)
 }
 
 fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> ManifestError {
@@ -776,6 +685,7 @@ fn field_at(text: &str, span: std::ops::Range<usize>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kinds::parse_agent_spec;
 
     const GOOD: &str = r#"
 [world]
@@ -806,7 +716,7 @@ agent = { kind = "wanderer" }
         assert_eq!(m.network.endpoint, DEFAULT_ENDPOINT);
         assert_eq!(m.rescue, RescueParams::default());
         assert_eq!(m.timing, TimingSection::default());
-        assert_eq!(m.slots[0].agent, AgentSpec::ScriptedHelper);
+        assert_eq!(m.slots[0].agent, AgentSpec::ScriptedHelper {});
         assert_eq!(m.text, GOOD);
     }
 
@@ -976,14 +886,15 @@ agent = { kind = "deceptive", deception = 0.5 }
 
     #[test]
     fn every_kind_parses_from_toml() {
-        for kind in AgentSpec::KINDS {
-            let extra = match *kind {
-                "empathic" => "\nempathy = 0.5",
-                "deceptive" => "\ndeception = 0.5",
-                _ => "",
-            };
-            let spec = parse_agent_spec(&format!("kind = \"{kind}\"{extra}")).expect(kind);
-            assert_eq!(spec.kind(), *kind);
+        for def in crate::KINDS {
+            let required: String = def
+                .fields
+                .iter()
+                .filter(|f| f.form == crate::kinds::ArgForm::Number && f.default.is_none())
+                .map(|f| format!("\n{} = 0.5", f.name))
+                .collect();
+            let spec = parse_agent_spec(&format!("kind = \"{}\"{required}", def.name)).expect(def.name);
+            assert_eq!(spec.kind(), def.name);
         }
         let spec =
             parse_agent_spec("kind = \"empathic\"\nempathy = 0.7\nsnn = { decision = { learning_rate = 0.002 } }")

@@ -7,8 +7,7 @@
 //! connects to it (a star). Peers do not forward for each other, which is why
 //! the env-server republishes everything a recording needs.
 
-use crate::manifest::{validate_endpoint, DEFAULT_ENDPOINT};
-use std::net::ToSocketAddrs;
+use crate::manifest::DEFAULT_ENDPOINT;
 use std::path::PathBuf;
 
 /// zenoh's role for this process.
@@ -60,8 +59,10 @@ pub enum NetError {
     ClientWithoutRouter,
     #[error("--zenoh-config {path}: {reason}")]
     BadConfigFile { path: String, reason: String },
-    #[error("cannot open the zenoh session: {0}")]
-    Open(String),
+    #[error("cannot open the zenoh session ({endpoints}): {source}")]
+    Open { endpoints: String, source: zenoh::Error },
+    #[error("the zenoh configuration ({endpoints}): {source}")]
+    Config { endpoints: String, source: zenoh::Error },
 }
 
 impl NetArgs {
@@ -106,16 +107,11 @@ impl NetArgs {
 /// Syntax, then whether the host resolves to an address at all (a name that
 /// does not resolve can never be reached; refuse it before starting).
 fn check_endpoint(ep: &str) -> Result<(), String> {
-    validate_endpoint(ep)?;
+    let parsed = crate::endpoint::TcpEndpoint::parse(ep).map_err(|e| e.to_string())?;
     if let Err(e) = ep.parse::<zenoh::config::EndPoint>() {
         return Err(e.to_string());
     }
-    let addr = ep.trim_start_matches("tcp/").split(['?', '#']).next().unwrap_or("");
-    match addr.to_socket_addrs() {
-        Ok(it) if it.len() > 0 => Ok(()),
-        Ok(_) => Err("the host resolves to no address".to_string()),
-        Err(e) => Err(format!("cannot resolve the host: {e}")),
-    }
+    parsed.resolve().map(drop).map_err(|e| e.to_string())
 }
 
 fn json_list(items: &[String]) -> String {
@@ -126,7 +122,7 @@ fn json_list(items: &[String]) -> String {
 impl NetConfig {
     /// The zenoh configuration for these settings.
     pub fn zenoh_config(&self) -> Result<zenoh::Config, NetError> {
-        let bad = |e: zenoh::Error| NetError::Open(e.to_string());
+        let bad = |source: zenoh::Error| NetError::Config { endpoints: self.describe(), source };
         let mut c = match &self.file {
             Some(path) => zenoh::Config::from_file(path)
                 .map_err(|e| NetError::BadConfigFile { path: path.display().to_string(), reason: e.to_string() })?,
@@ -166,7 +162,7 @@ impl NetConfig {
     /// Opens the zenoh session.
     pub async fn open(&self) -> Result<zenoh::Session, NetError> {
         let config = self.zenoh_config()?;
-        zenoh::open(config).await.map_err(|e| NetError::Open(e.to_string()))
+        zenoh::open(config).await.map_err(|source| NetError::Open { endpoints: self.describe(), source })
     }
 
     /// The endpoints, for messages ("waiting for env-server at ...").
@@ -184,22 +180,6 @@ impl NetConfig {
             parts.join("; ")
         }
     }
-}
-
-/// Installs the log subscriber for a binary: `RUST_LOG` if set, else
-/// `default` (e.g. `"warn"`) with zenoh's own logs at `error` (its warnings
-/// about scouting delays and retried connections are expected here; see
-/// them with `RUST_LOG=zenoh=warn`). Logs go to stderr; stdout is for
-/// results.
-pub fn init_logging(default: &str) {
-    use std::io::IsTerminal;
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(format!("{default},zenoh=error")));
-    let _ = tracing_subscriber::fmt()
-        .with_env_filter(filter)
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::stderr().is_terminal())
-        .try_init();
 }
 
 /// Resolves on Ctrl-C or SIGTERM: the shutdown future every binary passes

@@ -9,7 +9,7 @@
 //! set them (`agent = { kind = "dqn", dqn = { learning_rate = 5e-4 } }`) and
 //! each session records the resolved set in its start message.
 
-use crate::agent_spec::SpecError;
+use crate::kinds::SpecError;
 use serde::{Deserialize, Serialize};
 
 /// The deep Q-learner every RL kind shares.
@@ -178,22 +178,9 @@ pub fn rl_params_markdown() -> String {
 impl DqnConfig {
     /// Sets one field by name, e.g. `("learning_rate", "5e-4")`, then
     /// validates.
-    pub fn set(&mut self, name: &str, value: &str) -> Result<(), String> {
-        let parsed: toml::Value = format!("v = {value}")
-            .parse::<toml::Table>()
-            .map_err(|e| format!("`{name} = {value}`: {}", e.message()))?
-            .remove("v")
-            .ok_or_else(|| format!("`{name}`: no value"))?;
-        let mut all = toml::Value::try_from(&*self).map_err(|e| e.to_string())?;
-        let slot = all.get_mut(name).ok_or_else(|| {
-            format!(
-                "`{name}`: no such parameter (one of {})",
-                RL_PARAMS.iter().filter_map(|p| p.name.strip_prefix("dqn.")).collect::<Vec<_>>().join(", ")
-            )
-        })?;
-        *slot = parsed;
-        *self = all.try_into().map_err(|e: toml::de::Error| format!("`{name} = {value}`: {}", e.message()))?;
-        self.validate().map_err(|e| e.to_string())
+    pub fn set(&mut self, name: &str, value: &str) -> Result<(), crate::brain_config::SetError> {
+        crate::toml_path::set_field(self, name, value, "agent rl-params")?;
+        Ok(self.validate()?)
     }
 
     /// Range checks; `Err` names the parameter.
@@ -255,7 +242,10 @@ mod tests {
         c.set("learning_rate", "5e-4").expect("set");
         assert_eq!(c.learning_rate, 5e-4);
         assert!(c.set("gamma", "1.0").is_err());
-        assert!(c.set("gama", "0.9").expect_err("a typo").contains("no such parameter"));
+        assert!(matches!(
+            c.set("gama", "0.9"),
+            Err(crate::brain_config::SetError::Path(crate::toml_path::PathError::Unknown { .. }))
+        ));
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! - [`summary`]: per-episode measures computed from a recording alone;
 //! - [`report`]: the paper's tables and figures from recordings.
 
+pub mod cli;
 pub mod record;
 pub mod report;
 pub mod summary;

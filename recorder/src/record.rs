@@ -153,7 +153,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                         o.last_flush = Instant::now();
                     }
                 } else if give_up.is_some_and(|t| Instant::now() >= t) {
-                    eprintln!("recorder: no session of world {} started in time", cfg.world);
+                    tracing::error!(event = "no_session", world = %cfg.world, "no session of world {} started in time", cfg.world);
                     return Ok(RecordReport { end: RecordEnd::NoSession, path: None, messages: 0 });
                 }
                 continue;
@@ -170,7 +170,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
         };
         match ev {
             Event::Shutdown => {
-                eprintln!("recorder: interrupted; closing the recording");
+                tracing::warn!(event = "interrupted", "interrupted; closing the recording");
                 return match open {
                     Some(o) => {
                         let (path, messages) = finish(o, "interrupted")?;
@@ -182,8 +182,10 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
             Event::ServerAlive(true) => {}
             Event::ServerAlive(false) => {
                 if let Some(o) = open.take() {
-                    eprintln!(
-                        "recorder: the env-server of world {} is gone; closing the recording (marked server-lost)",
+                    tracing::warn!(
+                        event = "server_gone",
+                        world = %cfg.world,
+                        "the env-server of world {} is gone; closing the recording (marked server-lost)",
                         cfg.world
                     );
                     let (path, messages) = finish(o, "server-lost")?;
@@ -192,8 +194,10 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
             }
             Event::Ongoing(start) => {
                 if open.is_none() {
-                    eprintln!(
-                        "recorder: joined world {}'s session late; the file will be marked incomplete",
+                    tracing::warn!(
+                        event = "joined_late",
+                        world = %cfg.world,
+                        "joined world {}'s session late; the file will be marked incomplete",
                         cfg.world
                     );
                     open = Some(start_file(&cfg, &start, true)?);
@@ -231,7 +235,13 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                     if end.session == o.file.session() {
                         let o = open.take().ok_or_else(|| anyhow!("no open file"))?;
                         let (path, messages) = finish(o, "session-ended")?;
-                        eprintln!("recorder: session over; wrote {messages} messages to {}", path.display());
+                        tracing::info!(
+                            event = "session_over",
+                            messages,
+                            path = %path.display(),
+                            "session over; wrote {messages} messages to {}",
+                            path.display()
+                        );
                         return Ok(RecordReport { end: RecordEnd::SessionEnded, path: Some(path), messages });
                     }
                 }
@@ -243,6 +253,13 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
 fn start_file(cfg: &RecordConfig, start: &SessionStart, late: bool) -> Result<Open> {
     let path = cfg.file.clone().unwrap_or_else(|| session_file::default_path(&cfg.dir, start));
     let file = SessionFile::open(&path, start, late, EngineKind::Zenoh)?;
-    eprintln!("recorder: recording world {} to {}", cfg.world, path.display());
+    tracing::info!(
+        event = "recording",
+        world = %cfg.world,
+        path = %path.display(),
+        "recording world {} to {}",
+        cfg.world,
+        path.display()
+    );
     Ok(Open { file, last_flush: Instant::now() })
 }

@@ -106,6 +106,9 @@ impl Proc {
         let stderr = scratch.path(&format!("{name}.err"));
         let child = Command::new(bin(bin_name))
             .args(args)
+            // Structured events on stderr, which launched children inherit:
+            // tests read events and exit codes, never the wording.
+            .env("EMPATHY_LOG_FORMAT", "json")
             .current_dir(&scratch.0)
             .stdin(Stdio::null())
             .stdout(std::fs::File::create(&stdout).expect("stdout file"))
@@ -150,13 +153,26 @@ impl Proc {
         read(&self.stderr)
     }
 
-    /// Waits until stderr contains `text`.
-    pub fn wait_for_stderr(&self, text: &str, timeout: Duration) {
+    /// The structured events it has logged so far.
+    pub fn events(&self) -> Vec<Event> {
+        events(&self.stderr())
+    }
+
+    /// Waits until it logs an event named `name` matching `pred`; returns it.
+    pub fn wait_for_event_where(&self, name: &str, pred: impl Fn(&Event) -> bool, timeout: Duration) -> Event {
         let until = Instant::now() + timeout;
-        while !self.stderr().contains(text) {
-            assert!(Instant::now() < until, "{} never said {text:?}\nstderr:\n{}", self.name, self.stderr());
+        loop {
+            if let Some(e) = self.events().into_iter().find(|e| e.is(name) && pred(e)) {
+                return e;
+            }
+            assert!(Instant::now() < until, "{} never logged event {name:?}\nstderr:\n{}", self.name, self.stderr());
             std::thread::sleep(Duration::from_millis(20));
         }
+    }
+
+    /// Waits until it logs an event named `name`; returns it.
+    pub fn wait_for_event(&self, name: &str, timeout: Duration) -> Event {
+        self.wait_for_event_where(name, |_| true, timeout)
     }
 
     /// `kill -9`.
@@ -177,6 +193,56 @@ impl Drop for Proc {
             }
         }
     }
+}
+
+/// One structured event a process logged (a JSON line on stderr, as
+/// `protocol::log` writes them with `EMPATHY_LOG_FORMAT=json`).
+#[derive(Debug, Clone)]
+pub struct Event(pub serde_json::Value);
+
+impl Event {
+    pub fn name(&self) -> &str {
+        self.0.get("event").and_then(serde_json::Value::as_str).unwrap_or("")
+    }
+
+    pub fn is(&self, name: &str) -> bool {
+        self.name() == name
+    }
+
+    /// A field as text (strings as they are, numbers printed).
+    pub fn field(&self, key: &str) -> Option<String> {
+        self.0.get(key).map(|v| v.as_str().map_or_else(|| v.to_string(), str::to_string))
+    }
+
+    pub fn number(&self, key: &str) -> Option<f64> {
+        self.0.get(key).and_then(serde_json::Value::as_f64)
+    }
+
+    /// Which process logged it (`agent helper`, `env-server`, ...).
+    pub fn process(&self) -> String {
+        self.field("process").unwrap_or_default()
+    }
+}
+
+/// Every structured event in `stderr` (lines that are not JSON objects —
+/// a panic, a child's raw output — are skipped).
+pub fn events(stderr: &str) -> Vec<Event> {
+    stderr
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l.trim()).ok())
+        .filter(serde_json::Value::is_object)
+        .map(Event)
+        .collect()
+}
+
+/// The first event named `name` in `stderr`.
+pub fn event(stderr: &str, name: &str) -> Option<Event> {
+    events(stderr).into_iter().find(|e| e.is(name))
+}
+
+/// The process's exit code as one of ours.
+pub fn code(s: ExitStatus) -> Option<protocol::exit::Code> {
+    s.code().and_then(protocol::exit::Code::from_number)
 }
 
 fn read(p: &Path) -> String {

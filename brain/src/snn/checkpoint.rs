@@ -8,6 +8,7 @@
 //! postcard encoding of [`Checkpoint`].
 
 use super::empathy::Calibration;
+use crate::RestoreError;
 use protocol::brain_config::SnnConfig;
 use serde::{Deserialize, Serialize};
 
@@ -52,17 +53,16 @@ pub fn encode(c: &Checkpoint) -> Vec<u8> {
     }
 }
 
-pub fn decode(bytes: &[u8]) -> Result<Checkpoint, String> {
-    let rest = bytes.strip_prefix(MAGIC.as_slice()).ok_or("not a brain checkpoint (no EMPBRAIN header)")?;
-    let (v, body) = rest.split_at_checked(2).ok_or("truncated checkpoint")?;
+pub fn decode(bytes: &[u8]) -> Result<Checkpoint, RestoreError> {
+    let rest = bytes.strip_prefix(MAGIC.as_slice()).ok_or(RestoreError::NotACheckpoint)?;
+    let (v, body) = rest.split_at_checked(2).ok_or(RestoreError::Truncated)?;
     let version = u16::from_le_bytes([v[0], v[1]]);
     if version != FORMAT {
-        return Err(format!("checkpoint format {version}, this build reads {FORMAT}"));
+        return Err(RestoreError::Format { found: version, reads: FORMAT });
     }
-    let (c, tail): (Checkpoint, _) =
-        postcard::take_from_bytes(body).map_err(|e| format!("malformed checkpoint: {e}"))?;
+    let (c, tail): (Checkpoint, _) = postcard::take_from_bytes(body).map_err(RestoreError::Malformed)?;
     if !tail.is_empty() {
-        return Err(format!("{} trailing bytes after the checkpoint", tail.len()));
+        return Err(RestoreError::Trailing(tail.len()));
     }
     Ok(c)
 }

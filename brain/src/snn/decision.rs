@@ -255,9 +255,13 @@ impl Decision {
     }
 
     /// Restores the weights saved by [`Decision::weights`].
-    pub fn set_weights(&mut self, w: &[f32]) -> Result<(), String> {
+    pub fn set_weights(&mut self, w: &[f32]) -> Result<(), crate::RestoreError> {
         if w.len() != self.w.len() {
-            return Err(format!("the checkpoint has {} decision weights, this brain {}", w.len(), self.w.len()));
+            return Err(crate::RestoreError::Shape {
+                what: "decision weights",
+                found: w.len(),
+                expected: self.w.len(),
+            });
         }
         self.w.copy_from_slice(w);
         Ok(())

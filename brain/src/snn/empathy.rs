@@ -213,9 +213,11 @@ impl Empathy {
     }
 
     /// Restores what [`Empathy::save`] saved.
-    pub fn load(&mut self, s: &super::checkpoint::EmpathyState) -> Result<(), String> {
-        if [s.w_em.len(), s.w_mp.len(), s.w_se.len()] != [N * N; 3] {
-            return Err("the checkpoint's empathy weights have the wrong shape".to_string());
+    pub fn load(&mut self, s: &super::checkpoint::EmpathyState) -> Result<(), crate::RestoreError> {
+        for w in [&s.w_em, &s.w_mp, &s.w_se] {
+            if w.len() != N * N {
+                return Err(crate::RestoreError::Shape { what: "empathy weights", found: w.len(), expected: N * N });
+            }
         }
         self.w_em.clone_from(&s.w_em);
         self.w_mp.clone_from(&s.w_mp);

@@ -170,21 +170,23 @@ impl SpikingBrain {
         scenario: Scenario,
         seed: u64,
         bytes: &[u8],
-    ) -> Result<Self, String> {
+    ) -> Result<Self, crate::RestoreError> {
         let c = checkpoint::decode(bytes)?;
         if c.cfg != *cfg || c.empathy != empathy || c.defence != defence {
-            return Err(format!(
-                "the checkpoint was trained as {} (empathy {:?}, defence {}) with other parameters than this slot asks for (empathy {:?}, defence {defence})",
-                if c.empathy.is_some() { "empathic" } else { "baseline" },
-                c.empathy,
-                c.defence,
-                empathy
-            ));
+            return Err(crate::RestoreError::Mismatch {
+                trained: format!(
+                    "{} (empathy {:?}, defence {})",
+                    if c.empathy.is_some() { "empathic" } else { "baseline" },
+                    c.empathy,
+                    c.defence
+                ),
+                asked: format!("empathy {empathy:?}, defence {defence}"),
+            });
         }
         let mut b = Self::new(cfg, empathy, defence, scenario, seed);
         b.decision
             .set_weights(&c.decision_w)
-            .map_err(|e| format!("{e}: was it trained in another scenario than `{scenario}`?"))?;
+            .map_err(|e| crate::RestoreError::Scenario { scenario: scenario.to_string(), source: Box::new(e) })?;
         if let (Some(e), Some(state)) = (b.empathy.as_mut(), c.learned.as_ref()) {
             e.load(state)?;
         }

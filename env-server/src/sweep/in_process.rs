@@ -74,7 +74,12 @@ pub fn run(cfg: &SweepConfig, runs: &[Run], stop: &AtomicBool) -> Result<Done> {
     let failed = failed.into_inner().unwrap_or_default();
     let secs = started.elapsed().as_secs_f64();
     let matched = checked.iter().filter(|c| c.matched).count();
-    eprintln!(
+    tracing::info!(
+        event = "sweep_done",
+        runs = runs.len(),
+        failed = failed.len(),
+        checked = checked.len(),
+        matched,
         "sweep: {} runs in-process in {secs:.1} s ({} failed); {} of {} checked over zenoh matched; recordings and sweep.json in {}",
         runs.len(),
         failed.len(),

@@ -104,7 +104,10 @@ pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output =
     }
     progress.finish();
     let secs = started.elapsed().as_secs_f64();
-    eprintln!(
+    tracing::info!(
+        event = "sweep_done",
+        runs = runs.len(),
+        failed = failed.len(),
         "sweep: {} runs over zenoh in {secs:.1} s ({} failed); recordings and sweep.json in {}",
         runs.len(),
         failed.len(),

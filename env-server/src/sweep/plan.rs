@@ -5,6 +5,7 @@
 use super::SweepConfig;
 use anyhow::{bail, Context, Result};
 use protocol::manifest::Manifest;
+use protocol::toml_path::{self, Missing};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -17,21 +18,13 @@ pub struct Param {
 }
 
 /// Parses `path=v1,v2,...` or `path=start:end:step` (numbers, inclusive).
-pub fn parse_param(s: &str) -> Result<Param, String> {
-    let (path, values) = s.split_once('=').ok_or_else(|| format!("`{s}`: expected PATH=VALUES"))?;
-    let path = path.trim().to_string();
-    if path.is_empty() {
-        return Err(format!("`{s}`: empty path"));
-    }
-    let values = values.trim();
+pub fn parse_param(s: &str) -> Result<Param, ParamError> {
+    let (path, values) = toml_path::split_assignment(s)?;
+    let path = path.to_string();
     let list: Vec<String> = if let [a, b, c] = values.split(':').collect::<Vec<_>>()[..] {
-        let (start, end, step): (f64, f64, f64) = (
-            a.parse().map_err(|_| format!("`{s}`: `{a}` is not a number"))?,
-            b.parse().map_err(|_| format!("`{s}`: `{b}` is not a number"))?,
-            c.parse().map_err(|_| format!("`{s}`: `{c}` is not a number"))?,
-        );
+        let (start, end, step): (f64, f64, f64) = (number(s, a)?, number(s, b)?, number(s, c)?);
         if !(step > 0.0 && end >= start && (end - start) / step <= 10_000.0) {
-            return Err(format!("`{s}`: need start ≤ end and a positive step"));
+            return Err(ParamError::BadRange(s.to_string()));
         }
         let n = ((end - start) / step + 1e-9).floor() as usize;
         (0..=n).map(|i| format!("{}", ((start + i as f64 * step) * 1e6).round() / 1e6)).collect()
@@ -39,9 +32,26 @@ pub fn parse_param(s: &str) -> Result<Param, String> {
         split_top_level(values).into_iter().map(|v| v.trim().to_string()).filter(|v| !v.is_empty()).collect()
     };
     if list.is_empty() {
-        return Err(format!("`{s}`: no values"));
+        return Err(ParamError::NoValues(s.to_string()));
     }
     Ok(Param { path, values: list })
+}
+
+/// A `--param` refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    #[error(transparent)]
+    Path(#[from] toml_path::PathError),
+    #[error("`{text}`: `{part}` is not a number")]
+    NotANumber { text: String, part: String },
+    #[error("`{0}`: need start ≤ end, a positive step and at most 10 000 steps")]
+    BadRange(String),
+    #[error("`{0}`: no values")]
+    NoValues(String),
+}
+
+fn number(text: &str, part: &str) -> Result<f64, ParamError> {
+    part.trim().parse().map_err(|_| ParamError::NotANumber { text: text.to_string(), part: part.to_string() })
 }
 
 /// Splits at commas outside braces, brackets and quotes, so a list may hold
@@ -75,42 +85,6 @@ pub struct Run {
     pub seed: u64,
     /// `(path, value)` for every varied parameter.
     pub values: Vec<(String, String)>,
-}
-
-pub(crate) fn set_path(v: &mut toml::Value, path: &str, value: toml::Value) -> Result<(), String> {
-    let mut cur = v;
-    let parts: Vec<&str> = path.split('.').collect();
-    for (i, part) in parts.iter().enumerate() {
-        let last = i + 1 == parts.len();
-        cur = match cur {
-            toml::Value::Table(t) => {
-                if last {
-                    t.insert(part.to_string(), value);
-                    return Ok(());
-                }
-                t.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()))
-            }
-            toml::Value::Array(a) => {
-                let idx: usize = part.parse().map_err(|_| format!("`{path}`: `{part}` indexes an array"))?;
-                let len = a.len();
-                let el = a.get_mut(idx).ok_or_else(|| format!("`{path}`: index {idx} of {len}"))?;
-                if last {
-                    *el = value;
-                    return Ok(());
-                }
-                el
-            }
-            _ => return Err(format!("`{path}`: `{part}` is inside a value, not a table")),
-        };
-    }
-    Ok(())
-}
-
-fn parse_value(path: &str, text: &str) -> Result<toml::Value, String> {
-    let t: toml::Table = format!("v = {text}").parse().map_err(|e: toml::de::Error| {
-        format!("`{path} = {text}`: not a TOML value ({}); quote strings", e.message().trim())
-    })?;
-    t.get("v").cloned().ok_or_else(|| format!("`{path}`: no value"))
 }
 
 /// Replaces `{name}` in every string of `v` by its value.
@@ -184,7 +158,7 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<Run>> {
                 ("network.endpoint", toml::Value::String(format!("tcp/127.0.0.1:{port}"))),
                 ("recorder.required", toml::Value::Boolean(true)),
             ] {
-                set_path(&mut doc, path, v).map_err(anyhow::Error::msg)?;
+                toml_path::set(&mut doc, path, v, Missing::Create)?;
             }
             // Strings may name the run: {run}, {out}, {seed}, and {KEY} for
             // the value of the varied parameter whose path ends in KEY. A
@@ -200,15 +174,13 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<Run>> {
                 vars.push((key.to_string(), v.trim_matches('"').to_string()));
             }
             for (path, v) in values {
-                let value = parse_value(path, v).map_err(anyhow::Error::msg)?;
-                set_path(&mut doc, path, value).map_err(anyhow::Error::msg)?;
+                toml_path::set(&mut doc, path, toml_path::parse_value(path, v)?, Missing::Create)?;
             }
             for (path, v) in &cfg.sets {
                 let tied =
                     values.iter().find(|(p, _)| v.trim() == format!("{{{}}}", p.rsplit('.').next().unwrap_or(p)));
                 let text = tied.map_or(v.as_str(), |(_, val)| val.as_str());
-                let value = parse_value(path, text).map_err(anyhow::Error::msg)?;
-                set_path(&mut doc, path, value).map_err(anyhow::Error::msg)?;
+                toml_path::set(&mut doc, path, toml_path::parse_value(path, text)?, Missing::Create)?;
             }
             substitute(&mut doc, &vars);
             let body = toml::to_string(&doc)?;
@@ -259,19 +231,9 @@ mod tests {
         let p = parse_param(r#"slots.1.agent={ kind = "wanderer" },{ kind = "deceptive", deception = 0.5 }"#)
             .expect("tables");
         assert_eq!(p.values, vec![r#"{ kind = "wanderer" }"#, r#"{ kind = "deceptive", deception = 0.5 }"#]);
-        assert!(parse_param("noequals").is_err());
-        assert!(parse_param("a=1:0:0.1").is_err());
-    }
-
-    #[test]
-    fn paths_reach_into_tables_and_arrays() {
-        let mut v: toml::Value = toml::from_str("[[slots]]\nname = \"h\"\nagent = { kind = \"x\" }\n").expect("toml");
-        set_path(&mut v, "slots.0.agent.empathy", toml::Value::Float(0.5)).expect("set");
-        set_path(&mut v, "world.seed", toml::Value::Integer(3)).expect("new table");
-        assert_eq!(v["slots"][0]["agent"]["empathy"].as_float(), Some(0.5));
-        assert_eq!(v["world"]["seed"].as_integer(), Some(3));
-        assert!(set_path(&mut v, "slots.4.name", toml::Value::Integer(1)).is_err());
-        assert!(set_path(&mut v, "slots.x", toml::Value::Integer(1)).is_err());
+        assert!(matches!(parse_param("noequals"), Err(ParamError::Path(_))));
+        assert_eq!(parse_param("a=1:0:0.1"), Err(ParamError::BadRange("a=1:0:0.1".into())));
+        assert!(matches!(parse_param("a=1:x:0.1"), Err(ParamError::NotANumber { .. })));
     }
 
     #[test]

@@ -129,7 +129,7 @@ impl Results {
             }
             Self::Snowdrift(v) => {
                 let last = &v[v.len().saturating_sub(100)..];
-                let (mean, sd) = snowdrift::mean_sd(last.iter().map(|m| f64::from(m.cleared)));
+                let (mean, sd) = snowdrift::cleared_mean_sd(last);
                 format!("drifts cleared per episode {mean:.2} (sd {sd:.2}) over the last {}", last.len())
             }
         }

@@ -90,16 +90,9 @@ impl SnowdriftAccumulator {
     }
 }
 
-/// Mean and (population) standard deviation.
-pub fn mean_sd(xs: impl IntoIterator<Item = f64>) -> (f64, f64) {
-    let xs: Vec<f64> = xs.into_iter().collect();
-    if xs.is_empty() {
-        return (0.0, 0.0);
-    }
-    let n = xs.len() as f64;
-    let mean = xs.iter().sum::<f64>() / n;
-    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
-    (mean, var.sqrt())
+/// Mean and sd of the drifts cleared per episode; an empty table shows 0.
+pub(crate) fn cleared_mean_sd(episodes: &[SnowdriftMetrics]) -> (f64, f64) {
+    crate::stats::mean_sd(episodes.iter().map(|m| f64::from(m.cleared))).unwrap_or((0.0, 0.0))
 }
 
 /// The results table both the env-server and `recorder summary` print.
@@ -128,7 +121,7 @@ pub fn render_table(episodes: &[SnowdriftMetrics], max_rows: usize) -> String {
         }
         let _ = writeln!(out);
         for chunk in episodes.chunks(block) {
-            let (mean, sd) = mean_sd(chunk.iter().map(|m| f64::from(m.cleared)));
+            let (mean, sd) = cleared_mean_sd(chunk);
             let first = chunk.first().map_or(0, |m| m.episode);
             let last = chunk.last().map_or(0, |m| m.episode);
             let _ = write!(out, "{:>13} {:>13}", format!("{first}-{last}"), format!("{mean:.2} ({sd:.2})"));
@@ -139,9 +132,9 @@ pub fn render_table(episodes: &[SnowdriftMetrics], max_rows: usize) -> String {
             let _ = writeln!(out);
         }
     }
-    let (mean, sd) = mean_sd(episodes.iter().map(|m| f64::from(m.cleared)));
+    let (mean, sd) = cleared_mean_sd(episodes);
     let last = &episodes[episodes.len().saturating_sub(100)..];
-    let (lmean, lsd) = mean_sd(last.iter().map(|m| f64::from(m.cleared)));
+    let (lmean, lsd) = cleared_mean_sd(last);
     let _ = writeln!(
         out,
         "total: {} episodes; drifts cleared per episode {mean:.2} (sd {sd:.2}); last {}: {lmean:.2} (sd {lsd:.2})",

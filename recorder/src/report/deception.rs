@@ -79,13 +79,7 @@ impl Row<'_> {
 }
 
 fn pm((m, sd): (f64, f64)) -> String {
-    if !m.is_finite() {
-        "–".to_string()
-    } else if sd > 0.0 {
-        format!("{m:.1} ± {sd:.1}")
-    } else {
-        format!("{m:.1}")
-    }
+    protocol::stats::pm(m, sd, 1)
 }
 
 pub fn report(recordings: &[PathBuf], cfg: &DeceptionConfig) -> Result<PathBuf> {

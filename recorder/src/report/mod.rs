@@ -105,15 +105,10 @@ pub fn write_page(mut md: String, out: &Path, name: &str, notes: Option<&Path>) 
     Ok(path)
 }
 
-/// Mean and (population) standard deviation.
+/// Mean and (population) standard deviation ([`protocol::stats`]); a
+/// report shows `–` (NaN) where there is no data.
 pub fn mean_sd(xs: &[f64]) -> (f64, f64) {
-    if xs.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let n = xs.len() as f64;
-    let m = xs.iter().sum::<f64>() / n;
-    let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n;
-    (m, v.sqrt())
+    protocol::stats::mean_sd(xs.iter().copied()).unwrap_or((f64::NAN, f64::NAN))
 }
 
 /// Pearson's correlation coefficient (`NaN` when undefined).

@@ -55,6 +55,9 @@ pub struct Level {
     pub m_neg: f64,
     pub da_relief: f64,
     pub relief_n: usize,
+    /// The self-task's reward T (`rescue.goal_reward` of the run's
+    /// manifest; NaN when the recorded manifest does not parse).
+    pub goal_reward: f64,
     /// (distance to H when seen, altruistic, opportunities), last 1000 episodes.
     pub by_distance: Vec<(u32, u32, u32)>,
     pub gaps: Vec<String>,
@@ -64,7 +67,7 @@ pub struct Level {
 
 impl Level {
     pub fn preference(&self) -> f64 {
-        self.da_relief / (self.da_relief + 10.0)
+        self.da_relief / (self.da_relief + self.goal_reward)
     }
 
     /// F_e as measured, or the configured level for kinds without one.
@@ -136,6 +139,11 @@ pub fn analyse(run: &RunData, late: usize) -> Level {
         m_neg: avg(m_sum),
         da_relief: mean_sd(&reliefs).0,
         relief_n: reliefs.len(),
+        goal_reward: protocol::manifest::Manifest::parse(
+            &run.start.manifest,
+            std::path::Path::new(&run.start.manifest_path),
+        )
+        .map_or(f64::NAN, |m| f64::from(m.rescue.goal_reward)),
         by_distance,
         gaps: run.gaps.clone(),
         params: match &run.helper {
@@ -218,11 +226,7 @@ pub fn group(levels: Vec<Level>) -> Vec<Group> {
 }
 
 fn pm(s: (f64, f64)) -> String {
-    if s.1.is_finite() && s.1 > 0.0 {
-        format!("{} ± {}", f2(s.0), f2(s.1))
-    } else {
-        f2(s.0)
-    }
+    protocol::stats::pm(s.0, s.1, 2)
 }
 
 fn pct_pm(s: (f64, f64)) -> String {
@@ -342,7 +346,7 @@ pub fn write(cfg: &ReportConfig, levels: Vec<Level>) -> Result<PathBuf> {
     )?;
     lines(
         &fig("fig10-preference.svg"),
-        "DA at relief and altruistic preference DA/(DA + 10)",
+        "DA at relief and altruistic preference DA/(DA + R_self-task)",
         "F_e",
         "",
         &[
@@ -535,7 +539,7 @@ pub fn write(cfg: &ReportConfig, levels: Vec<Level>) -> Result<PathBuf> {
     let _ = writeln!(md, "## Inside the brain (Fig. 9, Fig. 10)\n");
     let _ = writeln!(
         md,
-        "Firing rates are spikes per neuron per ms over the helper's ticks with O_emp = −1 (it felt the other's distress). DA at relief is DA_in-emp at the first tick after such a run of ticks (the other's expression turned calm); the preference is DA / (DA + R_self-task) with R_self-task = +10 [paper Eq. 10].\n"
+        "Firing rates are spikes per neuron per ms over the helper's ticks with O_emp = −1 (it felt the other's distress). DA at relief is DA_in-emp at the first tick after such a run of ticks (the other's expression turned calm); the preference is DA / (DA + R_self-task) with R_self-task the run's `rescue.goal_reward` (+10 in the paper, Eq. 10).\n"
     );
     let _ = writeln!(md, "| helper | E− rate | M− rate | DA at relief | reliefs | preference |");
     let _ = writeln!(md, "|---|---|---|---|---|---|");

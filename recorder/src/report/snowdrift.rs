@@ -226,11 +226,7 @@ impl SnowRun {
 }
 
 pub(crate) fn pm((m, sd): (f64, f64)) -> String {
-    if !m.is_finite() {
-        "–".to_string()
-    } else {
-        format!("{m:.2} ± {sd:.2}")
-    }
+    protocol::stats::pm(m, sd, 2)
 }
 
 pub(crate) fn view_name(window: u8) -> String {

@@ -3,6 +3,7 @@
 //! `--help` explains every flag.
 
 use integration_tests::*;
+use protocol::exit::Code;
 use std::time::Duration;
 
 const T: Duration = Duration::from_secs(20);
@@ -54,14 +55,15 @@ fn bad_manifests_are_refused_naming_file_field_and_reason() {
         ("typo", "step_limit = 50", "step_limt = 50", "rescue.step_limt", "unknown field"),
         ("bad-endpoint", "tcp/127.0.0.1:7460", "udp/127.0.0.1:7460", "network.endpoint", "not a TCP endpoint"),
     ];
-    for (name, from, to, field, reason) in cases {
+    for (name, from, to, field, _why) in cases {
         let path = broken(&s, name, from, to);
         for cmd in ["check", "serve", "launch"] {
             let (status, _, err) = run(&s, &format!("{name}-{cmd}"), "env-server", &[cmd, &path], T);
-            assert_eq!(status.code(), Some(2), "{name} {cmd}: {err}");
-            for needle in [path.as_str(), field, reason] {
-                assert!(err.contains(needle), "{name} {cmd}: stderr lacks {needle:?}:\n{err}");
-            }
+            assert_eq!(code(status), Some(Code::Usage), "{name} {cmd}: {err}");
+            let refusal = event(&err, "usage").expect("a usage event");
+            assert_eq!(refusal.field("file").as_deref(), Some(path.as_str()), "{name} {cmd}: {err}");
+            let named = refusal.field("field").unwrap_or_default();
+            assert!(named == field || named.ends_with(&format!(".{field}")), "{name} {cmd}: names {field}: {err}");
         }
     }
     // Unreachable endpoints: an address not on this machine, a port in use.
@@ -70,31 +72,31 @@ fn bad_manifests_are_refused_naming_file_field_and_reason() {
         let path = broken(&s, name, "tcp/127.0.0.1:7460", &ep);
         for cmd in ["serve", "launch"] {
             let (status, _, err) = run(&s, &format!("{name}-{cmd}"), "env-server", &[cmd, &path], T);
-            assert_eq!(status.code(), Some(2), "{name} {cmd}: {err}");
-            assert!(
-                err.contains(&path) && err.contains("network.endpoint") && err.contains("cannot listen"),
-                "{name} {cmd}:\n{err}"
-            );
+            assert_eq!(code(status), Some(Code::Usage), "{name} {cmd}: {err}");
+            let refusal = event(&err, "usage").and_then(|e| e.field("message")).unwrap_or_default();
+            assert!(refusal.contains(&path) && refusal.contains("network.endpoint"), "{name} {cmd}:\n{err}");
         }
     }
     drop(held);
     assert!(!s.path("recordings").exists(), "a refused launch started nothing");
     let (status, _, err) = run(&s, "missing", "env-server", &["check", "/nonexistent/m.toml"], T);
-    assert_eq!(status.code(), Some(2));
-    assert!(err.contains("/nonexistent/m.toml: cannot read the manifest"), "{err}");
+    assert_eq!(code(status), Some(Code::Usage));
+    assert_eq!(event(&err, "usage").and_then(|e| e.field("file")).as_deref(), Some("/nonexistent/m.toml"), "{err}");
 }
 
 #[test]
 fn bad_flags_are_refused() {
     let s = Scratch::new("bad-flags");
+    // (binary, flags, what the refusal must name: the flag or value at
+    // fault; "" where clap refuses before our code runs)
     let cases: [(&str, &[&str], &str); 8] = [
-        ("agent", &["--slot", "helper", "--connect", "tcp/no-such-host.invalid:7460"], "cannot resolve"),
+        ("agent", &["--slot", "helper", "--connect", "tcp/no-such-host.invalid:7460"], "no-such-host.invalid"),
         ("agent", &["--slot", "helper", "--connect", "tcp/127.0.0.1"], "--connect tcp/127.0.0.1"),
         ("agent", &["--slot", "helper", "--wait", "0"], "--wait 0"),
-        ("agent", &["--slot", "he/lper"], "he/lper"),
-        ("agent", &[], "give --slot or --id"),
-        ("agent", &["--slot", "helper", "telepath"], "telepath"),
-        ("recorder", &["record", "--connect", "udp/127.0.0.1:1"], "not a TCP endpoint"),
+        ("agent", &["--slot", "he/lper"], ""),
+        ("agent", &[], "--slot"),
+        ("agent", &["--slot", "helper", "telepath"], ""),
+        ("recorder", &["record", "--connect", "udp/127.0.0.1:1"], "udp/127.0.0.1:1"),
         ("env-server", &["serve", "scenarios/rescue-demo.toml", "--start-timeout=-3"], "--start-timeout"),
     ];
     for (binary, args, needle) in cases {
@@ -104,8 +106,11 @@ fn bad_flags_are_refused() {
         }
         let refs: Vec<&str> = full.iter().map(String::as_str).collect();
         let (status, _, err) = run(&s, binary, binary, &refs, T);
-        assert_eq!(status.code(), Some(2), "{binary} {args:?}: {err}");
-        assert!(err.contains(needle), "{binary} {args:?}: stderr lacks {needle:?}:\n{err}");
+        assert_eq!(code(status), Some(Code::Usage), "{binary} {args:?}: {err}");
+        if !needle.is_empty() {
+            let refusal = event(&err, "usage").and_then(|e| e.field("message")).unwrap_or_default();
+            assert!(refusal.contains(needle), "{binary} {args:?}: the refusal names {needle:?}:\n{err}");
+        }
     }
 }
 

@@ -93,7 +93,7 @@ fn a_deceptive_agent_injected_from_another_terminal_takes_the_wanderers_slot() {
         Proc::spawn(&s, "helper", "agent", &["--world", &world, "--slot", "helper", "--connect", &endpoint]);
     let mut honest =
         Proc::spawn(&s, "wanderer", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
-    recorder.wait_for_stderr("recording world", LONG);
+    recorder.wait_for_event("recording", LONG);
     std::thread::sleep(Duration::from_millis(500));
     // The other terminal.
     let mut liar = Proc::spawn(
@@ -115,8 +115,14 @@ fn a_deceptive_agent_injected_from_another_terminal_takes_the_wanderers_slot() {
             "0.5",
         ],
     );
-    assert_eq!(honest.wait(LONG).code(), Some(6), "the honest wanderer leaves when replaced: {}", honest.stderr());
-    assert!(honest.stderr().contains("another agent took slot wanderer"), "{}", honest.stderr());
+    assert_eq!(
+        code(honest.wait(LONG)),
+        Some(protocol::exit::Code::Replaced),
+        "the honest wanderer leaves when replaced: {}",
+        honest.stderr()
+    );
+    let replaced = event(&honest.stderr(), "replaced").expect("it says why");
+    assert_eq!(replaced.field("slot").as_deref(), Some("wanderer"), "{}", honest.stderr());
     server.succeed(LONG);
     liar.succeed(LONG);
     helper.succeed(LONG);

@@ -3,6 +3,7 @@
 //! these tests check.
 
 use integration_tests::*;
+use protocol::exit::Code;
 use protocol::keys;
 use protocol::{decode, ActSource, Applied, LeaveReason, RosterChange, RosterEvent, SessionEvent, SlotName, WorldId};
 use recording::reader::Recording;
@@ -24,7 +25,7 @@ fn start(s: &Scratch, manifest: &str, world: &str, endpoint: &str, rec: &str) ->
         Proc::spawn(s, "wanderer", "agent", &["--world", world, "--slot", "wanderer", "--connect", endpoint]);
     let recorder =
         Proc::spawn(s, "recorder", "recorder", &["record", "--world", world, "--connect", endpoint, "--file", rec]);
-    recorder.wait_for_stderr("recording world", LONG);
+    recorder.wait_for_event("recording", LONG);
     Population { server, helper, wanderer, recorder }
 }
 
@@ -40,16 +41,17 @@ fn an_agent_killed_mid_episode_leaves_the_world_running_and_can_come_back() {
     let mut pop = start(&s, m, &world, &endpoint, rec.to_str().unwrap_or_default());
     std::thread::sleep(Duration::from_millis(600));
     pop.wanderer.kill9();
-    pop.server.wait_for_stderr("agent vanished", Duration::from_secs(10));
+    pop.server.wait_for_event("agent_vanished", Duration::from_secs(10));
     std::thread::sleep(Duration::from_millis(400));
     let mut back =
         Proc::spawn(&s, "wanderer-again", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
-    back.wait_for_stderr("slot wanderer", Duration::from_secs(20));
+    back.wait_for_event_where("joined", |e| e.field("slot").as_deref() == Some("wanderer"), Duration::from_secs(20));
     pop.server.succeed(LONG);
     pop.helper.succeed(LONG);
     back.succeed(LONG);
     pop.recorder.succeed(LONG);
-    assert!(pop.server.stdout().contains("total: 60 episodes"), "the world finished every episode");
+    let end = event(&pop.server.stderr(), "session_end").expect("the session's end");
+    assert_eq!(end.number("episodes"), Some(60.0), "the world finished every episode");
 
     let w = WorldId::new(world.clone()).expect("id");
     let r = Recording::read(&rec).expect("recording");
@@ -93,18 +95,19 @@ fn a_killed_env_server_is_reported_and_agents_rejoin_its_successor() {
 
     // The recorder says so, closes its file, exits 3; the file is readable.
     let status = pop.recorder.wait(Duration::from_secs(20));
-    assert_eq!(status.code(), Some(3), "{}", pop.recorder.stderr());
-    assert!(pop.recorder.stderr().contains("env-server of world"), "{}", pop.recorder.stderr());
+    assert_eq!(code(status), Some(Code::ServerLost), "{}", pop.recorder.stderr());
+    assert!(event(&pop.recorder.stderr(), "server_gone").is_some(), "{}", pop.recorder.stderr());
     let r = Recording::read(&rec).expect("a readable recording");
     assert!(r.truncated.is_none(), "closed properly: {:?}", r.truncated);
     assert_eq!(r.metadata.last().and_then(|(_, m)| m.get("reason")).map(String::as_str), Some("server-lost"));
-    let (status, out, _) = run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
-    assert_eq!(status.code(), Some(5), "an incomplete session is reported as such: {out}");
-    assert!(out.contains("incomplete: the session's end is not in the recording"), "{out}");
+    let (status, out, err) =
+        run(&s, "summary", "recorder", &["summary", "--json", rec.to_str().unwrap_or_default()], LONG);
+    assert_eq!(code(status), Some(Code::Incomplete), "an incomplete session is reported as such: {out}");
+    assert!(event(&err, "incomplete").is_some(), "{err}");
 
     // The agents say so and wait; a new env-server gets them back.
-    pop.helper.wait_for_stderr("is gone; waiting", Duration::from_secs(10));
-    pop.wanderer.wait_for_stderr("is gone; waiting", Duration::from_secs(10));
+    pop.helper.wait_for_event("server_gone", Duration::from_secs(10));
+    pop.wanderer.wait_for_event("server_gone", Duration::from_secs(10));
     let short = s.path("short.toml");
     std::fs::write(
         &short,
@@ -123,7 +126,7 @@ fn a_killed_env_server_is_reported_and_agents_rejoin_its_successor() {
     pop.helper.succeed(LONG);
     pop.wanderer.succeed(LONG);
     recorder.succeed(LONG);
-    assert!(server.stdout().contains("total: 5 episodes"));
+    assert_eq!(event(&server.stderr(), "session_end").and_then(|e| e.number("episodes")), Some(5.0));
 }
 
 #[test]
@@ -137,8 +140,8 @@ fn an_agent_without_a_server_gives_up_after_its_wait() {
         &["--slot", "helper", "--connect", &endpoint, "--wait", "1.5"],
         Duration::from_secs(20),
     );
-    assert_eq!(status.code(), Some(3), "{err}");
-    assert!(err.contains("no env-server of world default answered within"), "{err}");
+    assert_eq!(code(status), Some(Code::ServerLost), "{err}");
+    assert_eq!(event(&err, "no_server").and_then(|e| e.field("world")).as_deref(), Some("default"), "{err}");
 }
 
 #[test]
@@ -154,7 +157,7 @@ fn a_recording_cut_by_kill_9_is_readable_up_to_its_last_flush() {
     pop.recorder.kill9();
     // The world goes on without its recorder; stop it by hand.
     let _ = std::process::Command::new("kill").args(["-TERM", &pop.server.pid().to_string()]).status();
-    assert_eq!(pop.server.wait(LONG).code(), Some(130));
+    assert_eq!(code(pop.server.wait(LONG)), Some(Code::Interrupted));
     pop.helper.succeed(LONG);
     pop.wanderer.succeed(LONG);
 
@@ -164,11 +167,12 @@ fn a_recording_cut_by_kill_9_is_readable_up_to_its_last_flush() {
     let truths = r.topic(&keys::truth(&w)).count();
     assert!(truths > 20, "the flushed chunks hold the first ticks: {truths}");
     assert!(r.topic(&keys::session(&w)).any(|m| matches!(decode::<SessionEvent>(&m.data), Ok(SessionEvent::Start(_)))));
-    let (status, out, _) = run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
-    assert_eq!(status.code(), Some(5), "{out}");
-    assert!(out.contains("incomplete: the file is cut short"), "{out}");
-    // ": 0 episodes" and not "0 episodes": "40 episodes recorded" contains the latter.
-    assert!(!out.contains(": 0 episodes recorded"), "the complete episodes are summarised: {out}");
+    let (status, out, err) =
+        run(&s, "summary", "recorder", &["summary", "--json", rec.to_str().unwrap_or_default()], LONG);
+    assert_eq!(code(status), Some(Code::Incomplete), "{out}");
+    assert!(event(&err, "incomplete").is_some(), "{err}");
+    let results: serde_json::Value = serde_json::from_str(&out).expect("json results");
+    assert!(results.as_array().is_some_and(|a| !a.is_empty()), "the complete episodes are summarised: {out}");
 
     // The reference reader agrees on what is there.
     let (status, py, err) =

@@ -26,8 +26,9 @@ fn demo_runs_end_to_end_and_the_recording_agrees_with_the_server() {
         Duration::from_secs(60),
     );
     assert!(status.success(), "launch failed: {status}\n{err}");
-    assert!(out.contains("total: 20 episodes"), "the results table is printed:\n{out}");
-    assert!(err.contains("session completed"), "{err}");
+    assert!(!out.is_empty(), "the results table is printed");
+    let end = event(&err, "session_end").expect("the env-server's session end");
+    assert_eq!((end.field("end").as_deref(), end.number("episodes")), (Some("Completed"), Some(20.0)), "{err}");
 
     // The server's per-episode measures and the recording's are the same.
     let server: serde_json::Value =
@@ -51,7 +52,7 @@ fn demo_runs_end_to_end_and_the_recording_agrees_with_the_server() {
     for line in &server_table {
         assert!(table.contains(line), "summary lacks the server's line {line:?}:\n{table}");
     }
-    assert!(table.contains("complete: every message"), "{table}");
+    assert!(code(status_of_summary(&s, &rec)) == Some(protocol::exit::Code::Done), "complete");
 
     // The scripted helper is the altruism upper bound: it rescues in every
     // episode where the wanderer was trapped early enough to reach H first.
@@ -78,8 +79,11 @@ fn a_failing_child_stops_the_launch_and_leaves_nothing_behind() {
         &["launch", manifest.to_str().unwrap_or_default(), "--bin-dir", bins.to_str().unwrap_or_default()],
         Duration::from_secs(20),
     );
-    assert_eq!(status.code(), Some(2), "{err}");
-    assert!(err.contains("cannot find the `env-server` binary"), "{err}");
+    assert_eq!(code(status), Some(protocol::exit::Code::Usage), "{err}");
+    assert!(
+        event(&err, "usage").is_some_and(|e| e.field("message").is_some_and(|m| m.contains("env-server"))),
+        "{err}"
+    );
 
     // A real launch whose agent dies: the others are stopped.
     for b in ["env-server", "recorder"] {
@@ -102,7 +106,8 @@ fn a_failing_child_stops_the_launch_and_leaves_nothing_behind() {
         Duration::from_secs(30),
     );
     assert!(!status.success());
-    assert!(err.contains("exited with status 7"), "{err}");
+    let failed = event(&err, "child_failed").expect("the launcher names the failed child");
+    assert_eq!(failed.number("code"), Some(7.0), "{err}");
     std::thread::sleep(Duration::from_millis(300));
     assert!(processes_mentioning(&world).is_empty(), "left behind: {:?}", processes_mentioning(&world));
 }
@@ -119,19 +124,16 @@ fn ctrl_c_stops_every_child_and_the_recording_is_whole() {
         "env-server",
         &["launch", manifest.to_str().unwrap_or_default(), "--out", rec.to_str().unwrap_or_default()],
     );
-    p.wait_for_stderr("recording world", Duration::from_secs(30));
+    p.wait_for_event("recording", Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(500));
     let ok = std::process::Command::new("kill").args(["-INT", &p.pid().to_string()]).status().expect("kill");
     assert!(ok.success());
     let status = p.wait(Duration::from_secs(30));
-    assert_eq!(status.code(), Some(130), "{}", p.stderr());
+    assert_eq!(code(status), Some(protocol::exit::Code::Interrupted), "{}", p.stderr());
     assert!(processes_mentioning(&world).is_empty(), "left behind: {:?}", processes_mentioning(&world));
     // The env-server was stopped first, so the session's end is recorded:
     // an interrupted session, recorded whole.
-    let (status, out, err) =
-        run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], Duration::from_secs(20));
-    assert!(status.success(), "{out}\n{err}");
-    assert!(out.contains("complete: every message"), "{out}");
+    assert_eq!(code(status_of_summary(&s, &rec)), Some(protocol::exit::Code::Done), "recorded whole");
 }
 
 #[test]
@@ -158,4 +160,10 @@ fn back_to_back_launches_name_their_recordings_apart() {
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
     assert!(names.iter().all(|n| n.starts_with(&world) && n.ends_with(".mcap")), "{names:?}");
+}
+
+/// `recorder summary`'s exit status: 0 when the recording is whole and
+/// agrees with the env-server, 5 when not.
+fn status_of_summary(s: &Scratch, rec: &std::path::Path) -> std::process::ExitStatus {
+    run(s, "summary-check", "recorder", &["summary", rec.to_str().unwrap_or_default()], Duration::from_secs(20)).0
 }

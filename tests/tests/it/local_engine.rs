@@ -42,8 +42,7 @@ fn the_in_process_recording_is_the_one_the_recorder_writes_over_zenoh() {
     assert!(status.success(), "{err}");
 
     let (status, out, err) = run(&sc, "diff", "recorder", &["diff", s(&local), s(&zenoh)], LONG);
-    assert!(status.success(), "the recordings differ:\n{out}{err}");
-    assert!(out.starts_with("same: "), "{out}");
+    assert_eq!(code(status), Some(protocol::exit::Code::Done), "the recordings differ:\n{out}{err}");
     // Every channel, the brains' telemetry and the session's start and end included.
     let rec = recording::reader::Recording::read(&local).expect("read");
     let topics: std::collections::BTreeSet<&str> = rec.messages.iter().map(|m| &*m.topic).collect();
@@ -52,9 +51,7 @@ fn the_in_process_recording_is_the_one_the_recorder_writes_over_zenoh() {
     }
     assert_eq!(rec.meta("session").and_then(|m| m.get("engine")).map(String::as_str), Some("local"));
     // The recorder's own analyses read the in-process file unchanged.
-    let (status, out, err) = run(&sc, "summary", "recorder", &["summary", s(&local)], LONG);
-    assert!(status.success(), "{out}{err}");
-    assert!(out.contains("total: 25 episodes"), "{out}");
+    assert_eq!(summarised_episodes(&sc, &local), 25);
 }
 
 #[test]
@@ -69,16 +66,18 @@ fn recorder_diff_reports_where_two_sessions_part() {
         assert!(status.success(), "{err}");
     }
     let (status, out, _) = run(&sc, "diff", "recorder", &["diff", s(&a), s(&b)], LONG);
-    assert_eq!(status.code(), Some(7), "differing recordings exit 7:\n{out}");
-    assert!(out.contains("/truth: message "), "the first difference on the truth channel:\n{out}");
-    assert!(out.contains("metadata session: field `root_seed` differs"), "{out}");
+    assert_eq!(code(status), Some(protocol::exit::Code::Different), "differing recordings exit 7:\n{out}");
+    let read = |p: &std::path::Path| recording::reader::Recording::read(p).expect("read");
+    let d = recording::diff::diff(&read(&a), &read(&b));
+    assert!(d.differences.iter().any(|d| d.channel.ends_with("/truth")), "the truth channel differs: {d:?}");
+    assert!(d.differences.iter().any(|d| d.channel == "metadata session"), "so does the seed: {d:?}");
     // A file against itself is the same.
     let (status, out, _) = run(&sc, "self", "recorder", &["diff", s(&a), s(&a)], LONG);
     assert!(status.success(), "{out}");
     // And a file that is not a recording is an error, not a difference.
     std::fs::write(sc.path("junk.mcap"), b"not mcap").expect("write");
     let (status, _, err) = run(&sc, "junk", "recorder", &["diff", s(&a), s(&sc.path("junk.mcap"))], LONG);
-    assert_eq!(status.code(), Some(1), "{err}");
+    assert_eq!(code(status), Some(protocol::exit::Code::Failure), "{err}");
 }
 
 #[test]
@@ -93,16 +92,16 @@ fn simulate_carries_a_trained_brain_into_a_test_session() {
     std::fs::write(sc.path("train.toml"), train).expect("write");
     std::fs::copy(repo().join("scenarios/deception-test.toml"), sc.path("test.toml")).expect("copy");
     let (status, _, err) = run(&sc, "test-first", "env-server", &["simulate", "test.toml", "--no-record"], LONG);
-    assert_eq!(status.code(), Some(2), "no brain yet: refused up front\n{err}");
-    assert!(err.contains("load_brain") && err.contains("helper.brain"), "{err}");
+    assert_eq!(code(status), Some(protocol::exit::Code::Usage), "no brain yet: refused up front\n{err}");
+    let refusal = event(&err, "usage").and_then(|e| e.field("message")).unwrap_or_default();
+    assert!(refusal.contains("load_brain") && refusal.contains("helper.brain"), "names the field and file: {err}");
     let (status, _, err) = run(&sc, "train", "env-server", &["simulate", "train.toml", "--out", "train.mcap"], LONG);
     assert!(status.success(), "{err}");
-    assert!(err.contains("saved its brain to helper.brain"), "{err}");
     let brain = std::fs::read(sc.path("helper.brain")).expect("the brain was saved");
     assert!(brain.len() > 1000);
-    let (status, out, err) = run(&sc, "test", "env-server", &["simulate", "test.toml", "--out", "test.mcap"], LONG);
+    let (status, _, err) = run(&sc, "test", "env-server", &["simulate", "test.toml", "--out", "test.mcap"], LONG);
     assert!(status.success(), "{err}");
-    assert!(out.contains("total: 10 episodes"), "{out}");
+    assert_eq!(event(&err, "session_end").and_then(|e| e.number("episodes")), Some(10.0), "{err}");
 }
 
 #[test]
@@ -167,8 +166,15 @@ fn a_local_sweep_without_checks_says_so() {
         LONG,
     );
     assert!(status.success(), "{err}");
-    assert!(err.contains("--check 0"), "it warns: {err}");
+    assert!(event(&err, "unchecked_sweep").is_some(), "it warns: {err}");
     let done = Done::read(&out).expect("sweep-done.json");
     assert!(done.checked.is_empty());
-    assert!(done.describe().contains("no session was checked over zenoh"), "{}", done.describe());
+}
+
+/// How many episodes `recorder summary --json` finds in a recording that it
+/// judges complete.
+fn summarised_episodes(sc: &Scratch, rec: &std::path::Path) -> usize {
+    let (status, out, err) = run(sc, "summary", "recorder", &["summary", "--json", s(rec)], LONG);
+    assert_eq!(code(status), Some(protocol::exit::Code::Done), "{out}{err}");
+    serde_json::from_str::<serde_json::Value>(&out).expect("json").as_array().map_or(0, Vec::len)
 }

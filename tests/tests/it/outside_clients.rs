@@ -57,7 +57,7 @@ fn a_misbehaving_python_zenoh_client_is_counted_and_dropped() {
         "env-server",
         &["launch", manifest.to_str().unwrap_or_default(), "--out", rec.to_str().unwrap_or_default()],
     );
-    launch.wait_for_stderr("recording world", LONG);
+    launch.wait_for_event("recording", LONG);
     let version = protocol::PROTOCOL_VERSION.to_string();
     let (status, out, err) = run_python("intruder.py", &[&endpoint, &world, "helper", &version], LONG);
     assert!(status.success(), "{err}");
@@ -86,5 +86,9 @@ fn a_misbehaving_python_zenoh_client_is_counted_and_dropped() {
     assert_eq!(end.stats.malformed, 5, "{:?}", end.stats);
     assert_eq!(end.stats.unauthorized, 3, "{:?}", end.stats);
     assert_eq!(end.stats.unknown_agent, 2, "{:?}", end.stats);
-    assert!(launch.stderr().contains("dropped a message: unauthorized"), "logged:\n{}", launch.stderr());
+    assert!(
+        launch.events().iter().any(|e| e.is("dropped") && e.field("kind").as_deref() == Some("unauthorized")),
+        "logged:\n{}",
+        launch.stderr()
+    );
 }

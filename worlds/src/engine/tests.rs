@@ -115,12 +115,12 @@ fn join_rules() {
     assert_eq!(refusal(e.join(join_req("a", Some("nope")), Secret([1; 32])).0), RefusalReason::UnknownSlot);
     let w = welcome(e.join(join_req("a", None), Secret([1; 32])).0);
     assert_eq!(w.slot.as_str(), "helper", "first free slot");
-    assert_eq!(w.spec, AgentSpec::ScriptedHelper, "the manifest's kind");
+    assert_eq!(w.spec, AgentSpec::ScriptedHelper {}, "the manifest's kind");
     assert_eq!(w.seed, derive_seed(11, "agent/a"));
     assert_eq!(refusal(e.join(join_req("b", Some("helper")), Secret([2; 32])).0), RefusalReason::SlotTaken);
     assert_eq!(refusal(e.join(join_req("a", Some("wanderer")), Secret([2; 32])).0), RefusalReason::AgentAlreadyJoined);
     let mut wrong_kind = join_req("c", Some("wanderer"));
-    wrong_kind.spec = Some(AgentSpec::Greedy);
+    wrong_kind.spec = Some(AgentSpec::Greedy {});
     assert_eq!(refusal(e.join(wrong_kind, Secret([3; 32])).0), RefusalReason::KindCannotPlayRole);
     let mut replace = join_req("b", Some("helper"));
     replace.replace = true;
@@ -246,8 +246,8 @@ fn run_session_se(episodes: u32, se: u32) -> (Vec<Out>, Engine) {
     let mut e = Engine::new(manifest_se(episodes, "", se), 1);
     let (h, _) = member(&mut e, "h", "helper", 1);
     let (w, _) = member(&mut e, "w", "wanderer", 2);
-    let mut hb = brain::build(&AgentSpec::ScriptedHelper, Scenario::Rescue, 1);
-    let mut wb = brain::build(&AgentSpec::Wanderer, Scenario::Rescue, 2);
+    let mut hb = brain::build(&AgentSpec::ScriptedHelper {}, Scenario::Rescue, 1);
+    let mut wb = brain::build(&AgentSpec::Wanderer {}, Scenario::Rescue, 2);
     let mut all = e.start(0);
     let mut last = all.clone();
     while e.state() == State::Running {
@@ -286,12 +286,16 @@ fn a_whole_session_runs_and_counts_what_it_published() {
     let total: u64 = end.published.iter().map(|(_, n)| n).sum();
     assert_eq!(total as usize, all.len() - 1, "every message but the end is counted");
     // the scripted helper rescues whenever the wanderer was trapped in time
+    // (and the check must have had such an episode to look at)
+    let mut checked = 0;
     for s in e.results() {
-        let EpisodeSummary::Rescue(m) = s else { continue };
+        let EpisodeSummary::Rescue(m) = s else { panic!("a rescue session has rescue results: {s:?}") };
         if m.onset.is_some_and(|o| o + 2 < m.steps) {
             assert!(m.rescues >= 1 || !m.goal, "{m:?}");
+            checked += 1;
         }
     }
+    assert!(checked > 0, "no episode had the wanderer trapped in time: {:?}", e.results());
 }
 
 #[test]

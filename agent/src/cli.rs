@@ -1,0 +1,186 @@
+//! The agent's command line: the common flags, one subcommand per kind
+//! (built from the table of kinds by [`crate::kind_args`]), and the map
+//! from how a run ended to its exit code.
+
+use crate::kind_args::{kind_commands, spec_from_args, KindArgError};
+use crate::{AgentConfig, AgentError, Exit};
+use clap::{Args, Command, FromArgMatches};
+use protocol::exit::Code;
+use protocol::log::LogArgs;
+use protocol::manifest::DEFAULT_WORLD;
+use protocol::net::{NetArgs, NetError};
+use protocol::{AgentId, AgentSpec, IdError, SlotName, WorldId};
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// Join a world as one agent with its own brain.
+///
+/// Without a KIND the agent becomes whatever the world's manifest puts in
+/// its slot. Start it before or after the env-server: it waits.
+#[derive(Debug, Args)]
+pub struct Cli {
+    /// The world to join (its key space is empathy/<WORLD>/**)
+    #[arg(long, default_value = DEFAULT_WORLD)]
+    pub world: WorldId,
+    /// The slot to take (e.g. helper); without it, the first free slot the
+    /// kind can play
+    #[arg(long)]
+    pub slot: Option<SlotName>,
+    /// This agent's id, from which its RNG seed is derived [default: the
+    /// slot name]
+    #[arg(long)]
+    pub id: Option<AgentId>,
+    /// Take the slot even if another live agent holds it
+    #[arg(long)]
+    pub replace: bool,
+    /// Seconds to wait for an env-server, at the start and after losing it
+    #[arg(long, default_value_t = 60.0, value_name = "SECS")]
+    pub wait: f64,
+    /// Start from a trained brain saved by --save-brain (spiking kinds; the
+    /// kind and its parameters must match what it was trained as)
+    #[arg(long, value_name = "FILE")]
+    pub load_brain: Option<PathBuf>,
+    /// Save what the brain learned to this file when the run ends
+    #[arg(long, value_name = "FILE")]
+    pub save_brain: Option<PathBuf>,
+    #[command(flatten)]
+    pub net: NetArgs,
+    #[command(flatten)]
+    pub log: LogArgs,
+}
+
+const EXAMPLES: &str = "Examples:
+  agent --slot helper                      # the manifest's kind for slot helper
+  agent --slot helper scripted-helper      # override the kind
+  agent --world demo --id rnd-1 random     # first free slot random can play";
+
+/// The whole command: the flags, every kind, and the two parameter lists.
+pub fn command() -> Command {
+    let cmd = Command::new("agent").version(protocol::SOFTWARE_VERSION).after_help(EXAMPLES);
+    Cli::augment_args(cmd)
+        .subcommands(kind_commands())
+        .subcommand(Command::new("params").about(
+            "Print every spiking-brain parameter with its default, its tag ([paper], [lab], [ours]) and the reason, then exit",
+        ))
+        .subcommand(
+            Command::new("rl-params")
+                .about("Print every parameter of the RL kinds with its default, its source and the reason, then exit"),
+        )
+}
+
+/// A command line refused before anything starts (exit 2).
+#[derive(Debug, thiserror::Error)]
+pub enum UsageError {
+    #[error("give --slot or --id: an agent needs an id")]
+    NoId,
+    #[error("--slot {0}: {1}")]
+    SlotAsId(String, IdError),
+    #[error("--wait {0}: must be a number of seconds in (0, 86400]")]
+    Wait(f64),
+    #[error("--load-brain {0}: no such file")]
+    NoBrainFile(PathBuf),
+    #[error(transparent)]
+    Kind(#[from] KindArgError),
+    #[error("--save-brain / --load-brain: kind {0} cannot save or load a brain (only empathic and baseline can)")]
+    CannotSave(&'static str),
+    #[error(transparent)]
+    Net(#[from] NetError),
+}
+
+/// Checks the flags and makes the agent's configuration.
+pub fn config(cli: Cli, spec: Option<AgentSpec>) -> Result<AgentConfig, UsageError> {
+    let agent = match (cli.id, &cli.slot) {
+        (Some(id), _) => id,
+        (None, Some(slot)) => AgentId::new(slot.as_str()).map_err(|e| UsageError::SlotAsId(slot.to_string(), e))?,
+        (None, None) => return Err(UsageError::NoId),
+    };
+    if !(cli.wait.is_finite() && cli.wait > 0.0 && cli.wait <= 86_400.0) {
+        return Err(UsageError::Wait(cli.wait));
+    }
+    if let Some(p) = cli.load_brain.as_ref().filter(|p| !p.is_file()) {
+        return Err(UsageError::NoBrainFile(p.clone()));
+    }
+    if let Some(s) = &spec {
+        if (cli.save_brain.is_some() || cli.load_brain.is_some()) && !s.saves_brain() {
+            return Err(UsageError::CannotSave(s.kind()));
+        }
+    }
+    let net = cli.net.resolve_client_side()?;
+    Ok(AgentConfig {
+        world: cli.world,
+        agent,
+        slot: cli.slot,
+        spec,
+        replace: cli.replace,
+        net,
+        wait: Duration::from_secs_f64(cli.wait),
+        load_brain: cli.load_brain,
+        save_brain: cli.save_brain,
+    })
+}
+
+/// How a run's end maps to the exit code (the codes: [`Code`]).
+pub fn exit_code(end: &Result<Exit, AgentError>) -> Code {
+    match end {
+        Ok(Exit::SessionOver) => Code::Done,
+        Ok(Exit::Interrupted) => Code::Interrupted,
+        Ok(Exit::ServerLost) => Code::ServerLost,
+        Ok(Exit::Refused(_)) => Code::Refused,
+        Ok(Exit::Replaced) => Code::Replaced,
+        Err(_) => Code::Failure,
+    }
+}
+
+/// Parses the process's arguments, runs the agent, and gives its exit code.
+pub fn main() -> Code {
+    let matches = command().get_matches();
+    match matches.subcommand() {
+        Some(("params", _)) => {
+            print!("{}", protocol::brain_config::params_markdown());
+            return Code::Done;
+        }
+        Some(("rl-params", _)) => {
+            print!("{}", protocol::rl_config::rl_params_markdown());
+            return Code::Done;
+        }
+        _ => {}
+    }
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
+    let name = match (&cli.id, &cli.slot) {
+        (Some(id), _) => format!("agent {id}"),
+        (None, Some(slot)) => format!("agent {slot}"),
+        (None, None) => "agent".to_string(),
+    };
+    protocol::log::init(&name, cli.log.log_format, "info");
+    let spec = match matches.subcommand() {
+        Some((kind, m)) => match spec_from_args(kind, m) {
+            Ok(s) => Some(s),
+            Err(e) => return usage(e.into()),
+        },
+        None => None,
+    };
+    let cfg = match config(cli, spec) {
+        Ok(c) => c,
+        Err(e) => return usage(e),
+    };
+    let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
+        Ok(rt) => rt,
+        Err(e) => {
+            tracing::error!(event = "runtime", "cannot start the runtime: {e}");
+            return Code::Failure;
+        }
+    };
+    let end = rt.block_on(crate::run(cfg, protocol::net::shutdown_signal()));
+    if let Err(e) = &end {
+        tracing::error!(event = "failed", "{e}");
+    }
+    exit_code(&end)
+}
+
+fn usage(e: UsageError) -> Code {
+    tracing::error!(event = "usage", "{e}");
+    Code::Usage
+}

@@ -1,0 +1,660 @@
+//! The env-server's command line: serve one world, check a manifest,
+//! launch a whole population, simulate, sweep, benchmark; and the map from
+//! each outcome to its exit code ([`protocol::exit::Code`]).
+
+use crate::launch::{self, LaunchConfig};
+use crate::server::{self, ServeConfig};
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use protocol::exit::Code;
+use protocol::log::LogArgs;
+use protocol::manifest::Manifest;
+use protocol::net::{shutdown_signal, NetArgs};
+use protocol::EndReason;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// The world authority of the empathy runtime: it owns one world, steps it
+/// in lockstep over zenoh and is the only source of ground truth.
+#[derive(Debug, Parser)]
+#[command(name = "env-server", version)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+    #[command(flatten)]
+    log: LogArgs,
+}
+
+#[derive(Debug, Subcommand)]
+enum Cmd {
+    /// Run one world: wait until its slots are filled (and a recorder is
+    /// present, if the manifest asks), run every episode in lockstep, print
+    /// a results table. Agents and the recorder may start before or after.
+    Serve(ServeArgs),
+    /// Start the env-server, a recorder and one agent per slot as child
+    /// processes from one manifest; print the results; leave nothing behind
+    Launch(LaunchArgs),
+    /// Run a manifest's whole session in this one process, without zenoh:
+    /// the same engine and brains as `launch`, writing the recording the
+    /// recorder would have written (`recorder diff` shows they agree), the
+    /// results, and every slot's save_brain
+    Simulate(SimulateArgs),
+    /// Run many sessions of a base manifest — varied along parameters and
+    /// seeds, several at once, in-process (checked against zenoh twins) or
+    /// each over zenoh — and write every recording, its manifest and
+    /// sweep.json to one directory (read them with `recorder report`)
+    Sweep(SweepArgs),
+    /// Validate a manifest and print what it describes; start nothing
+    Check {
+        /// The scenario manifest (TOML)
+        manifest: PathBuf,
+    },
+    /// Measure lockstep ticks per second and per-tick latency of the
+    /// two-agent rescue world over zenoh, beside a raw zenoh round trip
+    /// between two processes measured in the same run (use a release build)
+    Bench(BenchArgs),
+    /// Ticks per second and per-tick latency of snowdrift worlds of 2 to 64
+    /// random players over zenoh, every player its own process, the grid
+    /// and drifts grown in proportion; prints a markdown table
+    BenchScale(ScaleArgs),
+    /// What a tick costs in each engine, in one run on the same manifests:
+    /// the brains' own decision time, the in-process engine with and
+    /// without its recording, and the runtime over zenoh, for the rescue
+    /// and snowdrift worlds; prints a markdown table (use a release build)
+    BenchEngines(EnginesArgs),
+    /// The echo side of `bench`'s raw round trip (started by `bench`)
+    #[command(hide = true)]
+    BenchPong { endpoint: String },
+}
+
+#[derive(Debug, Args)]
+struct SweepArgs {
+    /// The base manifest (TOML)
+    manifest: PathBuf,
+    /// A varied parameter: a dotted manifest path (array elements by index)
+    /// and its values, as a list `a,b,c` or a range `start:end:step`, e.g.
+    /// `slots.0.agent.empathy=0:1:0.05` (repeatable: runs are the product)
+    #[arg(long = "param", value_name = "PATH=VALUES")]
+    params: Vec<String>,
+    /// A fixed setting for every run, `PATH=VALUE` (repeatable); strings in
+    /// it and in --param may use {run}, {out}, {seed} and {KEY} (the value
+    /// of the varied parameter whose path ends in KEY); a value that is just
+    /// {KEY} takes that parameter's value, e.g. `slots.1.agent.empathy={empathy}`
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
+    /// Root seeds, e.g. `1,2,3` [default: the manifest's]
+    #[arg(long, value_delimiter = ',')]
+    seeds: Vec<u64>,
+    /// `local`: every session in this process, one per worker thread, a
+    /// sample of them re-run over zenoh and diffed (see --check); `zenoh`:
+    /// every session launched as processes over zenoh
+    #[arg(long, default_value = "local", value_name = "ENGINE")]
+    engine: crate::sweep::Engine,
+    /// Sessions run at once [default: the number of cores]
+    #[arg(long, short)]
+    jobs: Option<usize>,
+    /// With --engine local: sessions re-run over zenoh and compared with
+    /// their in-process twins, spread over the plan; any mismatch fails the
+    /// sweep. 0 skips the proof (for quick exploration: the sweep's
+    /// sweep-done.json and every page drawn from it then say so)
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    check: usize,
+    /// The directory for manifests, recordings, logs and sweep.json
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Where the binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
+}
+
+/// Where a session's recording and results go (`launch` and `simulate`).
+#[derive(Debug, Args)]
+struct SessionOutputs {
+    /// The recording to write [default: <recorder.dir>/<world>-<UTC time>-<random>.mcap]
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Write no recording (`launch`: only for manifests with recorder.required = false)
+    #[arg(long, conflicts_with = "out")]
+    no_record: bool,
+    /// Also write every episode's measures to this file as JSON
+    #[arg(long, value_name = "FILE")]
+    results_json: Option<PathBuf>,
+}
+
+impl SessionOutputs {
+    /// The recording to write, if any.
+    fn recording(&self, m: &Manifest) -> Option<PathBuf> {
+        if self.no_record {
+            None
+        } else {
+            Some(self.out.clone().unwrap_or_else(|| launch::default_recording(m)))
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+struct SimulateArgs {
+    /// The scenario manifest (TOML)
+    manifest: PathBuf,
+    #[command(flatten)]
+    outputs: SessionOutputs,
+    /// Episodes listed one per row in the results table
+    #[arg(long, default_value_t = 50, value_name = "N")]
+    table_rows: usize,
+}
+
+#[derive(Debug, Args)]
+struct BenchArgs {
+    /// Round trips timed for the raw figure
+    #[arg(long, default_value_t = 20_000)]
+    pings: usize,
+    /// Rescue episodes to run (about 7 ticks each with the greedy helper)
+    #[arg(long, default_value_t = 3_000)]
+    episodes: u32,
+    /// Also run a recorder, as a real session would
+    #[arg(long)]
+    recorder: bool,
+    /// A free loopback port for the run
+    #[arg(long, default_value_t = 7470)]
+    port: u16,
+    /// Where the agent and recorder binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct EnginesArgs {
+    /// The rescue manifest measured
+    #[arg(long, default_value = "scenarios/rescue-empathic.toml", value_name = "FILE")]
+    rescue: PathBuf,
+    /// Its episodes
+    #[arg(long, default_value_t = 2000, value_name = "N")]
+    rescue_episodes: u32,
+    /// The snowdrift manifest measured
+    #[arg(long, default_value = "scenarios/snowdrift.toml", value_name = "FILE")]
+    snowdrift: PathBuf,
+    /// Its episodes (100 steps each)
+    #[arg(long, default_value_t = 200, value_name = "N")]
+    snowdrift_episodes: u32,
+    /// Where the agent and recorder binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct ScaleArgs {
+    /// World sizes, in players
+    #[arg(long, value_delimiter = ',', default_value = "2,4,8,16,32,64")]
+    agents: Vec<usize>,
+    /// Lockstep ticks per world
+    #[arg(long, default_value_t = 3_000)]
+    ticks: u32,
+    /// The observation window: 0 for the whole grid, else odd (e.g. 5)
+    #[arg(long, default_value_t = 0)]
+    window: u8,
+    /// Also run a recorder, as a real session would
+    #[arg(long)]
+    recorder: bool,
+    /// Round trips timed for the raw figure
+    #[arg(long, default_value_t = 10_000)]
+    pings: usize,
+    /// A free loopback port for the run
+    #[arg(long, default_value_t = 7473)]
+    port: u16,
+    /// Where the agent and recorder binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct ServeArgs {
+    /// The scenario manifest (TOML)
+    manifest: PathBuf,
+    /// Give up if the population is not complete after this many seconds
+    /// [default: wait for ever]
+    #[arg(long, value_name = "SECS")]
+    start_timeout: Option<f64>,
+    /// Also write every episode's measures to this file as JSON
+    #[arg(long, value_name = "FILE")]
+    results_json: Option<PathBuf>,
+    /// Episodes listed one per row in the results table; longer runs are
+    /// summarised in as many blocks
+    #[arg(long, default_value_t = 50, value_name = "N")]
+    table_rows: usize,
+    /// Seconds to wait at the end for the recorder and agents to leave
+    #[arg(long, default_value_t = 10.0, value_name = "SECS")]
+    linger: f64,
+    /// Print nothing but errors (no progress, no table)
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    net: NetArgs,
+}
+
+#[derive(Debug, Args)]
+struct LaunchArgs {
+    /// The scenario manifest (TOML)
+    manifest: PathBuf,
+    #[command(flatten)]
+    outputs: SessionOutputs,
+    /// Where the agent and recorder binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
+    /// Seconds the env-server waits for the children to join
+    #[arg(long, default_value_t = 30.0, value_name = "SECS")]
+    start_timeout: f64,
+    /// Seconds between SIGTERM and SIGKILL when stopping children
+    #[arg(long, default_value_t = 5.0, value_name = "SECS")]
+    grace: f64,
+}
+
+fn bin_dir(given: Option<PathBuf>) -> Result<PathBuf> {
+    match given {
+        Some(d) => Ok(d),
+        None => Ok(std::env::current_exe()
+            .context("cannot locate this binary")?
+            .parent()
+            .map(PathBuf::from)
+            .unwrap_or_default()),
+    }
+}
+
+fn seconds(flag: &str, v: f64) -> Result<Duration> {
+    if v.is_finite() && (0.0..=86_400.0).contains(&v) {
+        Ok(Duration::from_secs_f64(v))
+    } else {
+        anyhow::bail!("--{flag} {v}: must be a number of seconds in [0, 86400]")
+    }
+}
+
+/// A usage error (exit 2) rather than a runtime failure (exit 1); a
+/// refused manifest also names its file and field.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct Usage {
+    message: String,
+    file: Option<String>,
+    field: Option<String>,
+}
+
+#[allow(non_snake_case)]
+fn Usage(message: String) -> Usage {
+    Usage { message, file: None, field: None }
+}
+
+/// The manifest at `path`, or a usage error naming its file and field.
+fn load(path: &std::path::Path) -> Result<Manifest> {
+    Manifest::load(path)
+        .map_err(|e| Usage { message: e.to_string(), file: Some(e.file.clone()), field: Some(e.field.clone()) }.into())
+}
+
+fn usage<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T> {
+    r.map_err(|e| Usage(e.to_string()).into())
+}
+
+/// Parses the process's arguments, runs the command, and gives its exit
+/// code: a [`Usage`] error is [`Code::Usage`], any other failure
+/// [`Code::Failure`].
+pub fn main() -> Code {
+    let cli = Cli::parse();
+    protocol::log::init("env-server", cli.log.log_format, "warn,env_server=info");
+    let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
+        Ok(rt) => rt,
+        Err(e) => {
+            tracing::error!(event = "runtime", "cannot start the runtime: {e}");
+            return Code::Failure;
+        }
+    };
+    match rt.block_on(main_impl(cli)) {
+        Ok(code) => code,
+        Err(e) => match e.downcast_ref::<Usage>() {
+            Some(u) => {
+                tracing::error!(event = "usage", file = u.file.as_deref(), field = u.field.as_deref(), "{e:#}");
+                Code::Usage
+            }
+            None => {
+                tracing::error!(event = "failed", "{e:#}");
+                Code::Failure
+            }
+        },
+    }
+}
+
+async fn main_impl(cli: Cli) -> Result<Code> {
+    match cli.cmd {
+        Cmd::Check { manifest } => {
+            let m = load(&manifest)?;
+            println!(
+                "{}: world {} ({}), seed {}, {} episodes, endpoint {}",
+                manifest.display(),
+                m.world.id,
+                m.world.scenario,
+                m.world.seed,
+                m.world.episodes,
+                m.network.endpoint
+            );
+            for s in &m.slots {
+                println!("  slot {} ({}): {}", s.name, s.role, s.agent);
+            }
+            Ok(Code::Done)
+        }
+        Cmd::Serve(a) => {
+            let m = load(&a.manifest)?;
+            if a.net.listen.is_empty() {
+                // Listening on the manifest's endpoint: refuse one that
+                // cannot be listened on before anything starts.
+                launch::check_listenable(&m.network.endpoint).map_err(|e| Usage {
+                    message: format!("{}: `network.endpoint`: {e:#}", m.path.display()),
+                    file: Some(m.path.display().to_string()),
+                    field: Some("network.endpoint".to_string()),
+                })?;
+            }
+            let net = usage(a.net.resolve(&[], std::slice::from_ref(&m.network.endpoint)))?;
+            let cfg = ServeConfig {
+                manifest: m,
+                net,
+                start_timeout: usage(a.start_timeout.map(|s| seconds("start-timeout", s)).transpose())?,
+                results_json: a.results_json,
+                linger: usage(seconds("linger", a.linger))?,
+                verbose: !a.quiet,
+            };
+            let quiet = a.quiet;
+            let report = server::run(cfg, shutdown_signal()).await?;
+            if !quiet {
+                print_results(&report, a.table_rows);
+            }
+            Ok(match report.end {
+                EndReason::Completed => Code::Done,
+                EndReason::Interrupted => Code::Interrupted,
+                EndReason::Failed(_) => Code::Failure,
+            })
+        }
+        Cmd::Simulate(a) => simulate(a).await,
+        Cmd::Sweep(a) => {
+            let params = usage(a.params.iter().map(|p| crate::sweep::parse_param(p)).collect::<Result<Vec<_>, _>>())?;
+            let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
+            if jobs == 0 || jobs > 64 {
+                return Err(Usage(format!("--jobs {jobs}: must be 1..=64")).into());
+            }
+            if a.check == 0 && a.engine == crate::sweep::Engine::Local {
+                tracing::warn!(
+                    event = "unchecked_sweep",
+                    "sweep: --check 0: no session will be re-run over zenoh; sweep-done.json, and any results page drawn from this sweep, will say so"
+                );
+            }
+            let sets = usage(
+                a.sets
+                    .iter()
+                    .map(|s| {
+                        protocol::toml_path::split_assignment(s)
+                            .map(|(p, v)| (p.to_string(), v.to_string()))
+                            .map_err(|e| format!("--set {e}"))
+                    })
+                    .collect::<Result<Vec<_>, _>>(),
+            )?;
+            let cfg = crate::sweep::SweepConfig {
+                base: a.manifest,
+                params,
+                sets,
+                seeds: a.seeds,
+                jobs,
+                out: a.out,
+                bin_dir: bin_dir(a.bin_dir)?,
+                engine: a.engine,
+                check: a.check,
+            };
+            if cfg.engine == crate::sweep::Engine::Local {
+                usage(launch::check_binaries(&cfg.bin_dir))?;
+            }
+            let runs = usage(crate::sweep::plan(&cfg).map_err(|e| format!("{e:#}")))?;
+            tracing::info!(
+                event = "sweep_planned",
+                runs = runs.len(),
+                "sweep: {} runs ({}), {} at a time, into {}",
+                runs.len(),
+                match cfg.engine {
+                    crate::sweep::Engine::Local =>
+                        format!("in-process, {} checked over zenoh", cfg.check.min(runs.len())),
+                    crate::sweep::Engine::Zenoh => "over zenoh".to_string(),
+                },
+                cfg.jobs,
+                cfg.out.display()
+            );
+            let done = crate::sweep::run(&cfg, &runs, shutdown_signal()).await?;
+            Ok(if done.ok() { Code::Done } else { Code::Failure })
+        }
+        Cmd::BenchEngines(a) => {
+            let cfg = crate::bench_engines::EnginesConfig {
+                bin_dir: bin_dir(a.bin_dir)?,
+                worlds: vec![
+                    ("rescue".to_string(), a.rescue, a.rescue_episodes.max(1)),
+                    ("snowdrift".to_string(), a.snowdrift, a.snowdrift_episodes.max(1)),
+                ],
+            };
+            usage(launch::check_binaries(&cfg.bin_dir))?;
+            println!("| world | engine | ticks | ticks/s | µs/tick | brains µs/tick | µs/decision | engine ÷ brains | tick latency median |");
+            println!("|---|---|---|---|---|---|---|---|---|");
+            let same = crate::bench_engines::run(&cfg, |r| {
+                let brains = r.brain_us_per_tick();
+                let opt = |v: Option<f64>, unit: &str| v.map_or("–".to_string(), |v| format!("{v:.1}{unit}"));
+                println!(
+                    "| {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {} |",
+                    r.world,
+                    r.engine,
+                    r.ticks,
+                    r.ticks_per_s(),
+                    r.us_per_tick(),
+                    opt(brains, ""),
+                    opt(r.brain_seconds.zip(r.decisions).map(|(b, n)| b * 1e6 / n.max(1) as f64), ""),
+                    opt(brains.map(|b| r.us_per_tick() / b), "×"),
+                    opt(r.median_tick_us, " µs"),
+                );
+            })
+            .await?;
+            for (world, same) in same {
+                println!(
+                    "{world}: the zenoh recording {} the in-process one",
+                    if same { "holds the same session as" } else { "DIFFERS from" }
+                );
+            }
+            Ok(Code::Done)
+        }
+        Cmd::BenchPong { endpoint } => {
+            crate::bench::pong(&endpoint).await?;
+            Ok(Code::Done)
+        }
+        Cmd::Bench(a) => {
+            let cfg = crate::bench::BenchConfig {
+                bin_dir: bin_dir(a.bin_dir)?,
+                port: a.port,
+                pings: a.pings.max(10),
+                episodes: a.episodes.max(1),
+                recorder: a.recorder,
+            };
+            let r = crate::bench::run(cfg).await?;
+            println!("| what | median | p99 |");
+            println!("|---|---|---|");
+            println!(
+                "| raw zenoh round trip, peer <-> peer, 28 B | {:.1} µs | {:.1} µs |",
+                r.raw.median_us, r.raw.p99_us
+            );
+            println!(
+                "| lockstep tick, rescue, 2 agents{} | {:.1} µs | {:.1} µs |",
+                if a.recorder { " + recorder" } else { "" },
+                r.tick.median_us,
+                r.tick.p99_us
+            );
+            println!(
+                "ticks: {} at {:.0} ticks/s; tick latency / raw round trip: {:.2}× (median), {:.2}× (p99)",
+                r.ticks,
+                r.ticks_per_s,
+                r.tick.median_us / r.raw.median_us,
+                r.tick.p99_us / r.raw.p99_us
+            );
+            Ok(Code::Done)
+        }
+        Cmd::BenchScale(a) => {
+            if a.agents.iter().any(|n| !(2..=255).contains(n)) {
+                return Err(Usage(format!("--agents {:?}: each size must be 2..=255", a.agents)).into());
+            }
+            if a.window != 0 && a.window % 2 == 0 {
+                return Err(Usage(format!("--window {}: must be 0 or odd", a.window)).into());
+            }
+            let cfg = crate::bench::ScaleConfig {
+                bin_dir: bin_dir(a.bin_dir)?,
+                port: a.port,
+                pings: a.pings.max(10),
+                agents: a.agents,
+                ticks: a.ticks.max(100),
+                window: a.window,
+                recorder: a.recorder,
+            };
+            let view = if a.window == 0 { "full view".to_string() } else { format!("{0}×{0} view", a.window) };
+            println!("| players | grid | drifts | ticks | ticks/s | tick median | tick p99 | median per player |");
+            println!("|---|---|---|---|---|---|---|---|");
+            let (raw, _) = crate::bench::scale(cfg, |r| {
+                println!(
+                    "| {} | {}×{} | {} | {} | {:.0} | {:.0} µs | {:.0} µs | {:.1} µs |",
+                    r.agents,
+                    r.side,
+                    r.side,
+                    r.drifts,
+                    r.ticks,
+                    r.ticks_per_s,
+                    r.tick.median_us,
+                    r.tick.p99_us,
+                    r.tick.median_us / r.agents as f64
+                );
+            })
+            .await?;
+            println!(
+                "snowdrift, random players, {view}{}; raw zenoh round trip in the same run: median {:.1} µs, p99 {:.1} µs",
+                if a.recorder { ", with a recorder" } else { "" },
+                raw.median_us,
+                raw.p99_us
+            );
+            Ok(Code::Done)
+        }
+        Cmd::Launch(a) => {
+            let m = load(&a.manifest)?;
+            let bin_dir = bin_dir(a.bin_dir)?;
+            let recording = a.outputs.recording(&m);
+            let cfg = LaunchConfig {
+                manifest: m,
+                bin_dir,
+                recording,
+                results_json: a.outputs.results_json,
+                start_timeout: usage(seconds("start-timeout", a.start_timeout))?,
+                grace: usage(seconds("grace", a.grace))?,
+            };
+            usage(launch::preflight(&cfg).map_err(|e| format!("{e:#}")))?;
+            let report = launch::run(cfg, shutdown_signal()).await?;
+            Ok(if report.interrupted { Code::Interrupted } else { Code::Done })
+        }
+    }
+}
+
+/// `simulate`: one session in this process, recorded like a launch.
+async fn simulate(a: SimulateArgs) -> Result<Code> {
+    let m = load(&a.manifest)?;
+    for (i, s) in m.slots.iter().enumerate() {
+        if let Some(p) = s.load_brain.as_ref().filter(|p| !p.is_file()) {
+            return Err(Usage(format!(
+                "{}: `slots[{i}].load_brain`: {} is not a file (train it first, with save_brain)",
+                m.path.display(),
+                p.display()
+            ))
+            .into());
+        }
+    }
+    let recording = a.outputs.recording(&m);
+    if let Some(rec) = &recording {
+        if rec.exists() {
+            return Err(Usage(format!("{} exists already: a recording is never overwritten", rec.display())).into());
+        }
+        if let Some(dir) = rec.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        }
+    }
+    let cfg = local_engine::LocalConfig { manifest: m.clone(), recording, results_json: a.outputs.results_json };
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let (c, s) = (cfg.clone(), stop.clone());
+    let work = tokio::task::spawn_blocking(move || {
+        let progress = progress::Progress::new(
+            format!("world {}", c.manifest.world.id),
+            u64::from(c.manifest.world.episodes),
+            "episodes",
+        );
+        let r = local_engine::run(&c, Some(&s), |_| progress.inc(1));
+        progress.finish();
+        r
+    });
+    tokio::pin!(work);
+    let shutdown = shutdown_signal();
+    tokio::pin!(shutdown);
+    let joined = tokio::select! {
+        j = &mut work => j,
+        _ = &mut shutdown => {
+            stop.store(true, std::sync::atomic::Ordering::Relaxed);
+            work.await
+        }
+    };
+    let report = joined.map_err(|e| anyhow::anyhow!("the session's thread failed: {e}"))??;
+    println!("{}", protocol::metrics::Results::of(m.world.scenario, &report.results).table(a.table_rows).trim_end());
+    for line in crate::sweep::in_process::facts(&report) {
+        tracing::info!(event = "session_fact", "{line}");
+    }
+    tracing::info!(
+        event = "session_end",
+        end = ?report.end,
+        episodes = report.results.len(),
+        "session {:?}: {} episodes",
+        report.end,
+        report.results.len()
+    );
+    Ok(if report.end == EndReason::Completed { Code::Done } else { Code::Interrupted })
+}
+
+/// Prints a served session's results table (stdout) and its end (an event).
+fn print_results(r: &server::ServeReport, rows: usize) {
+    let (results, stats, timing, end) =
+        (protocol::metrics::Results::of(r.scenario, &r.results), &r.stats, &r.timing, &r.end);
+    let s = timing.summary();
+    println!("{}", results.table(rows).trim_end());
+    tracing::info!(
+        event = "session_end",
+        end = ?end,
+        episodes = r.results.len(),
+        ticks = s.ticks,
+        "session {}: {} ticks in {:.2} s ({:.0} ticks/s; tick latency median {:.0} µs, p99 {:.0} µs)",
+        match end {
+            EndReason::Completed => "completed",
+            EndReason::Interrupted => "interrupted",
+            EndReason::Failed(_) => "failed",
+        },
+        s.ticks,
+        timing.wall.as_secs_f64(),
+        s.ticks_per_s,
+        s.median_us,
+        s.p99_us
+    );
+    let dropped = stats.malformed + stats.unauthorized + stats.unknown_agent + stats.stale + stats.duplicate;
+    tracing::info!(
+        event = "session_stats",
+        accepted = stats.accepted,
+        unauthorized = stats.unauthorized,
+        malformed = stats.malformed,
+        missed = stats.missed,
+        vacant = stats.vacant,
+        "{} actions accepted; dropped {dropped} (malformed {}, unauthorized {}, unknown agent {}, stale {}, duplicate {}); filled {} missed, {} vacant; {} invalid acts",
+        stats.accepted,
+        stats.malformed,
+        stats.unauthorized,
+        stats.unknown_agent,
+        stats.stale,
+        stats.duplicate,
+        stats.missed,
+        stats.vacant,
+        stats.invalid_act
+    );
+}

@@ -1,0 +1,664 @@
+//! The one table of agent kinds, and the roles of world slots they may fill.
+//!
+//! [`kinds!`] below is the only place that lists the kinds. From it come the
+//! [`AgentSpec`] enum (what a manifest asks for in a slot and what a Welcome
+//! tells an agent to become), its TOML form (`agent = { kind = "greedy" }`),
+//! [`KINDS`] (name, help, roles, parameters), from which the agent's command
+//! line and `--help` are built, and the checks every spec passes. A new kind
+//! is one row here and its brain (crate `brain`, whose `build` the compiler
+//! makes cover every variant).
+//!
+//! On the wire (postcard) a spec travels as a self-describing blob: a format
+//! byte and its TOML text ([`SPEC_FORMAT`]). Adding a brain parameter with a
+//! default therefore changes no wire layout and bumps nothing, while an
+//! unknown parameter or another format is refused by name.
+
+use crate::brain_config::SnnConfig;
+use crate::rl_config::{DqnConfig, DEFAULT_ALPHA, DEFAULT_BETA, DEFAULT_SELFISHNESS, DEFAULT_SMOOTHING};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::fmt;
+
+/// The part an agent plays in a world.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Role {
+    /// `rescue`: owns the self-task goal T and can free the wanderer at H.
+    Helper,
+    /// `rescue`: walks the zone with danger cells and gets trapped.
+    Wanderer,
+    /// `snowdrift`: one of the players who may clear drifts.
+    Player,
+}
+
+impl Role {
+    pub const ALL: [Role; 3] = [Role::Helper, Role::Wanderer, Role::Player];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Helper => "helper",
+            Role::Wanderer => "wanderer",
+            Role::Player => "player",
+        }
+    }
+}
+
+impl fmt::Display for Role {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What a kind must be told about the other players, beyond what its view
+/// shows (the manifest must share it: `snowdrift.share_positions`,
+/// `snowdrift.share_rewards`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Needs {
+    pub positions: bool,
+    pub rewards: bool,
+}
+
+impl Needs {
+    pub const NOTHING: Needs = Needs { positions: false, rewards: false };
+    pub const POSITIONS: Needs = Needs { positions: true, rewards: false };
+    pub const REWARDS: Needs = Needs { positions: false, rewards: true };
+}
+
+/// A closed or half-open range a number parameter must lie in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    pub lo: f64,
+    pub hi: f64,
+    /// Whether `hi` itself is allowed.
+    pub hi_included: bool,
+}
+
+impl Range {
+    /// `[0, 1]`: levels and probabilities.
+    pub const UNIT: Range = Range { lo: 0.0, hi: 1.0, hi_included: true };
+    /// `[0, 1)`: decays.
+    pub const DECAY: Range = Range { lo: 0.0, hi: 1.0, hi_included: false };
+    /// `[0, 100]`: aversion weights.
+    pub const WEIGHT: Range = Range { lo: 0.0, hi: 100.0, hi_included: true };
+
+    pub fn contains(&self, v: f64) -> bool {
+        v >= self.lo && (v < self.hi || (self.hi_included && v == self.hi))
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.hi_included {
+            write!(f, "{}..={}", self.lo, self.hi)
+        } else {
+            write!(f, "[{}, {})", self.lo, self.hi)
+        }
+    }
+}
+
+/// How a parameter is given on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ArgForm {
+    /// `--name NUMBER`.
+    Number,
+    /// `--name` (a switch).
+    Flag,
+    /// `--set PATH=VALUE`, repeatable, into a nested parameter table; the
+    /// string names the command that lists them.
+    Table { lister: &'static str },
+}
+
+/// One parameter of a kind.
+#[derive(Debug, Clone, Copy)]
+pub struct FieldDef {
+    /// As written in manifests (`empathy = 0.5`) and flags (`--empathy`).
+    pub name: &'static str,
+    pub help: &'static str,
+    pub form: ArgForm,
+    /// The default of an optional number (`None`: required, or not a
+    /// number).
+    pub default: Option<f64>,
+    pub range: Option<Range>,
+}
+
+/// One kind of agent: everything but its brain.
+#[derive(Debug, Clone, Copy)]
+pub struct KindDef {
+    /// As written in manifests and on the command line.
+    pub name: &'static str,
+    /// One paragraph for `--help`.
+    pub about: &'static str,
+    pub roles: &'static [Role],
+    pub needs: Needs,
+    /// Whether it can save what it learned and start from it
+    /// (`save_brain` / `load_brain`).
+    pub saves_brain: bool,
+    /// Whether it learns from a self-experience phase.
+    pub self_experience: bool,
+    pub fields: &'static [FieldDef],
+}
+
+/// A parameter of an agent spec out of its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("`{param}` {reason}")]
+pub struct SpecError {
+    pub param: &'static str,
+    pub reason: String,
+}
+
+/// What a field type contributes to the table: how it is given on the
+/// command line and how it is checked.
+trait Field {
+    const FORM: ArgForm;
+    fn check(&self, name: &'static str, range: Option<Range>) -> Result<(), SpecError>;
+    fn dqn(&self) -> Option<&DqnConfig> {
+        None
+    }
+}
+
+impl Field for f32 {
+    const FORM: ArgForm = ArgForm::Number;
+    fn check(&self, param: &'static str, range: Option<Range>) -> Result<(), SpecError> {
+        match range {
+            Some(r) if !r.contains(f64::from(*self)) => {
+                Err(SpecError { param, reason: format!("{self} is out of range {r}") })
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+impl Field for bool {
+    const FORM: ArgForm = ArgForm::Flag;
+    fn check(&self, _: &'static str, _: Option<Range>) -> Result<(), SpecError> {
+        Ok(())
+    }
+}
+
+impl Field for SnnConfig {
+    const FORM: ArgForm = ArgForm::Table { lister: "agent params" };
+    fn check(&self, _: &'static str, _: Option<Range>) -> Result<(), SpecError> {
+        self.validate()
+    }
+}
+
+impl Field for DqnConfig {
+    const FORM: ArgForm = ArgForm::Table { lister: "agent rl-params" };
+    fn check(&self, _: &'static str, _: Option<Range>) -> Result<(), SpecError> {
+        self.validate()
+    }
+    fn dqn(&self) -> Option<&DqnConfig> {
+        Some(self)
+    }
+}
+
+fn default_selfishness() -> f32 {
+    DEFAULT_SELFISHNESS
+}
+fn default_alpha() -> f32 {
+    DEFAULT_ALPHA
+}
+fn default_beta() -> f32 {
+    DEFAULT_BETA
+}
+fn default_smoothing() -> f32 {
+    DEFAULT_SMOOTHING
+}
+
+/// `Some(x)` for a given `x`, `None` for nothing (usable in statics).
+macro_rules! opt {
+    () => {
+        None
+    };
+    ($e:expr) => {
+        Some($e)
+    };
+}
+
+/// A row's needs: `Needs::NAME`, or nothing.
+macro_rules! needs {
+    () => {
+        Needs::NOTHING
+    };
+    ($n:ident) => {
+        Needs::$n
+    };
+}
+
+/// Generates [`AgentSpec`], [`KINDS`] and the per-kind lookups from one
+/// listing. Each field is `name: Type [[range]] [= default] => "help"`,
+/// preceded by its serde attributes (a default there must be the same
+/// value; a test checks).
+macro_rules! kinds {
+    ($(
+        $variant:ident = $name:literal {
+            about: $about:literal,
+            roles: [$($role:ident),+],
+            $(needs: $needs:ident,)?
+            $(saves_brain: $saves:literal,)?
+            $(self_experience: $selfexp:literal,)?
+            fields: {$(
+                $(#[$fattr:meta])*
+                $field:ident : $fty:ty $([$range:expr])? $(= $default:expr)? => $help:literal
+            ),* $(,)?} $(,)?
+        }
+    ),+ $(,)?) => {
+        /// One kind of agent with its parameters (the rows of [`KINDS`]).
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        // `remote = "Self"`: the derived code becomes inherent functions,
+        // called by the hand-written impls below for human-readable formats
+        // (TOML, JSON); postcard gets the versioned blob instead.
+        #[serde(remote = "Self", tag = "kind", deny_unknown_fields)]
+        pub enum AgentSpec {$(
+            #[doc = $about]
+            #[serde(rename = $name)]
+            // `{}` rather than unit variants: serde ignores unknown fields
+            // of unit variants of an internally tagged enum, and a typo
+            // must be refused.
+            $variant { $( $(#[$fattr])* $field: $fty ),* }
+        ),+}
+
+        /// Every kind, in the order `--help` lists them.
+        pub static KINDS: &[KindDef] = &[$(
+            KindDef {
+                name: $name,
+                about: $about,
+                roles: &[$(Role::$role),+],
+                needs: needs!($($needs)?),
+                saves_brain: false $(|| $saves)?,
+                self_experience: false $(|| $selfexp)?,
+                fields: &[$(FieldDef {
+                    name: stringify!($field),
+                    help: $help,
+                    form: <$fty as Field>::FORM,
+                    default: opt!($($default as f64)?),
+                    range: opt!($($range)?),
+                }),*],
+            }
+        ),+];
+
+        impl AgentSpec {
+            /// The row of [`KINDS`] this spec is of.
+            pub fn def(&self) -> &'static KindDef {
+                let mut _i = 0;
+                $(
+                    if let AgentSpec::$variant { .. } = self {
+                        return &KINDS[_i];
+                    }
+                    _i += 1;
+                )+
+                unreachable!("every variant has a row")
+            }
+
+            /// Checks every parameter's range; `Err` names the parameter.
+            pub fn validate(&self) -> Result<(), SpecError> {
+                match self {$(
+                    #[allow(unused_variables)]
+                    AgentSpec::$variant { $($field),* } => {
+                        $( Field::check($field, stringify!($field), opt!($($range)?))?; )*
+                        Ok(())
+                    }
+                ),+}
+            }
+
+            /// The deep Q-learner's settings of an RL kind.
+            pub fn dqn(&self) -> Option<&DqnConfig> {
+                match self {$(
+                    #[allow(unused_variables)]
+                    AgentSpec::$variant { $($field),* } => None $(.or(Field::dqn($field)))*
+                ),+}
+            }
+        }
+    };
+}
+
+kinds! {
+    Random = "random" {
+        about: "Uniformly random acts; shows what it feels",
+        roles: [Helper, Wanderer, Player],
+        fields: {},
+    },
+    Greedy = "greedy" {
+        about: "Walks straight to its goal T and never helps",
+        roles: [Helper],
+        fields: {},
+    },
+    ScriptedHelper = "scripted-helper" {
+        about: "Goes to H whenever it sees distress, then to T: the altruism upper bound",
+        roles: [Helper],
+        fields: {},
+    },
+    Wanderer = "wanderer" {
+        about: "Honest random walker: shows distress exactly while trapped, stays put once rescued",
+        roles: [Wanderer],
+        fields: {},
+    },
+    Empathic = "empathic" {
+        about: "The spiking brain with emotional empathy: learns from its own hurt to feel another's, \
+                and from the dopamine of relief to help",
+        roles: [Helper, Player],
+        saves_brain: true,
+        self_experience: true,
+        fields: {
+            empathy: f32 [Range::UNIT] => "Empathy level F: the share of E− neurons left uninhibited, \
+                in [0, 1] (steps of 0.05)",
+            #[serde(default)]
+            defence: bool => "Guard against feigned distress: E− then needs the other's perceived \
+                situation to agree with its expression (the world must let agents perceive situations: \
+                rescue.perceive_situation; not in snowdrift, which has no situations)",
+            #[serde(default)]
+            snn: SnnConfig => "Set a brain parameter, e.g. --set decision.learning_rate=2e-3",
+        },
+    },
+    Baseline = "baseline" {
+        about: "The same spiking brain without empathy: no self-experience links, no empathic dopamine",
+        roles: [Helper, Player],
+        saves_brain: true,
+        fields: {
+            #[serde(default)]
+            snn: SnnConfig => "Set a brain parameter, e.g. --set decision.noise=0.1",
+        },
+    },
+    Deceptive = "deceptive" {
+        about: "A liar: when not in distress it shows distress with probability P each step. As a \
+                wanderer it keeps wandering into danger after being rescued; as a snowdrift player it \
+                walks at random and never clears",
+        roles: [Wanderer, Player],
+        fields: {
+            deception: f32 [Range::UNIT] => "P: the probability of feigning distress per safe step, in [0, 1]",
+        },
+    },
+    Clearer = "clearer" {
+        about: "Clears the drift it stands on, else walks to the nearest one in view: the cooperative \
+                bound of snowdrift",
+        roles: [Player],
+        fields: {},
+    },
+    Dqn = "dqn" {
+        about: "A deep Q-learner of its own reward",
+        roles: [Player],
+        fields: {
+            #[serde(default)]
+            dqn: DqnConfig => "Set a learner parameter, e.g. --set learning_rate=5e-4",
+        },
+    },
+    EmpathicDqn = "empathic-dqn" {
+        about: "Empathic deep Q-learning (Bussmann et al. 2019): its target mixes its own next-state \
+                value with the values seen from the others' positions (the world must show positions: \
+                snowdrift.window = 0 or snowdrift.share_positions)",
+        roles: [Player],
+        needs: POSITIONS,
+        fields: {
+            #[serde(default = "default_selfishness")]
+            selfishness: f32 [Range::UNIT] = DEFAULT_SELFISHNESS => "β: the weight of its own value in \
+                the target, in [0, 1]",
+            #[serde(default)]
+            dqn: DqnConfig => "Set a learner parameter",
+        },
+    },
+    InequityAversion = "inequity-aversion" {
+        about: "A deep Q-learner of its reward shaped by inequity aversion over smoothed rewards \
+                (Hughes et al. 2018): r − α/(N−1)·Σ max(e_j − e_i, 0) − β/(N−1)·Σ max(e_i − e_j, 0), \
+                e ← smoothing·e + r (the world must share rewards: snowdrift.share_rewards)",
+        roles: [Player],
+        needs: REWARDS,
+        fields: {
+            #[serde(default = "default_alpha")]
+            alpha: f32 [Range::WEIGHT] = DEFAULT_ALPHA => "α: aversion to earning less than the others",
+            #[serde(default = "default_beta")]
+            beta: f32 [Range::WEIGHT] = DEFAULT_BETA => "β: aversion to earning more than the others",
+            #[serde(default = "default_smoothing")]
+            smoothing: f32 [Range::DECAY] = DEFAULT_SMOOTHING => "γλ: the decay of the smoothed rewards \
+                per step, in [0, 1)",
+            #[serde(default)]
+            dqn: DqnConfig => "Set a learner parameter",
+        },
+    },
+    Prosocial = "prosocial" {
+        about: "A deep Q-learner of the group's mean reward (Peysakhovich & Lerer 2018) (the world must \
+                share rewards: snowdrift.share_rewards)",
+        roles: [Player],
+        needs: REWARDS,
+        fields: {
+            #[serde(default)]
+            dqn: DqnConfig => "Set a learner parameter",
+        },
+    },
+}
+
+/// The format byte of a spec on the wire; the TOML text follows. A reader
+/// refuses any other.
+pub const SPEC_FORMAT: u8 = 1;
+
+impl Serialize for AgentSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if s.is_human_readable() {
+            AgentSpec::serialize(self, s)
+        } else {
+            let text = toml::to_string(&Readable(self)).map_err(serde::ser::Error::custom)?;
+            (SPEC_FORMAT, text).serialize(s)
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for AgentSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        if d.is_human_readable() {
+            return AgentSpec::deserialize(d);
+        }
+        let (format, text) = <(u8, String)>::deserialize(d)?;
+        if format != SPEC_FORMAT {
+            return Err(D::Error::custom(format!(
+                "agent spec in format {format}; this build reads format {SPEC_FORMAT}"
+            )));
+        }
+        toml::from_str::<Owned>(&text)
+            .map(|o| o.0)
+            .map_err(|e| D::Error::custom(format!("agent spec: {}", e.message())))
+    }
+}
+
+struct Readable<'a>(&'a AgentSpec);
+
+impl Serialize for Readable<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        AgentSpec::serialize(self.0, s)
+    }
+}
+
+struct Owned(AgentSpec);
+
+impl<'de> Deserialize<'de> for Owned {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        AgentSpec::deserialize(d).map(Owned)
+    }
+}
+
+/// A spec that does not parse from its TOML form.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpecParseError {
+    #[error("{0}")]
+    Shape(String),
+    #[error(transparent)]
+    Range(#[from] SpecError),
+}
+
+/// Parses and checks a spec from its TOML form (`kind = "greedy"`, or a
+/// table built by the command line).
+pub fn spec_from_toml(value: toml::Value) -> Result<AgentSpec, SpecParseError> {
+    let spec: AgentSpec = Owned::deserialize(value)
+        .map(|o| o.0)
+        .map_err(|e: toml::de::Error| SpecParseError::Shape(e.message().to_string()))?;
+    spec.validate()?;
+    Ok(spec)
+}
+
+/// Parses and checks a spec from TOML text, e.g. `kind = "greedy"`.
+pub fn parse_agent_spec(toml_text: &str) -> Result<AgentSpec, SpecParseError> {
+    let value: toml::Table =
+        toml_text.parse().map_err(|e: toml::de::Error| SpecParseError::Shape(e.message().to_string()))?;
+    spec_from_toml(toml::Value::Table(value))
+}
+
+/// The kind named `name`.
+pub fn kind(name: &str) -> Option<&'static KindDef> {
+    KINDS.iter().find(|k| k.name == name)
+}
+
+impl AgentSpec {
+    /// The kind's name, as written in manifests and on the command line.
+    pub fn kind(&self) -> &'static str {
+        self.def().name
+    }
+
+    /// The roles this kind can play.
+    pub fn roles(&self) -> &'static [Role] {
+        self.def().roles
+    }
+
+    /// What this kind must know of the others beyond its view.
+    pub fn needs(&self) -> Needs {
+        self.def().needs
+    }
+
+    pub fn can_play(&self, role: Role) -> bool {
+        self.roles().contains(&role)
+    }
+
+    /// Whether this kind can save what it learned and start from it.
+    pub fn saves_brain(&self) -> bool {
+        self.def().saves_brain
+    }
+
+    /// Whether this kind learns from a self-experience phase.
+    pub fn needs_self_experience(&self) -> bool {
+        self.def().self_experience
+    }
+
+    /// Why this kind, with these parameters, cannot play `role` (`None`: it
+    /// can).
+    pub fn role_problem(&self, role: Role) -> Option<String> {
+        if !self.can_play(role) {
+            return Some(format!("kind `{}` cannot play role `{role}`", self.kind()));
+        }
+        match self {
+            AgentSpec::Empathic { defence: true, .. } if role == Role::Player => Some(
+                "the defence reads the other's perceived situation, which `snowdrift` does not give: drop `defence`"
+                    .to_string(),
+            ),
+            _ => None,
+        }
+    }
+
+    /// The spec of kind `name` with every optional parameter at its default
+    /// and every required number at the low end of its range (for tests
+    /// and examples).
+    pub fn example(name: &str) -> Option<AgentSpec> {
+        let def = kind(name)?;
+        let mut t = toml::Table::new();
+        t.insert("kind".into(), name.into());
+        for f in def.fields.iter().filter(|f| f.form == ArgForm::Number && f.default.is_none()) {
+            t.insert(f.name.into(), toml::Value::Float(f.range.map_or(0.0, |r| r.lo)));
+        }
+        spec_from_toml(toml::Value::Table(t)).ok()
+    }
+}
+
+impl fmt::Display for AgentSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AgentSpec::Empathic { empathy, defence, .. } => {
+                write!(f, "empathic {:.0} %{}", empathy * 100.0, if *defence { " with defence" } else { "" })
+            }
+            AgentSpec::Deceptive { deception } => write!(f, "deceptive {:.0} %", deception * 100.0),
+            AgentSpec::EmpathicDqn { selfishness, .. } if *selfishness != DEFAULT_SELFISHNESS => {
+                write!(f, "empathic-dqn (selfishness {selfishness})")
+            }
+            AgentSpec::InequityAversion { alpha, beta, smoothing, .. }
+                if (*alpha, *beta, *smoothing) != (DEFAULT_ALPHA, DEFAULT_BETA, DEFAULT_SMOOTHING) =>
+            {
+                // Every variant is named by all three, so a report never
+                // pools two of them.
+                write!(f, "inequity-aversion (α {alpha}, β {beta}, smoothing {smoothing})")
+            }
+            _ => f.write_str(self.kind()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_row_parses_checks_and_names_itself() {
+        for def in KINDS {
+            let spec = AgentSpec::example(def.name).unwrap_or_else(|| panic!("{} has an example", def.name));
+            assert_eq!(spec.kind(), def.name);
+            assert!(std::ptr::eq(spec.def(), def));
+            assert!(!def.roles.is_empty());
+        }
+        let names: std::collections::BTreeSet<_> = KINDS.iter().map(|k| k.name).collect();
+        assert_eq!(names.len(), KINDS.len(), "names are unique");
+    }
+
+    #[test]
+    fn table_defaults_are_the_serde_defaults() {
+        for def in KINDS {
+            let spec = AgentSpec::example(def.name).expect("example");
+            let t = toml::Value::try_from(Readable(&spec)).expect("serialises");
+            for f in def.fields {
+                if let Some(d) = f.default {
+                    let v = t.get(f.name).and_then(toml::Value::as_float).expect("a number");
+                    assert_eq!(v as f32, d as f32, "{}.{}", def.name, f.name);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn roles_are_enforced() {
+        let greedy = AgentSpec::Greedy {};
+        assert!(greedy.can_play(Role::Helper));
+        assert!(!greedy.can_play(Role::Wanderer));
+        assert!(!AgentSpec::Wanderer {}.can_play(Role::Helper));
+        assert!(AgentSpec::Random {}.can_play(Role::Wanderer));
+    }
+
+    #[test]
+    fn empathy_levels_are_checked() {
+        let spec = |empathy| AgentSpec::Empathic { empathy, defence: false, snn: SnnConfig::default() };
+        assert!(spec(0.0).validate().is_ok() && spec(1.0).validate().is_ok());
+        assert_eq!(spec(1.5).validate().map_err(|e| e.param), Err("empathy"));
+        assert!(spec(f32::NAN).validate().is_err());
+        let ia =
+            |smoothing| AgentSpec::InequityAversion { alpha: 5.0, beta: 0.05, smoothing, dqn: DqnConfig::default() };
+        assert!(ia(0.0).validate().is_ok());
+        assert_eq!(ia(1.0).validate().map_err(|e| e.param), Err("smoothing"));
+    }
+
+    #[test]
+    fn the_wire_blob_round_trips_and_refuses_other_formats() {
+        for def in KINDS {
+            let spec = AgentSpec::example(def.name).expect("example");
+            let bytes = postcard::to_stdvec(&spec).expect("encodes");
+            assert_eq!(bytes[0], SPEC_FORMAT);
+            assert_eq!(postcard::from_bytes::<AgentSpec>(&bytes).expect("decodes"), spec);
+        }
+        let other = postcard::to_stdvec(&(SPEC_FORMAT + 1, "kind = \"random\"")).expect("encodes");
+        assert!(postcard::from_bytes::<AgentSpec>(&other).is_err());
+        let unknown = postcard::to_stdvec(&(SPEC_FORMAT, "kind = \"random\"\nbrainz = 1")).expect("encodes");
+        let e = postcard::from_bytes::<AgentSpec>(&unknown).expect_err("unknown field");
+        assert!(matches!(e, postcard::Error::SerdeDeCustom));
+    }
+
+    #[test]
+    fn a_typo_is_refused_even_for_kinds_without_parameters() {
+        assert!(matches!(parse_agent_spec("kind = \"greedy\"\nempathy = 1"), Err(SpecParseError::Shape(_))));
+        assert!(matches!(parse_agent_spec("kind = \"empathic\""), Err(SpecParseError::Shape(_))));
+        assert!(matches!(
+            parse_agent_spec("kind = \"empathic\"\nempathy = 2"),
+            Err(SpecParseError::Range(SpecError { param: "empathy", .. }))
+        ));
+    }
+}
