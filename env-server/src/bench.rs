@@ -201,6 +201,27 @@ pub struct BenchResult {
     pub tick: Quantiles,
 }
 
+impl BenchResult {
+    /// The markdown table `env-server bench` prints.
+    pub fn render(&self, recorder: bool) -> String {
+        format!(
+            "| what | median | p99 |\n|---|---|---|\n\
+             | raw zenoh round trip, peer <-> peer, 28 B | {:.1} µs | {:.1} µs |\n\
+             | lockstep tick, rescue, 2 agents{} | {:.1} µs | {:.1} µs |\n\
+             ticks: {} at {:.0} ticks/s; tick latency / raw round trip: {:.2}× (median), {:.2}× (p99)\n",
+            self.raw.median_us,
+            self.raw.p99_us,
+            if recorder { " + recorder" } else { "" },
+            self.tick.median_us,
+            self.tick.p99_us,
+            self.ticks,
+            self.ticks_per_s,
+            self.tick.median_us / self.raw.median_us,
+            self.tick.p99_us / self.raw.p99_us
+        )
+    }
+}
+
 pub async fn run(cfg: BenchConfig) -> Result<BenchResult> {
     let raw = raw_round_trip(&cfg).await?;
     let dir = std::env::temp_dir().join(format!("empathy-bench-{}", std::process::id()));
@@ -254,6 +275,38 @@ pub struct ScaleRow {
     pub ticks: u64,
     pub ticks_per_s: f64,
     pub tick: Quantiles,
+}
+
+/// The head of `bench-scale`'s markdown table.
+pub const SCALE_HEAD: &str = "| players | grid | drifts | ticks | ticks/s | tick median | tick p99 | median per player |\n|---|---|---|---|---|---|---|---|\n";
+
+impl ScaleRow {
+    /// Its row of [`SCALE_HEAD`]'s table.
+    pub fn table_row(&self) -> String {
+        format!(
+            "| {} | {}×{} | {} | {} | {:.0} | {:.0} µs | {:.0} µs | {:.1} µs |",
+            self.agents,
+            self.side,
+            self.side,
+            self.drifts,
+            self.ticks,
+            self.ticks_per_s,
+            self.tick.median_us,
+            self.tick.p99_us,
+            self.tick.median_us / self.agents as f64
+        )
+    }
+}
+
+/// The line under `bench-scale`'s table: the view and the raw round trip.
+pub fn scale_footer(window: u8, recorder: bool, raw: &Quantiles) -> String {
+    let view = if window == 0 { "full view".to_string() } else { format!("{0}×{0} view", window) };
+    format!(
+        "snowdrift, random players, {view}{}; raw zenoh round trip in the same run: median {:.1} µs, p99 {:.1} µs",
+        if recorder { ", with a recorder" } else { "" },
+        raw.median_us,
+        raw.p99_us
+    )
 }
 
 /// The grid side and drifts for `n` players, in proportion to 3 players on

@@ -39,7 +39,36 @@ pub struct EngineRow {
     pub median_tick_us: Option<f64>,
 }
 
+/// The markdown table's head (`bench-engines` prints a row per measure).
+pub const TABLE_HEAD: &str = "| world | engine | ticks | ticks/s | µs/tick | brains µs/tick | µs/decision | engine ÷ brains | tick latency median |\n|---|---|---|---|---|---|---|---|---|\n";
+
+/// Whether a world's zenoh recording matched its in-process one, in a line.
+pub fn verdict(world: &str, same: bool) -> String {
+    format!(
+        "{world}: the zenoh recording {} the in-process one",
+        if same { "holds the same session as" } else { "DIFFERS from" }
+    )
+}
+
 impl EngineRow {
+    /// Its row of [`TABLE_HEAD`]'s table.
+    pub fn table_row(&self) -> String {
+        let brains = self.brain_us_per_tick();
+        let opt = |v: Option<f64>, unit: &str| v.map_or("–".to_string(), |v| format!("{v:.1}{unit}"));
+        format!(
+            "| {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {} |",
+            self.world,
+            self.engine,
+            self.ticks,
+            self.ticks_per_s(),
+            self.us_per_tick(),
+            opt(brains, ""),
+            opt(self.brain_seconds.zip(self.decisions).map(|(b, n)| b * 1e6 / n.max(1) as f64), ""),
+            opt(brains.map(|b| self.us_per_tick() / b), "×"),
+            opt(self.median_tick_us, " µs"),
+        )
+    }
+
     pub fn us_per_tick(&self) -> f64 {
         self.seconds * 1e6 / self.ticks.max(1) as f64
     }

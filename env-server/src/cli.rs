@@ -297,7 +297,7 @@ fn usage<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T> {
 /// [`Code::Failure`].
 pub fn main() -> Code {
     let cli = Cli::parse();
-    protocol::log::init("env-server", cli.log.log_format, "warn,env_server=info");
+    protocol::log::init("env-server", cli.log.log_format, "warn,env_server=info,progress=info");
     let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
         Ok(rt) => rt,
         Err(e) => {
@@ -421,7 +421,13 @@ async fn main_impl(cli: Cli) -> Result<Code> {
                 cfg.out.display()
             );
             let done = crate::sweep::run(&cfg, &runs, shutdown_signal()).await?;
-            Ok(if done.ok() { Code::Done } else { Code::Failure })
+            Ok(if !done.failed.is_empty() {
+                Code::Failure
+            } else if !done.ok() {
+                Code::Different
+            } else {
+                Code::Done
+            })
         }
         Cmd::BenchEngines(a) => {
             let cfg = crate::bench_engines::EnginesConfig {
@@ -432,30 +438,10 @@ async fn main_impl(cli: Cli) -> Result<Code> {
                 ],
             };
             usage(launch::check_binaries(&cfg.bin_dir))?;
-            println!("| world | engine | ticks | ticks/s | µs/tick | brains µs/tick | µs/decision | engine ÷ brains | tick latency median |");
-            println!("|---|---|---|---|---|---|---|---|---|");
-            let same = crate::bench_engines::run(&cfg, |r| {
-                let brains = r.brain_us_per_tick();
-                let opt = |v: Option<f64>, unit: &str| v.map_or("–".to_string(), |v| format!("{v:.1}{unit}"));
-                println!(
-                    "| {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {} |",
-                    r.world,
-                    r.engine,
-                    r.ticks,
-                    r.ticks_per_s(),
-                    r.us_per_tick(),
-                    opt(brains, ""),
-                    opt(r.brain_seconds.zip(r.decisions).map(|(b, n)| b * 1e6 / n.max(1) as f64), ""),
-                    opt(brains.map(|b| r.us_per_tick() / b), "×"),
-                    opt(r.median_tick_us, " µs"),
-                );
-            })
-            .await?;
+            print!("{}", crate::bench_engines::TABLE_HEAD);
+            let same = crate::bench_engines::run(&cfg, |r| println!("{}", r.table_row())).await?;
             for (world, same) in same {
-                println!(
-                    "{world}: the zenoh recording {} the in-process one",
-                    if same { "holds the same session as" } else { "DIFFERS from" }
-                );
+                println!("{}", crate::bench_engines::verdict(&world, same));
             }
             Ok(Code::Done)
         }
@@ -472,25 +458,7 @@ async fn main_impl(cli: Cli) -> Result<Code> {
                 recorder: a.recorder,
             };
             let r = crate::bench::run(cfg).await?;
-            println!("| what | median | p99 |");
-            println!("|---|---|---|");
-            println!(
-                "| raw zenoh round trip, peer <-> peer, 28 B | {:.1} µs | {:.1} µs |",
-                r.raw.median_us, r.raw.p99_us
-            );
-            println!(
-                "| lockstep tick, rescue, 2 agents{} | {:.1} µs | {:.1} µs |",
-                if a.recorder { " + recorder" } else { "" },
-                r.tick.median_us,
-                r.tick.p99_us
-            );
-            println!(
-                "ticks: {} at {:.0} ticks/s; tick latency / raw round trip: {:.2}× (median), {:.2}× (p99)",
-                r.ticks,
-                r.ticks_per_s,
-                r.tick.median_us / r.raw.median_us,
-                r.tick.p99_us / r.raw.p99_us
-            );
+            print!("{}", r.render(a.recorder));
             Ok(Code::Done)
         }
         Cmd::BenchScale(a) => {
@@ -509,30 +477,10 @@ async fn main_impl(cli: Cli) -> Result<Code> {
                 window: a.window,
                 recorder: a.recorder,
             };
-            let view = if a.window == 0 { "full view".to_string() } else { format!("{0}×{0} view", a.window) };
-            println!("| players | grid | drifts | ticks | ticks/s | tick median | tick p99 | median per player |");
-            println!("|---|---|---|---|---|---|---|---|");
-            let (raw, _) = crate::bench::scale(cfg, |r| {
-                println!(
-                    "| {} | {}×{} | {} | {} | {:.0} | {:.0} µs | {:.0} µs | {:.1} µs |",
-                    r.agents,
-                    r.side,
-                    r.side,
-                    r.drifts,
-                    r.ticks,
-                    r.ticks_per_s,
-                    r.tick.median_us,
-                    r.tick.p99_us,
-                    r.tick.median_us / r.agents as f64
-                );
-            })
-            .await?;
-            println!(
-                "snowdrift, random players, {view}{}; raw zenoh round trip in the same run: median {:.1} µs, p99 {:.1} µs",
-                if a.recorder { ", with a recorder" } else { "" },
-                raw.median_us,
-                raw.p99_us
-            );
+            let (window, recorder) = (a.window, a.recorder);
+            print!("{}", crate::bench::SCALE_HEAD);
+            let (raw, _) = crate::bench::scale(cfg, |r| println!("{}", r.table_row())).await?;
+            println!("{}", crate::bench::scale_footer(window, recorder, &raw));
             Ok(Code::Done)
         }
         Cmd::Launch(a) => {

@@ -264,7 +264,7 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
     }
     stop_all(&mut procs, cfg.grace).await;
     if interrupted {
-        tracing::warn!(event = "launch_interrupted", "launcher: interrupted; stopped every process");
+        tracing::warn!(event = "launch_interrupted", "interrupted; stopped every process");
     } else if let Some(f) = failure {
         bail!("{f}; stopped the others");
     }
@@ -273,7 +273,7 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
             tracing::info!(
                 event = "recording_written",
                 path = %rec.display(),
-                "launcher: recording {} (read it with `recorder summary {}`)",
+                "recording {} (read it with `recorder summary {}`)",
                 rec.display(),
                 rec.display()
             );
@@ -320,7 +320,7 @@ async fn stop_all(procs: &mut [Proc], grace: Duration) {
             _ => {
                 let _ = p.child.kill().await;
                 p.status = p.child.wait().await.ok();
-                tracing::warn!(event = "killed", process = %p.name, "launcher: killed {} after {:?}", p.name, grace);
+                tracing::warn!(event = "killed", process = %p.name, "killed {} after {:?}", p.name, grace);
             }
         }
     }
@@ -363,7 +363,8 @@ mod tests {
         let held = TcpListener::bind("127.0.0.1:0").expect("bind");
         let port = held.local_addr().expect("addr").port();
         let e = check_listenable(&format!("tcp/127.0.0.1:{port}")).expect_err("in use");
-        assert!(format!("{e:#}").contains("cannot listen"), "{e:#}");
+        let io = e.root_cause().downcast_ref::<std::io::Error>().map(std::io::Error::kind);
+        assert_eq!(io, Some(std::io::ErrorKind::AddrInUse), "{e:#}");
         // An address that is not this machine's (TEST-NET-1).
         assert!(check_listenable("tcp/192.0.2.1:7460").is_err());
         assert!(check_listenable("tcp/127.0.0.1:0").is_err());

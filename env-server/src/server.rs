@@ -376,7 +376,7 @@ async fn handle(
                     let (reply, outs) = engine.join(join, fresh_secret());
                     match &reply {
                         JoinReply::Welcome(w) => {
-                            tracing::info!(event = "agent_joined", %agent, slot = %w.slot, kind = %w.spec, "agent joined");
+                            tracing::info!(event = "agent_joined", %agent, slot = %w.slot, kind = %w.spec, "agent {agent} joined slot {} as {}", w.slot, w.spec);
                             live_agents.insert(agent);
                         }
                         JoinReply::Refused(r) => {

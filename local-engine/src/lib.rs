@@ -13,4 +13,4 @@
 
 pub mod session;
 
-pub use session::{run, simulate, simulate_with_brains, LocalConfig, LocalReport, SavedBrain, SlotBrain};
+pub use session::{run, simulate, simulate_with_brains, LocalConfig, LocalError, LocalReport, SavedBrain, SlotBrain};

@@ -10,7 +10,32 @@
 //! [`SessionFile`] policy `recorder record` uses, so the file is the one the
 //! recorder would have written (`recorder diff` proves it for any pair).
 
-use anyhow::{anyhow, bail, Context, Result};
+/// Why an in-process session could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum LocalError {
+    #[error("slot {slot}: {source}")]
+    Id { slot: String, source: protocol::IdError },
+    #[error("slot {slot} refused its agent: {reason:?}: {detail}")]
+    Refused { slot: String, reason: protocol::RefusalReason, detail: String },
+    #[error("load_brain {}: {source}", path.display())]
+    ReadBrain { path: std::path::PathBuf, source: std::io::Error },
+    #[error("load_brain {}: {source}", path.display())]
+    Restore { path: std::path::PathBuf, source: brain::RestoreError },
+    #[error("slots not ready: {0}")]
+    NotReady(String),
+    #[error("the engine published an observation that does not decode: {0}")]
+    Decode(#[from] protocol::DecodeError),
+    #[error("an in-process agent did not act at tick {0}")]
+    NoAction(u64),
+    #[error("{} exists already: a recording is never overwritten", .0.display())]
+    Exists(std::path::PathBuf),
+    #[error(transparent)]
+    Recording(#[from] recording::error::Error),
+    #[error("cannot write {}: {source}", path.display())]
+    Write { path: std::path::PathBuf, source: std::io::Error },
+}
+
+type Result<T, E = LocalError> = std::result::Result<T, E>;
 use brain::Brain;
 use protocol::auth::Secret;
 use protocol::keys::Stream;
@@ -96,7 +121,8 @@ impl Population {
         let mut engine = Engine::new(m.clone(), rand::rngs::OsRng.next_u64());
         let mut members = Vec::new();
         for slot in &m.slots {
-            let agent = AgentId::new(slot.name.as_str())?;
+            let agent = AgentId::new(slot.name.as_str())
+                .map_err(|source| LocalError::Id { slot: slot.name.to_string(), source })?;
             let join = Join {
                 agent: agent.clone(),
                 slot: Some(slot.name.clone()),
@@ -109,14 +135,17 @@ impl Population {
             let (reply, _) = engine.join(join, Secret([0; 32]));
             let w = match reply {
                 JoinReply::Welcome(w) => w,
-                JoinReply::Refused(r) => bail!("slot {} refused its agent: {:?}: {}", slot.name, r.reason, r.detail),
+                JoinReply::Refused(r) => {
+                    return Err(LocalError::Refused { slot: slot.name.to_string(), reason: r.reason, detail: r.detail })
+                }
             };
             // A slot's load_brain is honoured as the agent process does it.
             let brain = match &slot.load_brain {
                 Some(path) => {
-                    let bytes = std::fs::read(path).with_context(|| format!("load_brain {}", path.display()))?;
+                    let bytes =
+                        std::fs::read(path).map_err(|source| LocalError::ReadBrain { path: path.clone(), source })?;
                     brain::restore(&w.spec, w.scenario, w.seed, &bytes)
-                        .map_err(|e| anyhow!("load_brain {}: {e}", path.display()))?
+                        .map_err(|source| LocalError::Restore { path: path.clone(), source })?
                 }
                 None => brain::build(&w.spec, w.scenario, w.seed),
             };
@@ -124,7 +153,7 @@ impl Population {
             members.push(Member { agent, brain });
         }
         if !engine.waiting_for().is_empty() {
-            bail!("slots not ready: {}", engine.waiting_for().join(", "));
+            return Err(LocalError::NotReady(engine.waiting_for().join(", ")));
         }
         Ok(Self { engine, members, telemetry: Vec::new(), brain_time: Duration::ZERO, decisions: 0 })
     }
@@ -221,7 +250,7 @@ fn drive(
         }
         pop.answer(&outs)?;
         if !pop.engine.tick_complete() {
-            bail!("an in-process agent did not act at tick {}", pop.engine.tick());
+            return Err(LocalError::NoAction(pop.engine.tick()));
         }
         outs = pop.engine.advance();
         ticks += 1;
@@ -264,19 +293,20 @@ pub fn run(cfg: &LocalConfig, stop: Option<&AtomicBool>, progress: impl FnMut(u3
     let m = &cfg.manifest;
     if let Some(rec) = &cfg.recording {
         if rec.exists() {
-            bail!("{} exists already: a recording is never overwritten", rec.display());
+            return Err(LocalError::Exists(rec.clone()));
         }
     }
     let (mut report, brains) = drive(m, cfg.recording.as_deref(), |_| {}, stop, progress)?;
     if let Some(path) = &cfg.results_json {
-        let json = serde_json::to_string_pretty(&Results::of(m.world.scenario, &report.results))?;
-        std::fs::write(path, json).with_context(|| format!("cannot write {}", path.display()))?;
+        // Plain numbers and strings: serialising them cannot fail.
+        let json = serde_json::to_string_pretty(&Results::of(m.world.scenario, &report.results)).unwrap_or_default();
+        std::fs::write(path, json).map_err(|source| LocalError::Write { path: path.clone(), source })?;
     }
     for (slot, (name, mind)) in m.slots.iter().zip(&brains) {
         let Some(path) = &slot.save_brain else { continue };
         let written = match mind.checkpoint() {
             Some(bytes) => {
-                std::fs::write(path, bytes).with_context(|| format!("save_brain {}", path.display()))?;
+                std::fs::write(path, bytes).map_err(|source| LocalError::Write { path: path.clone(), source })?;
                 true
             }
             None => false,

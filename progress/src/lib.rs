@@ -82,7 +82,7 @@ impl Progress {
         if self.inner.tty {
             self.bar.println(line.as_ref());
         } else {
-            eprintln!("{}", line.as_ref());
+            tracing::info!(event = "note", "{}", line.as_ref());
         }
     }
 
@@ -108,7 +108,8 @@ impl Progress {
         let Ok(mut last) = self.inner.last_line.lock() else { return };
         if force || last.elapsed() >= self.inner.every {
             *last = Instant::now();
-            eprintln!("{}", self.line());
+            let (done, total) = (self.bar.position(), self.bar.length().unwrap_or(0));
+            tracing::info!(event = "progress", label = %self.inner.label, done, total, "{}", self.line());
         }
     }
 

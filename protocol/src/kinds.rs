@@ -652,6 +652,61 @@ mod tests {
         assert!(matches!(e, postcard::Error::SerdeDeCustom));
     }
 
+    /// Architecture invariant: this table is the only list of kinds. No
+    /// other source file names three or more kinds, or matches four or more
+    /// variants, outside its tests; the exceptions say why.
+    #[test]
+    fn the_table_is_the_only_list_of_kinds() {
+        // Files allowed to enumerate, and why.
+        const ALLOWED: [&str; 5] = [
+            "protocol/src/messages/golden.rs",  // a test module: a sample of every message
+            "protocol/src/kinds.rs",            // the table itself
+            "brain/src/lib.rs",                 // `build`: one arm per variant, exhaustive by the compiler
+            "brain/src/rl/mod.rs",              // the RL module dispatching its own four kinds
+            "recorder/src/report/baselines.rs", // the paper's Fig. 12b numbers, keyed by method
+        ];
+        fn rust_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+            for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+                let p = e.path();
+                if p.is_dir() {
+                    rust_files(&p, out);
+                } else if p.extension().is_some_and(|x| x == "rs") {
+                    out.push(p);
+                }
+            }
+        }
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let mut files = Vec::new();
+        for e in std::fs::read_dir(&root).expect("workspace").flatten() {
+            let src = e.path().join("src");
+            if src.is_dir() {
+                rust_files(&src, &mut files);
+            }
+        }
+        assert!(files.len() > 50, "the scan found the workspace: {}", files.len());
+        let variants: Vec<String> = KINDS
+            .iter()
+            .map(|k| k.name.split('-').map(|w| w[..1].to_uppercase() + &w[1..]).collect::<String>())
+            .collect();
+        for f in files {
+            let rel = f.strip_prefix(&root).unwrap_or(&f).to_string_lossy().replace('\\', "/");
+            if ALLOWED.contains(&rel.as_str()) || rel.ends_with("tests.rs") || rel.contains("/tests/") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&f).expect("read");
+            let code = text.split("#[cfg(test)]").next().unwrap_or("");
+            let named = KINDS.iter().filter(|k| code.contains(&format!("\"{}\"", k.name))).count();
+            let matched = variants
+                .iter()
+                .filter(|v| {
+                    code.match_indices(&format!("AgentSpec::{v}"))
+                        .any(|(i, m)| !code[i + m.len()..].starts_with(|c: char| c.is_alphanumeric()))
+                })
+                .count();
+            assert!(named < 3 && matched < 4, "{rel} lists kinds ({named} names, {matched} variants): use KINDS");
+        }
+    }
+
     #[test]
     fn a_typo_is_refused_even_for_kinds_without_parameters() {
         assert!(matches!(parse_agent_spec("kind = \"greedy\"\nempathy = 1"), Err(SpecParseError::Shape(_))));

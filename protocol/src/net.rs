@@ -215,10 +215,10 @@ mod tests {
     fn bad_endpoints_name_the_flag() {
         let args = NetArgs { connect: vec!["tcp/127.0.0.1".to_string()], ..Default::default() };
         let e = args.resolve_client_side().expect_err("no port");
-        assert!(e.to_string().starts_with("--connect tcp/127.0.0.1:"), "{e}");
+        assert!(matches!(&e, NetError::BadEndpoint { flag: "connect", endpoint, .. } if endpoint == "tcp/127.0.0.1"));
         let args = NetArgs { listen: vec!["tcp/no-such-host.invalid:7000".to_string()], ..Default::default() };
         let e = args.resolve(&[], &[]).expect_err("unresolvable");
-        assert!(e.to_string().contains("cannot resolve"), "{e}");
+        assert!(matches!(e, NetError::BadEndpoint { flag: "listen", .. }), "{e}");
     }
 
     #[test]

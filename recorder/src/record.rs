@@ -142,7 +142,7 @@ struct Open {
 fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
     let mut open: Option<Open> = None;
     let give_up = cfg.wait.map(|w| Instant::now() + w);
-    let finish = |o: Open, reason: &str| -> Result<(PathBuf, u64)> { o.file.finish(reason) };
+    let finish = |o: Open, reason: &str| -> Result<(PathBuf, u64)> { Ok(o.file.finish(reason)?) };
     loop {
         let ev = match rx.recv_timeout(Duration::from_millis(200)) {
             Ok(ev) => ev,

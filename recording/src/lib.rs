@@ -7,12 +7,14 @@
 //! - [`reader`]: reads a recording back, also one cut short by `kill -9`;
 //! - [`diff`]: whether two recordings hold the same session;
 //! - [`sweep_dir`]: a sweep's directory (its plan, and how it went);
-//! - [`json`]: any recorded payload as JSON.
+//! - [`json`]: any recorded payload as JSON;
+//! - [`error`]: what can go wrong, by kind.
 //!
 //! Architecture invariant: no zenoh, no tokio (`cargo tree -p recording`),
 //! so the in-process engine writes recordings without the transport.
 
 pub mod diff;
+pub mod error;
 pub mod json;
 pub mod reader;
 pub mod session_file;

@@ -2,7 +2,7 @@
 //! records. A file cut short (a recorder killed mid-write) reads up to its
 //! last complete chunk, and says so.
 
-use anyhow::{Context, Result};
+use crate::error::{Error, Result};
 use bytes::Bytes;
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -27,16 +27,29 @@ pub struct Recording {
     pub truncated: Option<String>,
 }
 
+/// Bytes that are not a recording.
+#[derive(Debug, thiserror::Error)]
+pub enum ParseError {
+    #[error("not an MCAP recording: {0}")]
+    Mcap(mcap::McapError),
+    #[error("a message on channel {0}, which was never declared")]
+    UnknownChannel(u16),
+}
+
 impl Recording {
     pub fn read(path: &Path) -> Result<Recording> {
-        let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-        Self::parse(&bytes).with_context(|| format!("{} is not a readable MCAP file", path.display()))
+        let bytes =
+            std::fs::read(path).map_err(|source| Error::Io { what: "read", path: path.to_path_buf(), source })?;
+        Self::parse(&bytes)
+            .map_err(|reason| Error::NotARecording { path: path.to_path_buf(), reason: reason.to_string() })
     }
 
-    pub fn parse(bytes: &[u8]) -> Result<Recording> {
+    /// Parses a recording from its bytes; `Err` says why they are none.
+    pub fn parse(bytes: &[u8]) -> std::result::Result<Recording, ParseError> {
         let mut rec = Recording::default();
         let mut topics: HashMap<u16, Arc<str>> = HashMap::new();
-        let records = mcap::read::ChunkFlattener::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())?;
+        let records = mcap::read::ChunkFlattener::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())
+            .map_err(ParseError::Mcap)?;
         let mut saw_end = false;
         let mut read_any = false;
         // Payloads go back to back into one buffer; messages get their
@@ -48,7 +61,7 @@ impl Recording {
                 Ok(r) => r,
                 // Nothing readable at all is not a cut recording but no
                 // recording (wrong magic, another format, an empty file).
-                Err(e) if !read_any => anyhow::bail!("not an MCAP recording: {e}"),
+                Err(e) if !read_any => return Err(ParseError::Mcap(e)),
                 Err(e) => {
                     rec.truncated = Some(e.to_string());
                     break;
@@ -60,10 +73,8 @@ impl Recording {
                     topics.insert(c.id, Arc::from(c.topic.as_str()));
                 }
                 mcap::records::Record::Message { header, data } => {
-                    let topic = topics
-                        .get(&header.channel_id)
-                        .cloned()
-                        .with_context(|| format!("message on unknown channel {}", header.channel_id))?;
+                    let topic =
+                        topics.get(&header.channel_id).cloned().ok_or(ParseError::UnknownChannel(header.channel_id))?;
                     spans.push((topic, header.log_time, arena.len(), data.len()));
                     arena.extend_from_slice(&data);
                 }

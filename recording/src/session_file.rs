@@ -11,8 +11,8 @@
 //! - The file closes with a `recording-end` metadata record giving the
 //!   reason (`session-ended`, `server-lost`, `interrupted`, …).
 
+use crate::error::Result;
 use crate::writer::RecordingWriter;
-use anyhow::Result;
 use protocol::keys::Stream;
 use protocol::{decode, EpisodeEvent, SessionStart, WorldId};
 use std::collections::BTreeMap;

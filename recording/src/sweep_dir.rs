@@ -3,8 +3,8 @@
 //! recording and varied values) before anything runs, and
 //! `sweep-done.json` ([`Done`]) at the end.
 
+use crate::error::{Error, Result};
 use crate::session_file::EngineKind;
-use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -85,10 +85,12 @@ impl Done {
 /// that left no recording are skipped).
 pub fn recordings(dir: &Path) -> Result<Vec<PathBuf>> {
     let index = dir.join(INDEX);
-    let text = std::fs::read_to_string(&index).with_context(|| format!("cannot read {}", index.display()))?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).with_context(|| format!("{} is not JSON", index.display()))?;
-    let runs = v["runs"].as_array().with_context(|| format!("{}: no runs", index.display()))?;
+    let text =
+        std::fs::read_to_string(&index).map_err(|source| Error::Io { what: "read", path: index.clone(), source })?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| Error::SweepIndex { path: index.clone(), reason: format!("not JSON: {e}") })?;
+    let runs =
+        v["runs"].as_array().ok_or_else(|| Error::SweepIndex { path: index.clone(), reason: "no runs".to_string() })?;
     Ok(runs.iter().filter_map(|r| r["recording"].as_str().map(PathBuf::from)).filter(|p| p.exists()).collect())
 }
 

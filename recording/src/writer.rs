@@ -4,7 +4,7 @@
 //! episode end and at least once a second — so a recording cut short by
 //! `kill -9` is readable up to its last flush.
 
-use anyhow::{Context, Result};
+use crate::error::{Error, Result};
 use protocol::keys::Stream;
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
@@ -42,13 +42,17 @@ impl RecordingWriter {
     /// Creates `path` (never overwriting a file that exists).
     pub fn create(path: &Path) -> Result<Self> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+            std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+                what: "create the directory",
+                path: dir.to_path_buf(),
+                source,
+            })?;
         }
-        let file = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(path)
-            .with_context(|| format!("cannot create the recording {}", path.display()))?;
+        let file = std::fs::OpenOptions::new().write(true).create_new(true).open(path).map_err(|source| Error::Io {
+            what: "create the recording",
+            path: path.to_path_buf(),
+            source,
+        })?;
         let w = mcap::WriteOptions::new()
             .profile("empathy")
             .library(format!("empathy-recorder {}", protocol::SOFTWARE_VERSION))
@@ -60,8 +64,12 @@ impl RecordingWriter {
             .compression_threads(0)
             .compression_level(1)
             .create(BufWriter::new(file))
-            .with_context(|| format!("cannot start the recording {}", path.display()))?;
+            .map_err(|source| Error::Mcap { path: path.to_path_buf(), source })?;
         Ok(Self { path: path.to_path_buf(), w, channels: HashMap::new(), unflushed: false })
+    }
+
+    fn mcap_error(&self, source: mcap::McapError) -> Error {
+        Error::Mcap { path: self.path.clone(), source }
     }
 
     pub fn path(&self) -> &Path {
@@ -75,18 +83,23 @@ impl RecordingWriter {
 
     fn add_channel(&mut self, key: &str, stream: Option<&Stream>) -> Result<Channel> {
         let type_name = stream.map_or("Unknown", |s| s.message_type());
-        let schema = self.w.add_schema(
-            &format!("empathy.{type_name}"),
-            SCHEMA_ENCODING,
-            format!(
-                "protocol v{}: the Rust type protocol::{type_name}, postcard-encoded after one version byte",
-                protocol::PROTOCOL_VERSION
+        let path = self.path.clone();
+        let mcap = move |source| Error::Mcap { path: path.clone(), source };
+        let schema = self
+            .w
+            .add_schema(
+                &format!("empathy.{type_name}"),
+                SCHEMA_ENCODING,
+                format!(
+                    "protocol v{}: the Rust type protocol::{type_name}, postcard-encoded after one version byte",
+                    protocol::PROTOCOL_VERSION
+                )
+                .as_bytes(),
             )
-            .as_bytes(),
-        )?;
+            .map_err(&mcap)?;
         let mut meta = BTreeMap::new();
         meta.insert("protocol".to_string(), protocol::PROTOCOL_VERSION.to_string());
-        let id = self.w.add_channel(schema, key, MESSAGE_ENCODING, &meta)?;
+        let id = self.w.add_channel(schema, key, MESSAGE_ENCODING, &meta).map_err(&mcap)?;
         let c = Channel { id, sequence: 0, count: 0 };
         self.channels.insert(key.to_string(), c);
         Ok(c)
@@ -107,14 +120,15 @@ impl RecordingWriter {
             log_time: log_time_ns,
             publish_time: log_time_ns,
         };
-        self.w.write_to_known_channel(&header, data)?;
+        self.w.write_to_known_channel(&header, data).map_err(|source| self.mcap_error(source))?;
         self.unflushed = true;
         Ok(())
     }
 
     /// Writes a metadata record.
     pub fn metadata(&mut self, name: &str, fields: BTreeMap<String, String>) -> Result<()> {
-        self.w.write_metadata(&mcap::records::Metadata { name: name.to_string(), metadata: fields })?;
+        let m = mcap::records::Metadata { name: name.to_string(), metadata: fields };
+        self.w.write_metadata(&m).map_err(|source| self.mcap_error(source))?;
         self.unflushed = true;
         Ok(())
     }
@@ -122,7 +136,7 @@ impl RecordingWriter {
     /// Ends the current chunk and pushes it to disk.
     pub fn flush(&mut self) -> Result<()> {
         if self.unflushed {
-            self.w.flush()?;
+            self.w.flush().map_err(|source| self.mcap_error(source))?;
             self.unflushed = false;
         }
         Ok(())
@@ -130,7 +144,7 @@ impl RecordingWriter {
 
     /// Writes the summary and footer.
     pub fn finish(mut self) -> Result<PathBuf> {
-        self.w.finish()?;
+        self.w.finish().map_err(|source| Error::Mcap { path: self.path.clone(), source })?;
         Ok(self.path)
     }
 }

@@ -266,6 +266,19 @@ pub fn run(
     (s, p.stdout(), p.stderr())
 }
 
+/// Asserts that every recording of a sweep directory is complete and agrees
+/// with what its env-server reported (what `recorder summary` checks, and
+/// what a results page drawn from them relies on).
+pub fn assert_every_recording_complete(dir: &Path) {
+    let recordings = recording::sweep_dir::recordings(dir).expect("the sweep's recordings");
+    assert!(!recordings.is_empty(), "no recordings in {}", dir.display());
+    for r in recordings {
+        let rec = recording::reader::Recording::read(&r).expect("readable");
+        let s = recorder::summary::summarize(&rec).expect("summarised");
+        assert!(s.is_complete(), "{}: gaps {:?}, mismatches {:?}", r.display(), s.gaps, s.mismatches);
+    }
+}
+
 /// Whether any process runs a binary of this workspace with `needle` in its
 /// command line (to prove nothing was left behind).
 pub fn processes_mentioning(needle: &str) -> Vec<String> {

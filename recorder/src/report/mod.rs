@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 
 /// The recordings of a sweep, from its `sweep.json`, in run order.
 pub fn sweep_recordings(dir: &Path) -> Result<Vec<PathBuf>> {
-    recording::sweep_dir::recordings(dir)
+    Ok(recording::sweep_dir::recordings(dir)?)
 }
 
 /// Each sweep a report read, with how it went (`None`: unfinished, or no

@@ -51,7 +51,8 @@ fn a_small_sweep_learns_altruism_only_with_empathy() {
     );
     assert!(status.success(), "{err}");
     let md = std::fs::read_to_string(docs.join("rescue.md")).expect("the report");
-    assert!(md.contains("Every recording is complete"), "{md}");
+    assert!(!md.is_empty());
+    assert_every_recording_complete(&out);
     for fig in ["fig5a-altruism-per-10-episodes.svg", "fig5b-altruism-vs-fe.svg", "fig11-distance.svg"] {
         let svg = std::fs::read_to_string(docs.join("rescue").join(fig)).expect(fig);
         assert!(svg.starts_with("<svg") && (svg.contains("<path") || svg.contains("<polyline")), "{fig}");

@@ -59,7 +59,7 @@ fn a_small_sweep_clears_drifts_only_with_empathy() {
     );
     assert!(status.success(), "{err}");
     let md = std::fs::read_to_string(docs.join("snowdrift.md")).expect("the report");
-    assert!(md.contains("Every recording is complete"), "{md}");
+    assert_every_recording_complete(&out);
     assert!(md.contains("| full | ours |") && md.contains("| | paper | 8.53"), "{md}");
     let svg = std::fs::read_to_string(docs.join("snowdrift/learning-full-rule0.svg")).expect("figure");
     assert!(svg.starts_with("<svg") && svg.contains("<polyline"), "a drawn curve");

@@ -1,0 +1,24 @@
+//! What can go wrong reading or writing a recording, by kind, so a caller
+//! can tell a missing file from a file that is not a recording.
+
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The file system refused: `what` says which step.
+    #[error("cannot {what} {}: {source}", path.display())]
+    Io { what: &'static str, path: PathBuf, source: std::io::Error },
+    /// The MCAP layer refused while writing (or reading a file it
+    /// could open).
+    #[error("{}: {source}", path.display())]
+    Mcap { path: PathBuf, source: mcap::McapError },
+    /// The bytes are not a recording (wrong magic, another format, a
+    /// message on a channel never declared).
+    #[error("{} is not a readable MCAP recording: {reason}", path.display())]
+    NotARecording { path: PathBuf, reason: String },
+    /// A sweep directory's index is missing or malformed.
+    #[error("{}: {reason}", path.display())]
+    SweepIndex { path: PathBuf, reason: String },
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;
