@@ -1,10 +1,22 @@
-"""Compares a recording made before the refactor (dumped by the old
-recorder) with one made after (dumped by the new one): every message on
-every channel, in order per channel, and the metadata, apart from the
-receive times, the volatile metadata and the protocol version; agent specs
-are compared in one form (the old externally tagged JSON is mapped to the
-new `kind = ...` form)."""
+"""Compares two dumps (`recorder dump`) of recordings made by two builds,
+possibly speaking different protocol versions: every message on every
+channel, in order per channel, and the metadata, apart from what names the
+run rather than what happened in it (receive times, session ids, start
+times, the protocol version, a sweep's free ports and output directories).
+Agent specs are compared in one form (protocol v5's externally tagged JSON
+is mapped to v6's `kind = ...` form).
+
+    python3 scripts/compare-across-versions.py OLD.jsonl NEW.jsonl [--paths OLD_DIR NEW_DIR]
+
+Used by scripts/check-behaviour-unchanged.sh. Exit 0: the same session."""
 import json, re, sys, collections
+
+args = sys.argv[1:]
+DIRS = []
+if "--paths" in args:
+    i = args.index("--paths")
+    DIRS = args[i + 1:i + 3]
+    args = args[:i]
 
 VOLATILE = {"started_unix_ms", "session", "session_id", "started_utc", "start_utc", "engine", "protocol", "protocol_version", "wall", "started"}
 VARIANTS = {"Random","Greedy","ScriptedHelper","Wanderer","Empathic","Baseline","Deceptive","Clearer","Dqn","EmpathicDqn","InequityAversion","Prosocial"}
@@ -31,7 +43,10 @@ def canon(x):
         return [canon(v) for v in x]
     if isinstance(x, str):
         # A sweep picks a free port per run and writes under its --out.
-        return re.sub(r"tcp/127\.0\.0\.1:\d+", "tcp/127.0.0.1:PORT", x).replace("/tmp/ref/", "OUT/").replace("/tmp/new/", "OUT/")
+        x = re.sub(r"tcp/127\.0\.0\.1:\d+", "tcp/127.0.0.1:PORT", x)
+        for d in DIRS:
+            x = x.replace(d, "OUT/")
+        return x
     return x
 
 def load(path):
@@ -45,7 +60,7 @@ def load(path):
             chans[o["topic"]].append(canon(o["msg"]))
     return chans, meta
 
-a, am = load(sys.argv[1]); b, bm = load(sys.argv[2])
+a, am = load(args[0]); b, bm = load(args[1])
 diffs = 0
 for t in sorted(set(a) | set(b)):
     if a.get(t) != b.get(t):

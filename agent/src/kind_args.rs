@@ -78,7 +78,7 @@ pub fn spec_from_args(name: &str, m: &ArgMatches) -> Result<AgentSpec, KindArgEr
                     t.insert(f.name.into(), toml::Value::Boolean(true));
                 }
             }
-            ArgForm::Table { .. } => {
+            ArgForm::Table { lister } => {
                 let sets: Vec<&String> = m.get_many::<String>(f.name).map(Iterator::collect).unwrap_or_default();
                 if sets.is_empty() {
                     continue;
@@ -91,7 +91,16 @@ pub fn spec_from_args(name: &str, m: &ArgMatches) -> Result<AgentSpec, KindArgEr
                     .unwrap_or(toml::Value::Table(toml::Table::new()));
                 let mut table = defaults;
                 for text in sets {
-                    let set = |e| KindArgError::Set { kind: def.name, text: text.clone(), source: e };
+                    let set = |e| KindArgError::Set {
+                        kind: def.name,
+                        text: text.clone(),
+                        source: match e {
+                            PathError::Unknown { path, .. } => {
+                                PathError::Unknown { path, hint: format!(" (see `{lister}`)") }
+                            }
+                            other => other,
+                        },
+                    };
                     let (path, value) = toml_path::split_assignment(text).map_err(set)?;
                     let value = toml_path::parse_value(path, value).map_err(set)?;
                     toml_path::set(&mut table, path, value, Missing::Refuse).map_err(set)?;

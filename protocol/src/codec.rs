@@ -24,6 +24,10 @@ pub enum DecodeError {
     Malformed(String),
     #[error("{0} trailing bytes after the message")]
     TrailingBytes(usize),
+    /// An agent spec in the message that this build cannot read (a
+    /// parameter it does not know, another spec format).
+    #[error("{0}")]
+    Spec(String),
 }
 
 /// Encodes `msg` with the version byte in front.
@@ -52,7 +56,11 @@ pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, DecodeError> {
     if version != PROTOCOL_VERSION {
         return Err(DecodeError::Version { found: version, expected: PROTOCOL_VERSION });
     }
-    let (msg, rest) = postcard::take_from_bytes(body).map_err(|e| DecodeError::Malformed(e.to_string()))?;
+    let _ = crate::kinds::take_refusal();
+    let (msg, rest) = postcard::take_from_bytes(body).map_err(|e| match crate::kinds::take_refusal() {
+        Some(why) => DecodeError::Spec(why),
+        None => DecodeError::Malformed(e.to_string()),
+    })?;
     if !rest.is_empty() {
         return Err(DecodeError::TrailingBytes(rest.len()));
     }

@@ -447,15 +447,28 @@ impl<'de> Deserialize<'de> for AgentSpec {
             return AgentSpec::deserialize(d);
         }
         let (format, text) = <(u8, String)>::deserialize(d)?;
+        let refused = |why: String| {
+            // postcard keeps no text of a custom error: say it here, for
+            // `codec::decode` to report (see `take_refusal`).
+            REFUSAL.with(|r| *r.borrow_mut() = Some(why.clone()));
+            D::Error::custom(why)
+        };
         if format != SPEC_FORMAT {
-            return Err(D::Error::custom(format!(
-                "agent spec in format {format}; this build reads format {SPEC_FORMAT}"
-            )));
+            return Err(refused(format!("agent spec in format {format}; this build reads format {SPEC_FORMAT}")));
         }
-        toml::from_str::<Owned>(&text)
-            .map(|o| o.0)
-            .map_err(|e| D::Error::custom(format!("agent spec: {}", e.message())))
+        toml::from_str::<Owned>(&text).map(|o| o.0).map_err(|e| refused(format!("agent spec: {}", e.message().trim())))
     }
+}
+
+thread_local! {
+    /// Why the last spec blob decoded on this thread was refused.
+    static REFUSAL: std::cell::RefCell<Option<String>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Takes why a spec blob was refused during the decode just done on this
+/// thread (a newer peer's unknown parameter, another format), if one was.
+pub(crate) fn take_refusal() -> Option<String> {
+    REFUSAL.with(|r| r.borrow_mut().take())
 }
 
 struct Readable<'a>(&'a AgentSpec);
@@ -650,6 +663,13 @@ mod tests {
         let unknown = postcard::to_stdvec(&(SPEC_FORMAT, "kind = \"random\"\nbrainz = 1")).expect("encodes");
         let e = postcard::from_bytes::<AgentSpec>(&unknown).expect_err("unknown field");
         assert!(matches!(e, postcard::Error::SerdeDeCustom));
+        // Through the codec the refusal names what it could not read.
+        let mut framed = vec![crate::PROTOCOL_VERSION];
+        framed.extend(postcard::to_stdvec(&(7u8, SPEC_FORMAT, "kind = \"random\"\nbrainz = 1")).expect("encodes"));
+        match crate::decode::<(u8, AgentSpec)>(&framed) {
+            Err(crate::DecodeError::Spec(why)) => assert!(why.contains("brainz"), "{why}"),
+            other => panic!("refused as a spec: {other:?}"),
+        }
     }
 
     /// Architecture invariant: this table is the only list of kinds. No

@@ -121,7 +121,7 @@ where
                 line.push_str(&f.message);
                 // Values are in the message for what people read; the
                 // fields of warnings (and of debug output) are shown too.
-                if level != Level::INFO && !f.rest.is_empty() {
+                if level != Level::INFO && level != Level::ERROR && !f.rest.is_empty() {
                     let fields: Vec<String> = f
                         .rest
                         .iter()

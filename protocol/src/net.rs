@@ -53,8 +53,10 @@ pub struct NetConfig {
 /// A connection flag refused.
 #[derive(Debug, thiserror::Error)]
 pub enum NetError {
-    #[error("--{flag} {endpoint}: {reason}")]
-    BadEndpoint { flag: &'static str, endpoint: String, reason: String },
+    #[error("--{flag} {endpoint}: {source}")]
+    BadEndpoint { flag: &'static str, endpoint: String, source: crate::endpoint::EndpointError },
+    #[error("--{flag} {endpoint}: {source}")]
+    NotZenoh { flag: &'static str, endpoint: String, source: zenoh::Error },
     #[error("--mode client needs --connect naming the zenoh router")]
     ClientWithoutRouter,
     #[error("--zenoh-config {path}: {reason}")]
@@ -80,7 +82,7 @@ impl NetArgs {
         let listen = pick(&self.listen, default_listen);
         for (flag, eps) in [("connect", &connect), ("listen", &listen)] {
             for ep in eps {
-                check_endpoint(ep).map_err(|reason| NetError::BadEndpoint { flag, endpoint: ep.clone(), reason })?;
+                check_endpoint(flag, ep)?;
             }
         }
         let mode = self.mode.unwrap_or(Mode::Peer);
@@ -106,12 +108,13 @@ impl NetArgs {
 
 /// Syntax, then whether the host resolves to an address at all (a name that
 /// does not resolve can never be reached; refuse it before starting).
-fn check_endpoint(ep: &str) -> Result<(), String> {
-    let parsed = crate::endpoint::TcpEndpoint::parse(ep).map_err(|e| e.to_string())?;
-    if let Err(e) = ep.parse::<zenoh::config::EndPoint>() {
-        return Err(e.to_string());
+fn check_endpoint(flag: &'static str, ep: &str) -> Result<(), NetError> {
+    let bad = |source| NetError::BadEndpoint { flag, endpoint: ep.to_string(), source };
+    let parsed = crate::endpoint::TcpEndpoint::parse(ep).map_err(bad)?;
+    if let Err(source) = ep.parse::<zenoh::config::EndPoint>() {
+        return Err(NetError::NotZenoh { flag, endpoint: ep.to_string(), source });
     }
-    parsed.resolve().map(drop).map_err(|e| e.to_string())
+    parsed.resolve().map(drop).map_err(bad)
 }
 
 fn json_list(items: &[String]) -> String {

@@ -49,13 +49,18 @@ impl std::fmt::Display for EngineKind {
     }
 }
 
+/// An engine name that is neither `local` nor `zenoh`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}`: the engines are `local` (in-process) and `zenoh`")]
+pub struct UnknownEngine(pub String);
+
 impl std::str::FromStr for EngineKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownEngine;
+    fn from_str(s: &str) -> Result<Self, UnknownEngine> {
         match s {
             "zenoh" => Ok(EngineKind::Zenoh),
             "local" => Ok(EngineKind::Local),
-            other => Err(format!("`{other}`: the engines are `local` (in-process) and `zenoh`")),
+            other => Err(UnknownEngine(other.to_string())),
         }
     }
 }

@@ -233,11 +233,7 @@ fn pct_pm(s: (f64, f64)) -> String {
     if !s.0.is_finite() {
         return "–".to_string();
     }
-    if s.1.is_finite() && s.1 > 0.0 {
-        format!("{:.0} ± {:.0} %", s.0 * 100.0, s.1 * 100.0)
-    } else {
-        format!("{:.0} %", s.0 * 100.0)
-    }
+    format!("{} %", protocol::stats::pm(s.0 * 100.0, s.1 * 100.0, 0))
 }
 
 fn per_opp(l: &Level) -> f64 {
