@@ -59,6 +59,7 @@ pub fn command() -> Command {
     let cmd = Command::new("agent").version(protocol::SOFTWARE_VERSION).after_help(EXAMPLES);
     Cli::augment_args(cmd)
         .subcommands(kind_commands())
+        .subcommand(Command::new("kinds").about("Print every kind with its roles and parameters, then exit"))
         .subcommand(Command::new("params").about(
             "Print every spiking-brain parameter with its default, its tag ([paper], [lab], [ours]) and the reason, then exit",
         ))
@@ -135,6 +136,10 @@ pub fn exit_code(end: &Result<Exit, AgentError>) -> Code {
 pub fn main() -> Code {
     let matches = command().get_matches();
     match matches.subcommand() {
+        Some(("kinds", _)) => {
+            print!("{}", protocol::kinds::kinds_markdown());
+            return Code::Done;
+        }
         Some(("params", _)) => {
             print!("{}", protocol::brain_config::params_markdown());
             return Code::Done;

@@ -513,6 +513,31 @@ pub fn parse_agent_spec(toml_text: &str) -> Result<AgentSpec, SpecParseError> {
     spec_from_toml(toml::Value::Table(value))
 }
 
+/// The kinds as a markdown table: name, roles, parameters (as flags; a
+/// manifest takes the same names as keys), what it is. `agent kinds`
+/// prints it and the README carries it (a test keeps the two equal).
+pub fn kinds_markdown() -> String {
+    let mut s = String::from("| kind | roles | parameters | what it is |\n|---|---|---|---|\n");
+    for k in KINDS {
+        let roles: Vec<&str> = k.roles.iter().map(|r| r.name()).collect();
+        let params: Vec<String> = k
+            .fields
+            .iter()
+            .map(|f| match (f.form, f.default) {
+                (ArgForm::Number, Some(d)) => format!("`--{} N` (default {})", f.name, d as f32),
+                (ArgForm::Number, None) => {
+                    format!("`--{} N`{}", f.name, f.range.map_or(String::new(), |r| format!(" in {r}")))
+                }
+                (ArgForm::Flag, _) => format!("`--{}`", f.name),
+                (ArgForm::Table { lister }, _) => format!("`--set NAME=VALUE` (`{}`; `{lister}`)", f.name),
+            })
+            .collect();
+        let params = if params.is_empty() { "–".to_string() } else { params.join(", ") };
+        s.push_str(&format!("| `{}` | {} | {params} | {} |\n", k.name, roles.join(", "), k.about));
+    }
+    s
+}
+
 /// The kind named `name`.
 pub fn kind(name: &str) -> Option<&'static KindDef> {
     KINDS.iter().find(|k| k.name == name)
@@ -627,6 +652,16 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn readme_carries_the_kinds_table() {
+        crate::brain_config::docs_carry_table(
+            "../README.md",
+            "kinds",
+            &kinds_markdown(),
+            "protocol::kinds::tests::readme_carries_the_kinds_table",
+        );
     }
 
     #[test]
