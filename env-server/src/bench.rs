@@ -13,8 +13,8 @@
 //! drifts grown in proportion to the paper's 3 players on 8×8 with 10
 //! drifts (about 21 cells and 3.3 drifts per player).
 
+use crate::error::{Error, Result};
 use crate::server::{self, ServeConfig};
-use anyhow::{anyhow, bail, Context, Result};
 use protocol::manifest::Manifest;
 use protocol::net::NetArgs;
 use std::path::{Path, PathBuf};
@@ -53,7 +53,7 @@ fn net(listen: Option<&str>, connect: Option<&str>) -> Result<protocol::net::Net
         connect: connect.map(|s| vec![s.to_string()]).unwrap_or_default(),
         ..Default::default()
     };
-    args.resolve(&[], &[]).map_err(|e| anyhow!("{e}"))
+    Ok(args.resolve(&[], &[])?)
 }
 
 /// The child side of the raw round trip: answer every ping.
@@ -64,14 +64,14 @@ pub async fn pong(endpoint: &str) -> Result<()> {
         .congestion_control(CongestionControl::Block)
         .express(std::env::var_os("BENCH_NO_EXPRESS").is_none())
         .await
-        .map_err(|e| anyhow!("{e}"))?;
-    let sub = session.declare_subscriber(PING).await.map_err(|e| anyhow!("{e}"))?;
+        .map_err(Error::zenoh("the raw round trip"))?;
+    let sub = session.declare_subscriber(PING).await.map_err(Error::zenoh("the raw round trip"))?;
     while let Ok(s) = sub.recv_async().await {
         let bytes = s.payload().to_bytes();
         if bytes.first() == Some(&0xff) {
             break;
         }
-        publisher.put(bytes.into_owned()).await.map_err(|e| anyhow!("{e}"))?;
+        publisher.put(bytes.into_owned()).await.map_err(Error::zenoh("the raw round trip"))?;
     }
     Ok(())
 }
@@ -88,22 +88,22 @@ async fn raw(bin_dir: &Path, port: u16, pings: usize) -> Result<Quantiles> {
         .congestion_control(CongestionControl::Block)
         .express(std::env::var_os("BENCH_NO_EXPRESS").is_none())
         .await
-        .map_err(|e| anyhow!("{e}"))?;
-    let sub = session.declare_subscriber(PONG).await.map_err(|e| anyhow!("{e}"))?;
+        .map_err(Error::zenoh("the raw round trip"))?;
+    let sub = session.declare_subscriber(PONG).await.map_err(Error::zenoh("the raw round trip"))?;
     let mut child = Command::new(bin_dir.join("env-server"))
         .args(["bench-pong", &endpoint])
         .stdin(Stdio::null())
         .kill_on_drop(true)
         .spawn()
-        .context("cannot start the pong process")?;
+        .map_err(Error::io("start the pong process", bin_dir.join("env-server")))?;
     // Wait until the child's subscription has arrived.
     let started = Instant::now();
     loop {
-        if publisher.matching_status().await.map_err(|e| anyhow!("{e}"))?.matching() {
+        if publisher.matching_status().await.map_err(Error::zenoh("the raw round trip"))?.matching() {
             break;
         }
         if started.elapsed() > Duration::from_secs(10) {
-            bail!("the pong process did not connect");
+            return Err(Error::Worker("the pong process", "did not connect within 10 s".to_string()));
         }
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
@@ -111,18 +111,18 @@ async fn raw(bin_dir: &Path, port: u16, pings: usize) -> Result<Quantiles> {
     let mut rtts = Vec::with_capacity(pings);
     for i in 0..pings + pings / 10 {
         let t = Instant::now();
-        publisher.put(payload.clone()).await.map_err(|e| anyhow!("{e}"))?;
+        publisher.put(payload.clone()).await.map_err(Error::zenoh("the raw round trip"))?;
         tokio::time::timeout(Duration::from_secs(5), sub.recv_async())
             .await
-            .context("no pong within 5 s")?
-            .map_err(|e| anyhow!("{e}"))?;
+            .map_err(|_| Error::Worker("the pong process", "sent no pong within 5 s".to_string()))?
+            .map_err(Error::zenoh("the raw round trip"))?;
         if i >= pings / 10 {
             rtts.push(t.elapsed()); // the first tenth warms up
         }
     }
-    publisher.put(vec![0xff]).await.map_err(|e| anyhow!("{e}"))?;
+    publisher.put(vec![0xff]).await.map_err(Error::zenoh("the raw round trip"))?;
     let _ = tokio::time::timeout(Duration::from_secs(5), child.wait()).await;
-    session.close().await.map_err(|e| anyhow!("{e}"))?;
+    session.close().await.map_err(Error::zenoh("the raw round trip"))?;
     Ok(quantiles(rtts))
 }
 
@@ -154,7 +154,7 @@ agent = {{ kind = "wanderer" }}
         recorder = cfg.recorder
     );
     let path = dir.join("bench.toml");
-    std::fs::write(&path, &text)?;
+    std::fs::write(&path, &text).map_err(Error::io("write", &path))?;
     Ok(Manifest::parse(&text, &path)?)
 }
 
@@ -174,7 +174,7 @@ pub(crate) fn spawn_population(bin_dir: &Path, m: &Manifest, recording: Option<&
                 .stderr(Stdio::null())
                 .kill_on_drop(true)
                 .spawn()
-                .context("cannot start an agent")?,
+                .map_err(Error::io("start", bin_dir.join("agent")))?,
         );
     }
     if let Some(file) = recording {
@@ -186,7 +186,7 @@ pub(crate) fn spawn_population(bin_dir: &Path, m: &Manifest, recording: Option<&
                 .stderr(Stdio::null())
                 .kill_on_drop(true)
                 .spawn()
-                .context("cannot start the recorder")?,
+                .map_err(Error::io("start", bin_dir.join("recorder")))?,
         );
     }
     Ok(children)
@@ -225,7 +225,7 @@ impl BenchResult {
 pub async fn run(cfg: BenchConfig) -> Result<BenchResult> {
     let raw = raw_round_trip(&cfg).await?;
     let dir = std::env::temp_dir().join(format!("empathy-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
+    std::fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
     let m = bench_manifest(&cfg, &dir)?;
     let endpoint = m.network.endpoint.clone();
     let file = dir.join("bench.mcap");
@@ -347,7 +347,7 @@ step_limit = 100
         text.push_str(&format!("[[slots]]\nname = \"p{i}\"\nrole = \"player\"\nagent = {{ kind = \"random\" }}\n"));
     }
     let path = dir.join(format!("scale-{n}.toml"));
-    std::fs::write(&path, &text)?;
+    std::fs::write(&path, &text).map_err(Error::io("write", &path))?;
     Ok(Manifest::parse(&text, &path)?)
 }
 
@@ -355,7 +355,7 @@ step_limit = 100
 pub async fn scale(cfg: ScaleConfig, mut each: impl FnMut(&ScaleRow)) -> Result<(Quantiles, Vec<ScaleRow>)> {
     let raw = raw(&cfg.bin_dir, cfg.port, cfg.pings).await?;
     let dir = std::env::temp_dir().join(format!("empathy-bench-scale-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
+    std::fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
     let mut rows = Vec::new();
     for &n in &cfg.agents {
         let m = scale_manifest(&cfg, n, &dir)?;

@@ -7,9 +7,9 @@
 //! is also diffed with the in-process one, so the figures compare the same
 //! session.
 
+use crate::error::{Error, Result};
 use crate::server::{self, ServeConfig};
 use crate::sweep::plan::free_port;
-use anyhow::{anyhow, Context, Result};
 use local_engine::LocalConfig;
 use protocol::manifest::Manifest;
 use protocol::net::NetArgs;
@@ -82,8 +82,11 @@ impl EngineRow {
 
 /// The manifest at `path` with `episodes`, a world id and a free port of its own.
 fn manifest(path: &Path, label: &str, episodes: u32, dir: &Path) -> Result<Manifest> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut doc: toml::Value = toml::from_str(&text).with_context(|| format!("{}", path.display()))?;
+    // Validated first, so a bad file is refused with its field.
+    Manifest::load(path)?;
+    let text = std::fs::read_to_string(path).map_err(Error::io("read", path))?;
+    let mut doc: toml::Value =
+        toml::from_str(&text).map_err(|e| Error::usage(format!("{}: {}", path.display(), e.message())))?;
     let port = free_port()?;
     for (key, v) in [
         ("world.id", toml::Value::String(format!("bench-{label}"))),
@@ -101,8 +104,8 @@ fn manifest(path: &Path, label: &str, episodes: u32, dir: &Path) -> Result<Manif
         }
     }
     let out = dir.join(format!("{label}.toml"));
-    let text = toml::to_string(&doc)?;
-    std::fs::write(&out, &text)?;
+    let text = toml::to_string(&doc).map_err(|e| Error::usage(format!("{}: {e}", out.display())))?;
+    std::fs::write(&out, &text).map_err(Error::io("write", &out))?;
     Ok(Manifest::parse(&text, &out)?)
 }
 
@@ -124,9 +127,7 @@ fn local_row(label: &str, m: &Manifest, recording: Option<PathBuf>) -> Result<En
 async fn zenoh_row(label: &str, m: &Manifest, bin_dir: &Path, file: &Path) -> Result<EngineRow> {
     let endpoint = m.network.endpoint.clone();
     let children = crate::bench::spawn_population(bin_dir, m, Some(file))?;
-    let net = NetArgs { listen: vec![endpoint.clone()], ..Default::default() }
-        .resolve(&[], &[])
-        .map_err(|e| anyhow!("{e}"))?;
+    let net = NetArgs { listen: vec![endpoint.clone()], ..Default::default() }.resolve(&[], &[])?;
     let serve = ServeConfig {
         net,
         manifest: m.clone(),
@@ -156,7 +157,7 @@ async fn zenoh_row(label: &str, m: &Manifest, bin_dir: &Path, file: &Path) -> Re
 /// session.
 pub async fn run(cfg: &EnginesConfig, mut each: impl FnMut(&EngineRow)) -> Result<Vec<(String, bool)>> {
     let dir = std::env::temp_dir().join(format!("empathy-bench-engines-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
+    std::fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
     let mut same = Vec::new();
     for (label, path, episodes) in &cfg.worlds {
         let m = manifest(path, label, *episodes, &dir)?;

@@ -2,9 +2,9 @@
 //! launch a whole population, simulate, sweep, benchmark; and the map from
 //! each outcome to its exit code ([`protocol::exit::Code`]).
 
+use crate::error::{Error, Result};
 use crate::launch::{self, LaunchConfig};
 use crate::server::{self, ServeConfig};
-use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use protocol::exit::Code;
 use protocol::log::LogArgs;
@@ -252,7 +252,7 @@ fn bin_dir(given: Option<PathBuf>) -> Result<PathBuf> {
     match given {
         Some(d) => Ok(d),
         None => Ok(std::env::current_exe()
-            .context("cannot locate this binary")?
+            .map_err(Error::io("locate", "this binary"))?
             .parent()
             .map(PathBuf::from)
             .unwrap_or_default()),
@@ -263,33 +263,13 @@ fn seconds(flag: &str, v: f64) -> Result<Duration> {
     if v.is_finite() && (0.0..=86_400.0).contains(&v) {
         Ok(Duration::from_secs_f64(v))
     } else {
-        anyhow::bail!("--{flag} {v}: must be a number of seconds in [0, 86400]")
+        Err(Error::usage(format!("--{flag} {v}: must be a number of seconds in [0, 86400]")))
     }
 }
 
-/// A usage error (exit 2) rather than a runtime failure (exit 1); a
-/// refused manifest also names its file and field.
-#[derive(Debug, thiserror::Error)]
-#[error("{message}")]
-pub struct Usage {
-    message: String,
-    file: Option<String>,
-    field: Option<String>,
-}
-
-#[allow(non_snake_case)]
-fn Usage(message: String) -> Usage {
-    Usage { message, file: None, field: None }
-}
-
-/// The manifest at `path`, or a usage error naming its file and field.
+/// The manifest at `path`; a refusal names its file and field (exit 2).
 fn load(path: &std::path::Path) -> Result<Manifest> {
-    Manifest::load(path)
-        .map_err(|e| Usage { message: e.to_string(), file: Some(e.file.clone()), field: Some(e.field.clone()) }.into())
-}
-
-fn usage<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T> {
-    r.map_err(|e| Usage(e.to_string()).into())
+    Ok(Manifest::load(path)?)
 }
 
 /// Parses the process's arguments, runs the command, and gives its exit
@@ -307,16 +287,17 @@ pub fn main() -> Code {
     };
     match rt.block_on(main_impl(cli)) {
         Ok(code) => code,
-        Err(e) => match e.downcast_ref::<Usage>() {
-            Some(u) => {
-                tracing::error!(event = "usage", file = u.file.as_deref(), field = u.field.as_deref(), "{e:#}");
-                Code::Usage
+        Err(e) => {
+            let code = e.code();
+            match &e {
+                Error::Usage { file, field, .. } => {
+                    tracing::error!(event = "usage", file = file.as_deref(), field = field.as_deref(), "{e}")
+                }
+                _ if code == Code::Usage => tracing::error!(event = "usage", "{e}"),
+                _ => tracing::error!(event = "failed", "{e}"),
             }
-            None => {
-                tracing::error!(event = "failed", "{e:#}");
-                Code::Failure
-            }
-        },
+            code
+        }
     }
 }
 
@@ -343,19 +324,18 @@ async fn main_impl(cli: Cli) -> Result<Code> {
             if a.net.listen.is_empty() {
                 // Listening on the manifest's endpoint: refuse one that
                 // cannot be listened on before anything starts.
-                launch::check_listenable(&m.network.endpoint).map_err(|e| Usage {
-                    message: format!("{}: `network.endpoint`: {e:#}", m.path.display()),
-                    file: Some(m.path.display().to_string()),
-                    field: Some("network.endpoint".to_string()),
+                launch::check_listenable(&m.network.endpoint).map_err(|e| {
+                    let file = m.path.display().to_string();
+                    Error::manifest(&file, "network.endpoint", format!("{file}: `network.endpoint`: {e}"))
                 })?;
             }
-            let net = usage(a.net.resolve(&[], std::slice::from_ref(&m.network.endpoint)))?;
+            let net = a.net.resolve(&[], std::slice::from_ref(&m.network.endpoint))?;
             let cfg = ServeConfig {
                 manifest: m,
                 net,
-                start_timeout: usage(a.start_timeout.map(|s| seconds("start-timeout", s)).transpose())?,
+                start_timeout: a.start_timeout.map(|s| seconds("start-timeout", s)).transpose()?,
                 results_json: a.results_json,
-                linger: usage(seconds("linger", a.linger))?,
+                linger: seconds("linger", a.linger)?,
                 verbose: !a.quiet,
             };
             let quiet = a.quiet;
@@ -371,10 +351,11 @@ async fn main_impl(cli: Cli) -> Result<Code> {
         }
         Cmd::Simulate(a) => simulate(a).await,
         Cmd::Sweep(a) => {
-            let params = usage(a.params.iter().map(|p| crate::sweep::parse_param(p)).collect::<Result<Vec<_>, _>>())?;
+            let params =
+                a.params.iter().map(|p| crate::sweep::parse_param(p)).collect::<std::result::Result<Vec<_>, _>>()?;
             let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
             if jobs == 0 || jobs > 64 {
-                return Err(Usage(format!("--jobs {jobs}: must be 1..=64")).into());
+                return Err(Error::usage(format!("--jobs {jobs}: must be 1..=64")));
             }
             if a.check == 0 && a.engine == crate::sweep::Engine::Local {
                 tracing::warn!(
@@ -382,16 +363,11 @@ async fn main_impl(cli: Cli) -> Result<Code> {
                     "sweep: --check 0: no session will be re-run over zenoh; sweep-done.json, and any results page drawn from this sweep, will say so"
                 );
             }
-            let sets = usage(
-                a.sets
-                    .iter()
-                    .map(|s| {
-                        protocol::toml_path::split_assignment(s)
-                            .map(|(p, v)| (p.to_string(), v.to_string()))
-                            .map_err(|e| format!("--set {e}"))
-                    })
-                    .collect::<Result<Vec<_>, _>>(),
-            )?;
+            let sets = a
+                .sets
+                .iter()
+                .map(|s| protocol::toml_path::split_assignment(s).map(|(p, v)| (p.to_string(), v.to_string())))
+                .collect::<std::result::Result<Vec<_>, _>>()?;
             let cfg = crate::sweep::SweepConfig {
                 base: a.manifest,
                 params,
@@ -404,9 +380,9 @@ async fn main_impl(cli: Cli) -> Result<Code> {
                 check: a.check,
             };
             if cfg.engine == crate::sweep::Engine::Local {
-                usage(launch::check_binaries(&cfg.bin_dir))?;
+                launch::check_binaries(&cfg.bin_dir)?;
             }
-            let runs = usage(crate::sweep::plan(&cfg).map_err(|e| format!("{e:#}")))?;
+            let runs = crate::sweep::plan(&cfg)?;
             tracing::info!(
                 event = "sweep_planned",
                 runs = runs.len(),
@@ -437,7 +413,7 @@ async fn main_impl(cli: Cli) -> Result<Code> {
                     ("snowdrift".to_string(), a.snowdrift, a.snowdrift_episodes.max(1)),
                 ],
             };
-            usage(launch::check_binaries(&cfg.bin_dir))?;
+            launch::check_binaries(&cfg.bin_dir)?;
             print!("{}", crate::bench_engines::TABLE_HEAD);
             let same = crate::bench_engines::run(&cfg, |r| println!("{}", r.table_row())).await?;
             for (world, same) in same {
@@ -463,10 +439,10 @@ async fn main_impl(cli: Cli) -> Result<Code> {
         }
         Cmd::BenchScale(a) => {
             if a.agents.iter().any(|n| !(2..=255).contains(n)) {
-                return Err(Usage(format!("--agents {:?}: each size must be 2..=255", a.agents)).into());
+                return Err(Error::usage(format!("--agents {:?}: each size must be 2..=255", a.agents)));
             }
             if a.window != 0 && a.window % 2 == 0 {
-                return Err(Usage(format!("--window {}: must be 0 or odd", a.window)).into());
+                return Err(Error::usage(format!("--window {}: must be 0 or odd", a.window)));
             }
             let cfg = crate::bench::ScaleConfig {
                 bin_dir: bin_dir(a.bin_dir)?,
@@ -492,10 +468,10 @@ async fn main_impl(cli: Cli) -> Result<Code> {
                 bin_dir,
                 recording,
                 results_json: a.outputs.results_json,
-                start_timeout: usage(seconds("start-timeout", a.start_timeout))?,
-                grace: usage(seconds("grace", a.grace))?,
+                start_timeout: seconds("start-timeout", a.start_timeout)?,
+                grace: seconds("grace", a.grace)?,
             };
-            usage(launch::preflight(&cfg).map_err(|e| format!("{e:#}")))?;
+            launch::preflight(&cfg)?;
             let report = launch::run(cfg, shutdown_signal()).await?;
             Ok(if report.interrupted { Code::Interrupted } else { Code::Done })
         }
@@ -507,21 +483,24 @@ async fn simulate(a: SimulateArgs) -> Result<Code> {
     let m = load(&a.manifest)?;
     for (i, s) in m.slots.iter().enumerate() {
         if let Some(p) = s.load_brain.as_ref().filter(|p| !p.is_file()) {
-            return Err(Usage(format!(
-                "{}: `slots[{i}].load_brain`: {} is not a file (train it first, with save_brain)",
-                m.path.display(),
-                p.display()
-            ))
-            .into());
+            let file = m.path.display().to_string();
+            return Err(Error::manifest(
+                &file,
+                format!("slots[{i}].load_brain"),
+                format!(
+                    "{file}: `slots[{i}].load_brain`: {} is not a file (train it first, with save_brain)",
+                    p.display()
+                ),
+            ));
         }
     }
     let recording = a.outputs.recording(&m);
     if let Some(rec) = &recording {
         if rec.exists() {
-            return Err(Usage(format!("{} exists already: a recording is never overwritten", rec.display())).into());
+            return Err(Error::usage(format!("{} exists already: a recording is never overwritten", rec.display())));
         }
         if let Some(dir) = rec.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+            std::fs::create_dir_all(dir).map_err(Error::io("create", dir))?;
         }
     }
     let cfg = local_engine::LocalConfig { manifest: m.clone(), recording, results_json: a.outputs.results_json };
@@ -547,7 +526,7 @@ async fn simulate(a: SimulateArgs) -> Result<Code> {
             work.await
         }
     };
-    let report = joined.map_err(|e| anyhow::anyhow!("the session's thread failed: {e}"))??;
+    let report = joined.map_err(|e| Error::Worker("the session's thread", e.to_string()))??;
     println!("{}", protocol::metrics::Results::of(m.world.scenario, &report.results).table(a.table_rows).trim_end());
     for line in crate::sweep::in_process::facts(&report) {
         tracing::info!(event = "session_fact", "{line}");

@@ -9,7 +9,7 @@
 //! SIGTERM, then SIGKILL after a grace period. Every child also gets
 //! `PR_SET_PDEATHSIG`, so even a `kill -9` of the launcher takes them down.
 
-use anyhow::{bail, Context, Result};
+use crate::error::{Error, Result};
 use protocol::manifest::Manifest;
 use std::future::Future;
 use std::net::TcpListener;
@@ -58,31 +58,40 @@ pub fn default_recording(m: &Manifest) -> PathBuf {
 pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
     check_binaries(&cfg.bin_dir)?;
     let m = &cfg.manifest;
+    let file = m.path.display().to_string();
     if m.recorder.required && cfg.recording.is_none() {
-        bail!(
-            "{}: the manifest requires a recorder (recorder.required = true), so --no-record cannot be used",
-            m.path.display()
-        );
+        return Err(Error::manifest(
+            &file,
+            "recorder.required",
+            format!(
+                "{file}: the manifest requires a recorder (recorder.required = true), so --no-record cannot be used"
+            ),
+        ));
     }
     check_listenable(&m.network.endpoint)
-        .map_err(|e| anyhow::anyhow!("{}: `network.endpoint`: {e:#}", m.path.display()))?;
+        .map_err(|e| Error::manifest(&file, "network.endpoint", format!("{file}: `network.endpoint`: {e}")))?;
     for (i, s) in m.slots.iter().enumerate() {
         if let Some(p) = s.load_brain.as_ref().filter(|p| !p.is_file()) {
-            bail!(
-                "{}: `slots[{i}].load_brain`: {} is not a file (train it first, with save_brain)",
-                m.path.display(),
-                p.display()
-            );
+            return Err(Error::manifest(
+                &file,
+                format!("slots[{i}].load_brain"),
+                format!(
+                    "{file}: `slots[{i}].load_brain`: {} is not a file (train it first, with save_brain)",
+                    p.display()
+                ),
+            ));
         }
     }
     // Last, as it is the one check that changes something.
     if let Some(rec) = &cfg.recording {
         if rec.exists() {
-            bail!("{} exists already: the launcher never overwrites a recording", rec.display());
+            return Err(Error::usage(format!(
+                "{} exists already: the launcher never overwrites a recording",
+                rec.display()
+            )));
         }
         let dir = rec.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the recording directory {}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(Error::io("create the recording directory", dir))?;
     }
     Ok(())
 }
@@ -92,10 +101,10 @@ pub fn check_binaries(bin_dir: &Path) -> Result<()> {
     for bin in ["env-server", "agent", "recorder"] {
         let p = bin_dir.join(bin);
         if !p.is_file() {
-            bail!(
+            return Err(Error::usage(format!(
                 "cannot find the `{bin}` binary in {}: build the whole workspace first (cargo build --release --workspace)",
                 bin_dir.display()
-            );
+            )));
         }
     }
     Ok(())
@@ -103,19 +112,24 @@ pub fn check_binaries(bin_dir: &Path) -> Result<()> {
 
 /// The endpoint's address must be local and free (the env-server will
 /// listen there; agents and the recorder connect to it).
-pub fn check_listenable(endpoint: &str) -> Result<()> {
+pub fn check_listenable(endpoint: &str) -> Result<(), Unlistenable> {
     let addrs = protocol::endpoint::TcpEndpoint::parse(endpoint).and_then(|e| e.resolve())?;
-    let Some(first) = addrs.first() else {
-        bail!("{endpoint} resolves to no address");
-    };
+    let first = addrs[0];
     if first.port() == 0 {
-        bail!("{endpoint}: the launcher needs a fixed port so the agents can find the env-server");
+        return Err(Unlistenable::NoPort);
     }
-    TcpListener::bind(first).map(drop).with_context(|| {
-        format!(
-            "cannot listen on {endpoint} (is another env-server running there, or is the address not this machine's?)"
-        )
-    })
+    TcpListener::bind(first).map(drop).map_err(Unlistenable::Bind)
+}
+
+/// Why the env-server could not listen on an endpoint.
+#[derive(Debug, thiserror::Error)]
+pub enum Unlistenable {
+    #[error(transparent)]
+    Endpoint(#[from] protocol::endpoint::EndpointError),
+    #[error("the launcher needs a fixed port so the agents can find the env-server")]
+    NoPort,
+    #[error("cannot listen there (is another env-server running there, or is the address not this machine's?): {0}")]
+    Bind(std::io::Error),
 }
 
 /// What a launched child is: the order of stopping and the end of a
@@ -162,7 +176,8 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
 
     let mut procs: Vec<Proc> = Vec::new();
     let mut spawn = |name: String, part: Part, bin: &str, args: Vec<String>| -> Result<()> {
-        let child = command(&cfg.bin_dir.join(bin), &args).spawn().with_context(|| format!("cannot start {name}"))?;
+        let path = cfg.bin_dir.join(bin);
+        let child = command(&path, &args).spawn().map_err(Error::io("start", &path))?;
         procs.push(Proc { name, part, child, status: None });
         Ok(())
     };
@@ -212,7 +227,7 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
 
     tokio::pin!(shutdown);
     let mut interrupted = false;
-    let mut failure: Option<String> = None;
+    let mut failure: Option<Error> = None;
     // Wait until everyone exited, or stop everyone on the first failure.
     while procs.iter().any(|p| p.status.is_none()) {
         let waits = procs
@@ -224,7 +239,7 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
         tokio::select! {
             _ = &mut shutdown => { interrupted = true; break; }
             (i, status) = next => {
-                let status = status.with_context(|| format!("cannot wait for {}", procs[i].name))?;
+                let status = status.map_err(Error::io("wait for", &procs[i].name))?;
                 procs[i].status = Some(status);
                 if !status.success() {
                     tracing::error!(
@@ -235,7 +250,7 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
                         procs[i].name,
                         describe(status)
                     );
-                    failure = Some(format!("{} exited with {}", procs[i].name, describe(status)));
+                    failure = Some(Error::ChildFailed { process: procs[i].name.clone(), how: format!("exited with {}", describe(status)) });
                     break;
                 }
                 // The session is over once the env-server is done; give the
@@ -247,12 +262,12 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
                             Ok(Ok(s)) => {
                                 p.status = Some(s);
                                 if !s.success() && failure.is_none() {
-                                    failure = Some(format!("{} exited with {}", p.name, describe(s)));
+                                    failure = Some(Error::ChildFailed { process: p.name.clone(), how: format!("exited with {}", describe(s)) });
                                 }
                             }
                             _ => {
                                 if failure.is_none() {
-                                    failure = Some(format!("{} did not exit after the session ended", p.name));
+                                    failure = Some(Error::ChildFailed { process: p.name.clone(), how: "did not exit after the session ended".to_string() });
                                 }
                             }
                         }
@@ -266,7 +281,7 @@ pub async fn run(cfg: LaunchConfig, shutdown: impl Future<Output = ()>) -> Resul
     if interrupted {
         tracing::warn!(event = "launch_interrupted", "interrupted; stopped every process");
     } else if let Some(f) = failure {
-        bail!("{f}; stopped the others");
+        return Err(f);
     }
     if let Some(rec) = &cfg.recording {
         if rec.exists() {
@@ -363,8 +378,7 @@ mod tests {
         let held = TcpListener::bind("127.0.0.1:0").expect("bind");
         let port = held.local_addr().expect("addr").port();
         let e = check_listenable(&format!("tcp/127.0.0.1:{port}")).expect_err("in use");
-        let io = e.root_cause().downcast_ref::<std::io::Error>().map(std::io::Error::kind);
-        assert_eq!(io, Some(std::io::ErrorKind::AddrInUse), "{e:#}");
+        assert!(matches!(&e, Unlistenable::Bind(io) if io.kind() == std::io::ErrorKind::AddrInUse), "{e}");
         // An address that is not this machine's (TEST-NET-1).
         assert!(check_listenable("tcp/192.0.2.1:7460").is_err());
         assert!(check_listenable("tcp/127.0.0.1:0").is_err());

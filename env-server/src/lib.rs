@@ -13,6 +13,7 @@
 pub mod bench;
 pub mod bench_engines;
 pub mod cli;
+pub mod error;
 pub mod launch;
 pub mod server;
 pub mod sweep;

@@ -5,8 +5,8 @@
 //! only forward what they received into one bounded inbox, so the engine
 //! sees events in one order and never needs a lock.
 
+use crate::error::{Error, Result};
 use crate::timing::TickTiming;
-use anyhow::{bail, Context, Result};
 use progress::Progress;
 use protocol::auth::Secret;
 use protocol::keys::{self, Stream};
@@ -110,11 +110,11 @@ impl Publishers {
                     .congestion_control(CongestionControl::Block)
                     .express(matches!(o.stream, Stream::Obs(_)))
                     .await
-                    .map_err(|e| anyhow::anyhow!("cannot declare publisher {key}: {e}"))?;
+                    .map_err(Error::zenoh(format!("declare the publisher {key}")))?;
                 self.map.insert(key.clone(), p);
             }
             if let Some(p) = self.map.get(&key) {
-                p.put(o.bytes).await.map_err(|e| anyhow::anyhow!("cannot publish on {key}: {e}"))?;
+                p.put(o.bytes).await.map_err(Error::zenoh(format!("publish on {key}")))?;
             }
         }
         Ok(())
@@ -153,16 +153,12 @@ impl DropLog {
 pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result<ServeReport> {
     let m = cfg.manifest.clone();
     let world = m.world.id.clone();
-    let session =
-        cfg.net.open().await.with_context(|| format!("env-server for world {world} ({})", cfg.net.describe()))?;
+    let session = cfg.net.open().await?;
     let mut engine = Engine::new(m.clone(), rand::rngs::OsRng.next_u64());
 
     let (tx, mut rx) = mpsc::channel(INBOX);
     let inbox = Inbox { tx, dropped: Arc::new(AtomicU64::new(0)) };
-    let zerr = |what: &str| {
-        let what = what.to_string();
-        move |e: zenoh::Error| anyhow::anyhow!("{what}: {e}")
-    };
+    let zerr = |what: &str| Error::zenoh(what.to_string());
 
     let i = inbox.clone();
     let _join = session
@@ -250,7 +246,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         tokio::select! {
             _ = &mut shutdown => { interrupted = true; break; }
             ev = rx.recv() => {
-                let Some(ev) = ev else { bail!("the server's inbox closed") };
+                let Some(ev) = ev else { return Err(Error::Worker("the server's inbox", "closed".to_string())) };
                 handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
             }
             _ = sleep_until(next_note.into()) => {
@@ -264,11 +260,11 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
                 if recorder_missing { what.push("a recorder".to_string()); }
                 let outs = engine.interrupt();
                 pubs.publish(outs).await?;
-                bail!(
-                    "world {world}: not everyone arrived within {:?}; still waiting for {}",
-                    cfg.start_timeout.unwrap_or_default(),
-                    what.join(", ")
-                );
+                return Err(Error::StartTimeout {
+                    world: world.to_string(),
+                    waited: cfg.start_timeout.unwrap_or_default(),
+                    missing: what.join(", "),
+                });
             }
         }
     }
@@ -295,7 +291,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
                 biased;
                 _ = &mut shutdown => { interrupted = true; break 'ticks; }
                 ev = rx.recv() => {
-                    let Some(ev) = ev else { bail!("the server's inbox closed") };
+                    let Some(ev) = ev else { return Err(Error::Worker("the server's inbox", "closed".to_string())) };
                     handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
                 }
                 _ = sleep_until(deadline.into()) => {
@@ -436,6 +432,7 @@ async fn handle(
 }
 
 fn write_results_json(path: &std::path::Path, results: &Results) -> Result<()> {
-    let json = serde_json::to_string_pretty(results)?;
-    std::fs::write(path, json).with_context(|| format!("cannot write {}", path.display()))
+    // Plain numbers and strings: serialising them cannot fail.
+    let json = serde_json::to_string_pretty(results).unwrap_or_default();
+    std::fs::write(path, json).map_err(Error::io("write", path))
 }

@@ -2,9 +2,9 @@
 //! summarise, report, diff and dump recordings; and the map from each
 //! outcome to its exit code ([`protocol::exit::Code`]).
 
+use crate::error::{Error, Result};
 use crate::record::{self, RecordConfig, RecordEnd};
 use crate::summary::summarize;
-use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use protocol::exit::Code;
 use protocol::log::LogArgs;
@@ -229,7 +229,7 @@ fn gather(sweeps: &[PathBuf], recordings: &mut Vec<PathBuf>) -> Result<()> {
         recordings.extend(crate::report::sweep_recordings(dir)?);
     }
     if recordings.is_empty() {
-        anyhow::bail!("no recordings: give --sweep DIR or recording files");
+        return Err(Error::Input("no recordings: give --sweep DIR or recording files".to_string()));
     }
     Ok(())
 }
@@ -278,11 +278,11 @@ fn report(what: ReportKind) -> Result<()> {
             let mut dirs = Vec::new();
             for v in &variant {
                 let Some((label, dir)) = v.split_once('=') else {
-                    anyhow::bail!("--variant {v:?}: expected LABEL=DIR");
+                    return Err(Error::Input(format!("--variant {v:?}: expected LABEL=DIR")));
                 };
                 let dir = PathBuf::from(dir);
                 let recordings = crate::report::sweep_recordings(&dir)
-                    .with_context(|| format!("--variant {label}: {}", dir.display()))?;
+                    .map_err(|e| Error::Input(format!("--variant {label}: {e}")))?;
                 variants.push(crate::report::mechanisms::Variant { label: label.to_string(), recordings });
                 dirs.push(dir);
             }
@@ -370,9 +370,10 @@ pub fn record_code(end: &RecordEnd) -> Code {
     }
 }
 
-fn failed(e: anyhow::Error) -> Code {
-    tracing::error!(event = "failed", "{e:#}");
-    Code::Failure
+fn failed(e: Error) -> Code {
+    let code = e.code();
+    tracing::error!(event = if code == Code::Usage { "usage" } else { "failed" }, "{e}");
+    code
 }
 
 /// Parses the process's arguments, runs the command, and gives its exit
@@ -391,7 +392,7 @@ pub fn main() -> Code {
             };
             let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
                 Ok(rt) => rt,
-                Err(e) => return failed(anyhow::anyhow!("cannot start the runtime: {e}")),
+                Err(e) => return failed(Error::Writer(format!("cannot start the runtime: {e}"))),
             };
             match rt.block_on(record::run(cfg, shutdown_signal())) {
                 Ok(r) => record_code(&r.end),
@@ -423,9 +424,10 @@ pub fn main() -> Code {
 /// disagrees with the env-server (exit 5, after printing what it could).
 fn summary(file: &std::path::Path, json: bool, rows: usize) -> Result<bool> {
     let rec = Recording::read(file)?;
-    let s = summarize(&rec)?;
+    let s = summarize(&rec).map_err(|e| Error::NotASession { path: file.to_path_buf(), reason: e.to_string() })?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&s.results())?);
+        // Plain numbers and strings: serialising them cannot fail.
+        println!("{}", serde_json::to_string_pretty(&s.results()).unwrap_or_default());
         for g in &s.gaps {
             tracing::warn!(event = "incomplete", "incomplete: {g}");
         }
@@ -445,7 +447,10 @@ fn diff(left: &std::path::Path, right: &std::path::Path) -> Result<bool> {
     let (a, b) = (Recording::read(left)?, Recording::read(right)?);
     for (rec, path) in [(&a, left), (&b, right)] {
         if rec.meta("session").is_none() {
-            anyhow::bail!("{} holds no session metadata: not a recording of a session", path.display());
+            return Err(Error::NotASession {
+                path: path.to_path_buf(),
+                reason: "no session metadata: not a recording of a session".to_string(),
+            });
         }
     }
     let d = recording::diff::diff(&a, &b);

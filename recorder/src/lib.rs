@@ -8,6 +8,7 @@
 //! - [`report`]: the paper's tables and figures from recordings.
 
 pub mod cli;
+pub mod error;
 pub mod record;
 pub mod report;
 pub mod summary;

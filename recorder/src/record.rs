@@ -12,7 +12,7 @@
 //! start lists who holds each slot, and the env-server counts messages from
 //! the start on, which is what proves a file complete.
 
-use anyhow::{anyhow, Context, Result};
+use crate::error::{Error, Result};
 use protocol::keys::{self, Stream};
 use protocol::net::NetConfig;
 use protocol::{decode, SessionEvent, SessionStart, WorldId};
@@ -68,10 +68,9 @@ fn now_ns() -> u64 {
 
 /// Records one session of `cfg.world`.
 pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Result<RecordReport> {
-    let session =
-        cfg.net.open().await.with_context(|| format!("recorder for world {} ({})", cfg.world, cfg.net.describe()))?;
+    let session = cfg.net.open().await?;
     let (tx, rx) = sync_channel::<Event>(1 << 16);
-    let zerr = |what: &'static str| move |e: zenoh::Error| anyhow!("{what}: {e}");
+    let zerr = |what: &'static str| move |source: zenoh::Error| Error::Zenoh { what, source };
 
     let t = tx.clone();
     let _data = session
@@ -115,7 +114,7 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
     let writer = std::thread::Builder::new()
         .name("recorder-writer".into())
         .spawn(move || write_loop(writer_cfg, rx))
-        .context("cannot start the writer thread")?;
+        .map_err(|e| Error::Writer(format!("cannot start: {e}")))?;
     let done = tokio::task::spawn_blocking(move || writer.join());
     tokio::pin!(done);
     tokio::pin!(shutdown);
@@ -128,8 +127,8 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
     };
     drop(tx);
     let report = joined
-        .map_err(|e| anyhow!("writer task failed: {e}"))?
-        .map_err(|_| anyhow!("the writer thread panicked"))??;
+        .map_err(|e| Error::Writer(format!("its task failed: {e}")))?
+        .map_err(|_| Error::Writer("it panicked".to_string()))??;
     session.close().await.map_err(zerr("close the zenoh session"))?;
     Ok(report)
 }
@@ -213,7 +212,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                     if let Some(o) = open.as_ref() {
                         if o.file.session() != start.session {
                             // The server restarted under us: that is another session.
-                            let o = open.take().ok_or_else(|| anyhow!("no open file"))?;
+                            let o = open.take().ok_or_else(|| Error::Writer("no open file".to_string()))?;
                             let _ = finish(o, "server-restarted");
                         }
                     }
@@ -233,7 +232,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 }
                 if let Some(SessionEvent::End(end)) = session_event {
                     if end.session == o.file.session() {
-                        let o = open.take().ok_or_else(|| anyhow!("no open file"))?;
+                        let o = open.take().ok_or_else(|| Error::Writer("no open file".to_string()))?;
                         let (path, messages) = finish(o, "session-ended")?;
                         tracing::info!(
                             event = "session_over",

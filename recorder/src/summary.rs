@@ -3,7 +3,18 @@
 //! env-server reported at each episode end, and the file holds every
 //! message the env-server says it published.
 
-use anyhow::{bail, Result};
+/// A recording that is not one session of a world.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NotASession {
+    #[error("the recording holds no messages and no session metadata")]
+    Empty,
+    #[error("topic {0} is not a world's key")]
+    NoWorld(String),
+    #[error("its world id: {0}")]
+    BadWorld(#[from] protocol::IdError),
+}
+
+type Result<T, E = NotASession> = std::result::Result<T, E>;
 use protocol::keys::{self, Stream};
 use protocol::metrics::rescue::RescueMetrics;
 use protocol::metrics::snowdrift::SnowdriftMetrics;
@@ -40,11 +51,11 @@ fn world_of(rec: &Recording) -> Result<WorldId> {
         return Ok(WorldId::new(w.clone())?);
     }
     let Some(first) = rec.messages.first() else {
-        bail!("the recording holds no messages and no session metadata");
+        return Err(NotASession::Empty);
     };
     match first.topic.split('/').nth(1) {
         Some(w) => Ok(WorldId::new(w)?),
-        None => bail!("topic {} is not a world's key", first.topic),
+        None => Err(NotASession::NoWorld(first.topic.to_string())),
     }
 }
 

@@ -5,7 +5,7 @@
 //! twins ([`super::twins`]) run beside the rest of the sweep.
 
 use super::{twins, Done, Engine, Run, SweepConfig};
-use anyhow::{Context, Result};
+use crate::error::{Error, Result};
 use local_engine::{LocalConfig, LocalReport};
 use progress::Progress;
 use protocol::manifest::Manifest;
@@ -22,7 +22,9 @@ pub fn run(cfg: &SweepConfig, runs: &[Run], stop: &AtomicBool) -> Result<Done> {
     let started = Instant::now();
     let manifests = runs
         .iter()
-        .map(|r| Manifest::load(&r.manifest).with_context(|| format!("run {}", r.name)))
+        .map(|r| {
+            Manifest::load(&r.manifest).map_err(|e| Error::Run { run: r.name.clone(), source: Box::new(e.into()) })
+        })
         .collect::<Result<Vec<_>>>()?;
     let sample = twins::sample(runs.len(), cfg.check);
     let order: Vec<usize> = sample.iter().copied().chain((0..runs.len()).filter(|i| !sample.contains(i))).collect();
@@ -99,9 +101,9 @@ fn run_one(r: &Run, m: &Manifest, stop: &AtomicBool, progress: &Progress) -> Res
         results_json: Some(r.results.clone()),
     };
     let report = local_engine::run(&cfg, Some(stop), |_| progress.inc(1))?;
-    std::fs::write(&r.log, log_text(m, &report)).with_context(|| format!("cannot write {}", r.log.display()))?;
+    std::fs::write(&r.log, log_text(m, &report)).map_err(Error::io("write", &r.log))?;
     if report.end != protocol::EndReason::Completed {
-        anyhow::bail!("interrupted after {} episodes", report.results.len());
+        return Err(Error::Interrupted(format!("after {} episodes", report.results.len())));
     }
     Ok(format!(
         "{} ticks, {:.1} µs/tick, of which brains {:.1}",

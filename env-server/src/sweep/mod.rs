@@ -24,7 +24,7 @@ pub use plan::{parse_param, plan, Param, Run};
 pub use recording::session_file::EngineKind as Engine;
 pub use recording::sweep_dir::{Check, Done};
 
-use anyhow::Result;
+use crate::error::{Error, Result};
 use serde::Serialize;
 use std::future::Future;
 use std::path::PathBuf;
@@ -70,7 +70,10 @@ pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output =
         seeds: &cfg.seeds,
         runs,
     };
-    std::fs::write(cfg.out.join(recording::sweep_dir::INDEX), serde_json::to_string_pretty(&index)?)?;
+    // Plain data: serialising it cannot fail.
+    let index_path = cfg.out.join(recording::sweep_dir::INDEX);
+    std::fs::write(&index_path, serde_json::to_string_pretty(&index).unwrap_or_default())
+        .map_err(Error::io("write", &index_path))?;
     let done = match cfg.engine {
         Engine::Zenoh => over_zenoh::run(cfg, runs, shutdown).await?,
         Engine::Local => {
@@ -86,13 +89,18 @@ pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output =
                     work.await
                 }
             };
-            let done = joined.map_err(|e| anyhow::anyhow!("the sweep's worker failed: {e}"))??;
+            let done = joined.map_err(|e| Error::Worker("the sweep's worker", e.to_string()))??;
             if stop.load(Ordering::Relaxed) {
-                anyhow::bail!("sweep interrupted; finished sessions and their recordings are in {}", cfg.out.display());
+                return Err(Error::Interrupted(format!(
+                    "the sweep; finished sessions and their recordings are in {}",
+                    cfg.out.display()
+                )));
             }
             done
         }
     };
-    std::fs::write(cfg.out.join(recording::sweep_dir::DONE), serde_json::to_string_pretty(&done)?)?;
+    let done_path = cfg.out.join(recording::sweep_dir::DONE);
+    std::fs::write(&done_path, serde_json::to_string_pretty(&done).unwrap_or_default())
+        .map_err(Error::io("write", &done_path))?;
     Ok(done)
 }

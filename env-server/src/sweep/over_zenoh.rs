@@ -3,7 +3,7 @@
 //! `jobs` launches at once, each logging to `logs/<run>.log`.
 
 use super::{Done, Engine, Run, SweepConfig};
-use anyhow::{bail, Context, Result};
+use crate::error::{Error, Result};
 use progress::Progress;
 use std::collections::VecDeque;
 use std::future::Future;
@@ -20,7 +20,7 @@ pub fn launch_command(
     results: &Path,
     log: &Path,
 ) -> Result<std::process::Command> {
-    let log = std::fs::File::create(log).with_context(|| format!("cannot create {}", log.display()))?;
+    let log_file = std::fs::File::create(log).map_err(Error::io("create", log))?;
     let mut c = std::process::Command::new(bin_dir.join("env-server"));
     c.arg("launch")
         .arg(manifest)
@@ -29,8 +29,8 @@ pub fn launch_command(
         .arg("--results-json")
         .arg(results)
         .stdin(Stdio::null())
-        .stdout(log.try_clone()?)
-        .stderr(log);
+        .stdout(log_file.try_clone().map_err(Error::io("reopen", log))?)
+        .stderr(log_file);
     Ok(c)
 }
 
@@ -54,10 +54,10 @@ pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output =
             let Some(i) = queue.pop_front() else { break };
             let r = &runs[i];
             let cmd = launch_command(&cfg.bin_dir, &r.manifest, &r.recording, &r.results, &r.log)?;
-            let child = tokio::process::Command::from(cmd)
-                .kill_on_drop(true)
-                .spawn()
-                .with_context(|| format!("cannot start run {}", r.name))?;
+            let child = tokio::process::Command::from(cmd).kill_on_drop(true).spawn().map_err(|e| Error::Run {
+                run: r.name.clone(),
+                source: Box::new(Error::io("start", &r.manifest)(e)),
+            })?;
             running.push(Running { run: i, child, started: Instant::now() });
         }
         if running.is_empty() {
@@ -75,13 +75,17 @@ pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output =
                     let _ = tokio::time::timeout(Duration::from_secs(30), r.child.wait()).await;
                 }
                 progress.finish();
-                bail!("sweep interrupted after {done} of {} runs", runs.len());
+                return Err(Error::Interrupted(format!("the sweep, after {done} of {} runs", runs.len())));
             }
             _ = tokio::time::sleep(Duration::from_millis(50)) => {}
         }
         let mut k = 0;
         while k < running.len() {
-            if let Some(status) = running[k].child.try_wait()? {
+            let exited = running[k].child.try_wait().map_err(|e| Error::Run {
+                run: runs[running[k].run].name.clone(),
+                source: Box::new(Error::Worker("waiting for the launcher", e.to_string())),
+            })?;
+            if let Some(status) = exited {
                 let r = running.swap_remove(k);
                 done += 1;
                 progress.inc(1);

@@ -10,7 +10,7 @@
 
 use super::over_zenoh::launch_command;
 use super::{Check, Run, SweepConfig};
-use anyhow::{Context, Result};
+use crate::error::{Error, Result};
 use progress::Progress;
 use protocol::manifest::Manifest;
 use recording::reader::Recording;
@@ -93,7 +93,7 @@ fn check_one(cfg: &SweepConfig, run: &Run, stop: &AtomicBool) -> Result<Check> {
     let started = Instant::now();
     let m = Manifest::load(&run.manifest)?;
     let dir = cfg.out.join("twins");
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    std::fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
     let twin = dir.join(format!("{}.mcap", run.name));
     let results = dir.join(format!("{}.json", run.name));
     let log = cfg.out.join("logs").join(format!("{}.zenoh.log", run.name));
@@ -107,7 +107,7 @@ fn check_one(cfg: &SweepConfig, run: &Run, stop: &AtomicBool) -> Result<Check> {
         })
         .collect();
     for (p, _) in brains.iter().filter(|(_, saved)| *saved) {
-        std::fs::rename(p, with_suffix(p, ".local")).with_context(|| format!("cannot move {} aside", p.display()))?;
+        std::fs::rename(p, with_suffix(p, ".local")).map_err(Error::io("move aside", p))?;
     }
     let outcome = launch_and_wait(cfg, run, &twin, &results, &log, stop);
     let mut differences = Vec::new();
@@ -115,16 +115,21 @@ fn check_one(cfg: &SweepConfig, run: &Run, stop: &AtomicBool) -> Result<Check> {
         let (local, zenoh) = (with_suffix(p, ".local"), with_suffix(p, ".zenoh"));
         let twin_saved = p.exists();
         if twin_saved {
-            std::fs::rename(p, &zenoh)?;
+            std::fs::rename(p, &zenoh).map_err(Error::io("move aside", p))?;
         }
         if *local_saved {
-            std::fs::rename(&local, p).with_context(|| format!("cannot put {} back", p.display()))?;
+            std::fs::rename(&local, p).map_err(Error::io("put back", p))?;
         }
         match (*local_saved, twin_saved) {
             (false, false) => {}
             (true, false) => differences.push(format!("the twin saved no brain to {}", p.display())),
             (false, true) => differences.push(format!("only the twin saved a brain ({})", zenoh.display())),
-            (true, true) if std::fs::read(p)? == std::fs::read(&zenoh)? => std::fs::remove_file(&zenoh)?,
+            (true, true)
+                if std::fs::read(p).map_err(Error::io("read", p))?
+                    == std::fs::read(&zenoh).map_err(Error::io("read", &zenoh))? =>
+            {
+                std::fs::remove_file(&zenoh).map_err(Error::io("remove", &zenoh))?
+            }
             (true, true) => differences.push(format!(
                 "the saved brains differ: {} (in-process) against {}",
                 p.display(),
@@ -133,7 +138,7 @@ fn check_one(cfg: &SweepConfig, run: &Run, stop: &AtomicBool) -> Result<Check> {
         }
     }
     match outcome {
-        Err(e) => differences.insert(0, format!("{e:#}; see {}", log.display())),
+        Err(e) => differences.insert(0, format!("{e}; see {}", log.display())),
         Ok(()) => {
             let (a, b) = (Recording::read(&run.recording)?, Recording::read(&twin)?);
             let d = recording::diff::diff(&a, &b);
@@ -161,23 +166,25 @@ fn launch_and_wait(
     stop: &AtomicBool,
 ) -> Result<()> {
     if twin.exists() {
-        std::fs::remove_file(twin)?;
+        std::fs::remove_file(twin).map_err(Error::io("remove", twin))?;
     }
     let mut child = launch_command(&cfg.bin_dir, &run.manifest, twin, results, log)?
         .spawn()
-        .with_context(|| format!("cannot start the twin of {}", run.name))?;
+        .map_err(|e| Error::Twin { run: run.name.clone(), how: format!("cannot start: {e}") })?;
     loop {
-        if let Some(status) = child.try_wait()? {
+        let status =
+            child.try_wait().map_err(|e| Error::Twin { run: run.name.clone(), how: format!("cannot wait: {e}") })?;
+        if let Some(status) = status {
             return if status.success() {
                 Ok(())
             } else {
-                Err(anyhow::anyhow!("the twin over zenoh exited with {status}"))
+                Err(Error::Twin { run: run.name.clone(), how: format!("exited with {status}") })
             };
         }
         if stop.load(Ordering::Relaxed) {
             crate::launch::sigterm(child.id());
             let _ = child.wait();
-            anyhow::bail!("interrupted");
+            return Err(Error::Interrupted(format!("the twin of {}", run.name)));
         }
         std::thread::sleep(Duration::from_millis(100));
     }

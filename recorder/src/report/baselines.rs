@@ -7,7 +7,7 @@
 
 use super::plot::{lines, Series};
 use super::snowdrift::{cleared, curve, pm, preamble, read_runs, view_name, SnowRun, SnowdriftConfig};
-use anyhow::{Context, Result};
+use crate::error::{Error, Result};
 use protocol::AgentSpec;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -58,7 +58,7 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
         }
     }
     let fig_dir = cfg.out.join(&cfg.name);
-    std::fs::create_dir_all(&fig_dir).with_context(|| format!("cannot create {}", fig_dir.display()))?;
+    std::fs::create_dir_all(&fig_dir).map_err(Error::io("create", &fig_dir))?;
 
     let mut md = preamble(
         "Snowdrift: the RL baselines beside the empathic spiking brain (model-spec §5.3, Fig. 12b)",

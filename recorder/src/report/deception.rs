@@ -9,7 +9,7 @@
 use super::plot::{lines, Series};
 use super::run::RunData;
 use super::{mean_sd, pearson};
-use anyhow::{Context, Result};
+use crate::error::{Error, Result};
 use protocol::AgentSpec;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -90,7 +90,7 @@ pub fn report(recordings: &[PathBuf], cfg: &DeceptionConfig) -> Result<PathBuf> 
         rows.entry(key(s)).or_insert(Row { sessions: Vec::new() }).sessions.push(s);
     }
     let fig_dir = cfg.out.join(&cfg.name);
-    std::fs::create_dir_all(&fig_dir).with_context(|| format!("cannot create {}", fig_dir.display()))?;
+    std::fs::create_dir_all(&fig_dir).map_err(Error::io("create", &fig_dir))?;
     let seeds: std::collections::BTreeSet<u64> = sessions.iter().map(|s| s.seed).collect();
     let trials: std::collections::BTreeSet<usize> = sessions.iter().map(|s| s.trials).collect();
 

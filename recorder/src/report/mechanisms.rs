@@ -9,7 +9,7 @@
 use super::mean_sd;
 use super::plot::{lines, Series};
 use super::snowdrift::{preamble, read_runs, view_name, Inside, SnowRun, SnowdriftConfig, LEVELS, PAPER};
-use anyhow::{Context, Result};
+use crate::error::{Error, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -66,7 +66,8 @@ pub fn report(variants: &[Variant], cfg: &SnowdriftConfig) -> Result<PathBuf> {
     let mut table: BTreeMap<(usize, u8), PerLevel> = BTreeMap::new();
     let mut inside: BTreeMap<(usize, u8, u32), Vec<Inside>> = BTreeMap::new();
     for (v, variant) in variants.iter().enumerate() {
-        let runs = read_runs(&variant.recordings).with_context(|| format!("variant {}", variant.label))?;
+        let runs =
+            read_runs(&variant.recordings).map_err(|e| Error::Input(format!("variant {}: {e}", variant.label)))?;
         for r in &runs {
             let Some(levels) = r.levels() else { continue };
             if levels.len() < 2 || levels.iter().any(|l| *l != levels[0]) {
@@ -94,7 +95,7 @@ pub fn report(variants: &[Variant], cfg: &SnowdriftConfig) -> Result<PathBuf> {
         v
     };
     let fig_dir = cfg.out.join(&cfg.name);
-    std::fs::create_dir_all(&fig_dir).with_context(|| format!("cannot create {}", fig_dir.display()))?;
+    std::fs::create_dir_all(&fig_dir).map_err(Error::io("create", &fig_dir))?;
     for w in &views {
         let tolerance = if *w == 0 { 1.5 } else { 2.0 };
         let _ = writeln!(md, "## {} view\n", view_name(*w));

@@ -18,7 +18,7 @@ pub mod rescue;
 pub mod run;
 pub mod snowdrift;
 
-use anyhow::Result;
+use crate::error::{Error, Result};
 use recording::sweep_dir::Done;
 use std::path::{Path, PathBuf};
 
@@ -89,19 +89,18 @@ pub fn read_all<T: Send>(recordings: &[PathBuf], read: impl Fn(&Path) -> Result<
     slots
         .into_iter()
         .zip(recordings)
-        .map(|(r, p)| r.unwrap_or_else(|| Err(anyhow::anyhow!("{} was not read", p.display()))))
+        .map(|(r, p)| r.unwrap_or_else(|| Err(Error::Input(format!("{} was not read", p.display())))))
         .collect()
 }
 
 /// Writes a results page: `md`, then the notes file if there is one, to
 /// `<out>/<name>.md`; returns its path.
 pub fn write_page(mut md: String, out: &Path, name: &str, notes: Option<&Path>) -> Result<PathBuf> {
-    use anyhow::Context;
     if let Some(notes) = notes {
-        md.push_str(&std::fs::read_to_string(notes).with_context(|| format!("cannot read {}", notes.display()))?);
+        md.push_str(&std::fs::read_to_string(notes).map_err(Error::io("read", notes))?);
     }
     let path = out.join(format!("{name}.md"));
-    std::fs::write(&path, md).with_context(|| format!("cannot write {}", path.display()))?;
+    std::fs::write(&path, md).map_err(Error::io("write", &path))?;
     Ok(path)
 }
 

@@ -1,6 +1,6 @@
 //! The chart shapes the reports draw, as SVG (no fonts needed).
 
-use anyhow::{anyhow, Result};
+use crate::error::{Error, Result};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -47,7 +47,7 @@ pub fn lines(
     series: &[Series],
     y: Option<(f64, f64)>,
 ) -> Result<()> {
-    let err = |e: &dyn std::fmt::Display| anyhow!("{}: {e}", path.display());
+    let err = |e: &dyn std::fmt::Display| Error::Figure { path: path.to_path_buf(), reason: e.to_string() };
     let root = SVGBackend::new(path, (720, 440)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let ((x0, x1), (y0, y1)) = bounds(series);

@@ -7,7 +7,7 @@
 use super::plot::{lines, Series};
 use super::run::RunData;
 use super::{mean_sd, pearson};
-use anyhow::{Context, Result};
+use crate::error::{Error, Result};
 use protocol::metrics::rescue::{RescueMetrics, RescueTotals};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -252,7 +252,7 @@ pub fn write(cfg: &ReportConfig, levels: Vec<Level>) -> Result<PathBuf> {
         levels.iter().flat_map(|l| l.gaps.iter().map(move |g| format!("{}: {g}", l.name))).collect();
     let groups = group(levels);
     let fig_dir = cfg.out.join(&cfg.name);
-    std::fs::create_dir_all(&fig_dir).with_context(|| format!("cannot create {}", fig_dir.display()))?;
+    std::fs::create_dir_all(&fig_dir).map_err(Error::io("create", &fig_dir))?;
     let fig = |f: &str| fig_dir.join(f);
     let rel = |f: &str| format!("{}/{f}", cfg.name);
     let empathic: Vec<&Group> = groups.iter().filter(|g| g.level.is_some()).collect();

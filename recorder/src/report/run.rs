@@ -1,7 +1,7 @@
 //! One recording, read into what the reports need.
 
+use crate::error::{Error, Result};
 use crate::summary::summarize;
-use anyhow::{Context, Result};
 use protocol::keys::{self, Stream};
 use protocol::metrics::rescue::RescueMetrics;
 use protocol::{decode, AgentSpec, BrainSample, EpisodeEvent, Phase, SessionEvent, SessionStart, WorldId};
@@ -37,7 +37,8 @@ pub struct RunData {
 impl RunData {
     pub fn read(path: &Path) -> Result<RunData> {
         let rec = Recording::read(path)?;
-        let summary = summarize(&rec).with_context(|| format!("{}", path.display()))?;
+        let summary =
+            summarize(&rec).map_err(|e| Error::NotASession { path: path.to_path_buf(), reason: e.to_string() })?;
         let world = summary.world.clone();
         let start = rec
             .topic(&keys::session(&world))
@@ -45,7 +46,7 @@ impl RunData {
                 Ok(SessionEvent::Start(s)) => Some(s),
                 _ => None,
             })
-            .with_context(|| format!("{}: no session start", path.display()))?;
+            .ok_or_else(|| Error::NotASession { path: path.to_path_buf(), reason: "no session start".to_string() })?;
         let helper_slot = start.slots.iter().find(|s| s.role == protocol::Role::Helper);
         let wanderer = start
             .slots

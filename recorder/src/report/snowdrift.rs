@@ -13,8 +13,8 @@
 use super::plot::{lines, Series};
 use super::run::{samples_of, Sample};
 use super::{mean_sd, pearson};
+use crate::error::{Error, Result};
 use crate::summary::summarize;
-use anyhow::{Context, Result};
 use protocol::keys;
 use protocol::manifest::Manifest;
 use protocol::metrics::snowdrift::SnowdriftMetrics;
@@ -172,7 +172,8 @@ fn inside(names: &[String], samples: &[Sample]) -> BTreeMap<u32, Inside> {
 impl SnowRun {
     pub fn read(path: &Path) -> Result<SnowRun> {
         let rec = Recording::read(path)?;
-        let summary = summarize(&rec).with_context(|| format!("{}", path.display()))?;
+        let summary =
+            summarize(&rec).map_err(|e| Error::NotASession { path: path.to_path_buf(), reason: e.to_string() })?;
         let world = summary.world.clone();
         let start = rec
             .topic(&keys::session(&world))
@@ -180,9 +181,9 @@ impl SnowRun {
                 Ok(SessionEvent::Start(s)) => Some(s),
                 _ => None,
             })
-            .with_context(|| format!("{}: no session start", path.display()))?;
+            .ok_or_else(|| Error::NotASession { path: path.to_path_buf(), reason: "no session start".to_string() })?;
         let manifest = Manifest::parse(&start.manifest, Path::new(&start.manifest_path))
-            .with_context(|| format!("{}: its manifest", path.display()))?;
+            .map_err(|e| Error::NotASession { path: path.to_path_buf(), reason: format!("its manifest: {e}") })?;
         let specs = start.slots.iter().map(|s| s.holder.as_ref().map_or(s.spec.clone(), |h| h.spec.clone())).collect();
         let main = start.slots.first().and_then(|s| s.holder.clone());
         let inside = match main {
@@ -346,7 +347,7 @@ pub fn report(recordings: &[PathBuf], cfg: &SnowdriftConfig) -> Result<PathBuf> 
         }
     }
     let fig_dir = cfg.out.join(&cfg.name);
-    std::fs::create_dir_all(&fig_dir).with_context(|| format!("cannot create {}", fig_dir.display()))?;
+    std::fs::create_dir_all(&fig_dir).map_err(Error::io("create", &fig_dir))?;
     let fig = |f: &str| fig_dir.join(f);
     let rel = |f: &str| format!("{}/{f}", cfg.name);
 
