@@ -93,7 +93,9 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
     if let (Some(path), Some((spec, mind))) = (&cfg.save_brain, &brain) {
         match mind.checkpoint() {
             Some(bytes) => {
-                std::fs::write(path, bytes).map_err(|source| AgentError::SaveBrain { path: path.clone(), source })?;
+                // Temp file, fsync, rename: a failed save keeps the old brain.
+                protocol::durable::write_atomic(path, &bytes)
+                    .map_err(|source| AgentError::SaveBrain { path: path.clone(), source })?;
                 tracing::info!(event = "brain_saved", path = %path.display(), "saved its brain to {}", path.display());
             }
             None => tracing::warn!(

@@ -306,7 +306,8 @@ pub fn run(cfg: &LocalConfig, stop: Option<&AtomicBool>, progress: impl FnMut(u3
         let Some(path) = &slot.save_brain else { continue };
         let written = match mind.checkpoint() {
             Some(bytes) => {
-                std::fs::write(path, bytes).map_err(|source| LocalError::Write { path: path.clone(), source })?;
+                protocol::durable::write_atomic(path, &bytes)
+                    .map_err(|source| LocalError::Write { path: path.clone(), source })?;
                 true
             }
             None => false,

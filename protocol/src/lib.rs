@@ -8,6 +8,7 @@
 pub mod auth;
 pub mod brain_config;
 pub mod codec;
+pub mod durable;
 pub mod endpoint;
 pub mod exit;
 pub mod grid;

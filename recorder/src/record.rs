@@ -68,6 +68,13 @@ fn now_ns() -> u64 {
 
 /// Records one session of `cfg.world`.
 pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Result<RecordReport> {
+    // Before anything declares this recorder present: a world that waits
+    // for a recorder must not start on one that cannot write.
+    let dir = match &cfg.file {
+        Some(f) => f.parent().filter(|p| !p.as_os_str().is_empty()).map_or_else(|| PathBuf::from("."), PathBuf::from),
+        None => cfg.dir.clone(),
+    };
+    protocol::durable::check_writable(&dir).map_err(Error::io("write recordings in", &dir))?;
     let session = cfg.net.open().await?;
     let (tx, rx) = sync_channel::<Event>(1 << 16);
     let zerr = |what: &'static str| move |source: zenoh::Error| Error::Zenoh { what, source };

@@ -154,9 +154,10 @@ impl SessionFile {
         Ok(())
     }
 
-    /// Pushes what is buffered to disk.
+    /// Pushes what is buffered to disk and syncs it (the recorder's timer:
+    /// a crash of the machine then loses at most one interval).
     pub fn flush(&mut self) -> Result<()> {
-        self.w.flush()
+        self.w.sync()
     }
 
     /// Closes the file with its `recording-end` record; returns its path and

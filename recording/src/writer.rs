@@ -23,6 +23,8 @@ pub struct RecordingWriter {
     /// Per key: its channel, the last sequence number, the messages written.
     channels: HashMap<String, Channel>,
     unflushed: bool,
+    /// The same file, to sync what was written to disk.
+    sync: File,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -53,6 +55,7 @@ impl RecordingWriter {
             path: path.to_path_buf(),
             source,
         })?;
+        let sync = file.try_clone().map_err(|source| Error::Io { what: "open", path: path.to_path_buf(), source })?;
         let w = mcap::WriteOptions::new()
             .profile("empathy")
             .library(format!("empathy-recorder {}", protocol::SOFTWARE_VERSION))
@@ -65,7 +68,7 @@ impl RecordingWriter {
             .compression_level(1)
             .create(BufWriter::new(file))
             .map_err(|source| Error::Mcap { path: path.to_path_buf(), source })?;
-        Ok(Self { path: path.to_path_buf(), w, channels: HashMap::new(), unflushed: false })
+        Ok(Self { path: path.to_path_buf(), w, channels: HashMap::new(), unflushed: false, sync })
     }
 
     fn mcap_error(&self, source: mcap::McapError) -> Error {
@@ -142,9 +145,18 @@ impl RecordingWriter {
         Ok(())
     }
 
+    /// Flushes, then waits until the file's data is on disk (so it
+    /// survives the machine, not only the process). Costs a disk sync: the
+    /// recorder does it on its timer, not per message.
+    pub fn sync(&mut self) -> Result<()> {
+        self.flush()?;
+        self.sync.sync_data().map_err(|source| Error::Io { what: "sync", path: self.path.clone(), source })
+    }
+
     /// Writes the summary and footer.
     pub fn finish(mut self) -> Result<PathBuf> {
         self.w.finish().map_err(|source| Error::Mcap { path: self.path.clone(), source })?;
+        self.sync.sync_all().map_err(|source| Error::Io { what: "sync", path: self.path.clone(), source })?;
         Ok(self.path)
     }
 }

@@ -181,3 +181,67 @@ fn a_recording_cut_by_kill_9_is_readable_up_to_its_last_flush() {
     let py: serde_json::Value = serde_json::from_str(&py).expect("json");
     assert_eq!(py["topics"][keys::truth(&w)].as_u64(), Some(truths as u64), "{py}");
 }
+
+#[test]
+fn a_recorder_killed_by_kill_9_loses_at_most_its_last_second() {
+    let s = Scratch::new("kill-recorder-ref");
+    let world = world("killref");
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let manifest = demo_manifest(&s, &world, port, 100_000, "pace_ms = 2");
+    let (cut, whole) = (s.path("cut.mcap"), s.path("whole.mcap"));
+    // A second recorder, the reference, records the same session whole.
+    let mut reference = Proc::spawn(
+        &s,
+        "reference",
+        "recorder",
+        &[
+            "record",
+            "--world",
+            &world,
+            "--connect",
+            &endpoint,
+            "--id",
+            "reference",
+            "--file",
+            whole.to_str().unwrap_or_default(),
+        ],
+    );
+    let mut pop = start(&s, manifest.to_str().unwrap_or_default(), &world, &endpoint, cut.to_str().unwrap_or_default());
+    reference.wait_for_event("recording", LONG);
+    std::thread::sleep(Duration::from_millis(2500));
+    let killed_at =
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);
+    pop.recorder.kill9();
+    std::thread::sleep(Duration::from_millis(500));
+    let _ = std::process::Command::new("kill").args(["-TERM", &pop.server.pid().to_string()]).status();
+    assert_eq!(code(pop.server.wait(LONG)), Some(Code::Interrupted));
+    reference.succeed(LONG);
+    pop.helper.succeed(LONG);
+    pop.wanderer.succeed(LONG);
+
+    let (a, b) = (Recording::read(&cut).expect("the cut file reads"), Recording::read(&whole).expect("the reference"));
+    assert!(a.truncated.is_some(), "no footer after kill -9");
+    let topics: std::collections::BTreeSet<&str> = b.messages.iter().map(|m| &*m.topic).collect();
+    let mut lost = 0;
+    for t in topics {
+        let (ours, theirs): (Vec<_>, Vec<_>) = (a.topic(t).collect(), b.topic(t).collect());
+        // The cut file may have joined a moment after the reference: align
+        // on its first message, then it must be the reference's run of
+        // messages from there, message for message.
+        let from = ours.first().map_or(theirs.len(), |first| {
+            theirs.iter().position(|m| m.data == first.data).expect("the cut file's first message is in the reference")
+        });
+        assert!(from + ours.len() <= theirs.len(), "{t}: more than the reference");
+        for (x, y) in ours.iter().zip(&theirs[from..]) {
+            assert_eq!(x.data, y.data, "{t}: the cut file differs from the reference");
+        }
+        // Everything the reference received more than a second before the
+        // kill is in the cut file (0.2 s of margin for the two recorders'
+        // receive times).
+        let due = theirs[from..].iter().filter(|m| m.log_time_ns + 1_200_000_000 < killed_at).count();
+        lost += due.saturating_sub(ours.len());
+    }
+    assert_eq!(lost, 0, "messages older than a second before the kill are missing from the cut file");
+    assert!(a.messages.len() > 100, "the cut file holds the session up to its last flush: {}", a.messages.len());
+}
