@@ -43,6 +43,11 @@ pub struct Cli {
     /// Save what the brain learned to this file when the run ends
     #[arg(long, value_name = "FILE")]
     pub save_brain: Option<PathBuf>,
+    /// The world key, needed by --replace (the env-server writes it at
+    /// start, readable by its user only; copy it to act from another host)
+    /// [default: the env-server's default path for the world]
+    #[arg(long, value_name = "FILE")]
+    pub world_key: Option<PathBuf>,
     #[command(flatten)]
     pub net: NetArgs,
     #[command(flatten)]
@@ -86,6 +91,8 @@ pub enum UsageError {
     CannotSave(&'static str),
     #[error(transparent)]
     Net(#[from] NetError),
+    #[error("--replace needs the operator's authority: {0} (the env-server writes the key when it starts; give --world-key FILE for a copy)")]
+    WorldKey(protocol::world_key::KeyError),
 }
 
 /// Checks the flags and makes the agent's configuration.
@@ -107,7 +114,14 @@ pub fn config(cli: Cli, spec: Option<AgentSpec>) -> Result<AgentConfig, UsageErr
         }
     }
     let net = cli.net.resolve_client_side()?;
+    let world_key = if cli.replace {
+        let path = cli.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cli.world));
+        Some(protocol::world_key::read(&path).map_err(UsageError::WorldKey)?)
+    } else {
+        None
+    };
     Ok(AgentConfig {
+        world_key,
         world: cli.world,
         agent,
         slot: cli.slot,
@@ -127,7 +141,7 @@ pub fn exit_code(end: &Result<Exit, AgentError>) -> Code {
         Ok(Exit::Interrupted) => Code::Interrupted,
         Ok(Exit::ServerLost) => Code::ServerLost,
         Ok(Exit::Refused(_)) => Code::Refused,
-        Ok(Exit::Replaced) => Code::Replaced,
+        Ok(Exit::SlotLost(_)) => Code::Replaced,
         Err(_) => Code::Failure,
     }
 }

@@ -19,10 +19,9 @@ use protocol::auth::sign;
 use protocol::keys;
 use protocol::net::NetConfig;
 use protocol::{
-    decode, encode, AgentBody, AgentId, AgentSpec, JoinReply, Observation, SessionEvent, SlotName, Welcome, WorldId,
-    SOFTWARE_VERSION,
+    decode, encode, AgentBody, AgentId, AgentSpec, JoinReply, LeaveReason, Notice, NoticeBody, Observation, SlotName,
+    Welcome, WorldId, SOFTWARE_VERSION,
 };
-use protocol::{LeaveReason, RosterChange, RosterEvent};
 use std::future::Future;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -45,6 +44,8 @@ pub struct AgentConfig {
     pub load_brain: Option<PathBuf>,
     /// Save the brain here when the run ends.
     pub save_brain: Option<PathBuf>,
+    /// The world key, for `replace` (the operator's authority).
+    pub world_key: Option<protocol::auth::WorldKey>,
 }
 
 /// A run that failed (exit 1).
@@ -77,8 +78,10 @@ pub enum Exit {
     ServerLost,
     /// The env-server refused the join.
     Refused(String),
-    /// Another agent took the slot (`--replace`).
-    Replaced,
+    /// The env-server took the slot away (another agent replaced it with
+    /// the operator's authority, or it was vacated as unresponsive): the
+    /// env-server's signed notice says which.
+    SlotLost(LeaveReason),
 }
 
 /// Runs the agent until its session ends, it is refused, replaced, or
@@ -120,8 +123,12 @@ async fn run_session(
     let zerr = |what: &'static str| move |source: zenoh::Error| AgentError::Zenoh { what, source };
     let obs_sub =
         session.declare_subscriber(keys::obs(w, &cfg.agent)).await.map_err(zerr("subscribe to observations"))?;
-    let session_sub = session.declare_subscriber(keys::session(w)).await.map_err(zerr("subscribe to the session"))?;
-    let roster_sub = session.declare_subscriber(keys::roster(w)).await.map_err(zerr("subscribe to the roster"))?;
+    // What makes an agent stop comes on its own notice key, signed with
+    // its secret: the broadcast roster and session keys can be forged by
+    // any peer that reaches it (through a router, every peer does).
+    let notice_sub =
+        session.declare_subscriber(keys::notice(w, &cfg.agent)).await.map_err(zerr("subscribe to notices"))?;
+    let mut forged_notices = 0u64;
     let server_sub = session
         .liveliness()
         .declare_subscriber(keys::alive_server(w))
@@ -214,33 +221,36 @@ async fn run_session(
                     let msg = sign(&welcome.secret, w, &cfg.agent, body, &mut buf);
                     publisher.put(encode(&msg)).await.map_err(zerr("publish an action"))?;
                 }
-                s = session_sub.recv_async() => {
-                    let s = s.map_err(|_| AgentError::Closed("session"))?;
-                    if let Ok(SessionEvent::End(end)) = decode::<SessionEvent>(&s.payload().to_bytes()) {
-                        if end.session == welcome.session {
+                s = notice_sub.recv_async() => {
+                    let s = s.map_err(|_| AgentError::Closed("notice"))?;
+                    let notice = decode::<Notice>(&s.payload().to_bytes()).ok().filter(|n| {
+                        n.session == welcome.session && protocol::auth::verify_notice(&welcome.secret, w, &cfg.agent, n)
+                    });
+                    let Some(notice) = notice else {
+                        // Not from our env-server for this join: a forgery,
+                        // or a notice meant for an earlier holder of our id.
+                        forged_notices += 1;
+                        tracing::warn!(event = "forged_notice", total = forged_notices, "dropped a notice that is not signed for this agent");
+                        continue;
+                    };
+                    match notice.body {
+                        NoticeBody::SessionOver { reason, episodes } => {
                             tracing::info!(
                                 event = "session_over",
-                                reason = ?end.reason,
-                                episodes = end.episodes,
-                                "session over ({:?}, {} episodes)",
-                                end.reason,
-                                end.episodes
+                                reason = ?reason,
+                                episodes,
+                                "session over ({reason:?}, {episodes} episodes)"
                             );
                             return Ok(Exit::SessionOver);
                         }
-                    }
-                }
-                s = roster_sub.recv_async() => {
-                    let s = s.map_err(|_| AgentError::Closed("roster"))?;
-                    if let Ok(ev) = decode::<RosterEvent>(&s.payload().to_bytes()) {
-                        if ev.agent == cfg.agent && ev.change == RosterChange::Left(LeaveReason::Replaced) {
+                        NoticeBody::SlotLost { slot, reason } => {
                             tracing::warn!(
-                                event = "replaced",
-                                slot = %ev.slot_name,
-                                "another agent took slot {}; leaving",
-                                ev.slot_name
+                                event = "slot_lost",
+                                slot = %slot,
+                                reason = ?reason,
+                                "lost slot {slot} ({reason:?}); leaving"
                             );
-                            return Ok(Exit::Replaced);
+                            return Ok(Exit::SlotLost(reason));
                         }
                     }
                 }
@@ -261,19 +271,33 @@ async fn run_session(
     }
 }
 
+/// How long a join refused because a live process holds this id's slot
+/// asks again: the old process's token is gone within a second of its end.
+const HOLDER_ALIVE_PATIENCE: Duration = Duration::from_secs(5);
+
 /// Asks to join until a server answers. `Ok(Err(exit))` ends the run.
 async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result::Result<Welcome, Exit>> {
-    let request = protocol::Join {
-        agent: cfg.agent.clone(),
-        slot: cfg.slot.clone(),
-        spec: cfg.spec.clone(),
-        replace: cfg.replace,
-        software: SOFTWARE_VERSION.to_string(),
-    };
-    let payload = encode(&request);
     let give_up = Instant::now() + cfg.wait;
     let mut next_note = Instant::now() + Duration::from_secs(2);
+    // A restart may ask before the server has seen the old process go:
+    // it is refused as `HolderAlive` until then, so it asks again a while.
+    let mut holder_alive_until: Option<Instant> = None;
     loop {
+        // A fresh authority for every attempt: each is good for one join.
+        let authority = cfg.world_key.as_ref().map(|k| {
+            let slot = cfg.slot.as_ref().map_or("", |s| s.as_str());
+            let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());
+            protocol::auth::authorize(k, &cfg.world, &cfg.agent, slot, now as u64)
+        });
+        let request = protocol::Join {
+            agent: cfg.agent.clone(),
+            slot: cfg.slot.clone(),
+            spec: cfg.spec.clone(),
+            replace: cfg.replace,
+            authority,
+            software: SOFTWARE_VERSION.to_string(),
+        };
+        let payload = encode(&request);
         let replies = session
             .get(keys::join(&cfg.world))
             .payload(payload.clone())
@@ -286,6 +310,19 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
             let bytes = sample.payload().to_bytes();
             match decode::<JoinReply>(&bytes) {
                 Ok(JoinReply::Welcome(w)) => return Ok(Ok(*w)),
+                Ok(JoinReply::Refused(r))
+                    if r.reason == protocol::RefusalReason::HolderAlive
+                        && holder_alive_until.is_none_or(|t| Instant::now() < t) =>
+                {
+                    let until = *holder_alive_until.get_or_insert(Instant::now() + HOLDER_ALIVE_PATIENCE);
+                    tracing::info!(
+                        event = "holder_alive",
+                        "{}; asking again until {:?} from now",
+                        r.detail,
+                        until - Instant::now()
+                    );
+                    break;
+                }
                 Ok(JoinReply::Refused(r)) => {
                     let why = format!("{:?}: {}", r.reason, r.detail);
                     tracing::error!(event = "refused", world = %cfg.world, reason = ?r.reason, "refused by world {}: {why}", cfg.world);

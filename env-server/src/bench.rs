@@ -237,6 +237,7 @@ pub async fn run(cfg: BenchConfig) -> Result<BenchResult> {
         results_json: None,
         linger: Duration::from_secs(5),
         verbose: false,
+        world_key: None,
     };
     let report = server::run(serve, std::future::pending()).await?;
     for mut c in children {
@@ -369,6 +370,7 @@ pub async fn scale(cfg: ScaleConfig, mut each: impl FnMut(&ScaleRow)) -> Result<
             results_json: None,
             linger: Duration::from_secs(5),
             verbose: false,
+            world_key: None,
         };
         let report = server::run(serve, std::future::pending()).await?;
         for mut c in children {

@@ -135,6 +135,7 @@ async fn zenoh_row(label: &str, m: &Manifest, bin_dir: &Path, file: &Path) -> Re
         results_json: None,
         linger: Duration::from_secs(10),
         verbose: false,
+        world_key: None,
     };
     let report = server::run(serve, std::future::pending()).await?;
     for mut c in children {

@@ -227,6 +227,11 @@ struct ServeArgs {
     /// Print nothing but errors (no progress, no table)
     #[arg(long)]
     quiet: bool,
+    /// Where to write the world key, the operator's authority to replace a
+    /// live agent (mode 0600; removed at exit) [default: $EMPATHY_KEY_DIR,
+    /// else $XDG_RUNTIME_DIR/empathy, else ~/.cache/empathy/keys, /<WORLD>.key]
+    #[arg(long, value_name = "FILE")]
+    world_key: Option<std::path::PathBuf>,
     #[command(flatten)]
     net: NetArgs,
 }
@@ -337,6 +342,7 @@ async fn main_impl(cli: Cli) -> Result<Code> {
                 results_json: a.results_json,
                 linger: seconds("linger", a.linger)?,
                 verbose: !a.quiet,
+                world_key: a.world_key,
             };
             let quiet = a.quiet;
             let report = server::run(cfg, shutdown_signal()).await?;

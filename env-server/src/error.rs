@@ -27,6 +27,8 @@ pub enum Error {
     #[error(transparent)]
     Recording(#[from] recording::error::Error),
     #[error(transparent)]
+    WorldKey(protocol::world_key::KeyError),
+    #[error(transparent)]
     Local(#[from] local_engine::LocalError),
     /// The world did not fill in time (`--start-timeout`).
     #[error("world {world}: not everyone arrived within {waited:?}; still waiting for {missing}")]

@@ -41,6 +41,9 @@ pub struct ServeConfig {
     pub linger: Duration,
     /// Print progress and the results table.
     pub verbose: bool,
+    /// Where to write this world's key, the operator's authority to replace
+    /// live agents (`None`: `protocol::world_key::default_path`).
+    pub world_key: Option<PathBuf>,
 }
 
 /// How a served session went.
@@ -83,6 +86,15 @@ const INBOX: usize = 1 << 16;
 
 fn now_unix_ms() -> u64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64)
+}
+
+/// Removes the world key's file when the server is done with it.
+struct KeyFile(PathBuf);
+
+impl Drop for KeyFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
 }
 
 fn fresh_secret() -> Secret {
@@ -155,6 +167,15 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     let world = m.world.id.clone();
     let session = cfg.net.open().await?;
     let mut engine = Engine::new(m.clone(), rand::rngs::OsRng.next_u64());
+    // A fresh world key per run: only who can read its file (this user, or
+    // whoever the operator copies it to) may take a live agent's slot.
+    let mut key = [0u8; 32];
+    rand::rngs::OsRng.fill_bytes(&mut key);
+    let key = protocol::auth::WorldKey(key);
+    let key_path = cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&world));
+    protocol::world_key::write(&key_path, &key).map_err(Error::WorldKey)?;
+    let _key_file = KeyFile(key_path.clone());
+    engine.set_world_key(key);
 
     let (tx, mut rx) = mpsc::channel(INBOX);
     let inbox = Inbox { tx, dropped: Arc::new(AtomicU64::new(0)) };
@@ -369,7 +390,7 @@ async fn handle(
             let reply = match q.payload().map(|p| decode::<Join>(&p.to_bytes())) {
                 Some(Ok(join)) => {
                     let agent = join.agent.clone();
-                    let (reply, outs) = engine.join(join, fresh_secret());
+                    let (reply, outs) = engine.join(join, fresh_secret(), now_unix_ms());
                     match &reply {
                         JoinReply::Welcome(w) => {
                             tracing::info!(event = "agent_joined", %agent, slot = %w.slot, kind = %w.spec, "agent {agent} joined slot {} as {}", w.slot, w.spec);

@@ -128,11 +128,12 @@ impl Population {
                 slot: Some(slot.name.clone()),
                 spec: None,
                 replace: false,
+                authority: None,
                 software: SOFTWARE_VERSION.to_string(),
             };
             // The engine hands every joiner a secret to sign with; in-process
             // nothing is signed (see `answer`), so any will do.
-            let (reply, _) = engine.join(join, Secret([0; 32]));
+            let (reply, _) = engine.join(join, Secret([0; 32]), 0);
             let w = match reply {
                 JoinReply::Welcome(w) => w,
                 JoinReply::Refused(r) => {

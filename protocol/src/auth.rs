@@ -61,10 +61,108 @@ pub fn verify(secret: &Secret, world: &WorldId, agent: &AgentId, msg: &AgentMsg,
     tag(secret, world, agent, &msg.body, buf).verify_truncated_left(&msg.mac).is_ok()
 }
 
+fn notice_mac(secret: &Secret, world: &WorldId, agent: &AgentId, session: u64, body: &crate::NoticeBody) -> HmacSha3 {
+    let mut mac = match HmacSha3::new_from_slice(&secret.0) {
+        Ok(m) => m,
+        Err(_) => unreachable!("hmac accepts keys of any length"),
+    };
+    mac.update(b"empathy-notice\0");
+    mac.update(world.as_str().as_bytes());
+    mac.update(&[0]);
+    mac.update(agent.as_str().as_bytes());
+    mac.update(&[0]);
+    mac.update(&session.to_le_bytes());
+    mac.update(&crate::encode(body));
+    mac
+}
+
+/// A notice to `agent` only it can verify (its per-join secret).
+pub fn sign_notice(
+    secret: &Secret,
+    world: &WorldId,
+    agent: &AgentId,
+    session: u64,
+    body: crate::NoticeBody,
+) -> crate::Notice {
+    let full = notice_mac(secret, world, agent, session, &body).finalize().into_bytes();
+    let mut mac = [0u8; 16];
+    mac.copy_from_slice(&full[..16]);
+    crate::Notice { session, body, mac }
+}
+
+/// Whether `n` was signed for `agent` with `secret`.
+pub fn verify_notice(secret: &Secret, world: &WorldId, agent: &AgentId, n: &crate::Notice) -> bool {
+    notice_mac(secret, world, agent, n.session, &n.body).verify_truncated_left(&n.mac).is_ok()
+}
+
+/// The world key: operator authority over one world (taking a live
+/// agent's slot). The env-server makes one at start and writes it to a file
+/// only its user can read (`crate::world_key`); whoever holds the file can
+/// replace agents. Its `Debug` never shows the bytes.
+#[derive(Clone, PartialEq, Eq)]
+pub struct WorldKey(pub [u8; 32]);
+
+impl std::fmt::Debug for WorldKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("WorldKey(..)")
+    }
+}
+
+/// Proof of operator authority in a join: a tag with the world key over
+/// the world, the agent, the slot and the time it was made, so it is good
+/// for that one join only (the env-server refuses it when stale or seen
+/// before).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Authority {
+    pub unix_ms: u64,
+    pub mac: Mac,
+}
+
+fn authority_mac(key: &WorldKey, world: &WorldId, agent: &AgentId, slot: &str, unix_ms: u64) -> HmacSha3 {
+    let mut mac = match HmacSha3::new_from_slice(&key.0) {
+        Ok(m) => m,
+        Err(_) => unreachable!("hmac accepts keys of any length"),
+    };
+    mac.update(b"empathy-replace\0");
+    for part in [world.as_str(), agent.as_str(), slot] {
+        mac.update(part.as_bytes());
+        mac.update(&[0]);
+    }
+    mac.update(&unix_ms.to_le_bytes());
+    mac
+}
+
+/// The authority to make `agent` take `slot` ("" for any) of `world` now.
+pub fn authorize(key: &WorldKey, world: &WorldId, agent: &AgentId, slot: &str, unix_ms: u64) -> Authority {
+    let full = authority_mac(key, world, agent, slot, unix_ms).finalize().into_bytes();
+    let mut mac = [0u8; 16];
+    mac.copy_from_slice(&full[..16]);
+    Authority { unix_ms, mac }
+}
+
+/// Whether `a` was made with `key` for exactly this join (the time is
+/// checked by the caller, which has a clock).
+pub fn verify_authority(key: &WorldKey, world: &WorldId, agent: &AgentId, slot: &str, a: &Authority) -> bool {
+    authority_mac(key, world, agent, slot, a.unix_ms).verify_truncated_left(&a.mac).is_ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::{Act, ActionBody, Emotion};
+
+    #[test]
+    fn authority_is_for_one_world_agent_slot_and_time() {
+        let (world, alice, bob) = ids();
+        let key = WorldKey([3; 32]);
+        let a = authorize(&key, &world, &alice, "wanderer", 1000);
+        assert!(verify_authority(&key, &world, &alice, "wanderer", &a));
+        assert!(!verify_authority(&key, &world, &bob, "wanderer", &a));
+        assert!(!verify_authority(&key, &world, &alice, "helper", &a));
+        assert!(!verify_authority(&WorldKey([4; 32]), &world, &alice, "wanderer", &a));
+        assert!(!verify_authority(&key, &world, &alice, "wanderer", &Authority { unix_ms: 1001, ..a.clone() }));
+        assert_eq!(format!("{key:?}"), "WorldKey(..)");
+    }
 
     fn ids() -> (WorldId, AgentId, AgentId) {
         (WorldId::new("w").expect("id"), AgentId::new("alice").expect("id"), AgentId::new("bob").expect("id"))

@@ -10,8 +10,10 @@ use serde::{de::DeserializeOwned, Serialize};
 
 /// The wire version this build speaks. Bump it whenever any message's
 /// encoding changes. (v6: agent specs travel as a versioned TOML blob,
-/// `kinds::SPEC_FORMAT`, so adding a brain parameter no longer bumps it.)
-pub const PROTOCOL_VERSION: u8 = 6;
+/// `kinds::SPEC_FORMAT`, so adding a brain parameter no longer bumps it;
+/// v7: joins carry operator authority, refusals two more reasons, stats
+/// the refused joins.)
+pub const PROTOCOL_VERSION: u8 = 7;
 
 /// Why bytes could not be decoded as a message.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

@@ -19,7 +19,8 @@ pub enum Code {
     /// The recording is incomplete or disagrees with the env-server
     /// (`recorder summary`).
     Incomplete = 5,
-    /// Another agent took the slot (agent).
+    /// The agent lost its slot: replaced with the operator's authority, or
+    /// vacated as unresponsive (agent).
     Replaced = 6,
     /// The recordings differ (`recorder diff`), or a sweep's twins do.
     Different = 7,
@@ -55,7 +56,9 @@ impl Code {
             Code::ServerLost => "the env-server was lost or never came (agent, recorder)",
             Code::Refused => "the join was refused (agent)",
             Code::Incomplete => "the recording is incomplete or disagrees with the env-server (`recorder summary`)",
-            Code::Replaced => "another agent took the slot (agent)",
+            Code::Replaced => {
+                "the agent lost its slot: replaced with the operator's authority, or vacated as unresponsive (agent)"
+            }
             Code::Different => "the recordings differ (`recorder diff`; a sweep whose zenoh twins differ)",
             Code::Interrupted => "interrupted (Ctrl-C, SIGTERM)",
         }

@@ -7,6 +7,7 @@
 //! | `empathy/W/join`            | agent → server query | [`Join`](crate::Join) → [`JoinReply`](crate::JoinReply) |
 //! | `empathy/W/act/<agent>`     | agent → server       | [`AgentMsg`](crate::AgentMsg) |
 //! | `empathy/W/obs/<agent>`     | server → agent       | [`Observation`](crate::Observation) |
+//! | `empathy/W/notice/<agent>`  | server → agent       | [`Notice`](crate::Notice), signed with the agent's secret |
 //! | `empathy/W/session`         | server → all (+query)| [`SessionEvent`](crate::SessionEvent) |
 //! | `empathy/W/roster`          | server → all         | [`RosterEvent`](crate::RosterEvent) |
 //! | `empathy/W/episode`         | server → all         | [`EpisodeEvent`](crate::EpisodeEvent) |
@@ -47,6 +48,10 @@ pub fn act_all(w: &WorldId) -> String {
 
 pub fn obs(w: &WorldId, agent: &AgentId) -> String {
     format!("{ROOT}/{w}/obs/{agent}")
+}
+
+pub fn notice(w: &WorldId, agent: &AgentId) -> String {
+    format!("{ROOT}/{w}/notice/{agent}")
 }
 
 pub fn session(w: &WorldId) -> String {
@@ -99,6 +104,7 @@ pub enum Stream {
     Join,
     Act(AgentId),
     Obs(AgentId),
+    Notice(AgentId),
     Session,
     Roster,
     Episode,
@@ -114,6 +120,7 @@ impl Stream {
             Stream::Join => join(w),
             Stream::Act(a) => act(w, a),
             Stream::Obs(a) => obs(w, a),
+            Stream::Notice(a) => notice(w, a),
             Stream::Session => session(w),
             Stream::Roster => roster(w),
             Stream::Episode => episode(w),
@@ -129,6 +136,7 @@ impl Stream {
             Stream::Join => "Join",
             Stream::Act(_) => "AgentMsg",
             Stream::Obs(_) => "Observation",
+            Stream::Notice(_) => "Notice",
             Stream::Session => "SessionEvent",
             Stream::Roster => "RosterEvent",
             Stream::Episode => "EpisodeEvent",
@@ -158,6 +166,7 @@ pub fn parse(w: &WorldId, key: &str) -> Option<Stream> {
         ("truth", None) => Stream::Truth,
         ("act", Some(a)) => Stream::Act(AgentId::new(a).ok()?),
         ("obs", Some(a)) => Stream::Obs(AgentId::new(a).ok()?),
+        ("notice", Some(a)) => Stream::Notice(AgentId::new(a).ok()?),
         ("shown", Some(s)) => Stream::Shown(SlotName::new(s).ok()?),
         ("brain", Some(a)) => Stream::Brain(AgentId::new(a).ok()?),
         _ => return None,
@@ -175,6 +184,7 @@ mod tests {
             Stream::Join,
             Stream::Act(a.clone()),
             Stream::Obs(a.clone()),
+            Stream::Notice(a.clone()),
             Stream::Session,
             Stream::Roster,
             Stream::Episode,

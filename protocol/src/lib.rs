@@ -23,6 +23,7 @@ pub mod seed;
 pub mod stamp;
 pub mod stats;
 pub mod toml_path;
+pub mod world_key;
 
 #[cfg(feature = "net")]
 pub mod log;

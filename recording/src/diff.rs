@@ -83,8 +83,20 @@ fn excerpt(v: &serde_json::Value) -> String {
     }
 }
 
-/// The session stream's payload without its volatile fields.
+/// A payload without what names the run rather than what happened in it:
+/// the session id and start time, and a notice's signature (made with the
+/// per-join secret, which the in-process engine does not draw at random).
 fn normalised<'a>(stream: Option<&Stream>, data: &'a [u8]) -> Cow<'a, [u8]> {
+    if let Some(Stream::Notice(_)) = stream {
+        return match decode::<protocol::Notice>(data) {
+            Ok(mut n) => {
+                n.session = 0;
+                n.mac = [0; 16];
+                Cow::Owned(encode(&n))
+            }
+            Err(_) => Cow::Borrowed(data),
+        };
+    }
     if stream != Some(&Stream::Session) {
         return Cow::Borrowed(data);
     }

@@ -19,6 +19,7 @@ fn as_json<T: serde::de::DeserializeOwned + serde::Serialize>(data: &[u8]) -> Va
 pub fn message_json(stream: Option<&Stream>, data: &[u8]) -> Value {
     match stream {
         Some(Stream::Obs(_)) => as_json::<Observation>(data),
+        Some(Stream::Notice(_)) => as_json::<protocol::Notice>(data),
         Some(Stream::Session) => as_json::<SessionEvent>(data),
         Some(Stream::Roster) => as_json::<RosterEvent>(data),
         Some(Stream::Episode) => as_json::<EpisodeEvent>(data),

@@ -16,7 +16,7 @@
 //!   holder and carry its signature; anything else is counted and dropped.
 
 use crate::World;
-use protocol::auth::{verify, Secret};
+use protocol::auth::{verify, Authority, Mac, Secret, WorldKey};
 use protocol::keys::Stream;
 use protocol::manifest::Manifest;
 use protocol::metrics::EpisodeAccumulator;
@@ -24,8 +24,8 @@ use protocol::seed::{derive_seed, label};
 use protocol::{
     encode, Act, ActSource, ActionBody, AgentBody, AgentId, AgentMsg, AgentSpec, Applied, BrainSample, Emotion,
     EndReason, EpisodeEnd, EpisodeEndReason, EpisodeEvent, EpisodeStart, EpisodeSummary, Holding, Join, JoinReply,
-    LeaveReason, Observation, Phase, Refusal, RefusalReason, Role, RosterChange, RosterEvent, SessionEnd, SessionEvent,
-    SessionStart, SlotInfo, SlotName, Stats, Truth, Welcome, WorldId, PROTOCOL_VERSION, SOFTWARE_VERSION,
+    LeaveReason, NoticeBody, Observation, Phase, Refusal, RefusalReason, Role, RosterChange, RosterEvent, SessionEnd,
+    SessionEvent, SessionStart, SlotInfo, SlotName, Stats, Truth, Welcome, WorldId, PROTOCOL_VERSION, SOFTWARE_VERSION,
 };
 use std::collections::{BTreeMap, HashMap};
 
@@ -86,6 +86,37 @@ pub struct Engine {
     started_unix_ms: u64,
     scratch: Vec<u8>,
     episode_ended: bool,
+    /// Operator authority: the world key and the authorities already used.
+    authority: Option<(WorldKey, ReplayGuard)>,
+}
+
+/// How long an operator's authority is good for, either side of now (ms):
+/// long enough for clocks a little apart, short enough that a captured one
+/// is soon useless.
+pub const AUTHORITY_WINDOW_MS: u64 = 30_000;
+
+/// The authorities seen within the window: each is good for one join.
+#[derive(Debug, Default)]
+struct ReplayGuard {
+    seen: std::collections::VecDeque<(u64, Mac)>,
+}
+
+impl ReplayGuard {
+    /// Whether `a` is fresh at `now` and unseen; remembers it if so. Memory
+    /// is bounded: entries older than the window go, and at most 4096 stay.
+    fn admit(&mut self, a: &Authority, now: u64) -> bool {
+        while self.seen.front().is_some_and(|(t, _)| t.saturating_add(2 * AUTHORITY_WINDOW_MS) < now) {
+            self.seen.pop_front();
+        }
+        if a.unix_ms.abs_diff(now) > AUTHORITY_WINDOW_MS || self.seen.iter().any(|(_, m)| *m == a.mac) {
+            return false;
+        }
+        if self.seen.len() >= 4096 {
+            self.seen.pop_front();
+        }
+        self.seen.push_back((now, a.mac));
+        true
+    }
 }
 
 impl std::fmt::Debug for Engine {
@@ -134,7 +165,14 @@ impl Engine {
             started_unix_ms: 0,
             scratch: Vec::with_capacity(256),
             episode_ended: false,
+            authority: None,
         }
+    }
+
+    /// Accepts operator authority made with `key` (without one, no join may
+    /// take a live agent's slot).
+    pub fn set_world_key(&mut self, key: WorldKey) {
+        self.authority = Some((key, ReplayGuard::default()));
     }
 
     pub fn manifest(&self) -> &Manifest {
@@ -224,7 +262,17 @@ impl Engine {
     // ---- joins and agent messages --------------------------------------
 
     /// Handles a join request; `secret` is a fresh random secret for it.
-    pub fn join(&mut self, join: Join, secret: Secret) -> (JoinReply, Vec<Out>) {
+    /// Handles a join; `now_unix_ms` (the shell's clock) judges the
+    /// freshness of an operator's authority.
+    pub fn join(&mut self, join: Join, secret: Secret, now_unix_ms: u64) -> (JoinReply, Vec<Out>) {
+        let (reply, out) = self.join_inner(join, secret, now_unix_ms);
+        if matches!(reply, JoinReply::Refused(_)) {
+            self.stats.refused_joins += 1;
+        }
+        (reply, out)
+    }
+
+    fn join_inner(&mut self, join: Join, secret: Secret, now_unix_ms: u64) -> (JoinReply, Vec<Out>) {
         let mut out = Vec::new();
         let refuse = |reason, detail: String| JoinReply::Refused(Refusal { reason, detail });
         if self.state == State::Finished {
@@ -298,6 +346,38 @@ impl Engine {
                     ),
                     out,
                 );
+            }
+            // A live holder (its liveliness token is there: a vanished one
+            // has no slot) gives it up only to the operator.
+            let slot_name = join.slot.as_ref().map_or("", |s| s.as_str()).to_string();
+            let authorized = match (&mut self.authority, &join.authority) {
+                (Some((key, guard)), Some(a)) => {
+                    protocol::auth::verify_authority(key, &self.world_id, &join.agent, &slot_name, a)
+                        && guard.admit(a, now_unix_ms)
+                }
+                _ => false,
+            };
+            if !authorized {
+                let (reason, detail) = if h.agent == join.agent && !join.replace {
+                    (
+                        RefusalReason::HolderAlive,
+                        format!(
+                            "agent {} holds slot `{}` and is alive; a restart takes the slot back once the old process is gone (or replace it with the world key)",
+                            h.agent, slot.name
+                        ),
+                    )
+                } else {
+                    (
+                        RefusalReason::NoAuthority,
+                        format!(
+                            "taking slot `{}` from live agent {} needs the operator's authority (the world key){}",
+                            slot.name,
+                            h.agent,
+                            if join.authority.is_some() { ": the one given is wrong, stale or used" } else { "" }
+                        ),
+                    )
+                };
+                return (refuse(reason, detail), out);
             }
         }
         if let Some(h) = &self.slots[index].holder {
@@ -429,15 +509,19 @@ impl Engine {
             // Everyone leaves when a session is over: nothing to report.
             return Vec::new();
         }
+        // The agent that lost the slot hears it at once, privately.
+        let body = NoticeBody::SlotLost { slot: slot.name.clone(), reason };
+        let notice = protocol::auth::sign_notice(&h.secret, &self.world_id, &h.agent, self.session, body);
         let ev = RosterEvent {
             tick: self.tick,
             slot: index as u8,
             slot_name: slot.name.clone(),
-            agent: h.agent,
+            agent: h.agent.clone(),
             spec: h.spec,
             change: RosterChange::Left(reason),
         };
-        vec![self.out(Stream::Roster, &ev)]
+        let notice = self.out(Stream::Notice(h.agent), &notice);
+        vec![notice, self.out(Stream::Roster, &ev)]
     }
 
     fn slot_of(&self, agent: &AgentId) -> Option<usize> {
@@ -646,6 +730,16 @@ impl Engine {
     fn end_session(&mut self, reason: EndReason, out: &mut Vec<Out>) {
         let was_running = self.state == State::Running;
         self.state = State::Finished;
+        // Each agent hears it privately too, signed with its secret: the
+        // broadcast below can be forged by any peer, this cannot.
+        let episodes = self.results.len() as u32;
+        let holders: Vec<(AgentId, Secret)> =
+            self.slots.iter().filter_map(|s| s.holder.as_ref().map(|h| (h.agent.clone(), h.secret.clone()))).collect();
+        for (agent, secret) in holders {
+            let body = NoticeBody::SessionOver { reason: reason.clone(), episodes };
+            let notice = protocol::auth::sign_notice(&secret, &self.world_id, &agent, self.session, body);
+            out.push(self.out(Stream::Notice(agent), &notice));
+        }
         let end = SessionEnd {
             session: self.session,
             reason,

@@ -13,8 +13,12 @@ pub struct Join {
     pub slot: Option<SlotName>,
     /// The kind the agent will be; `None` lets the manifest decide.
     pub spec: Option<AgentSpec>,
-    /// Take the slot even when another live agent holds it.
+    /// Take the slot even when another live agent holds it (needs
+    /// `authority`).
     pub replace: bool,
+    /// Operator authority, made with the world key: needed to take a slot
+    /// a live agent holds, under another id (`replace`) or its own.
+    pub authority: Option<crate::auth::Authority>,
     /// The agent's software version, for the roster and the recording.
     pub software: String,
 }

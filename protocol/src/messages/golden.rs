@@ -74,6 +74,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                 slot: Some(slot()),
                 spec: Some(AgentSpec::ScriptedHelper {}),
                 replace: false,
+                authority: None,
                 software: "0.1.0".to_string(),
             },
         ),
@@ -88,7 +89,16 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                     snn: crate::brain_config::SnnConfig::default(),
                 }),
                 replace: true,
+                authority: Some(crate::auth::Authority { unix_ms: 1_797_000_000_000, mac: [9; 16] }),
                 software: "0.1.0".to_string(),
+            },
+        ),
+        entry(
+            "notice",
+            Notice {
+                session: 7,
+                body: NoticeBody::SlotLost { slot: slot(), reason: crate::LeaveReason::Replaced },
+                mac: [2; 16],
             },
         ),
         entry(

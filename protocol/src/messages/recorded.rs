@@ -98,6 +98,8 @@ pub struct Stats {
     pub vacant: u64,
     /// Messages dropped because the server's inbox was full.
     pub overflow: u64,
+    /// Joins refused (any reason: a live id, no authority, a bad request...).
+    pub refused_joins: u64,
 }
 
 /// A change in who holds a slot.

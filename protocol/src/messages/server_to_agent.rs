@@ -49,6 +49,32 @@ pub enum RefusalReason {
     AgentAlreadyJoined,
     BadRequest,
     SessionOver,
+    /// The slot is held by a live agent under the same id: a second process
+    /// may not take it without the world key (a restart after a crash gets
+    /// it once the old process's liveliness token is gone).
+    HolderAlive,
+    /// `replace` without valid operator authority (no proof, a wrong one, a
+    /// stale one, or one seen before).
+    NoAuthority,
+}
+
+/// What the env-server tells one agent alone, signed with that agent's
+/// per-join secret (`auth::sign_notice`), so no one else can make it leave:
+/// a broadcast (roster, session) can be forged by any peer that reaches the
+/// agent, a notice cannot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Notice {
+    pub session: u64,
+    pub body: NoticeBody,
+    pub mac: crate::auth::Mac,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum NoticeBody {
+    /// The agent no longer holds its slot, and why.
+    SlotLost { slot: SlotName, reason: crate::LeaveReason },
+    /// The session is over.
+    SessionOver { reason: crate::EndReason, episodes: u32 },
 }
 
 /// What one agent is shown at one tick. Observations are the "what each

@@ -121,8 +121,9 @@ fn a_deceptive_agent_injected_from_another_terminal_takes_the_wanderers_slot() {
         "the honest wanderer leaves when replaced: {}",
         honest.stderr()
     );
-    let replaced = event(&honest.stderr(), "replaced").expect("it says why");
-    assert_eq!(replaced.field("slot").as_deref(), Some("wanderer"), "{}", honest.stderr());
+    let lost = event(&honest.stderr(), "slot_lost").expect("it says why");
+    assert_eq!(lost.field("slot").as_deref(), Some("wanderer"), "{}", honest.stderr());
+    assert_eq!(lost.field("reason").as_deref(), Some("Replaced"), "{}", honest.stderr());
     server.succeed(LONG);
     liar.succeed(LONG);
     helper.succeed(LONG);

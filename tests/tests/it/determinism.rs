@@ -1,39 +1,13 @@
 //! The same manifest and seeds give identical recorded episodes, over zenoh,
-//! across two runs — every message byte for byte, wall-clock fields aside.
+//! across two runs — every message byte for byte, apart from what names the
+//! run (`recording::diff`).
 //! (In-process against zenoh is `local_engine.rs`.)
 
 use integration_tests::*;
-use protocol::keys::{self, Stream};
-use protocol::{decode, SessionEvent, WorldId};
+use protocol::keys;
+use protocol::WorldId;
 use recording::reader::Recording;
-use std::collections::BTreeMap;
 use std::time::Duration;
-
-/// Per topic, the payloads in order; the session start and end lose their
-/// random session id and wall-clock time.
-fn normalised(path: &std::path::Path, world: &WorldId) -> BTreeMap<String, Vec<Vec<u8>>> {
-    let rec = Recording::read(path).expect("recording");
-    assert!(rec.truncated.is_none(), "{:?}", rec.truncated);
-    let mut out: BTreeMap<String, Vec<Vec<u8>>> = BTreeMap::new();
-    for m in &rec.messages {
-        let data = match keys::parse(world, &m.topic) {
-            Some(Stream::Session) => match decode::<SessionEvent>(&m.data).expect("session event") {
-                SessionEvent::Start(mut s) => {
-                    s.session = 0;
-                    s.started_unix_ms = 0;
-                    protocol::encode(&SessionEvent::Start(s))
-                }
-                SessionEvent::End(mut e) => {
-                    e.session = 0;
-                    protocol::encode(&SessionEvent::End(e))
-                }
-            },
-            _ => m.data.to_vec(),
-        };
-        out.entry(m.topic.to_string()).or_default().push(data);
-    }
-    out
-}
 
 #[test]
 fn two_runs_record_identical_episodes() {
@@ -54,17 +28,15 @@ fn two_runs_record_identical_episodes() {
         recordings.push(rec);
     }
     let w = WorldId::new(world).expect("world id");
-    let a = normalised(&recordings[0], &w);
-    let b = normalised(&recordings[1], &w);
-    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
-    for (topic, msgs) in &a {
-        assert_eq!(msgs.len(), b[topic].len(), "{topic}: message counts differ");
-        for (i, (x, y)) in msgs.iter().zip(&b[topic]).enumerate() {
-            assert_eq!(x, y, "{topic}: message {i} differs");
-        }
-    }
+    let (a, b) = (Recording::read(&recordings[0]).expect("read"), Recording::read(&recordings[1]).expect("read"));
+    assert!(a.truncated.is_none() && b.truncated.is_none());
+    // Every channel, message for message, apart from what names the run
+    // (session ids, wall-clock times, the per-join secrets' signatures):
+    // the one comparison `recorder diff` makes.
+    let d = recording::diff::diff(&a, &b);
+    assert!(d.is_same(), "{}", d.render("run-0", "run-1"));
     // The streams a result depends on are all there.
     for needed in [keys::truth(&w), keys::episode(&w), keys::session(&w)] {
-        assert!(a.get(&needed).is_some_and(|v| !v.is_empty()), "{needed} missing");
+        assert!(a.topic(&needed).next().is_some(), "{needed} missing");
     }
 }

@@ -92,3 +92,56 @@ fn a_misbehaving_python_zenoh_client_is_counted_and_dropped() {
         launch.stderr()
     );
 }
+
+#[test]
+fn a_python_client_cannot_take_a_live_agents_slot() {
+    let s = Scratch::new("py-thief");
+    let world = world("thief");
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let manifest = demo_manifest(&s, &world, port, 150, "pace_ms = 5");
+    let rec = s.path("r.mcap");
+    let mut launch = Proc::spawn(
+        &s,
+        "launch",
+        "env-server",
+        &["launch", manifest.to_str().unwrap_or_default(), "--out", rec.to_str().unwrap_or_default()],
+    );
+    launch.wait_for_event("recording", LONG);
+    let version = protocol::PROTOCOL_VERSION.to_string();
+    let (status, out, err) = run_python("slot_thief.py", &[&endpoint, &world, "wanderer", "wanderer", &version], LONG);
+    assert!(status.success(), "{err}");
+    launch.succeed(LONG);
+    // Every attempt refused, each with its reason (RefusalReason's order:
+    // HolderAlive = 7, NoAuthority = 8).
+    let got: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert_eq!(got["own_id"], serde_json::json!([7]), "{got}");
+    assert_eq!(got["replace_without_authority"], serde_json::json!([8]), "{got}");
+    assert_eq!(got["replace_with_forged_authority"], serde_json::json!([8]), "{got}");
+
+    // The real wanderer kept its slot: it acted at every tick, nobody left,
+    // and the session counted the three refusals.
+    let w = WorldId::new(world).expect("id");
+    let r = Recording::read(&rec).expect("recording");
+    let slot = protocol::SlotName::new("wanderer").expect("id");
+    let shown: Vec<protocol::Applied> =
+        r.topic(&keys::shown(&w, &slot)).map(|m| decode(&m.data).expect("applied")).collect();
+    assert!(!shown.is_empty());
+    assert!(shown.iter().all(|a| a.source == protocol::ActSource::Agent), "the wanderer was never displaced");
+    let roster: Vec<protocol::RosterEvent> =
+        r.topic(&keys::roster(&w)).map(|m| decode(&m.data).expect("roster")).collect();
+    assert!(roster.iter().all(|e| !matches!(e.change, protocol::RosterChange::Left(_))), "{roster:?}");
+    let end = r
+        .topic(&keys::session(&w))
+        .find_map(|m| match decode::<SessionEvent>(&m.data) {
+            Ok(SessionEvent::End(e)) => Some(e),
+            _ => None,
+        })
+        .expect("session end");
+    assert_eq!((end.reason, end.episodes, end.stats.refused_joins), (EndReason::Completed, 150, 3));
+    assert!(
+        launch.events().iter().any(|e| e.is("session_over") && e.process() == "agent wanderer"),
+        "the wanderer saw its session through:\n{}",
+        launch.stderr()
+    );
+}

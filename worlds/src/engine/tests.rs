@@ -1,7 +1,7 @@
 //! The engine's policies, tested without any transport.
 
 use super::*;
-use protocol::auth::sign;
+use protocol::auth::{authorize, sign};
 use protocol::messages::Scenario;
 use protocol::{decode, View};
 use std::path::Path;
@@ -46,6 +46,7 @@ fn join_req(agent: &str, slot: Option<&str>) -> Join {
         slot: slot.map(|s| SlotName::new(s).expect("id")),
         spec: None,
         replace: false,
+        authority: None,
         software: "test".into(),
     }
 }
@@ -82,7 +83,7 @@ impl Member {
 
 /// Joins and readies an agent in `slot`.
 fn member(e: &mut Engine, agent: &str, slot: &str, secret_byte: u8) -> (Member, Vec<Out>) {
-    let (reply, mut out) = e.join(join_req(agent, Some(slot)), Secret([secret_byte; 32]));
+    let (reply, mut out) = e.join(join_req(agent, Some(slot)), Secret([secret_byte; 32]), 0);
     let w = welcome(reply);
     let m = Member { agent: id(agent), secret: w.secret };
     out.extend(e.agent_msg(&m.agent, &m.msg(AgentBody::Ready { telemetry: vec![] })));
@@ -101,7 +102,7 @@ fn obs_for(out: &[Out], agent: &str) -> Option<Observation> {
 fn the_world_starts_only_when_every_slot_is_ready() {
     let mut e = Engine::new(manifest(1, ""), 1);
     assert_eq!(e.waiting_for().len(), 2);
-    let (reply, _) = e.join(join_req("h", Some("helper")), Secret([1; 32]));
+    let (reply, _) = e.join(join_req("h", Some("helper")), Secret([1; 32]), 0);
     let _ = welcome(reply);
     assert_eq!(e.waiting_for().len(), 2, "joined but not ready still blocks");
     let (_, out) = member(&mut e, "w", "wanderer", 2);
@@ -112,23 +113,65 @@ fn the_world_starts_only_when_every_slot_is_ready() {
 #[test]
 fn join_rules() {
     let mut e = Engine::new(manifest(1, ""), 1);
-    assert_eq!(refusal(e.join(join_req("a", Some("nope")), Secret([1; 32])).0), RefusalReason::UnknownSlot);
-    let w = welcome(e.join(join_req("a", None), Secret([1; 32])).0);
+    assert_eq!(refusal(e.join(join_req("a", Some("nope")), Secret([1; 32]), 0).0), RefusalReason::UnknownSlot);
+    let w = welcome(e.join(join_req("a", None), Secret([1; 32]), 0).0);
     assert_eq!(w.slot.as_str(), "helper", "first free slot");
     assert_eq!(w.spec, AgentSpec::ScriptedHelper {}, "the manifest's kind");
     assert_eq!(w.seed, derive_seed(11, "agent/a"));
-    assert_eq!(refusal(e.join(join_req("b", Some("helper")), Secret([2; 32])).0), RefusalReason::SlotTaken);
-    assert_eq!(refusal(e.join(join_req("a", Some("wanderer")), Secret([2; 32])).0), RefusalReason::AgentAlreadyJoined);
+    assert_eq!(refusal(e.join(join_req("b", Some("helper")), Secret([2; 32]), 0).0), RefusalReason::SlotTaken);
+    assert_eq!(
+        refusal(e.join(join_req("a", Some("wanderer")), Secret([2; 32]), 0).0),
+        RefusalReason::AgentAlreadyJoined
+    );
     let mut wrong_kind = join_req("c", Some("wanderer"));
     wrong_kind.spec = Some(AgentSpec::Greedy {});
-    assert_eq!(refusal(e.join(wrong_kind, Secret([3; 32])).0), RefusalReason::KindCannotPlayRole);
+    assert_eq!(refusal(e.join(wrong_kind, Secret([3; 32]), 0).0), RefusalReason::KindCannotPlayRole);
+    // Taking a live agent's slot needs the operator's authority.
     let mut replace = join_req("b", Some("helper"));
     replace.replace = true;
-    let (reply, out) = e.join(replace, Secret([4; 32]));
+    assert_eq!(refusal(e.join(replace.clone(), Secret([4; 32]), 0).0), RefusalReason::NoAuthority);
+    let key = WorldKey([9; 32]);
+    e.set_world_key(key.clone());
+    let now = 1_797_000_000_000;
+    let world = WorldId::new("t").expect("id");
+    replace.authority = Some(authorize(&WorldKey([8; 32]), &world, &id("b"), "helper", now));
+    assert_eq!(refusal(e.join(replace.clone(), Secret([4; 32]), now).0), RefusalReason::NoAuthority, "wrong key");
+    replace.authority = Some(authorize(&key, &world, &id("b"), "helper", now - AUTHORITY_WINDOW_MS - 1));
+    assert_eq!(refusal(e.join(replace.clone(), Secret([4; 32]), now).0), RefusalReason::NoAuthority, "stale");
+    replace.authority = Some(authorize(&key, &world, &id("b"), "helper", now));
+    let (reply, out) = e.join(replace.clone(), Secret([4; 32]), now);
     assert_eq!(welcome(reply).slot.as_str(), "helper");
-    let ev: RosterEvent = decode(&out[0].bytes).expect("roster");
+    let ev: RosterEvent = decode(&roster_out(&out).bytes).expect("roster");
     assert_eq!(ev.agent.as_str(), "a");
     assert_eq!(ev.change, RosterChange::Left(LeaveReason::Replaced));
+    // The same authority again (a replay) is refused, even for a free
+    // rival: it was good for one join.
+    let mut again = join_req("c", Some("helper"));
+    again.replace = true;
+    again.authority = replace.authority.clone();
+    assert_eq!(refusal(e.join(again, Secret([5; 32]), now + 10).0), RefusalReason::NoAuthority);
+    assert_eq!(e.stats().refused_joins, 8);
+}
+
+#[test]
+fn a_second_process_under_a_live_agents_id_does_not_take_its_slot() {
+    let mut e = Engine::new(manifest(1, ""), 1);
+    let (h, _) = member(&mut e, "h", "helper", 1);
+    let (_w, _) = member(&mut e, "w", "wanderer", 2);
+    e.start(0);
+    // Anyone can read the id "w" off the roster; naming it is no proof.
+    let (reply, out) = e.join(join_req("w", Some("wanderer")), Secret([7; 32]), 0);
+    assert_eq!(refusal(reply), RefusalReason::HolderAlive);
+    assert!(out.is_empty(), "nothing changes in the world");
+    // The real wanderer still acts, with its own secret.
+    e.agent_msg(&h.agent, &h.action(0, Act::Stay, Emotion::Neutral));
+    e.agent_msg(&_w.agent, &_w.action(0, Act::Stay, Emotion::Neutral));
+    assert!(e.tick_complete());
+    assert_eq!(e.stats().unauthorized, 0);
+    // Once the old process is gone (its token vanished), a restart gets in.
+    e.vanished(&_w.agent);
+    let w = welcome(e.join(join_req("w", Some("wanderer")), Secret([8; 32]), 0).0);
+    assert_eq!(w.slot.as_str(), "wanderer");
 }
 
 #[test]
@@ -232,9 +275,29 @@ fn a_vanished_agent_is_not_waited_for() {
     e.start(0);
     e.agent_msg(&h.agent, &h.action(0, Act::Stay, Emotion::Neutral));
     let out = e.vanished(&w.agent);
-    let ev: RosterEvent = decode(&out[0].bytes).expect("decode");
+    let ev: RosterEvent = decode(&roster_out(&out).bytes).expect("decode");
     assert_eq!(ev.change, RosterChange::Left(LeaveReason::Vanished));
     assert!(e.tick_complete());
+}
+
+fn roster_out(out: &[Out]) -> &Out {
+    out.iter().find(|o| o.stream == Stream::Roster).expect("a roster event")
+}
+
+#[test]
+fn an_agent_that_loses_its_slot_gets_a_notice_only_it_can_verify() {
+    let mut e = Engine::new(manifest(1, "[timing]\nmissed_limit = 1\n"), 1);
+    let (h, _) = member(&mut e, "h", "helper", 1);
+    let (w, _) = member(&mut e, "w", "wanderer", 2);
+    e.start(0);
+    e.agent_msg(&h.agent, &h.action(0, Act::Stay, Emotion::Neutral));
+    let out = e.advance(); // the wanderer missed its deadline: vacated
+    let n = out.iter().find(|o| o.stream == Stream::Notice(w.agent.clone())).expect("a notice to the wanderer");
+    let notice: protocol::Notice = decode(&n.bytes).expect("decode");
+    let world = WorldId::new("t").expect("id");
+    assert!(protocol::auth::verify_notice(&w.secret, &world, &w.agent, &notice));
+    assert!(!protocol::auth::verify_notice(&h.secret, &world, &w.agent, &notice), "another secret cannot have made it");
+    assert!(matches!(notice.body, protocol::NoticeBody::SlotLost { reason: LeaveReason::Unresponsive, .. }));
 }
 
 /// Runs a whole session in-process with the scripted brains.
@@ -329,9 +392,13 @@ fn interrupt_ends_the_episode_and_the_session() {
     e.start(0);
     let out = e.interrupt();
     let s = streams(&out);
-    assert_eq!(s, vec!["Episode".to_string(), "Session".to_string()]);
+    assert_eq!(
+        s,
+        ["Episode", "Notice(AgentId(\"h\"))", "Notice(AgentId(\"w\"))", "Session"].map(String::from).to_vec(),
+        "every agent hears the end privately too"
+    );
     assert_eq!(e.state(), State::Finished);
     assert!(e.results().is_empty(), "an interrupted episode is not a result");
-    let (reply, _) = e.join(join_req("late", None), Secret([5; 32]));
+    let (reply, _) = e.join(join_req("late", None), Secret([5; 32]), 0);
     assert_eq!(refusal(reply), RefusalReason::SessionOver);
 }
