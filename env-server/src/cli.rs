@@ -571,21 +571,35 @@ fn print_results(r: &server::ServeReport, rows: usize) {
         s.median_us,
         s.p99_us
     );
-    let dropped = stats.malformed + stats.unauthorized + stats.unknown_agent + stats.stale + stats.duplicate;
+    let dropped = stats.malformed
+        + stats.unauthorized
+        + stats.unknown_agent
+        + stats.stale
+        + stats.duplicate
+        + stats.oversized
+        + stats.overflow;
     tracing::info!(
         event = "session_stats",
         accepted = stats.accepted,
+        dropped,
         unauthorized = stats.unauthorized,
         malformed = stats.malformed,
+        unknown_agent = stats.unknown_agent,
+        oversized = stats.oversized,
+        overflow = stats.overflow,
+        refused_joins = stats.refused_joins,
         missed = stats.missed,
         vacant = stats.vacant,
-        "{} actions accepted; dropped {dropped} (malformed {}, unauthorized {}, unknown agent {}, stale {}, duplicate {}); filled {} missed, {} vacant; {} invalid acts",
+        "{} actions accepted; dropped {dropped} (malformed {}, unauthorized {}, unknown agent {}, stale {}, duplicate {}, oversized {}, past a sender's queue {}); {} joins refused; filled {} missed, {} vacant; {} invalid acts",
         stats.accepted,
         stats.malformed,
         stats.unauthorized,
         stats.unknown_agent,
         stats.stale,
         stats.duplicate,
+        stats.oversized,
+        stats.overflow,
+        stats.refused_joins,
         stats.missed,
         stats.vacant,
         stats.invalid_act

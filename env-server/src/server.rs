@@ -5,11 +5,13 @@
 //! only forward what they received into one bounded inbox, so the engine
 //! sees events in one order and never needs a lock.
 
+use crate::admission::{Admission, Admitted};
 use crate::error::{Error, Result};
 use crate::timing::TickTiming;
 use progress::Progress;
 use protocol::auth::Secret;
 use protocol::keys::{self, Stream};
+use protocol::limits::{ACTIONS_PER_AGENT, CONTROL_QUEUE, MAX_JOIN_BYTES};
 use protocol::manifest::Manifest;
 use protocol::metrics::Results;
 use protocol::net::NetConfig;
@@ -18,7 +20,7 @@ use rand::RngCore;
 use std::collections::{BTreeSet, HashMap, HashSet};
 use std::future::Future;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicU64, Ordering};
+
 use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 use tokio::sync::mpsc;
@@ -59,30 +61,51 @@ pub struct ServeReport {
 enum Event {
     Join(Query),
     SessionQuery(Query),
-    Agent(AgentId, Vec<u8>),
+    /// An action that passed the admission check.
+    Agent(Admitted),
     BadKey,
     AgentGone(AgentId),
     /// A recorder's liveliness token (its key) appeared or went.
     Recorder(String, bool),
 }
 
-/// A bounded inbox fed from zenoh's callback threads. Full means a flood;
-/// the drop is counted, never blocking zenoh.
+/// Two bounded lanes fed from zenoh's callback threads, never blocking
+/// them: admitted actions (each agent bounded by its own queue, see
+/// `admission`), and everything else (joins, queries, liveliness), so a
+/// flood of one never takes the other's place. A full lane drops and
+/// counts.
 #[derive(Clone)]
 struct Inbox {
-    tx: mpsc::Sender<Event>,
-    dropped: Arc<AtomicU64>,
+    actions: mpsc::Sender<Event>,
+    control: mpsc::Sender<Event>,
+    admission: Arc<Admission>,
 }
 
 impl Inbox {
     fn send(&self, ev: Event) {
-        if self.tx.try_send(ev).is_err() {
-            self.dropped.fetch_add(1, Ordering::Relaxed);
+        let lane = if matches!(ev, Event::Agent(_)) { &self.actions } else { &self.control };
+        if lane.try_send(ev).is_err() {
+            self.admission.note_overflow();
         }
     }
 }
 
-const INBOX: usize = 1 << 16;
+/// The two lanes' receiving ends: actions first, so the world's own
+/// traffic is never behind a burst of joins.
+struct Lanes {
+    actions: mpsc::Receiver<Event>,
+    control: mpsc::Receiver<Event>,
+}
+
+impl Lanes {
+    async fn next(&mut self) -> Option<Event> {
+        tokio::select! {
+            biased;
+            Some(ev) = self.actions.recv() => Some(ev),
+            ev = self.control.recv() => ev,
+        }
+    }
+}
 
 fn now_unix_ms() -> u64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64)
@@ -150,6 +173,8 @@ impl DropLog {
             ("stale", "stale", now.stale, self.last.stale),
             ("duplicate", "duplicate", now.duplicate, self.last.duplicate),
             ("invalid_act", "an act the world does not allow", now.invalid_act, self.last.invalid_act),
+            ("oversized", "over its key's size limit", now.oversized, self.last.oversized),
+            ("overflow", "past its sender's queue", now.overflow, self.last.overflow),
         ];
         for (kind, what, n, before) in kinds {
             if n > before && (n <= 5 || n % 100 == 0) {
@@ -177,8 +202,13 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     let _key_file = KeyFile(key_path.clone());
     engine.set_world_key(key);
 
-    let (tx, mut rx) = mpsc::channel(INBOX);
-    let inbox = Inbox { tx, dropped: Arc::new(AtomicU64::new(0)) };
+    let admission = Admission::new(world.clone());
+    admission.update(engine.holders_version(), || engine.holders());
+    // Each holder has at most ACTIONS_PER_AGENT in the actions lane.
+    let (actions_tx, actions_rx) = mpsc::channel(m.slots.len().max(1) * ACTIONS_PER_AGENT + 1);
+    let (control_tx, control_rx) = mpsc::channel(CONTROL_QUEUE);
+    let mut rx = Lanes { actions: actions_rx, control: control_rx };
+    let inbox = Inbox { actions: actions_tx, control: control_tx, admission: admission.clone() };
     let zerr = |what: &str| Error::zenoh(what.to_string());
 
     let i = inbox.clone();
@@ -198,7 +228,13 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     let _acts = session
         .declare_subscriber(keys::act_all(&world))
         .callback(move |s| match keys::parse(&w, s.key_expr().as_str()) {
-            Some(Stream::Act(agent)) => i.send(Event::Agent(agent, s.payload().to_bytes().into_owned())),
+            Some(Stream::Act(agent)) => {
+                // Checked where it arrives: nothing that cannot be this
+                // agent's takes memory or a place in line.
+                if let Some(a) = i.admission.action(agent, &s.payload().to_bytes()) {
+                    i.send(Event::Agent(a));
+                }
+            }
             _ => i.send(Event::BadKey),
         })
         .await
@@ -266,9 +302,10 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         let give_up = cfg.start_timeout.map(|t| waiting_since + t);
         tokio::select! {
             _ = &mut shutdown => { interrupted = true; break; }
-            ev = rx.recv() => {
+            ev = rx.next() => {
                 let Some(ev) = ev else { return Err(Error::Worker("the server's inbox", "closed".to_string())) };
                 handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
+                admission.update(engine.holders_version(), || engine.holders());
             }
             _ = sleep_until(next_note.into()) => {
                 let mut what = missing.clone();
@@ -308,24 +345,27 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     'ticks: while engine.state() == State::Running && !interrupted {
         let deadline = Instant::now() + deadline_for;
         while !engine.tick_complete() {
+            // The deadline before the inbox: a flood cannot hold a tick
+            // past it.
             tokio::select! {
                 biased;
                 _ = &mut shutdown => { interrupted = true; break 'ticks; }
-                ev = rx.recv() => {
-                    let Some(ev) = ev else { return Err(Error::Worker("the server's inbox", "closed".to_string())) };
-                    handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
-                }
                 _ = sleep_until(deadline.into()) => {
                     tracing::debug!(event = "deadline", tick = engine.tick(), "deadline passed");
                     break;
                 }
+                ev = rx.next() => {
+                    let Some(ev) = ev else { return Err(Error::Worker("the server's inbox", "closed".to_string())) };
+                    handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
+                    admission.update(engine.holders_version(), || engine.holders());
+                }
             }
         }
         timing.push(tick_start.elapsed());
-        let dropped = inbox.dropped.swap(0, Ordering::Relaxed);
-        if dropped > 0 {
-            engine.note_overflow(dropped);
-            tracing::warn!(event = "overflow", dropped, "inbox full: messages dropped");
+        let rejects = admission.take_rejects();
+        if rejects != protocol::Stats::default() {
+            engine.note_rejects(&rejects);
+            drops.check(engine.stats(), "the admission check");
         }
         if !pace.is_zero() {
             let until = tick_start + pace;
@@ -355,7 +395,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     let linger_until = Instant::now() + cfg.linger;
     while (!recorders.is_empty() || !live_agents.is_empty()) && Instant::now() < linger_until {
         tokio::select! {
-            ev = rx.recv() => {
+            ev = rx.next() => {
                 let Some(ev) = ev else { break };
                 handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
             }
@@ -387,10 +427,21 @@ async fn handle(
 ) -> Result<()> {
     match ev {
         Event::Join(q) => {
-            let reply = match q.payload().map(|p| decode::<Join>(&p.to_bytes())) {
+            let too_big = q.payload().is_some_and(|p| p.len() > MAX_JOIN_BYTES);
+            // The engine counts the refusals it decides itself.
+            let mut engine_counted = too_big;
+            let reply = match q.payload().filter(|_| !too_big).map(|p| decode::<Join>(&p.to_bytes())) {
+                None if too_big => {
+                    engine.note_oversized_join();
+                    JoinReply::Refused(Refusal {
+                        reason: RefusalReason::BadRequest,
+                        detail: format!("a join request of over {MAX_JOIN_BYTES} bytes"),
+                    })
+                }
                 Some(Ok(join)) => {
                     let agent = join.agent.clone();
                     let (reply, outs) = engine.join(join, fresh_secret(), now_unix_ms());
+                    engine_counted = true;
                     match &reply {
                         JoinReply::Welcome(w) => {
                             tracing::info!(event = "agent_joined", %agent, slot = %w.slot, kind = %w.spec, "agent {agent} joined slot {} as {}", w.slot, w.spec);
@@ -412,6 +463,9 @@ async fn handle(
                     detail: "the join request has no payload".to_string(),
                 }),
             };
+            if matches!(reply, JoinReply::Refused(_)) && !engine_counted {
+                engine.note_unreadable_join();
+            }
             if let Err(e) = q.reply(q.key_expr().clone(), encode(&reply)).await {
                 tracing::warn!(event = "join_unanswered", "cannot answer a join: {e}");
             }
@@ -424,9 +478,10 @@ async fn handle(
                 }
             }
         }
-        Event::Agent(agent, bytes) => {
-            let outs = engine.agent_msg(&agent, &bytes);
-            drops.check(engine.stats(), agent.as_str());
+        Event::Agent(a) => {
+            let outs = engine.agent_msg(&a.agent, &a.bytes);
+            drops.check(engine.stats(), a.agent.as_str());
+            drop(a); // frees its place in its sender's queue
             pubs.publish(outs).await?;
         }
         Event::BadKey => {

@@ -15,6 +15,7 @@ pub mod grid;
 pub mod ids;
 pub mod keys;
 pub mod kinds;
+pub mod limits;
 pub mod manifest;
 pub mod messages;
 pub mod metrics;

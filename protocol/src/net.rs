@@ -151,6 +151,9 @@ impl NetConfig {
             Mode::Client => "\"client\"",
         };
         c.insert_json5("mode", mode).map_err(bad)?;
+        // Bigger messages are dropped by the transport, before our code.
+        c.insert_json5("transport/link/rx/max_message_size", &crate::limits::MAX_MESSAGE_BYTES.to_string())
+            .map_err(bad)?;
         c.insert_json5("connect/endpoints", &json_list(&self.connect)).map_err(bad)?;
         c.insert_json5("listen/endpoints", &json_list(&self.listen)).map_err(bad)?;
         if self.mode == Mode::Client {

@@ -88,6 +88,8 @@ pub struct Engine {
     episode_ended: bool,
     /// Operator authority: the world key and the authorities already used.
     authority: Option<(WorldKey, ReplayGuard)>,
+    /// Bumped whenever a slot changes hands (see [`Engine::holders`]).
+    holders_version: u64,
 }
 
 /// How long an operator's authority is good for, either side of now (ms):
@@ -166,6 +168,7 @@ impl Engine {
             scratch: Vec::with_capacity(256),
             episode_ended: false,
             authority: None,
+            holders_version: 0,
         }
     }
 
@@ -200,9 +203,39 @@ impl Engine {
         &self.stats
     }
 
-    /// The shell dropped a message because its inbox was full.
-    pub fn note_overflow(&mut self, n: u64) {
-        self.stats.overflow += n;
+    /// Every agent holding a slot, with the secret its messages are signed
+    /// with: what the shell's admission check lets through before the
+    /// engine sees a message (see `env_server::admission`).
+    pub fn holders(&self) -> Vec<(AgentId, Secret)> {
+        self.slots.iter().filter_map(|s| s.holder.as_ref().map(|h| (h.agent.clone(), h.secret.clone()))).collect()
+    }
+
+    /// Changes whenever a slot changes hands, so the shell knows when to
+    /// ask [`Engine::holders`] again.
+    pub fn holders_version(&self) -> u64 {
+        self.holders_version
+    }
+
+    /// Messages the shell refused before they reached the engine: too big,
+    /// undecodable, for no holder, badly signed, or past a sender's queue.
+    pub fn note_rejects(&mut self, r: &protocol::Stats) {
+        self.stats.oversized += r.oversized;
+        self.stats.malformed += r.malformed;
+        self.stats.unknown_agent += r.unknown_agent;
+        self.stats.unauthorized += r.unauthorized;
+        self.stats.overflow += r.overflow;
+    }
+
+    /// A join the shell refused unread (no payload, or bytes that are not
+    /// a join).
+    pub fn note_unreadable_join(&mut self) {
+        self.stats.refused_joins += 1;
+    }
+
+    /// A join too big to read (refused before decoding).
+    pub fn note_oversized_join(&mut self) {
+        self.stats.oversized += 1;
+        self.stats.refused_joins += 1;
     }
 
     /// A message on an `act` key that names no valid agent id.
@@ -385,6 +418,7 @@ impl Engine {
             let reason = if h.agent == join.agent { LeaveReason::Restarted } else { LeaveReason::Replaced };
             out.extend(self.vacate(index, reason));
         }
+        self.holders_version += 1;
         let slot = &mut self.slots[index];
         slot.holder = Some(Holder {
             agent: join.agent.clone(),
@@ -505,6 +539,8 @@ impl Engine {
         let Some(h) = slot.holder.take() else {
             return Vec::new();
         };
+        self.holders_version += 1;
+        let slot = &self.slots[index];
         if self.state == State::Finished {
             // Everyone leaves when a session is over: nothing to report.
             return Vec::new();

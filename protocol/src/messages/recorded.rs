@@ -100,6 +100,8 @@ pub struct Stats {
     pub overflow: u64,
     /// Joins refused (any reason: a live id, no authority, a bad request...).
     pub refused_joins: u64,
+    /// Payloads over their key's size limit, dropped before decoding.
+    pub oversized: u64,
 }
 
 /// A change in who holds a slot.

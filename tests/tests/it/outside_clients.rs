@@ -145,3 +145,76 @@ fn a_python_client_cannot_take_a_live_agents_slot() {
         launch.stderr()
     );
 }
+
+/// The peak resident memory of process `pid` (`VmHWM`), in bytes.
+fn peak_memory(pid: u32) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        .map_or(0, |kb| kb * 1024)
+}
+
+#[test]
+fn a_flood_from_a_python_client_drops_nothing_honest_and_holds_the_deadline() {
+    let s = Scratch::new("py-flood");
+    let world = world("flood");
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    // A short deadline, so a tick held up by the flood would show as Missed.
+    let manifest = demo_manifest(&s, &world, port, 250, "pace_ms = 5");
+    let text = std::fs::read_to_string(&manifest).expect("manifest");
+    std::fs::write(&manifest, text.replace("action_deadline_ms = 2000", "action_deadline_ms = 250")).expect("write");
+    let m = manifest.to_str().unwrap_or_default();
+    let rec = s.path("r.mcap");
+    let mut server = Proc::spawn(&s, "server", "env-server", &["serve", m]);
+    let mut helper =
+        Proc::spawn(&s, "helper", "agent", &["--world", &world, "--slot", "helper", "--connect", &endpoint]);
+    let mut wanderer =
+        Proc::spawn(&s, "wanderer", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
+    let mut recorder = Proc::spawn(
+        &s,
+        "recorder",
+        "recorder",
+        &["record", "--world", &world, "--connect", &endpoint, "--file", rec.to_str().unwrap_or_default()],
+    );
+    recorder.wait_for_event("recording", LONG);
+    let version = protocol::PROTOCOL_VERSION.to_string();
+    let (status, out, err) = run_python("flood.py", &[&endpoint, &world, "wanderer", &version, "4"], LONG);
+    assert!(status.success(), "{err}");
+    let peak = peak_memory(server.pid());
+    server.succeed(LONG);
+    helper.succeed(LONG);
+    wanderer.succeed(LONG);
+    recorder.succeed(LONG);
+    let sent: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert!(sent["forged"].as_u64().unwrap_or(0) > 1000, "a real flood: {sent}");
+
+    let w = WorldId::new(world).expect("id");
+    let r = Recording::read(&rec).expect("recording");
+    let end = r
+        .topic(&keys::session(&w))
+        .find_map(|m| match decode::<SessionEvent>(&m.data) {
+            Ok(SessionEvent::End(e)) => Some(e),
+            _ => None,
+        })
+        .expect("session end");
+    assert_eq!((end.reason, end.episodes), (EndReason::Completed, 250));
+    // Nothing honest was dropped or late: every tick had both agents'
+    // actions, in time.
+    assert_eq!((end.stats.missed, end.stats.vacant), (0, 0), "{:?}", end.stats);
+    for slot in ["helper", "wanderer"] {
+        let slot = protocol::SlotName::new(slot).expect("id");
+        let shown: Vec<protocol::Applied> =
+            r.topic(&keys::shown(&w, &slot)).map(|m| decode(&m.data).expect("applied")).collect();
+        assert!(shown.iter().all(|a| a.source == protocol::ActSource::Agent), "{slot}: an action was lost");
+    }
+    // The flood was counted, each kind.
+    assert!(end.stats.unauthorized > 1000, "{:?}", end.stats);
+    assert!(end.stats.oversized > 0, "{:?}", end.stats);
+    assert!(end.stats.refused_joins > 0, "{:?}", end.stats);
+    // And it did not make the env-server grow without bound.
+    assert!(peak > 0 && peak <= 256 << 20, "peak resident memory {} MiB", peak >> 20);
+    eprintln!("env-server peak resident memory under the flood: {:.1} MiB", peak as f64 / (1 << 20) as f64);
+}

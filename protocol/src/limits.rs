@@ -1,0 +1,22 @@
+//! The sizes every process holds others to, in one place: no input from the
+//! network may make a process grow without bound.
+
+/// The largest message zenoh reassembles for us (its own default is 1 GiB):
+/// a larger one is dropped by the transport before it reaches any of our
+/// code. A session start of a 64-player world is about 0.2 MiB.
+pub const MAX_MESSAGE_BYTES: usize = 4 << 20;
+
+/// The largest payload accepted on an `act` key, checked before decoding.
+/// An action with the spiking brain's telemetry is a few hundred bytes.
+pub const MAX_ACTION_BYTES: usize = 64 << 10;
+
+/// The largest join request, checked before decoding (a spec with every
+/// brain parameter is a few KiB of TOML).
+pub const MAX_JOIN_BYTES: usize = 256 << 10;
+
+/// Actions queued per agent between two reads of the env-server's loop: a
+/// sender past it loses its own surplus, never another agent's actions.
+pub const ACTIONS_PER_AGENT: usize = 32;
+
+/// Joins, queries and liveliness changes queued at once.
+pub const CONTROL_QUEUE: usize = 1024;
