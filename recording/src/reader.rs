@@ -34,7 +34,55 @@ pub enum ParseError {
     Mcap(mcap::McapError),
     #[error("a message on channel {0}, which was never declared")]
     UnknownChannel(u16),
+    #[error("a chunk claims {0} bytes uncompressed, more than any recording holds ({MAX_CHUNK_BYTES} at most)")]
+    ChunkTooBig(u64),
+    #[error("the chunks claim {claimed} bytes uncompressed, more than {most} for a file of this size")]
+    TooMuch { claimed: u64, most: u64 },
 }
+
+/// How many times its size a file may decompress to (ours: 5 to 10).
+pub const MAX_RATIO: u64 = 200;
+
+/// The records of an MCAP file, chunks decompressed, every record's length
+/// bounded (mcap's own chunk flattener bounds none inside a chunk, so a
+/// corrupt length there could ask for any amount of memory).
+struct Records<'a> {
+    buf: &'a [u8],
+    reader: mcap::sans_io::LinearReader,
+}
+
+impl<'a> Records<'a> {
+    fn new(buf: &'a [u8]) -> Self {
+        let options = mcap::sans_io::LinearReaderOptions::default()
+            .with_skip_end_magic(true)
+            .with_record_length_limit(MAX_CHUNK_BYTES as usize);
+        Self { buf, reader: mcap::sans_io::LinearReader::new_with_options(options) }
+    }
+
+    fn next(&mut self) -> Option<mcap::McapResult<mcap::records::Record<'static>>> {
+        while let Some(event) = self.reader.next_event() {
+            match event {
+                Ok(mcap::sans_io::LinearReadEvent::ReadRequest(need)) => {
+                    let len = need.min(self.buf.len());
+                    self.reader.insert(len).copy_from_slice(&self.buf[..len]);
+                    self.reader.notify_read(len);
+                    self.buf = &self.buf[len..];
+                }
+                Ok(mcap::sans_io::LinearReadEvent::Record { data, opcode }) => {
+                    return Some(mcap::parse_record(opcode, data).map(|r| r.into_owned()));
+                }
+                Err(e) => return Some(Err(e)),
+            }
+        }
+        None
+    }
+}
+
+/// The largest chunk a recording may claim. mcap sizes its buffer from the
+/// chunk's header before decompressing, so a corrupt or hostile header
+/// would otherwise ask for any amount of memory; our writer's chunks are
+/// about 1 MiB.
+pub const MAX_CHUNK_BYTES: u64 = 64 << 20;
 
 impl Recording {
     pub fn read(path: &Path) -> Result<Recording> {
@@ -46,17 +94,41 @@ impl Recording {
 
     /// Parses a recording from its bytes; `Err` says why they are none.
     pub fn parse(bytes: &[u8]) -> std::result::Result<Recording, ParseError> {
+        // A first pass that reads chunk headers only, without
+        // decompressing: refuse a chunk, or a file, that claims more than a
+        // recording of ours can hold (mcap sizes its buffers from these).
+        let mut claimed: u64 = 0;
+        if let Ok(linear) =
+            mcap::read::LinearReader::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())
+        {
+            for r in linear {
+                match r {
+                    Ok(mcap::records::Record::Chunk { header, .. }) => {
+                        if header.uncompressed_size > MAX_CHUNK_BYTES {
+                            return Err(ParseError::ChunkTooBig(header.uncompressed_size));
+                        }
+                        claimed = claimed.saturating_add(header.uncompressed_size);
+                    }
+                    Ok(_) => {}
+                    // The second pass reports (or keeps up to) a cut.
+                    Err(_) => break,
+                }
+            }
+        }
+        let most = (bytes.len() as u64).saturating_mul(MAX_RATIO).max(MAX_CHUNK_BYTES);
+        if claimed > most {
+            return Err(ParseError::TooMuch { claimed, most });
+        }
         let mut rec = Recording::default();
         let mut topics: HashMap<u16, Arc<str>> = HashMap::new();
-        let records = mcap::read::ChunkFlattener::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())
-            .map_err(ParseError::Mcap)?;
+        let mut records = Records::new(bytes);
         let mut saw_end = false;
         let mut read_any = false;
         // Payloads go back to back into one buffer; messages get their
         // slices of it once it is complete.
         let mut arena: Vec<u8> = Vec::with_capacity(bytes.len().saturating_mul(4));
         let mut spans: Vec<(Arc<str>, u64, usize, usize)> = Vec::new();
-        for r in records {
+        while let Some(r) = records.next() {
             let r = match r {
                 Ok(r) => r,
                 // Nothing readable at all is not a cut recording but no

@@ -1,0 +1,232 @@
+//! Every decoder against arbitrary bytes and mutations of valid inputs: all
+//! wire messages, manifests, brain checkpoints and recordings. None may
+//! panic, and none may allocate without bound: this binary caps its own
+//! address space, so a runaway allocation aborts it and fails the run.
+//!
+//! A fixed number of cases per decoder runs with the tests (seconds); for a
+//! longer search:
+//!
+//!     FUZZ_CASES=200000 cargo test --release -p integration-tests --test fuzz
+//!
+//! Each run draws from a fixed seed (`FUZZ_SEED`, default 1), so a failure
+//! is reproduced by running again with the same seed and count.
+
+use protocol::manifest::Manifest;
+use protocol::messages::Scenario;
+use protocol::{
+    decode, AgentMsg, Applied, BrainSample, EpisodeEvent, Join, JoinReply, Notice, Observation, RosterEvent,
+    SessionEvent, Truth,
+};
+use rand::{Rng, RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+
+fn cases() -> usize {
+    std::env::var("FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(3000)
+}
+
+fn rng(salt: u64) -> ChaCha8Rng {
+    let seed = std::env::var("FUZZ_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or(1u64);
+    ChaCha8Rng::seed_from_u64(seed ^ salt.wrapping_mul(0x9e37_79b9_7f4a_7c15))
+}
+
+/// No allocation over this much address space succeeds in this process.
+fn cap_memory() {
+    use nix::sys::resource::{setrlimit, Resource};
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let cap = 6u64 << 30;
+        setrlimit(Resource::RLIMIT_AS, cap, cap).expect("cap the address space");
+    });
+}
+
+/// A mutation of `seed`: bit flips, byte changes, cuts, insertions,
+/// duplicated runs, or arbitrary bytes.
+fn mutate(rng: &mut ChaCha8Rng, seed: &[u8]) -> Vec<u8> {
+    let mut v = seed.to_vec();
+    match rng.gen_range(0..7) {
+        0 => {
+            let n = rng.gen_range(0..64);
+            (0..n).map(|_| rng.gen()).collect()
+        }
+        1 if !v.is_empty() => {
+            for _ in 0..rng.gen_range(1..4) {
+                let i = rng.gen_range(0..v.len());
+                v[i] ^= 1 << rng.gen_range(0..8);
+            }
+            v
+        }
+        2 if !v.is_empty() => {
+            let i = rng.gen_range(0..v.len());
+            v[i] = *[0u8, 0x7f, 0x80, 0xff].get(rng.gen_range(0..4)).unwrap_or(&0);
+            v
+        }
+        3 => {
+            v.truncate(rng.gen_range(0..=v.len()));
+            v
+        }
+        4 => {
+            let at = rng.gen_range(0..=v.len());
+            let extra: Vec<u8> = (0..rng.gen_range(1..16)).map(|_| rng.gen()).collect();
+            v.splice(at..at, extra);
+            v
+        }
+        5 if !v.is_empty() => {
+            // A huge length prefix where a varint was.
+            let at = rng.gen_range(0..v.len());
+            v.splice(at..at, [0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x7f]);
+            v
+        }
+        _ if v.len() > 1 => {
+            let a = rng.gen_range(0..v.len());
+            let b = rng.gen_range(a..v.len());
+            let run = v[a..=b].to_vec();
+            v.splice(b..b, run);
+            v
+        }
+        _ => {
+            let mut r = vec![0u8; rng.gen_range(0..32)];
+            rng.fill_bytes(&mut r);
+            r
+        }
+    }
+}
+
+/// Runs `f` on `cases()` inputs made from `seeds`; a panic names its input.
+fn fuzz(name: &str, salt: u64, seeds: &[Vec<u8>], f: impl Fn(&[u8])) {
+    cap_memory();
+    assert!(!seeds.is_empty(), "{name}: no seeds");
+    let mut rng = rng(salt);
+    for i in 0..cases() {
+        let seed = &seeds[rng.gen_range(0..seeds.len())];
+        let input = if rng.gen_bool(0.05) { seed.clone() } else { mutate(&mut rng, seed) };
+        let outcome = catch_unwind(AssertUnwindSafe(|| f(&input)));
+        assert!(
+            outcome.is_ok(),
+            "{name}: case {i} panicked on {} bytes: {:02x?}",
+            input.len(),
+            &input[..input.len().min(96)]
+        );
+    }
+}
+
+fn repo() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn manifest(name: &str) -> Manifest {
+    let path = repo().join("scenarios").join(name);
+    let text = std::fs::read_to_string(&path).expect("manifest");
+    Manifest::parse(&text, &path).expect("valid")
+}
+
+/// Every message a short in-process session publishes, of both worlds.
+fn session_messages() -> Vec<Vec<u8>> {
+    let mut out = Vec::new();
+    for (name, episodes) in [("rescue-demo.toml", 3), ("snowdrift.toml", 1)] {
+        let mut m = manifest(name);
+        m.world.episodes = episodes;
+        m.self_experience.steps = m.self_experience.steps.min(5);
+        let mut seen = std::collections::HashSet::new();
+        local_engine::simulate(&m, |o| {
+            // A few of each stream are enough seeds.
+            let kind = std::mem::discriminant(&o.stream);
+            if seen.insert((kind, out.len() / 50)) {
+                out.push(o.bytes.clone());
+            }
+        })
+        .expect("session");
+    }
+    out
+}
+
+fn agent_messages() -> Vec<Vec<u8>> {
+    use protocol::auth::{authorize, sign, Secret, WorldKey};
+    use protocol::{Act, ActionBody, AgentBody, AgentId, Emotion, WorldId};
+    let (w, a) = (WorldId::new("w").expect("id"), AgentId::new("a").expect("id"));
+    let mut buf = Vec::new();
+    let action =
+        AgentBody::Action(ActionBody { tick: 300, act: Act::Up, shown: Emotion::Negative, telemetry: vec![0.5; 8] });
+    let join = Join {
+        agent: a.clone(),
+        slot: Some(protocol::SlotName::new("helper").expect("id")),
+        spec: protocol::AgentSpec::example("empathic"),
+        replace: true,
+        authority: Some(authorize(&WorldKey([1; 32]), &w, &a, "helper", 1_797_000_000_000)),
+        software: "0.1.0".into(),
+    };
+    vec![
+        protocol::encode(&sign(&Secret([2; 32]), &w, &a, action, &mut buf)),
+        protocol::encode(&sign(&Secret([2; 32]), &w, &a, AgentBody::Ready { telemetry: vec!["fe".into()] }, &mut buf)),
+        protocol::encode(&join),
+    ]
+}
+
+#[test]
+fn every_wire_decoder_survives_arbitrary_and_mutated_messages() {
+    let mut seeds = session_messages();
+    seeds.extend(agent_messages());
+    fuzz("messages", 1, &seeds, |b| {
+        let _ = decode::<Join>(b);
+        let _ = decode::<JoinReply>(b);
+        let _ = decode::<AgentMsg>(b);
+        let _ = decode::<Observation>(b);
+        let _ = decode::<Notice>(b);
+        let _ = decode::<SessionEvent>(b);
+        let _ = decode::<RosterEvent>(b);
+        let _ = decode::<EpisodeEvent>(b);
+        let _ = decode::<Truth>(b);
+        let _ = decode::<Applied>(b);
+        let _ = decode::<BrainSample>(b);
+        // And what the shell does with it before decoding.
+        let _ = protocol::codec::peek_version(b);
+    });
+}
+
+#[test]
+fn manifests_are_refused_or_read_never_crash() {
+    let seeds: Vec<Vec<u8>> = std::fs::read_dir(repo().join("scenarios"))
+        .expect("scenarios")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| std::fs::read(p).expect("read"))
+        .collect();
+    fuzz("manifests", 2, &seeds, |b| {
+        let text = String::from_utf8_lossy(b);
+        let _ = Manifest::parse(&text, Path::new("fuzz.toml"));
+        let _ = protocol::kinds::parse_agent_spec(&text);
+    });
+}
+
+#[test]
+fn brain_checkpoints_are_refused_or_restored_never_crash() {
+    let spec = protocol::AgentSpec::example("empathic").expect("spec");
+    let baseline = protocol::AgentSpec::example("baseline").expect("spec");
+    let seeds: Vec<Vec<u8>> =
+        [&spec, &baseline].iter().filter_map(|s| brain::build(s, Scenario::Rescue, 1).checkpoint()).collect();
+    fuzz("checkpoints", 3, &seeds, |b| {
+        for s in [&spec, &baseline] {
+            let _ = brain::restore(s, Scenario::Rescue, 1, b);
+        }
+    });
+}
+
+#[test]
+fn recordings_are_read_or_refused_never_crash() {
+    let dir = std::env::temp_dir().join(format!("fuzz-recordings-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut m = manifest("rescue-demo.toml");
+    m.world.episodes = 2;
+    let path = dir.join("r.mcap");
+    let cfg = local_engine::LocalConfig { manifest: m, recording: Some(path.clone()), results_json: None };
+    local_engine::run(&cfg, None, |_| {}).expect("session");
+    let seeds = vec![std::fs::read(&path).expect("recording")];
+    let _ = std::fs::remove_dir_all(&dir);
+    // Fewer cases: each parse reads a whole file.
+    fuzz("recordings", 4, &seeds, |b| {
+        if let Ok(rec) = recording::reader::Recording::parse(b) {
+            let _ = recorder::summary::summarize(&rec);
+        }
+    });
+}
