@@ -129,6 +129,7 @@ async fn run_session(
     let notice_sub =
         session.declare_subscriber(keys::notice(w, &cfg.agent)).await.map_err(zerr("subscribe to notices"))?;
     let mut forged_notices = 0u64;
+    let mut forged_observations = 0u64;
     let server_sub = session
         .liveliness()
         .declare_subscriber(keys::alive_server(w))
@@ -198,7 +199,22 @@ async fn run_session(
                 }
                 s = obs_sub.recv_async() => {
                     let s = s.map_err(|_| AgentError::Closed("observation"))?;
-                    let obs: Observation = match decode(&s.payload().to_bytes()) {
+                    let payload = s.payload().to_bytes();
+                    // The env-server tags what it tells this agent with the
+                    // agent's secret (the attachment's second half): anything
+                    // else on this key is a forgery from another peer.
+                    let genuine = s.attachment().map(|a| a.to_bytes()).is_some_and(|att| {
+                        att.len() == 32
+                            && protocol::auth::verify_publication(&welcome.secret.0, s.key_expr().as_str(), &payload, &att[16..])
+                    });
+                    if !genuine {
+                        forged_observations += 1;
+                        if forged_observations <= 5 || forged_observations % 100 == 0 {
+                            tracing::warn!(event = "forged_observation", total = forged_observations, "dropped an observation not tagged for this agent");
+                        }
+                        continue;
+                    }
+                    let obs: Observation = match decode(&payload) {
                         Ok(o) => o,
                         Err(e) => {
                             tracing::warn!(event = "malformed_observation", "dropped a malformed observation: {e}");

@@ -15,7 +15,10 @@ use protocol::limits::{ACTIONS_PER_AGENT, CONTROL_QUEUE, MAX_JOIN_BYTES};
 use protocol::manifest::Manifest;
 use protocol::metrics::Results;
 use protocol::net::NetConfig;
-use protocol::{decode, encode, AgentId, EndReason, EpisodeSummary, Join, JoinReply, Refusal, RefusalReason, Stats};
+use protocol::{
+    decode, encode, AgentId, EndReason, EpisodeSummary, Join, JoinReply, RecorderHello, RecorderWelcome, Refusal,
+    RefusalReason, Stats,
+};
 use rand::RngCore;
 use std::collections::{BTreeSet, HashMap, HashSet};
 use std::future::Future;
@@ -65,6 +68,8 @@ enum Event {
     Agent(Admitted),
     BadKey,
     AgentGone(AgentId),
+    /// A recorder proving itself with the world key.
+    RecorderHello(Query),
     /// A recorder's liveliness token (its key) appeared or went.
     Recorder(String, bool),
 }
@@ -120,6 +125,31 @@ impl Drop for KeyFile {
     }
 }
 
+/// The recorders: their liveliness tokens, and the ids that proved they
+/// hold the world key. Only a proven recorder with a live token counts as
+/// the one a world may require: a bare token anyone can declare does not.
+struct Recorders {
+    alive: BTreeSet<String>,
+    proven: HashSet<String>,
+    key: [u8; 32],
+}
+
+impl Recorders {
+    fn present(&self) -> bool {
+        self.alive.iter().any(|k| k.rsplit('/').next().is_some_and(|id| self.proven.contains(id)))
+    }
+
+    fn prove(&mut self, world: protocol::WorldId, hello: RecorderHello) -> RecorderWelcome {
+        let key = protocol::auth::WorldKey(self.key);
+        let fresh = hello.authority.unix_ms.abs_diff(now_unix_ms()) <= worlds::engine::AUTHORITY_WINDOW_MS;
+        if !fresh || !protocol::auth::verify_authority(&key, &world, &hello.id, "recorder", &hello.authority) {
+            return RecorderWelcome::Refused("its authority is not the world key's, or stale".to_string());
+        }
+        self.proven.insert(hello.id.to_string());
+        RecorderWelcome::Counted
+    }
+}
+
 fn fresh_secret() -> Secret {
     let mut s = [0u8; 32];
     rand::rngs::OsRng.fill_bytes(&mut s);
@@ -132,9 +162,31 @@ struct Publishers {
     session: zenoh::Session,
     world: protocol::WorldId,
     map: HashMap<String, zenoh::pubsub::Publisher<'static>>,
+    /// Tags every publication (its attachment): the world key's tag, then,
+    /// on an agent's own keys, its secret's.
+    world_key: [u8; 32],
+    secrets: (u64, HashMap<AgentId, Secret>),
 }
 
 impl Publishers {
+    /// Takes the holders' secrets when they changed. Called after a batch
+    /// is published, so a leaver's last notice is still tagged for it.
+    fn sync(&mut self, engine: &Engine) {
+        if self.secrets.0 != engine.holders_version() {
+            self.secrets = (engine.holders_version(), engine.holders().into_iter().collect());
+        }
+    }
+
+    fn tag(&self, stream: &Stream, key: &str, payload: &[u8]) -> Vec<u8> {
+        let mut att = protocol::auth::publication_tag(&self.world_key, key, payload).to_vec();
+        if let Stream::Obs(a) | Stream::Notice(a) = stream {
+            if let Some(secret) = self.secrets.1.get(a) {
+                att.extend_from_slice(&protocol::auth::publication_tag(&secret.0, key, payload));
+            }
+        }
+        att
+    }
+
     async fn publish(&mut self, outs: Vec<Out>) -> Result<()> {
         for o in outs {
             let key = o.stream.key(&self.world);
@@ -148,8 +200,9 @@ impl Publishers {
                     .map_err(Error::zenoh(format!("declare the publisher {key}")))?;
                 self.map.insert(key.clone(), p);
             }
+            let tag = self.tag(&o.stream, &key, &o.bytes);
             if let Some(p) = self.map.get(&key) {
-                p.put(o.bytes).await.map_err(Error::zenoh(format!("publish on {key}")))?;
+                p.put(o.bytes).attachment(tag).await.map_err(Error::zenoh(format!("publish on {key}")))?;
             }
         }
         Ok(())
@@ -200,6 +253,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     let key_path = cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&world));
     protocol::world_key::write(&key_path, &key).map_err(Error::WorldKey)?;
     let _key_file = KeyFile(key_path.clone());
+    let key_bytes = key.0;
     engine.set_world_key(key);
 
     let admission = Admission::new(world.clone());
@@ -217,6 +271,12 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         .callback(move |q| i.send(Event::Join(q)))
         .await
         .map_err(zerr("declare the join queryable"))?;
+    let i = inbox.clone();
+    let _recorder_q = session
+        .declare_queryable(keys::recorder_hello(&world))
+        .callback(move |q| i.send(Event::RecorderHello(q)))
+        .await
+        .map_err(zerr("declare the recorder queryable"))?;
     let i = inbox.clone();
     let _session_q = session
         .declare_queryable(keys::session(&world))
@@ -268,10 +328,17 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         .await
         .map_err(zerr("declare the server's liveliness token"))?;
 
-    let mut pubs = Publishers { session: session.clone(), world: world.clone(), map: HashMap::new() };
-    // The recorders present, by token: a repeated put or a stray delete
+    let mut pubs = Publishers {
+        session: session.clone(),
+        world: world.clone(),
+        map: HashMap::new(),
+        world_key: key_bytes,
+        secrets: (u64::MAX, HashMap::new()),
+    };
+    // The recorders present, by token (a repeated put or a stray delete
+    // cannot make the count wrong), and those that proved themselves.
     // cannot make the count wrong.
-    let mut recorders: BTreeSet<String> = BTreeSet::new();
+    let mut recorders = Recorders { alive: BTreeSet::new(), proven: HashSet::new(), key: key_bytes };
     let mut drops = DropLog::default();
     let mut live_agents: HashSet<AgentId> = HashSet::new();
     let scenario = m.world.scenario;
@@ -294,7 +361,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
     let mut next_note = waiting_since + Duration::from_secs(2);
     let mut interrupted = false;
     loop {
-        let recorder_missing = m.recorder.required && recorders.is_empty();
+        let recorder_missing = m.recorder.required && !recorders.present();
         let missing = engine.waiting_for();
         if missing.is_empty() && !recorder_missing {
             break;
@@ -306,6 +373,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
                 let Some(ev) = ev else { return Err(Error::Worker("the server's inbox", "closed".to_string())) };
                 handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
                 admission.update(engine.holders_version(), || engine.holders());
+                pubs.sync(&engine);
             }
             _ = sleep_until(next_note.into()) => {
                 let mut what = missing.clone();
@@ -358,6 +426,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
                     let Some(ev) = ev else { return Err(Error::Worker("the server's inbox", "closed".to_string())) };
                     handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
                     admission.update(engine.holders_version(), || engine.holders());
+                    pubs.sync(&engine);
                 }
             }
         }
@@ -393,7 +462,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
 
     // ---- let the recorder and the agents finish --------------------------
     let linger_until = Instant::now() + cfg.linger;
-    while (!recorders.is_empty() || !live_agents.is_empty()) && Instant::now() < linger_until {
+    while (!recorders.alive.is_empty() || !live_agents.is_empty()) && Instant::now() < linger_until {
         tokio::select! {
             ev = rx.next() => {
                 let Some(ev) = ev else { break };
@@ -402,7 +471,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
             _ = sleep_until(linger_until.into()) => break,
         }
     }
-    if !recorders.is_empty() {
+    if !recorders.alive.is_empty() {
         tracing::warn!(event = "recorder_unfinished", "the recorder had not finished when the server stopped waiting");
     }
 
@@ -421,7 +490,7 @@ async fn handle(
     ev: Event,
     engine: &mut Engine,
     pubs: &mut Publishers,
-    recorders: &mut BTreeSet<String>,
+    recorders: &mut Recorders,
     drops: &mut DropLog,
     live_agents: &mut HashSet<AgentId>,
 ) -> Result<()> {
@@ -470,6 +539,20 @@ async fn handle(
                 tracing::warn!(event = "join_unanswered", "cannot answer a join: {e}");
             }
         }
+        Event::RecorderHello(q) => {
+            let answer =
+                match q.payload().filter(|p| p.len() <= MAX_JOIN_BYTES).map(|p| decode::<RecorderHello>(&p.to_bytes()))
+                {
+                    Some(Ok(hello)) => recorders.prove(engine.manifest().world.id.clone(), hello),
+                    _ => RecorderWelcome::Refused("not a recorder's hello".to_string()),
+                };
+            if let RecorderWelcome::Refused(why) = &answer {
+                tracing::warn!(event = "recorder_refused", "a recorder's hello refused: {why}");
+            }
+            if let Err(e) = q.reply(q.key_expr().clone(), encode(&answer)).await {
+                tracing::warn!(event = "query_unanswered", "cannot answer a recorder: {e}");
+            }
+        }
         Event::SessionQuery(q) => {
             if engine.state() != State::Waiting {
                 let start = protocol::SessionEvent::Start(engine.session_start());
@@ -498,9 +581,9 @@ async fn handle(
         }
         Event::Recorder(key, alive) => {
             if alive {
-                recorders.insert(key);
+                recorders.alive.insert(key);
             } else {
-                recorders.remove(&key);
+                recorders.alive.remove(&key);
             }
         }
     }

@@ -95,6 +95,40 @@ pub fn verify_notice(secret: &Secret, world: &WorldId, agent: &AgentId, n: &crat
     notice_mac(secret, world, agent, n.session, &n.body).verify_truncated_left(&n.mac).is_ok()
 }
 
+/// The tag the env-server attaches to a publication (as its zenoh
+/// attachment): an HMAC with `key` over the key expression and the payload.
+/// With the world key on everything it publishes, anyone holding the key
+/// (the recorder, the operator's tools) can tell its messages from a
+/// forgery; with an agent's secret on that agent's observations and
+/// notices, the agent can.
+pub fn publication_tag(key: &[u8; 32], key_expr: &str, payload: &[u8]) -> Mac {
+    let mut mac = match HmacSha3::new_from_slice(key) {
+        Ok(m) => m,
+        Err(_) => unreachable!("hmac accepts keys of any length"),
+    };
+    mac.update(b"empathy-publication\0");
+    mac.update(key_expr.as_bytes());
+    mac.update(&[0]);
+    mac.update(payload);
+    let full = mac.finalize().into_bytes();
+    let mut out = [0u8; 16];
+    out.copy_from_slice(&full[..16]);
+    out
+}
+
+/// Whether `tag` is [`publication_tag`] of this publication (constant time).
+pub fn verify_publication(key: &[u8; 32], key_expr: &str, payload: &[u8], tag: &[u8]) -> bool {
+    let mut mac = match HmacSha3::new_from_slice(key) {
+        Ok(m) => m,
+        Err(_) => unreachable!("hmac accepts keys of any length"),
+    };
+    mac.update(b"empathy-publication\0");
+    mac.update(key_expr.as_bytes());
+    mac.update(&[0]);
+    mac.update(payload);
+    tag.len() == 16 && mac.verify_truncated_left(tag).is_ok()
+}
+
 /// The world key: operator authority over one world (taking a live
 /// agent's slot). The env-server makes one at start and writes it to a file
 /// only its user can read (`crate::world_key`); whoever holds the file can

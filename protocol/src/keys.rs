@@ -9,6 +9,7 @@
 //! | `empathy/W/obs/<agent>`     | server → agent       | [`Observation`](crate::Observation) |
 //! | `empathy/W/notice/<agent>`  | server → agent       | [`Notice`](crate::Notice), signed with the agent's secret |
 //! | `empathy/W/session`         | server → all (+query)| [`SessionEvent`](crate::SessionEvent) |
+//! | `empathy/W/recorder`        | recorder → server query | [`RecorderHello`](crate::RecorderHello) → [`RecorderWelcome`](crate::RecorderWelcome) |
 //! | `empathy/W/roster`          | server → all         | [`RosterEvent`](crate::RosterEvent) |
 //! | `empathy/W/episode`         | server → all         | [`EpisodeEvent`](crate::EpisodeEvent) |
 //! | `empathy/W/truth`           | server → all         | [`Truth`](crate::Truth) |
@@ -48,6 +49,12 @@ pub fn act_all(w: &WorldId) -> String {
 
 pub fn obs(w: &WorldId, agent: &AgentId) -> String {
     format!("{ROOT}/{w}/obs/{agent}")
+}
+
+/// A recorder proves it is one (the world key) so that it counts as the
+/// recorder a world may require.
+pub fn recorder_hello(w: &WorldId) -> String {
+    format!("{ROOT}/{w}/recorder")
 }
 
 pub fn notice(w: &WorldId, agent: &AgentId) -> String {

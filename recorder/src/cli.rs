@@ -49,6 +49,12 @@ enum Cmd {
         /// Give up if no session starts within this many seconds [default: wait]
         #[arg(long, value_name = "SECS")]
         wait: Option<f64>,
+        /// The world key, to refuse what the env-server did not send (it
+        /// writes the key when it starts) [default: its default path for
+        /// the world; without a readable key messages are kept unverified,
+        /// and the file's end record counts them]
+        #[arg(long, value_name = "FILE")]
+        world_key: Option<PathBuf>,
         #[command(flatten)]
         net: NetArgs,
     },
@@ -347,6 +353,7 @@ fn record_config(
     id: String,
     flush_every: f64,
     wait: Option<f64>,
+    world_key: Option<PathBuf>,
     net: NetArgs,
 ) -> Result<RecordConfig, UsageError> {
     if protocol::AgentId::new(id.clone()).is_err() {
@@ -358,7 +365,7 @@ fn record_config(
     if let Some(f) = file.as_ref().filter(|f| f.exists()) {
         return Err(UsageError::Exists(f.clone()));
     }
-    Ok(RecordConfig { world, net, file, dir, id, flush_every, wait })
+    Ok(RecordConfig { world, net, file, dir, id, flush_every, wait, world_key })
 }
 
 /// How a recording run's end maps to the exit code.
@@ -382,8 +389,8 @@ pub fn main() -> Code {
     let cli = Cli::parse();
     protocol::log::init("recorder", cli.log.log_format, "info");
     match cli.cmd {
-        Cmd::Record { world, file, dir, id, flush_every, wait, net } => {
-            let cfg = match record_config(world, file, dir, id, flush_every, wait, net) {
+        Cmd::Record { world, file, dir, id, flush_every, wait, world_key, net } => {
+            let cfg = match record_config(world, file, dir, id, flush_every, wait, world_key, net) {
                 Ok(c) => c,
                 Err(e) => {
                     tracing::error!(event = "usage", "{e}");

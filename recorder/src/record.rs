@@ -36,6 +36,9 @@ pub struct RecordConfig {
     pub flush_every: Duration,
     /// Give up when no session starts within this time (`None`: wait).
     pub wait: Option<Duration>,
+    /// The world key, to tell the env-server's messages from forgeries
+    /// (`None`: the default path, `protocol::world_key`).
+    pub world_key: Option<PathBuf>,
 }
 
 /// How recording ended.
@@ -55,7 +58,8 @@ pub struct RecordReport {
 }
 
 enum Event {
-    Sample(String, Vec<u8>, u64),
+    /// Key, payload, receive time, zenoh attachment (the server's tag).
+    Sample(String, Vec<u8>, u64, Option<Vec<u8>>),
     /// The reply to our session query: we joined an ongoing session.
     Ongoing(SessionStart),
     ServerAlive(bool),
@@ -84,8 +88,12 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
         .declare_subscriber(keys::world_space(&cfg.world))
         .callback(move |s| {
             // Blocks when the writer is behind: back-pressure, not loss.
-            let _ =
-                t.send(Event::Sample(s.key_expr().as_str().to_string(), s.payload().to_bytes().into_owned(), now_ns()));
+            let _ = t.send(Event::Sample(
+                s.key_expr().as_str().to_string(),
+                s.payload().to_bytes().into_owned(),
+                now_ns(),
+                s.attachment().map(|a| a.to_bytes().into_owned()),
+            ));
         })
         .await
         .map_err(zerr("subscribe to the world"))?;
@@ -106,6 +114,14 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
         .declare_token(keys::alive_recorder(&cfg.world, &cfg.id))
         .await
         .map_err(zerr("declare the recorder's liveliness token"))?;
+    // A token anyone can declare; the world counts this recorder once it
+    // proves, with the world key, that it is the operator's.
+    let hello = tokio::spawn(prove_presence(
+        session.clone(),
+        cfg.world.clone(),
+        cfg.id.clone(),
+        cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world)),
+    ));
     // A session may be running already (we were restarted).
     if let Ok(replies) = session.get(keys::session(&cfg.world)).timeout(Duration::from_millis(500)).await {
         while let Ok(r) = replies.recv_async().await {
@@ -136,6 +152,7 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
     let report = joined
         .map_err(|e| Error::Writer(format!("its task failed: {e}")))?
         .map_err(|_| Error::Writer("it panicked".to_string()))??;
+    hello.abort();
     session.close().await.map_err(zerr("close the zenoh session"))?;
     Ok(report)
 }
@@ -148,7 +165,12 @@ struct Open {
 fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
     let mut open: Option<Open> = None;
     let give_up = cfg.wait.map(|w| Instant::now() + w);
-    let finish = |o: Open, reason: &str| -> Result<(PathBuf, u64)> { Ok(o.file.finish(reason)?) };
+    let mut verifier =
+        Verifier::new(cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world)));
+    let (mut forged, mut unverified) = (0u64, 0u64);
+    let finish = |o: Open, reason: &str, forged: u64, unverified: u64| -> Result<(PathBuf, u64)> {
+        Ok(o.file.finish_noting(reason, &[("forged", forged), ("unverified", unverified)])?)
+    };
     loop {
         let ev = match rx.recv_timeout(Duration::from_millis(200)) {
             Ok(ev) => ev,
@@ -167,7 +189,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
             Err(RecvTimeoutError::Disconnected) => {
                 return match open {
                     Some(o) => {
-                        let (path, messages) = finish(o, "interrupted")?;
+                        let (path, messages) = finish(o, "interrupted", forged, unverified)?;
                         Ok(RecordReport { end: RecordEnd::Interrupted, path: Some(path), messages })
                     }
                     None => Ok(RecordReport { end: RecordEnd::Interrupted, path: None, messages: 0 }),
@@ -179,7 +201,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 tracing::warn!(event = "interrupted", "interrupted; closing the recording");
                 return match open {
                     Some(o) => {
-                        let (path, messages) = finish(o, "interrupted")?;
+                        let (path, messages) = finish(o, "interrupted", forged, unverified)?;
                         Ok(RecordReport { end: RecordEnd::Interrupted, path: Some(path), messages })
                     }
                     None => Ok(RecordReport { end: RecordEnd::Interrupted, path: None, messages: 0 }),
@@ -194,7 +216,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                         "the env-server of world {} is gone; closing the recording (marked server-lost)",
                         cfg.world
                     );
-                    let (path, messages) = finish(o, "server-lost")?;
+                    let (path, messages) = finish(o, "server-lost", forged, unverified)?;
                     return Ok(RecordReport { end: RecordEnd::ServerLost, path: Some(path), messages });
                 }
             }
@@ -209,8 +231,21 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                     open = Some(start_file(&cfg, &start, true)?);
                 }
             }
-            Event::Sample(key, data, t) => {
+            Event::Sample(key, data, t, tag) => {
                 let stream = keys::parse(&cfg.world, &key);
+                match verifier.check(&key, stream.as_ref(), &data, tag.as_deref()) {
+                    Verdict::Genuine => {}
+                    Verdict::Unverified => unverified += 1,
+                    Verdict::Forged => {
+                        // Not the env-server's: never in the file, never
+                        // acted on (a forged session end must not close it).
+                        forged += 1;
+                        if forged <= 5 || forged % 100 == 0 {
+                            tracing::warn!(event = "forged", key = %key, total = forged, "refused a message not from the env-server");
+                        }
+                        continue;
+                    }
+                }
                 let session_event = match stream {
                     Some(Stream::Session) => decode::<SessionEvent>(&data).ok(),
                     _ => None,
@@ -220,7 +255,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                         if o.file.session() != start.session {
                             // The server restarted under us: that is another session.
                             let o = open.take().ok_or_else(|| Error::Writer("no open file".to_string()))?;
-                            let _ = finish(o, "server-restarted");
+                            let _ = finish(o, "server-restarted", forged, unverified);
                         }
                     }
                     if open.is_none() {
@@ -240,7 +275,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 if let Some(SessionEvent::End(end)) = session_event {
                     if end.session == o.file.session() {
                         let o = open.take().ok_or_else(|| Error::Writer("no open file".to_string()))?;
-                        let (path, messages) = finish(o, "session-ended")?;
+                        let (path, messages) = finish(o, "session-ended", forged, unverified)?;
                         tracing::info!(
                             event = "session_over",
                             messages,
@@ -253,6 +288,121 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 }
             }
         }
+    }
+}
+
+/// Each time an env-server of the world appears, proves this recorder to it
+/// with the world key (which that server wrote before it declared itself),
+/// retrying for a few seconds; says so when it cannot.
+async fn prove_presence(session: zenoh::Session, world: WorldId, id: String, key_path: PathBuf) {
+    let Ok(id) = protocol::AgentId::new(id) else { return };
+    let Ok(servers) = session.liveliness().declare_subscriber(keys::alive_server(&world)).history(true).await else {
+        return;
+    };
+    while let Ok(s) = servers.recv_async().await {
+        if s.kind() != SampleKind::Put {
+            continue;
+        }
+        let mut why = String::new();
+        for _ in 0..20 {
+            match protocol::world_key::read(&key_path) {
+                Err(e) => why = e.to_string(),
+                Ok(key) => {
+                    why = "the env-server did not answer".to_string();
+                    let now = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64);
+                    let hello = protocol::RecorderHello {
+                        id: id.clone(),
+                        authority: protocol::auth::authorize(&key, &world, &id, "recorder", now),
+                    };
+                    if let Ok(replies) = session
+                        .get(keys::recorder_hello(&world))
+                        .payload(protocol::encode(&hello))
+                        .timeout(Duration::from_secs(2))
+                        .await
+                    {
+                        while let Ok(r) = replies.recv_async().await {
+                            match r.result().map(|s| decode::<protocol::RecorderWelcome>(&s.payload().to_bytes())) {
+                                Ok(Ok(protocol::RecorderWelcome::Counted)) => {
+                                    tracing::info!(event = "counted", "the env-server counts this recorder");
+                                    why.clear();
+                                }
+                                Ok(Ok(protocol::RecorderWelcome::Refused(r))) => why = r,
+                                _ => {}
+                            }
+                        }
+                    }
+                    if why.is_empty() {
+                        break;
+                    }
+                }
+            }
+            tokio::time::sleep(Duration::from_millis(250)).await;
+        }
+        if !why.is_empty() {
+            tracing::warn!(
+                event = "not_counted",
+                "the env-server does not count this recorder ({why}); a world that requires a recorder will not start on it (give --world-key)"
+            );
+        }
+    }
+}
+
+/// What a message on the world's keys is.
+enum Verdict {
+    /// Tagged by the env-server with the world key.
+    Genuine,
+    /// Not the env-server's (no tag, a wrong one, an unknown key).
+    Forged,
+    /// Kept without a check: the world key could not be read, or it is an
+    /// agent's own `act` message (signed with its secret, which the
+    /// recorder does not know; nothing depends on those).
+    Unverified,
+}
+
+/// Checks messages with the world key, read when first needed (the
+/// env-server writes it when it starts, which may be after the recorder)
+/// and again at most once a second while it cannot be read.
+struct Verifier {
+    path: PathBuf,
+    key: Option<[u8; 32]>,
+    last_try: Option<Instant>,
+}
+
+impl Verifier {
+    fn new(path: PathBuf) -> Self {
+        Self { path, key: None, last_try: None }
+    }
+
+    fn check(&mut self, key: &str, stream: Option<&Stream>, data: &[u8], tag: Option<&[u8]>) -> Verdict {
+        if matches!(stream, Some(Stream::Act(_))) {
+            return Verdict::Unverified;
+        }
+        if stream.is_none() || matches!(stream, Some(Stream::Join)) {
+            return Verdict::Forged;
+        }
+        if self.key.is_none() && self.last_try.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
+            self.last_try = Some(Instant::now());
+            self.key = protocol::world_key::read(&self.path).ok().map(|k| k.0);
+        }
+        let genuine = |k: &[u8; 32]| {
+            tag.is_some_and(|t| t.len() >= 16 && protocol::auth::verify_publication(k, key, data, &t[..16]))
+        };
+        let Some(k) = &self.key else { return Verdict::Unverified };
+        if genuine(k) {
+            return Verdict::Genuine;
+        }
+        // A restarted env-server has a new key: read it again (once a
+        // second at most) before calling a message forged.
+        if self.last_try.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
+            self.last_try = Some(Instant::now());
+            if let Ok(k) = protocol::world_key::read(&self.path) {
+                self.key = Some(k.0);
+                if genuine(&k.0) {
+                    return Verdict::Genuine;
+                }
+            }
+        }
+        Verdict::Forged
     }
 }
 

@@ -162,9 +162,18 @@ impl SessionFile {
 
     /// Closes the file with its `recording-end` record; returns its path and
     /// the number of messages written.
-    pub fn finish(mut self, reason: &str) -> Result<(PathBuf, u64)> {
+    pub fn finish(self, reason: &str) -> Result<(PathBuf, u64)> {
+        self.finish_noting(reason, &[])
+    }
+
+    /// [`SessionFile::finish`], noting counts in the end record (those
+    /// that are not zero): what a recorder refused or could not verify.
+    pub fn finish_noting(mut self, reason: &str, counts: &[(&str, u64)]) -> Result<(PathBuf, u64)> {
         let mut m = BTreeMap::new();
         m.insert("reason".to_string(), reason.to_string());
+        for (k, n) in counts.iter().filter(|(_, n)| *n > 0) {
+            m.insert(k.to_string(), n.to_string());
+        }
         self.w.metadata("recording-end", m)?;
         let n = self.w.counts().values().sum();
         let path = self.w.finish()?;

@@ -23,6 +23,22 @@ pub struct Join {
     pub software: String,
 }
 
+/// A recorder's proof that it is the operator's: the id of its liveliness
+/// token and an authority made with the world key for that id
+/// (`auth::authorize(key, world, id, "recorder", now)`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecorderHello {
+    pub id: AgentId,
+    pub authority: crate::auth::Authority,
+}
+
+/// The env-server's answer: whether it counts this recorder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum RecorderWelcome {
+    Counted,
+    Refused(String),
+}
+
 /// What an agent says on its `act` key. Every message is signed with the
 /// per-join secret (see [`crate::auth`]); the env-server drops and counts
 /// anything whose signature does not check.

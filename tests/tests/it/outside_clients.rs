@@ -218,3 +218,29 @@ fn a_flood_from_a_python_client_drops_nothing_honest_and_holds_the_deadline() {
     assert!(peak > 0 && peak <= 256 << 20, "peak resident memory {} MiB", peak >> 20);
     eprintln!("env-server peak resident memory under the flood: {:.1} MiB", peak as f64 / (1 << 20) as f64);
 }
+
+#[test]
+fn a_bare_recorder_token_does_not_start_a_world_that_requires_a_recorder() {
+    let s = Scratch::new("py-fake-recorder");
+    let world = world("fakerec");
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let manifest = demo_manifest(&s, &world, port, 5, "");
+    let m = manifest.to_str().unwrap_or_default();
+    let mut server = Proc::spawn(&s, "server", "env-server", &["serve", m, "--start-timeout", "5"]);
+    let _helper = Proc::spawn(&s, "helper", "agent", &["--world", &world, "--slot", "helper", "--connect", &endpoint]);
+    let _wanderer =
+        Proc::spawn(&s, "wanderer", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
+    let (status, _, err) = run_python("fake_recorder.py", &[&endpoint, &world, "7"], LONG);
+    assert!(status.success(), "{err}");
+    // The agents were there, the token was there: the world still waited
+    // for a recorder that proves itself, and gave up.
+    assert_eq!(code(server.wait(LONG)), Some(protocol::exit::Code::Failure), "{}", server.stderr());
+    let waiting: Vec<Event> = server.events().into_iter().filter(|e| e.is("waiting")).collect();
+    assert!(
+        waiting.iter().any(|e| e.field("missing").is_some_and(|m| m == "a recorder")),
+        "it waited for a recorder only: {}",
+        server.stderr()
+    );
+    assert!(server.events().iter().all(|e| !e.is("session_end")), "no session ran");
+}
