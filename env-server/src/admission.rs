@@ -27,6 +27,8 @@ struct Holder {
 pub struct Admitted {
     pub agent: AgentId,
     pub bytes: Vec<u8>,
+    /// The engine's `holders_version` the signature was checked against.
+    pub holders_version: u64,
     queued: Arc<AtomicUsize>,
 }
 
@@ -107,7 +109,7 @@ impl Admission {
             self.overflow.fetch_add(1, Ordering::Relaxed);
             return None;
         }
-        Some(Admitted { agent, bytes: payload.to_vec(), queued: holder.queued.clone() })
+        Some(Admitted { agent, bytes: payload.to_vec(), holders_version: h.0, queued: holder.queued.clone() })
     }
 
     /// A payload past its key's limit (a join, checked by the loop).

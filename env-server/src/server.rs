@@ -562,7 +562,9 @@ async fn handle(
             }
         }
         Event::Agent(a) => {
-            let outs = engine.agent_msg(&a.agent, &a.bytes);
+            // Verified on arrival; the engine checks again only if the
+            // slots changed hands since.
+            let outs = engine.agent_msg_admitted(&a.agent, &a.bytes, a.holders_version);
             drops.check(engine.stats(), a.agent.as_str());
             drop(a); // frees its place in its sender's queue
             pubs.publish(outs).await?;

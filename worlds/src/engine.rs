@@ -444,6 +444,19 @@ impl Engine {
 
     /// Handles the bytes an agent published on its `act` key.
     pub fn agent_msg(&mut self, agent: &AgentId, bytes: &[u8]) -> Vec<Out> {
+        self.agent_msg_checked(agent, bytes, None)
+    }
+
+    /// [`Engine::agent_msg`] for a message the shell's admission check has
+    /// verified against the holders of `holders_version` (its signature is
+    /// not checked again while the slots have not changed hands since; it
+    /// is otherwise, so a message admitted for an earlier holder of the id
+    /// is judged against the new one).
+    pub fn agent_msg_admitted(&mut self, agent: &AgentId, bytes: &[u8], holders_version: u64) -> Vec<Out> {
+        self.agent_msg_checked(agent, bytes, Some(holders_version))
+    }
+
+    fn agent_msg_checked(&mut self, agent: &AgentId, bytes: &[u8], admitted_at: Option<u64>) -> Vec<Out> {
         let msg: AgentMsg = match protocol::decode(bytes) {
             Ok(m) => m,
             Err(_) => {
@@ -455,7 +468,7 @@ impl Engine {
             self.stats.unknown_agent += 1;
             return Vec::new();
         };
-        let genuine = {
+        let genuine = admitted_at == Some(self.holders_version) || {
             let holder = self.slots[index].holder.as_ref();
             holder.is_some_and(|h| verify(&h.secret, &self.world_id, agent, &msg, &mut self.scratch))
         };
