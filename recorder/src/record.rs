@@ -361,7 +361,8 @@ enum Verdict {
 
 /// Checks messages with the world key, read when first needed (the
 /// env-server writes it when it starts, which may be after the recorder)
-/// and again at most once a second while it cannot be read.
+/// and again while it cannot be read, or when a message fails (a restarted
+/// env-server has a new key).
 struct Verifier {
     path: PathBuf,
     key: Option<[u8; 32]>,
@@ -380,7 +381,11 @@ impl Verifier {
         if stream.is_none() || matches!(stream, Some(Stream::Join)) {
             return Verdict::Forged;
         }
-        if self.key.is_none() && self.last_try.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
+        // While the key is missing, look for it before every message (a
+        // failed open is cheap, and there are few messages before an
+        // env-server runs): it writes the key before it declares anything,
+        // so from its first message on everything is checked.
+        if self.key.is_none() {
             self.last_try = Some(Instant::now());
             self.key = protocol::world_key::read(&self.path).ok().map(|k| k.0);
         }

@@ -244,3 +244,101 @@ fn a_bare_recorder_token_does_not_start_a_world_that_requires_a_recorder() {
     );
     assert!(server.events().iter().all(|e| !e.is("session_end")), "no session ran");
 }
+
+#[test]
+fn forgeries_through_a_hostile_router_move_no_agent_and_stay_out_of_the_recording() {
+    let s = Scratch::new("py-router");
+    let world = world("router");
+    let (router_port, port) = (free_port(), free_port());
+    let router = format!("tcp/127.0.0.1:{router_port}");
+    let manifest = demo_manifest(&s, &world, port, 120, "pace_ms = 10");
+    let m = manifest.to_str().unwrap_or_default();
+    let w = WorldId::new(world.clone()).expect("id");
+    let wanderer_id = protocol::AgentId::new("wanderer").expect("id");
+    let slot = protocol::SlotName::new("wanderer").expect("id");
+    // What a hostile peer would send, if it could: an observation, a notice
+    // and a roster event telling the wanderer it lost its slot, and a
+    // session end, all in the right shape, none from the env-server.
+    let forged_obs = protocol::Observation {
+        tick: 1,
+        episode: 0,
+        step: 0,
+        phase: protocol::Phase::Task,
+        reward: 100.0,
+        done: false,
+        view: protocol::View::Rescue(protocol::RescueView {
+            role: protocol::Role::Wanderer,
+            zone: protocol::Size::new(5, 5),
+            pos: protocol::Cell::new(0, 0),
+            goal: None,
+            help: None,
+            hurt: false,
+            situation: protocol::Situation::default(),
+            reflection: protocol::Emotion::Neutral,
+            others: vec![],
+        }),
+    };
+    let forged_notice = protocol::Notice {
+        session: 0,
+        body: protocol::NoticeBody::SlotLost { slot: slot.clone(), reason: protocol::LeaveReason::Replaced },
+        mac: [0; 16],
+    };
+    let forged_roster = protocol::RosterEvent {
+        tick: 1,
+        slot: 1,
+        slot_name: slot.clone(),
+        agent: wanderer_id.clone(),
+        spec: protocol::AgentSpec::Wanderer {},
+        change: protocol::RosterChange::Left(protocol::LeaveReason::Replaced),
+    };
+    let hex = |b: Vec<u8>| b.iter().map(|x| format!("{x:02x}")).collect::<String>();
+    let args: Vec<String> = vec![
+        router.clone(),
+        world.clone(),
+        "6".to_string(),
+        format!("obs/wanderer={}", hex(protocol::encode(&forged_obs))),
+        format!("notice/wanderer={}", hex(protocol::encode(&forged_notice))),
+        format!("roster={}", hex(protocol::encode(&forged_roster))),
+    ];
+    let mut attacker = std::process::Command::new(python())
+        .arg(repo().join("tests/py/hostile_router.py"))
+        .args(&args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("python");
+    std::thread::sleep(Duration::from_millis(800));
+    // Every process in client mode, through the router.
+    let client = ["--mode", "client", "--connect", &router];
+    let mut server = Proc::spawn(&s, "server", "env-server", &[&["serve", m][..], &client[..]].concat());
+    let mut helper =
+        Proc::spawn(&s, "helper", "agent", &[&["--world", &world, "--slot", "helper"][..], &client[..]].concat());
+    let mut wanderer =
+        Proc::spawn(&s, "wanderer", "agent", &[&["--world", &world, "--slot", "wanderer"][..], &client[..]].concat());
+    let rec = s.path("r.mcap");
+    let rec_s = rec.to_str().unwrap_or_default().to_string();
+    let mut recorder = Proc::spawn(
+        &s,
+        "recorder",
+        "recorder",
+        &[&["record", "--world", &world, "--file", &rec_s][..], &client[..]].concat(),
+    );
+    server.succeed(LONG);
+    helper.succeed(LONG);
+    // The wanderer saw the session through: no forgery made it leave.
+    assert_eq!(code(wanderer.wait(LONG)), Some(protocol::exit::Code::Done), "{}", wanderer.stderr());
+    recorder.succeed(LONG);
+    let _ = attacker.kill();
+    let _ = attacker.wait();
+    assert!(wanderer.events().iter().any(|e| e.is("forged_observation")), "{}", wanderer.stderr());
+    assert!(wanderer.events().iter().any(|e| e.is("forged_notice")), "{}", wanderer.stderr());
+    // The recorder refused the forgeries: none is in the file, and the
+    // file's end record counts them.
+    let r = Recording::read(&rec).expect("recording");
+    let roster: Vec<protocol::RosterEvent> =
+        r.topic(&keys::roster(&w)).map(|m| decode(&m.data).expect("roster")).collect();
+    assert!(roster.iter().all(|e| !matches!(e.change, protocol::RosterChange::Left(_))), "{roster:?}");
+    assert_eq!(r.topic(&keys::notice(&w, &wanderer_id)).count(), 1, "only the real session-over notice");
+    let forged: u64 = r.meta("recording-end").and_then(|m| m.get("forged")).and_then(|v| v.parse().ok()).unwrap_or(0);
+    assert!(forged > 10, "the recorder counted the forgeries: {forged}");
+}
