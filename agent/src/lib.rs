@@ -287,6 +287,9 @@ async fn run_session(
     }
 }
 
+/// How long a join waits for every answer to arrive.
+const JOIN_ANSWER_WAIT: Duration = Duration::from_secs(3);
+
 /// How long a join refused because a live process holds this id's slot
 /// asks again: the old process's token is gone within a second of its end.
 const HOLDER_ALIVE_PATIENCE: Duration = Duration::from_secs(5);
@@ -305,6 +308,8 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
             let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());
             protocol::auth::authorize(k, &cfg.world, &cfg.agent, slot, now as u64)
         });
+        let mut nonce = [0u8; 16];
+        rand::RngCore::fill_bytes(&mut rand::rngs::OsRng, &mut nonce);
         let request = protocol::Join {
             agent: cfg.agent.clone(),
             slot: cfg.slot.clone(),
@@ -312,37 +317,43 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
             replace: cfg.replace,
             authority,
             software: SOFTWARE_VERSION.to_string(),
+            nonce,
         };
+        // With the world key (given, or this user's default for the world)
+        // a Welcome must carry the env-server's proof for this very join;
+        // without it the first Welcome is taken, as before.
+        let key = cfg
+            .world_key
+            .clone()
+            .or_else(|| protocol::world_key::read(&protocol::world_key::default_path(&cfg.world)).ok());
         let payload = encode(&request);
         let replies = session
             .get(keys::join(&cfg.world))
             .payload(payload.clone())
-            .timeout(Duration::from_millis(500))
+            // Long enough for a busy env-server's answer to come after
+            // another queryable's: a Welcome lost to the timeout would
+            // leave the slot held by this very agent (`HolderAlive`). With
+            // nobody there the get ends at once, or paces the retries.
+            .timeout(JOIN_ANSWER_WAIT)
             .await
             .map_err(|source| AgentError::Zenoh { what: "send the join request", source })?;
         let asked = Instant::now();
+        // Every answer is read before a refusal is acted on: another
+        // queryable may refuse (or welcome) falsely first.
+        let mut refusal: Option<protocol::Refusal> = None;
+        let mut unreadable: Option<String> = None;
         while let Ok(reply) = replies.recv_async().await {
             let Ok(sample) = reply.result() else { continue };
             let bytes = sample.payload().to_bytes();
             match decode::<JoinReply>(&bytes) {
-                Ok(JoinReply::Welcome(w)) => return Ok(Ok(*w)),
-                Ok(JoinReply::Refused(r))
-                    if r.reason == protocol::RefusalReason::HolderAlive
-                        && holder_alive_until.is_none_or(|t| Instant::now() < t) =>
-                {
-                    let until = *holder_alive_until.get_or_insert(Instant::now() + HOLDER_ALIVE_PATIENCE);
-                    tracing::info!(
-                        event = "holder_alive",
-                        "{}; asking again until {:?} from now",
-                        r.detail,
-                        until - Instant::now()
-                    );
-                    break;
+                Ok(JoinReply::Welcome(w)) => {
+                    if key.as_ref().is_none_or(|k| protocol::auth::verify_welcome(k, &nonce, &w)) {
+                        return Ok(Ok(*w));
+                    }
+                    tracing::warn!(event = "forged_welcome", "dropped a Welcome without the env-server's proof");
                 }
                 Ok(JoinReply::Refused(r)) => {
-                    let why = format!("{:?}: {}", r.reason, r.detail);
-                    tracing::error!(event = "refused", world = %cfg.world, reason = ?r.reason, "refused by world {}: {why}", cfg.world);
-                    return Ok(Err(Exit::Refused(why)));
+                    refusal.get_or_insert(r);
                 }
                 Err(e) => {
                     let why = match protocol::codec::peek_version(&bytes) {
@@ -351,10 +362,33 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
                         }
                         _ => format!("unreadable reply to the join: {e}"),
                     };
-                    tracing::error!(event = "unreadable_reply", "{why}");
-                    return Ok(Err(Exit::Refused(why)));
+                    unreadable.get_or_insert(why);
                 }
             }
+        }
+        match (refusal, unreadable) {
+            (Some(r), _)
+                if r.reason == protocol::RefusalReason::HolderAlive
+                    && holder_alive_until.is_none_or(|t| Instant::now() < t) =>
+            {
+                let until = *holder_alive_until.get_or_insert(Instant::now() + HOLDER_ALIVE_PATIENCE);
+                tracing::info!(
+                    event = "holder_alive",
+                    "{}; asking again until {:?} from now",
+                    r.detail,
+                    until - Instant::now()
+                );
+            }
+            (Some(r), _) => {
+                let why = format!("{:?}: {}", r.reason, r.detail);
+                tracing::error!(event = "refused", world = %cfg.world, reason = ?r.reason, "refused by world {}: {why}", cfg.world);
+                return Ok(Err(Exit::Refused(why)));
+            }
+            (None, Some(why)) => {
+                tracing::error!(event = "unreadable_reply", "{why}");
+                return Ok(Err(Exit::Refused(why)));
+            }
+            (None, None) => {}
         }
         let now = Instant::now();
         if now >= give_up {

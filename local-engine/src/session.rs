@@ -130,6 +130,7 @@ impl Population {
                 replace: false,
                 authority: None,
                 software: SOFTWARE_VERSION.to_string(),
+                nonce: [0; 16],
             };
             // The engine hands every joiner a secret to sign with; in-process
             // nothing is signed (see `answer`), so any will do.

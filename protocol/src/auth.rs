@@ -129,6 +129,31 @@ pub fn verify_publication(key: &[u8; 32], key_expr: &str, payload: &[u8], tag: &
     tag.len() == 16 && mac.verify_truncated_left(tag).is_ok()
 }
 
+fn welcome_mac(key: &WorldKey, nonce: &[u8; 16], w: &crate::Welcome) -> HmacSha3 {
+    let mut mac = match HmacSha3::new_from_slice(&key.0) {
+        Ok(m) => m,
+        Err(_) => unreachable!("hmac accepts keys of any length"),
+    };
+    mac.update(b"empathy-welcome\0");
+    mac.update(nonce);
+    let unproven = crate::Welcome { proof: [0; 16], ..w.clone() };
+    mac.update(&crate::encode(&unproven));
+    mac
+}
+
+/// The proof of a Welcome answering the join with `nonce`.
+pub fn welcome_proof(key: &WorldKey, nonce: &[u8; 16], w: &crate::Welcome) -> Mac {
+    let full = welcome_mac(key, nonce, w).finalize().into_bytes();
+    let mut out = [0u8; 16];
+    out.copy_from_slice(&full[..16]);
+    out
+}
+
+/// Whether `w` carries the world key's proof for the join with `nonce`.
+pub fn verify_welcome(key: &WorldKey, nonce: &[u8; 16], w: &crate::Welcome) -> bool {
+    welcome_mac(key, nonce, w).verify_truncated_left(&w.proof).is_ok()
+}
+
 /// The world key: operator authority over one world (taking a live
 /// agent's slot). The env-server makes one at start and writes it to a file
 /// only its user can read (`crate::world_key`); whoever holds the file can

@@ -20,6 +20,19 @@ import zenoh
 def main() -> int:
     endpoint, world, seconds = sys.argv[1], sys.argv[2], float(sys.argv[3])
     forgeries = [a.split("=", 1) for a in sys.argv[4:]]
+    # join=HEX is not published: it answers every join query instead;
+    # answered=FILE is where the number of answers is kept.
+    join_reply = dict(forgeries).pop("join", None)
+    answered_file = dict(forgeries).pop("answered", None)
+    forgeries = [(k, v) for k, v in forgeries if k not in ("join", "answered")]
+    answered = [0]
+
+    def answer(q):
+        q.reply(q.key_expr, bytes.fromhex(join_reply))
+        answered[0] += 1
+        if answered_file:
+            with open(answered_file, "w") as f:
+                f.write(str(answered[0]))
     conf = zenoh.Config()
     conf.insert_json5("mode", '"router"')
     conf.insert_json5("listen/endpoints", json.dumps([endpoint]))
@@ -28,6 +41,9 @@ def main() -> int:
     conf.insert_json5("scouting/gossip/enabled", "false")
     sent = {}
     with zenoh.open(conf) as session:
+        queryable = None  # kept: an undeclared queryable answers nothing
+        if join_reply is not None:
+            queryable = session.declare_queryable(f"empathy/{world}/join", answer)
         until = time.time() + seconds
         while time.time() < until:
             for key, payload in forgeries:
@@ -35,6 +51,7 @@ def main() -> int:
                 sent[key] = sent.get(key, 0) + 1
             time.sleep(0.05)
         print(json.dumps(sent), flush=True)
+        assert queryable is not None or join_reply is None
         while True:
             time.sleep(1)
     return 0

@@ -32,7 +32,7 @@ def string(s: str) -> bytes:
 
 
 def join(version: int, agent: str, slot: str, replace: bool, authority) -> bytes:
-    # postcard: Join { agent, slot: Some, spec: None, replace, authority, software }
+    # postcard: Join { agent, slot: Some, spec: None, replace, authority, software, nonce }
     body = string(agent) + b"\x01" + string(slot) + b"\x00" + (b"\x01" if replace else b"\x00")
     if authority is None:
         body += b"\x00"
@@ -40,6 +40,7 @@ def join(version: int, agent: str, slot: str, replace: bool, authority) -> bytes
         unix_ms, mac = authority
         body += b"\x01" + varint(unix_ms) + mac
     body += string("thief-1.0")
+    body += os.urandom(16)  # nonce
     return bytes([version]) + body
 
 

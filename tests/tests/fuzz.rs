@@ -155,6 +155,7 @@ fn agent_messages() -> Vec<Vec<u8>> {
         replace: true,
         authority: Some(authorize(&WorldKey([1; 32]), &w, &a, "helper", 1_797_000_000_000)),
         software: "0.1.0".into(),
+        nonce: [7; 16],
     };
     vec![
         protocol::encode(&sign(&Secret([2; 32]), &w, &a, action, &mut buf)),

@@ -438,6 +438,11 @@ impl Engine {
             spec,
             seed: derive_seed(self.m.world.seed, &label::agent(&join.agent)),
             secret,
+            proof: [0; 16],
+        };
+        let welcome = match &self.authority {
+            Some((key, _)) => Welcome { proof: protocol::auth::welcome_proof(key, &join.nonce, &welcome), ..welcome },
+            None => welcome,
         };
         (JoinReply::Welcome(Box::new(welcome)), out)
     }

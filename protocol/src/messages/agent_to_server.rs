@@ -21,6 +21,9 @@ pub struct Join {
     pub authority: Option<crate::auth::Authority>,
     /// The agent's software version, for the roster and the recording.
     pub software: String,
+    /// Fresh for every request: the Welcome's proof covers it, so a Welcome
+    /// cannot be replayed to another join.
+    pub nonce: [u8; 16],
 }
 
 /// A recorder's proof that it is the operator's: the id of its liveliness

@@ -76,6 +76,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                 replace: false,
                 authority: None,
                 software: "0.1.0".to_string(),
+                nonce: [4; 16],
             },
         ),
         entry(
@@ -91,6 +92,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                 replace: true,
                 authority: Some(crate::auth::Authority { unix_ms: 1_797_000_000_000, mac: [9; 16] }),
                 software: "0.1.0".to_string(),
+                nonce: [4; 16],
             },
         ),
         entry(
@@ -129,6 +131,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                 spec: AgentSpec::Greedy {},
                 seed: 42,
                 secret: Secret([3; 32]),
+                proof: [5; 16],
             })),
         ),
         entry(

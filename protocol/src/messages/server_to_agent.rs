@@ -31,6 +31,11 @@ pub struct Welcome {
     pub seed: u64,
     /// Signs every [`crate::AgentMsg`] of this join.
     pub secret: Secret,
+    /// The env-server's proof that it sent this Welcome for this join: a
+    /// tag with the world key over the join's nonce and everything above
+    /// (`auth::welcome_proof`). An agent that can read the world key skips
+    /// a Welcome whose proof fails (another queryable answering first).
+    pub proof: crate::auth::Mac,
 }
 
 /// A join refused, with the reason in words for the agent to print.

@@ -291,6 +291,19 @@ fn forgeries_through_a_hostile_router_move_no_agent_and_stay_out_of_the_recordin
         spec: protocol::AgentSpec::Wanderer {},
         change: protocol::RosterChange::Left(protocol::LeaveReason::Replaced),
     };
+    // And a Welcome of its own for every join, with a secret it knows.
+    let forged_welcome = protocol::JoinReply::Welcome(Box::new(protocol::Welcome {
+        session: 1,
+        world: w.clone(),
+        scenario: protocol::messages::Scenario::Rescue,
+        slot: slot.clone(),
+        slot_index: 1,
+        role: protocol::Role::Wanderer,
+        spec: protocol::AgentSpec::Wanderer {},
+        seed: 1,
+        secret: protocol::auth::Secret([9; 32]),
+        proof: [0; 16],
+    }));
     let hex = |b: Vec<u8>| b.iter().map(|x| format!("{x:02x}")).collect::<String>();
     let args: Vec<String> = vec![
         router.clone(),
@@ -299,6 +312,8 @@ fn forgeries_through_a_hostile_router_move_no_agent_and_stay_out_of_the_recordin
         format!("obs/wanderer={}", hex(protocol::encode(&forged_obs))),
         format!("notice/wanderer={}", hex(protocol::encode(&forged_notice))),
         format!("roster={}", hex(protocol::encode(&forged_roster))),
+        format!("join={}", hex(protocol::encode(&forged_welcome))),
+        format!("answered={}", s.path("answered").display()),
     ];
     let mut attacker = std::process::Command::new(python())
         .arg(repo().join("tests/py/hostile_router.py"))
@@ -311,6 +326,10 @@ fn forgeries_through_a_hostile_router_move_no_agent_and_stay_out_of_the_recordin
     // Every process in client mode, through the router.
     let client = ["--mode", "client", "--connect", &router];
     let mut server = Proc::spawn(&s, "server", "env-server", &[&["serve", m][..], &client[..]].concat());
+    // The agents start once the env-server has written its world key: an
+    // agent that can read it takes only a Welcome with its proof (one that
+    // starts earlier, or has no key, takes the first Welcome it gets).
+    server.wait_for_event("serving", LONG);
     let mut helper =
         Proc::spawn(&s, "helper", "agent", &[&["--world", &world, "--slot", "helper"][..], &client[..]].concat());
     let mut wanderer =
@@ -332,6 +351,13 @@ fn forgeries_through_a_hostile_router_move_no_agent_and_stay_out_of_the_recordin
     let _ = attacker.wait();
     assert!(wanderer.events().iter().any(|e| e.is("forged_observation")), "{}", wanderer.stderr());
     assert!(wanderer.events().iter().any(|e| e.is("forged_notice")), "{}", wanderer.stderr());
+    // Both agents were offered the router's Welcome too, and took the
+    // env-server's (with its proof): had either taken the forged one, it
+    // would have acted with a secret the env-server does not know, and the
+    // session above would not have completed.
+    let answered: u64 =
+        std::fs::read_to_string(s.path("answered")).ok().and_then(|t| t.trim().parse().ok()).unwrap_or(0);
+    assert!(answered >= 2, "the router answered the joins: {answered}");
     // The recorder refused the forgeries: none is in the file, and the
     // file's end record counts them.
     let r = Recording::read(&rec).expect("recording");

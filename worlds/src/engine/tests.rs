@@ -48,6 +48,7 @@ fn join_req(agent: &str, slot: Option<&str>) -> Join {
         replace: false,
         authority: None,
         software: "test".into(),
+        nonce: [0; 16],
     }
 }
 
@@ -151,6 +152,21 @@ fn join_rules() {
     again.authority = replace.authority.clone();
     assert_eq!(refusal(e.join(again, Secret([5; 32]), now + 10).0), RefusalReason::NoAuthority);
     assert_eq!(e.stats().refused_joins, 8);
+}
+
+#[test]
+fn a_welcome_proves_it_answers_this_join() {
+    let mut e = Engine::new(manifest(1, ""), 1);
+    let key = WorldKey([9; 32]);
+    e.set_world_key(key.clone());
+    let mut j = join_req("h", Some("helper"));
+    j.nonce = [3; 16];
+    let w = welcome(e.join(j, Secret([1; 32]), 0).0);
+    assert!(protocol::auth::verify_welcome(&key, &[3; 16], &w));
+    assert!(!protocol::auth::verify_welcome(&key, &[4; 16], &w), "not for another join");
+    assert!(!protocol::auth::verify_welcome(&WorldKey([8; 32]), &[3; 16], &w), "not with another key");
+    let forged = Welcome { secret: Secret([7; 32]), ..w };
+    assert!(!protocol::auth::verify_welcome(&key, &[3; 16], &forged), "not with another secret");
 }
 
 #[test]
