@@ -555,8 +555,11 @@ async fn handle(
         }
         Event::SessionQuery(q) => {
             if engine.state() != State::Waiting {
-                let start = protocol::SessionEvent::Start(engine.session_start());
-                if let Err(e) = q.reply(q.key_expr().clone(), encode(&start)).await {
+                let bytes = encode(&protocol::SessionEvent::Start(engine.session_start()));
+                // Tagged like everything the env-server sends, so a recorder
+                // joining late can tell its answer from another's.
+                let tag = protocol::auth::publication_tag(&pubs.world_key, q.key_expr().as_str(), &bytes);
+                if let Err(e) = q.reply(q.key_expr().clone(), bytes).attachment(tag.to_vec()).await {
                     tracing::warn!(event = "query_unanswered", "cannot answer a session query: {e}");
                 }
             }

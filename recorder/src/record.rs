@@ -122,13 +122,30 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
         cfg.id.clone(),
         cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world)),
     ));
-    // A session may be running already (we were restarted).
+    // A session may be running already (we were restarted). With the
+    // world key only the env-server's answer (its tag) is taken.
+    let key_path = cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world));
+    let key = protocol::world_key::read(&key_path).ok();
     if let Ok(replies) = session.get(keys::session(&cfg.world)).timeout(Duration::from_millis(500)).await {
         while let Ok(r) = replies.recv_async().await {
-            if let Ok(s) = r.result() {
-                if let Ok(SessionEvent::Start(start)) = decode::<SessionEvent>(&s.payload().to_bytes()) {
-                    let _ = tx.send(Event::Ongoing(start));
-                }
+            let Ok(s) = r.result() else { continue };
+            let payload = s.payload().to_bytes();
+            let genuine = key.as_ref().is_none_or(|k| {
+                s.attachment().is_some_and(|a| {
+                    protocol::auth::verify_publication(
+                        &k.0,
+                        s.key_expr().as_str(),
+                        &payload,
+                        &a.to_bytes()[..16.min(a.len())],
+                    )
+                })
+            });
+            if !genuine {
+                tracing::warn!(event = "forged", key = %s.key_expr(), "refused an answer to the session query not from the env-server");
+                continue;
+            }
+            if let Ok(SessionEvent::Start(start)) = decode::<SessionEvent>(&payload) {
+                let _ = tx.send(Event::Ongoing(start));
             }
         }
     }

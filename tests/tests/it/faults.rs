@@ -245,3 +245,41 @@ fn a_recorder_killed_by_kill_9_loses_at_most_its_last_second() {
     assert_eq!(lost, 0, "messages older than a second before the kill are missing from the cut file");
     assert!(a.messages.len() > 100, "the cut file holds the session up to its last flush: {}", a.messages.len());
 }
+
+#[test]
+fn a_recorder_started_mid_session_takes_the_env_servers_answer_and_records_the_rest() {
+    let s = Scratch::new("late-recorder");
+    let world = world("laterec");
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let manifest = demo_manifest(&s, &world, port, 100_000, "pace_ms = 2");
+    let text = std::fs::read_to_string(&manifest).expect("manifest").replace("required = true", "required = false");
+    std::fs::write(&manifest, text).expect("write");
+    let mut server = Proc::spawn(&s, "server", "env-server", &["serve", manifest.to_str().unwrap_or_default()]);
+    let mut helper =
+        Proc::spawn(&s, "helper", "agent", &["--world", &world, "--slot", "helper", "--connect", &endpoint]);
+    let mut wanderer =
+        Proc::spawn(&s, "wanderer", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
+    helper.wait_for_event("joined", LONG);
+    std::thread::sleep(Duration::from_millis(1000));
+    let rec = s.path("late.mcap");
+    let mut recorder = Proc::spawn(
+        &s,
+        "recorder",
+        "recorder",
+        &["record", "--world", &world, "--connect", &endpoint, "--file", rec.to_str().unwrap_or_default()],
+    );
+    // It asks for the running session; the env-server's answer (with its
+    // tag) opens the file, marked as joined late.
+    recorder.wait_for_event("joined_late", LONG);
+    std::thread::sleep(Duration::from_millis(500));
+    let _ = std::process::Command::new("kill").args(["-TERM", &server.pid().to_string()]).status();
+    assert_eq!(code(server.wait(LONG)), Some(Code::Interrupted));
+    recorder.succeed(LONG);
+    helper.succeed(LONG);
+    wanderer.succeed(LONG);
+    let r = Recording::read(&rec).expect("the late recording");
+    assert_eq!(r.meta("session").and_then(|m| m.get("late_join")).map(String::as_str), Some("true"));
+    assert!(r.messages.len() > 10, "it recorded the rest of the session");
+    assert!(r.meta("recording-end").is_some_and(|m| !m.contains_key("forged")), "nothing refused");
+}
