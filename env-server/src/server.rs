@@ -371,7 +371,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
             _ = &mut shutdown => { interrupted = true; break; }
             ev = rx.next() => {
                 let Some(ev) = ev else { return Err(Error::Worker("the server's inbox", "closed".to_string())) };
-                handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
+                handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents, &admission).await?;
                 admission.update(engine.holders_version(), || engine.holders());
                 pubs.sync(&engine);
             }
@@ -424,7 +424,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
                 }
                 ev = rx.next() => {
                     let Some(ev) = ev else { return Err(Error::Worker("the server's inbox", "closed".to_string())) };
-                    handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
+                    handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents, &admission).await?;
                     admission.update(engine.holders_version(), || engine.holders());
                     pubs.sync(&engine);
                 }
@@ -466,7 +466,7 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         tokio::select! {
             ev = rx.next() => {
                 let Some(ev) = ev else { break };
-                handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents).await?;
+                handle(ev, &mut engine, &mut pubs, &mut recorders, &mut drops, &mut live_agents, &admission).await?;
             }
             _ = sleep_until(linger_until.into()) => break,
         }
@@ -493,6 +493,7 @@ async fn handle(
     recorders: &mut Recorders,
     drops: &mut DropLog,
     live_agents: &mut HashSet<AgentId>,
+    admission: &Admission,
 ) -> Result<()> {
     match ev {
         Event::Join(q) => {
@@ -511,6 +512,10 @@ async fn handle(
                     let agent = join.agent.clone();
                     let (reply, outs) = engine.join(join, fresh_secret(), now_unix_ms());
                     engine_counted = true;
+                    // Before the Welcome goes out: the agent's first
+                    // message (its Ready) may arrive at once, and must find
+                    // it a holder.
+                    admission.update(engine.holders_version(), || engine.holders());
                     match &reply {
                         JoinReply::Welcome(w) => {
                             tracing::info!(event = "agent_joined", %agent, slot = %w.slot, kind = %w.spec, "agent {agent} joined slot {} as {}", w.slot, w.spec);
