@@ -487,19 +487,7 @@ async fn main_impl(cli: Cli) -> Result<Code> {
 /// `simulate`: one session in this process, recorded like a launch.
 async fn simulate(a: SimulateArgs) -> Result<Code> {
     let m = load(&a.manifest)?;
-    for (i, s) in m.slots.iter().enumerate() {
-        if let Some(p) = s.load_brain.as_ref().filter(|p| !p.is_file()) {
-            let file = m.path.display().to_string();
-            return Err(Error::manifest(
-                &file,
-                format!("slots[{i}].load_brain"),
-                format!(
-                    "{file}: `slots[{i}].load_brain`: {} is not a file (train it first, with save_brain)",
-                    p.display()
-                ),
-            ));
-        }
-    }
+    launch::check_brains_to_load(&m)?;
     let recording = a.outputs.recording(&m);
     if let Some(rec) = &recording {
         if rec.exists() {

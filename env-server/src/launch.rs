@@ -70,6 +70,24 @@ pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
     }
     check_listenable(&m.network.endpoint)
         .map_err(|e| Error::manifest(&file, "network.endpoint", format!("{file}: `network.endpoint`: {e}")))?;
+    check_brains_to_load(m)?;
+    // Last, as it is the one check that changes something.
+    if let Some(rec) = &cfg.recording {
+        if rec.exists() {
+            return Err(Error::usage(format!(
+                "{} exists already: the launcher never overwrites a recording",
+                rec.display()
+            )));
+        }
+        let dir = rec.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        std::fs::create_dir_all(dir).map_err(Error::io("create the recording directory", dir))?;
+    }
+    Ok(())
+}
+
+/// Every slot's `load_brain` is a file (refused up front, naming the field).
+pub fn check_brains_to_load(m: &Manifest) -> Result<()> {
+    let file = m.path.display().to_string();
     for (i, s) in m.slots.iter().enumerate() {
         if let Some(p) = s.load_brain.as_ref().filter(|p| !p.is_file()) {
             return Err(Error::manifest(
@@ -81,17 +99,6 @@ pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
                 ),
             ));
         }
-    }
-    // Last, as it is the one check that changes something.
-    if let Some(rec) = &cfg.recording {
-        if rec.exists() {
-            return Err(Error::usage(format!(
-                "{} exists already: the launcher never overwrites a recording",
-                rec.display()
-            )));
-        }
-        let dir = rec.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        std::fs::create_dir_all(dir).map_err(Error::io("create the recording directory", dir))?;
     }
     Ok(())
 }

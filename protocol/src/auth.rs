@@ -30,13 +30,26 @@ impl std::fmt::Debug for Secret {
 
 type HmacSha3 = Hmac<Sha3_256>;
 
+/// An HMAC-SHA3-256 keyed with `key`.
+fn keyed(key: &[u8]) -> HmacSha3 {
+    match HmacSha3::new_from_slice(key) {
+        Ok(m) => m,
+        Err(_) => unreachable!("hmac accepts keys of any length"),
+    }
+}
+
+/// The first 16 bytes of the tag: the length every signature here has.
+fn truncated(mac: HmacSha3) -> Mac {
+    let full = mac.finalize().into_bytes();
+    let mut out = [0u8; 16];
+    out.copy_from_slice(&full[..16]);
+    out
+}
+
 fn tag(secret: &Secret, world: &WorldId, agent: &AgentId, body: &AgentBody, buf: &mut Vec<u8>) -> HmacSha3 {
     encode_into(body, buf);
     // A 32-byte key is always a valid HMAC key.
-    let mut mac = match HmacSha3::new_from_slice(&secret.0) {
-        Ok(m) => m,
-        Err(_) => unreachable!("hmac accepts keys of any length"),
-    };
+    let mut mac = keyed(&secret.0);
     mac.update(b"empathy-agent-msg\0");
     mac.update(world.as_str().as_bytes());
     mac.update(&[0]);
@@ -49,9 +62,7 @@ fn tag(secret: &Secret, world: &WorldId, agent: &AgentId, body: &AgentBody, buf:
 /// Signs `body` for `agent` in `world`. `buf` is scratch space reused
 /// between calls so the hot path does not allocate.
 pub fn sign(secret: &Secret, world: &WorldId, agent: &AgentId, body: AgentBody, buf: &mut Vec<u8>) -> AgentMsg {
-    let full = tag(secret, world, agent, &body, buf).finalize().into_bytes();
-    let mut mac = [0u8; 16];
-    mac.copy_from_slice(&full[..16]);
+    let mac = truncated(tag(secret, world, agent, &body, buf));
     AgentMsg { body, mac }
 }
 
@@ -62,10 +73,7 @@ pub fn verify(secret: &Secret, world: &WorldId, agent: &AgentId, msg: &AgentMsg,
 }
 
 fn notice_mac(secret: &Secret, world: &WorldId, agent: &AgentId, session: u64, body: &crate::NoticeBody) -> HmacSha3 {
-    let mut mac = match HmacSha3::new_from_slice(&secret.0) {
-        Ok(m) => m,
-        Err(_) => unreachable!("hmac accepts keys of any length"),
-    };
+    let mut mac = keyed(&secret.0);
     mac.update(b"empathy-notice\0");
     mac.update(world.as_str().as_bytes());
     mac.update(&[0]);
@@ -84,9 +92,7 @@ pub fn sign_notice(
     session: u64,
     body: crate::NoticeBody,
 ) -> crate::Notice {
-    let full = notice_mac(secret, world, agent, session, &body).finalize().into_bytes();
-    let mut mac = [0u8; 16];
-    mac.copy_from_slice(&full[..16]);
+    let mac = truncated(notice_mac(secret, world, agent, session, &body));
     crate::Notice { session, body, mac }
 }
 
@@ -102,38 +108,25 @@ pub fn verify_notice(secret: &Secret, world: &WorldId, agent: &AgentId, n: &crat
 /// forgery; with an agent's secret on that agent's observations and
 /// notices, the agent can.
 pub fn publication_tag(key: &[u8; 32], key_expr: &str, payload: &[u8]) -> Mac {
-    let mut mac = match HmacSha3::new_from_slice(key) {
-        Ok(m) => m,
-        Err(_) => unreachable!("hmac accepts keys of any length"),
-    };
+    truncated(publication_mac(key, key_expr, payload))
+}
+
+fn publication_mac(key: &[u8; 32], key_expr: &str, payload: &[u8]) -> HmacSha3 {
+    let mut mac = keyed(key);
     mac.update(b"empathy-publication\0");
     mac.update(key_expr.as_bytes());
     mac.update(&[0]);
     mac.update(payload);
-    let full = mac.finalize().into_bytes();
-    let mut out = [0u8; 16];
-    out.copy_from_slice(&full[..16]);
-    out
+    mac
 }
 
 /// Whether `tag` is [`publication_tag`] of this publication (constant time).
 pub fn verify_publication(key: &[u8; 32], key_expr: &str, payload: &[u8], tag: &[u8]) -> bool {
-    let mut mac = match HmacSha3::new_from_slice(key) {
-        Ok(m) => m,
-        Err(_) => unreachable!("hmac accepts keys of any length"),
-    };
-    mac.update(b"empathy-publication\0");
-    mac.update(key_expr.as_bytes());
-    mac.update(&[0]);
-    mac.update(payload);
-    tag.len() == 16 && mac.verify_truncated_left(tag).is_ok()
+    tag.len() == 16 && publication_mac(key, key_expr, payload).verify_truncated_left(tag).is_ok()
 }
 
 fn welcome_mac(key: &WorldKey, nonce: &[u8; 16], w: &crate::Welcome) -> HmacSha3 {
-    let mut mac = match HmacSha3::new_from_slice(&key.0) {
-        Ok(m) => m,
-        Err(_) => unreachable!("hmac accepts keys of any length"),
-    };
+    let mut mac = keyed(&key.0);
     mac.update(b"empathy-welcome\0");
     mac.update(nonce);
     let unproven = crate::Welcome { proof: [0; 16], ..w.clone() };
@@ -143,10 +136,7 @@ fn welcome_mac(key: &WorldKey, nonce: &[u8; 16], w: &crate::Welcome) -> HmacSha3
 
 /// The proof of a Welcome answering the join with `nonce`.
 pub fn welcome_proof(key: &WorldKey, nonce: &[u8; 16], w: &crate::Welcome) -> Mac {
-    let full = welcome_mac(key, nonce, w).finalize().into_bytes();
-    let mut out = [0u8; 16];
-    out.copy_from_slice(&full[..16]);
-    out
+    truncated(welcome_mac(key, nonce, w))
 }
 
 /// Whether `w` carries the world key's proof for the join with `nonce`.
@@ -178,10 +168,7 @@ pub struct Authority {
 }
 
 fn authority_mac(key: &WorldKey, world: &WorldId, agent: &AgentId, slot: &str, unix_ms: u64) -> HmacSha3 {
-    let mut mac = match HmacSha3::new_from_slice(&key.0) {
-        Ok(m) => m,
-        Err(_) => unreachable!("hmac accepts keys of any length"),
-    };
+    let mut mac = keyed(&key.0);
     mac.update(b"empathy-replace\0");
     for part in [world.as_str(), agent.as_str(), slot] {
         mac.update(part.as_bytes());
@@ -193,9 +180,7 @@ fn authority_mac(key: &WorldKey, world: &WorldId, agent: &AgentId, slot: &str, u
 
 /// The authority to make `agent` take `slot` ("" for any) of `world` now.
 pub fn authorize(key: &WorldKey, world: &WorldId, agent: &AgentId, slot: &str, unix_ms: u64) -> Authority {
-    let full = authority_mac(key, world, agent, slot, unix_ms).finalize().into_bytes();
-    let mut mac = [0u8; 16];
-    mac.copy_from_slice(&full[..16]);
+    let mac = truncated(authority_mac(key, world, agent, slot, unix_ms));
     Authority { unix_ms, mac }
 }
 

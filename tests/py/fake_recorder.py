@@ -10,16 +10,12 @@ import sys
 import time
 
 import zenoh
+from peer import peer_config, varint
 
 
 def main() -> int:
     endpoint, world, seconds = sys.argv[1], sys.argv[2], float(sys.argv[3])
-    conf = zenoh.Config()
-    conf.insert_json5("mode", '"peer"')
-    conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
-    conf.insert_json5("listen/endpoints", "[]")
-    conf.insert_json5("scouting/multicast/enabled", "false")
-    conf.insert_json5("scouting/gossip/enabled", "false")
+    conf = peer_config(endpoint)
     with zenoh.open(conf) as session:
         token = session.liveliness().declare_token(f"empathy/{world}/alive/recorder/main")
         time.sleep(seconds)

@@ -12,17 +12,13 @@ import sys
 import time
 
 import zenoh
+from peer import peer_config, varint
 
 
 def main() -> int:
     endpoint, world, victim = sys.argv[1:4]
     version, seconds = int(sys.argv[4]), float(sys.argv[5])
-    conf = zenoh.Config()
-    conf.insert_json5("mode", '"peer"')
-    conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
-    conf.insert_json5("listen/endpoints", "[]")
-    conf.insert_json5("scouting/multicast/enabled", "false")
-    conf.insert_json5("scouting/gossip/enabled", "false")
+    conf = peer_config(endpoint)
     # version | Action | tick 0 | Up | Neutral | no telemetry | a zero "signature"
     forged = bytes([version, 1, 0, 1, 0, 0]) + bytes(16)
     big = bytes([version]) + os.urandom(1 << 20)  # 1 MiB: over the action limit

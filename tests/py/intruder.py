@@ -11,32 +11,18 @@ import sys
 import time
 
 import zenoh
+from peer import peer_config, varint
 
 
 def forged_action(version: int, tick: int) -> bytes:
     # version | AgentBody::Action (1) | tick varint | Act::Up (1) |
     # Emotion::Negative (1) | telemetry: 0 values | a 16-byte zero "signature"
-    varint = bytearray()
-    t = tick
-    while True:
-        b = t & 0x7F
-        t >>= 7
-        if t:
-            varint.append(b | 0x80)
-        else:
-            varint.append(b)
-            break
-    return bytes([version, 1]) + bytes(varint) + bytes([1, 1, 0]) + bytes(16)
+    return bytes([version, 1]) + varint(tick) + bytes([1, 1, 0]) + bytes(16)
 
 
 def main() -> int:
     endpoint, world, victim, version = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
-    conf = zenoh.Config()
-    conf.insert_json5("mode", '"peer"')
-    conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
-    conf.insert_json5("listen/endpoints", "[]")
-    conf.insert_json5("scouting/multicast/enabled", "false")
-    conf.insert_json5("scouting/gossip/enabled", "false")
+    conf = peer_config(endpoint)
     sent = {"garbage": 0, "forged": 0, "stranger": 0, "bad_join_replies": []}
     with zenoh.open(conf) as session:
         time.sleep(0.5)  # let the link and declarations settle

@@ -12,18 +12,7 @@ import sys
 import time
 
 import zenoh
-
-
-def varint(n: int) -> bytes:
-    out = bytearray()
-    while True:
-        b = n & 0x7F
-        n >>= 7
-        if n:
-            out.append(b | 0x80)
-        else:
-            out.append(b)
-            return bytes(out)
+from peer import peer_config, varint
 
 
 def string(s: str) -> bytes:
@@ -53,12 +42,7 @@ def reason(reply: bytes):
 
 def main() -> int:
     endpoint, world, victim, slot, version = sys.argv[1:5] + [int(sys.argv[5])]
-    conf = zenoh.Config()
-    conf.insert_json5("mode", '"peer"')
-    conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
-    conf.insert_json5("listen/endpoints", "[]")
-    conf.insert_json5("scouting/multicast/enabled", "false")
-    conf.insert_json5("scouting/gossip/enabled", "false")
+    conf = peer_config(endpoint)
     attempts = {
         "own_id": join(version, victim, slot, False, None),
         "replace_without_authority": join(version, "thief", slot, True, None),

@@ -73,14 +73,7 @@ fn a_misbehaving_python_zenoh_client_is_counted_and_dropped() {
 
     let w = WorldId::new(world).expect("id");
     let r = Recording::read(&rec).expect("recording");
-    let end = r
-        .topic(&keys::session(&w))
-        .filter_map(|m| match decode::<SessionEvent>(&m.data) {
-            Ok(SessionEvent::End(e)) => Some(e),
-            _ => None,
-        })
-        .next()
-        .expect("session end");
+    let end = session_end(&r, &w);
     assert_eq!(end.reason, EndReason::Completed, "the world ran to its end");
     assert_eq!(end.episodes, 150);
     assert_eq!(end.stats.malformed, 5, "{:?}", end.stats);
@@ -131,13 +124,7 @@ fn a_python_client_cannot_take_a_live_agents_slot() {
     let roster: Vec<protocol::RosterEvent> =
         r.topic(&keys::roster(&w)).map(|m| decode(&m.data).expect("roster")).collect();
     assert!(roster.iter().all(|e| !matches!(e.change, protocol::RosterChange::Left(_))), "{roster:?}");
-    let end = r
-        .topic(&keys::session(&w))
-        .find_map(|m| match decode::<SessionEvent>(&m.data) {
-            Ok(SessionEvent::End(e)) => Some(e),
-            _ => None,
-        })
-        .expect("session end");
+    let end = session_end(&r, &w);
     assert_eq!((end.reason, end.episodes, end.stats.refused_joins), (EndReason::Completed, 150, 3));
     assert!(
         launch.events().iter().any(|e| e.is("session_over") && e.process() == "agent wanderer"),
@@ -193,13 +180,7 @@ fn a_flood_from_a_python_client_drops_nothing_honest_and_holds_the_deadline() {
 
     let w = WorldId::new(world).expect("id");
     let r = Recording::read(&rec).expect("recording");
-    let end = r
-        .topic(&keys::session(&w))
-        .find_map(|m| match decode::<SessionEvent>(&m.data) {
-            Ok(SessionEvent::End(e)) => Some(e),
-            _ => None,
-        })
-        .expect("session end");
+    let end = session_end(&r, &w);
     assert_eq!((end.reason, end.episodes), (EndReason::Completed, 250));
     // Nothing honest was dropped or late: every tick had both agents'
     // actions, in time.
@@ -367,4 +348,14 @@ fn forgeries_through_a_hostile_router_move_no_agent_and_stay_out_of_the_recordin
     assert_eq!(r.topic(&keys::notice(&w, &wanderer_id)).count(), 1, "only the real session-over notice");
     let forged: u64 = r.meta("recording-end").and_then(|m| m.get("forged")).and_then(|v| v.parse().ok()).unwrap_or(0);
     assert!(forged > 10, "the recorder counted the forgeries: {forged}");
+}
+
+/// The session end a recording holds.
+fn session_end(r: &Recording, w: &WorldId) -> protocol::SessionEnd {
+    r.topic(&keys::session(w))
+        .find_map(|m| match decode::<SessionEvent>(&m.data) {
+            Ok(SessionEvent::End(e)) => Some(e),
+            _ => None,
+        })
+        .expect("session end")
 }
