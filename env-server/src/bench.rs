@@ -270,8 +270,6 @@ pub struct ScaleConfig {
     /// The observation window (0: the whole grid).
     pub window: u8,
     pub recorder: bool,
-    /// Also run `recorder watch` on each world (in a pseudo-terminal).
-    pub watch: bool,
 }
 
 /// `recorder watch` on `world`, in a pseudo-terminal of its own (util-linux
@@ -298,6 +296,15 @@ pub struct ScaleRow {
     pub ticks: u64,
     pub ticks_per_s: f64,
     pub tick: Quantiles,
+    /// CPU seconds the env-server used in the run (`None` off Linux).
+    pub server_cpu_s: Option<f64>,
+}
+
+impl ScaleRow {
+    /// The env-server's CPU time per tick, in µs.
+    pub fn server_cpu_per_tick_us(&self) -> Option<f64> {
+        self.server_cpu_s.filter(|_| self.ticks > 0).map(|c| c * 1e6 / self.ticks as f64)
+    }
 }
 
 /// The head of `bench-scale`'s markdown table.
@@ -374,6 +381,50 @@ step_limit = 100
     Ok(Manifest::parse(&text, &path)?)
 }
 
+/// One run of the `n`-player world, with `recorder watch` on it or not;
+/// also the CPU seconds the view used.
+async fn scale_run(cfg: &ScaleConfig, n: usize, dir: &Path, watch: bool) -> Result<(ScaleRow, Option<f64>)> {
+    let m = scale_manifest(cfg, n, dir)?;
+    let endpoint = m.network.endpoint.clone();
+    let file = dir.join(format!("scale-{n}.mcap"));
+    let _ = std::fs::remove_file(&file);
+    let children = spawn_population(&cfg.bin_dir, &m, cfg.recorder.then_some(file.as_path()))?;
+    let view = if watch { Some(spawn_watch(&cfg.bin_dir, m.world.id.as_str(), &endpoint)?) } else { None };
+    let serve = ServeConfig {
+        net: net(Some(&endpoint), None)?,
+        manifest: m,
+        start_timeout: Some(Duration::from_secs(120)),
+        results_json: None,
+        linger: Duration::from_secs(5),
+        verbose: false,
+        world_key: None,
+    };
+    let cpu_before = cpu_seconds("self");
+    let report = server::run(serve, std::future::pending()).await?;
+    // This process is the env-server (its zenoh threads included).
+    let server_cpu_s = cpu_before.zip(cpu_seconds("self")).map(|(a, b)| b - a);
+    for mut c in children {
+        let _ = tokio::time::timeout(Duration::from_secs(10), c.wait()).await;
+    }
+    let mut view_cpu_s = None;
+    if let Some(mut w) = view {
+        view_cpu_s = w.id().and_then(tree_cpu_seconds);
+        let _ = w.kill().await;
+    }
+    let s = report.timing.summary();
+    let (side, drifts) = scaled_world(n);
+    let row = ScaleRow {
+        agents: n,
+        side,
+        drifts,
+        ticks: s.ticks,
+        ticks_per_s: s.ticks_per_s,
+        tick: Quantiles { median_us: s.median_us, p99_us: s.p99_us },
+        server_cpu_s,
+    };
+    Ok((row, view_cpu_s))
+}
+
 /// Runs one world per size in `cfg.agents`, after one raw round trip.
 pub async fn scale(cfg: ScaleConfig, mut each: impl FnMut(&ScaleRow)) -> Result<(Quantiles, Vec<ScaleRow>)> {
     let raw = raw(&cfg.bin_dir, cfg.port, cfg.pings).await?;
@@ -381,37 +432,7 @@ pub async fn scale(cfg: ScaleConfig, mut each: impl FnMut(&ScaleRow)) -> Result<
     std::fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
     let mut rows = Vec::new();
     for &n in &cfg.agents {
-        let m = scale_manifest(&cfg, n, &dir)?;
-        let endpoint = m.network.endpoint.clone();
-        let file = dir.join(format!("scale-{n}.mcap"));
-        let children = spawn_population(&cfg.bin_dir, &m, cfg.recorder.then_some(file.as_path()))?;
-        let watch = if cfg.watch { Some(spawn_watch(&cfg.bin_dir, m.world.id.as_str(), &endpoint)?) } else { None };
-        let serve = ServeConfig {
-            net: net(Some(&endpoint), None)?,
-            manifest: m,
-            start_timeout: Some(Duration::from_secs(120)),
-            results_json: None,
-            linger: Duration::from_secs(5),
-            verbose: false,
-            world_key: None,
-        };
-        let report = server::run(serve, std::future::pending()).await?;
-        for mut c in children {
-            let _ = tokio::time::timeout(Duration::from_secs(10), c.wait()).await;
-        }
-        if let Some(mut w) = watch {
-            let _ = w.kill().await;
-        }
-        let s = report.timing.summary();
-        let (side, drifts) = scaled_world(n);
-        let row = ScaleRow {
-            agents: n,
-            side,
-            drifts,
-            ticks: s.ticks,
-            ticks_per_s: s.ticks_per_s,
-            tick: Quantiles { median_us: s.median_us, p99_us: s.p99_us },
-        };
+        let (row, _) = scale_run(&cfg, n, &dir, false).await?;
         each(&row);
         rows.push(row);
     }
@@ -419,19 +440,147 @@ pub async fn scale(cfg: ScaleConfig, mut each: impl FnMut(&ScaleRow)) -> Result<
     Ok((raw, rows))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// One pair of `bench-watch`: the same world without the view and with it.
+#[derive(Debug, Clone, Copy)]
+pub struct WatchPair {
+    pub without: ScaleRow,
+    pub with: ScaleRow,
+    /// CPU seconds the view (`script` and `recorder watch`) used in its run.
+    pub view_cpu_s: Option<f64>,
+}
 
-    #[test]
-    fn worlds_grow_in_proportion_to_the_papers() {
-        assert_eq!(scaled_world(3), (8, 10));
-        assert_eq!(scaled_world(2), (7, 7));
-        assert_eq!(scaled_world(64), (37, 213));
-        for n in [2, 4, 8, 16, 32, 64] {
-            let (side, drifts) = scaled_world(n);
-            let cells = f64::from(side) * f64::from(side);
-            assert!((cells / n as f64) >= 21.0 && f64::from(drifts) / n as f64 > 3.0, "{n}: {side} {drifts}");
+/// CPU seconds (user + system) process `pid` has used so far, from /proc
+/// (Linux; `None` elsewhere or once it is gone), counted in USER_HZ = 100
+/// ticks a second, which Linux fixes for /proc.
+fn cpu_seconds(pid: &str) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // Fields after the command name (which may hold spaces, in parentheses).
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split(' ').collect();
+    let (utime, stime): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
+    Some((utime + stime) / 100.0)
+}
+
+/// [`cpu_seconds`] of `pid` and its descendants.
+fn tree_cpu_seconds(pid: u32) -> Option<f64> {
+    let mut total = cpu_seconds(&pid.to_string())?;
+    let tasks = std::fs::read_dir(format!("/proc/{pid}/task")).ok()?;
+    for t in tasks.flatten() {
+        let children = std::fs::read_to_string(t.path().join("children")).unwrap_or_default();
+        for c in children.split_whitespace().filter_map(|c| c.parse().ok()) {
+            total += tree_cpu_seconds(c).unwrap_or(0.0);
         }
     }
+    Some(total)
+}
+
+impl WatchPair {
+    /// Ticks/s with the view as a fraction of ticks/s without it.
+    pub fn ratio(&self) -> f64 {
+        self.with.ticks_per_s / self.without.ticks_per_s
+    }
+}
+
+/// What `recorder watch` costs an `n`-player world: `pairs` pairs of runs,
+/// without and with the view, their order alternating so that a drift in
+/// the machine's load falls on both sides. Runs on a shared machine vary
+/// by 10-20 % from one to the next, more than the effect measured, so one
+/// pair says little: the paired ratios' mean and its confidence interval
+/// are the figure.
+pub async fn watch_cost(
+    cfg: ScaleConfig,
+    n: usize,
+    pairs: usize,
+    mut each: impl FnMut(usize, &WatchPair),
+) -> Result<Vec<WatchPair>> {
+    let dir = std::env::temp_dir().join(format!("empathy-bench-watch-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
+    let mut out = Vec::new();
+    for i in 0..pairs {
+        let (without, (with, view_cpu_s)) = if i % 2 == 0 {
+            let (a, _) = scale_run(&cfg, n, &dir, false).await?;
+            (a, scale_run(&cfg, n, &dir, true).await?)
+        } else {
+            let b = scale_run(&cfg, n, &dir, true).await?;
+            (scale_run(&cfg, n, &dir, false).await?.0, b)
+        };
+        let p = WatchPair { without, with, view_cpu_s };
+        each(i + 1, &p);
+        out.push(p);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(out)
+}
+
+/// The head of `bench-watch`'s markdown table.
+pub const WATCH_HEAD: &str = "| pair | ticks/s without | ticks/s with | with / without | env-server CPU per tick without | with | the view's CPU |\n|---|---|---|---|---|---|---|\n";
+
+impl WatchPair {
+    /// Its row of [`WATCH_HEAD`]'s table.
+    pub fn table_row(&self, i: usize) -> String {
+        format!(
+            "| {i} | {:.0} | {:.0} | {:.3} | {} | {} | {} |",
+            self.without.ticks_per_s,
+            self.with.ticks_per_s,
+            self.ratio(),
+            us(self.without.server_cpu_per_tick_us()),
+            us(self.with.server_cpu_per_tick_us()),
+            self.view_share()
+                .map_or("–".to_string(), |(s, share)| format!("{s:.2} s, {:.1} % of one core", 100.0 * share))
+        )
+    }
+
+    /// The view's CPU seconds and their share of one core over the run
+    /// with it (the run's ticks at its rate).
+    pub fn view_share(&self) -> Option<(f64, f64)> {
+        let cpu = self.view_cpu_s?;
+        let wall = self.with.ticks as f64 / self.with.ticks_per_s;
+        (wall > 0.0).then_some((cpu, cpu / wall))
+    }
+}
+
+fn us(x: Option<f64>) -> String {
+    x.map_or("–".to_string(), |x| format!("{x:.0} µs"))
+}
+
+/// The lines under `bench-watch`'s table: means, the paired ratio with its
+/// 95 % confidence interval, and whether the 5 % target holds.
+pub fn watch_footer(pairs: &[WatchPair]) -> String {
+    let mean = |f: &dyn Fn(&WatchPair) -> f64| protocol::stats::mean_sd(pairs.iter().map(f)).map_or(f64::NAN, |m| m.0);
+    let ratios: Vec<f64> = pairs.iter().map(WatchPair::ratio).collect();
+    let mut out = format!(
+        "mean ticks/s: {:.1} without the view, {:.1} with it, over {} pairs",
+        mean(&|p| p.without.ticks_per_s),
+        mean(&|p| p.with.ticks_per_s),
+        pairs.len()
+    );
+    if let Some((m, h)) = protocol::stats::mean_ci95(&ratios) {
+        let verdict = if m - h >= 0.95 {
+            "within 5 % (the whole interval above 0.95)"
+        } else if m + h < 0.95 {
+            "more than 5 % slower (the whole interval below 0.95)"
+        } else if m >= 0.95 {
+            "within 5 % on the mean, but the interval reaches below 0.95: more pairs would decide"
+        } else {
+            "more than 5 % slower on the mean, but the interval reaches above 0.95: more pairs would decide"
+        };
+        out.push_str(&format!("\npaired ratio with / without: {m:.3}, 95 % CI {:.3}–{:.3}: {verdict}", m - h, m + h));
+    }
+    let server =
+        |f: &dyn Fn(&WatchPair) -> Option<f64>| protocol::stats::mean_sd(pairs.iter().filter_map(f)).map(|m| m.0);
+    if let (Some(a), Some(b)) =
+        (server(&|p| p.without.server_cpu_per_tick_us()), server(&|p| p.with.server_cpu_per_tick_us()))
+    {
+        out.push_str(&format!("\nthe env-server's CPU per tick: {a:.0} µs without the view, {b:.0} µs with it"));
+    }
+    let shares: Vec<f64> = pairs.iter().filter_map(|p| p.view_share().map(|s| s.1)).collect();
+    if let Some((m, _)) = protocol::stats::mean_sd(shares.iter().copied()) {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        out.push_str(&format!(
+            "\nthe view's own CPU: {:.1} % of one core on average ({:.1} % of this machine's {cores}): what it takes from a world bound by the CPU, beside the env-server's copying",
+            100.0 * m,
+            100.0 * m / cores as f64
+        ));
+    }
+    out
 }

@@ -44,6 +44,11 @@ enum Cmd {
     /// each over zenoh — and write every recording, its manifest and
     /// sweep.json to one directory (read them with `recorder report`)
     Sweep(SweepArgs),
+    /// Run a zenoh router (zenoh's own, embedded): for worlds across
+    /// machines, one per host or site, linked to each other with --connect,
+    /// every other process a client of its nearest (`--mode client
+    /// --connect ROUTER`); see deploy/README.md. Runs until Ctrl-C/SIGTERM
+    Router(RouterArgs),
     /// Validate a manifest and print what it describes; start nothing
     Check {
         /// The scenario manifest (TOML)
@@ -57,6 +62,12 @@ enum Cmd {
     /// random players over zenoh, every player its own process, the grid
     /// and drifts grown in proportion; prints a markdown table
     BenchScale(ScaleArgs),
+    /// What `recorder watch` costs a running world: pairs of runs of a
+    /// snowdrift world of random players, without and with the live view
+    /// (in a pseudo-terminal of its own, util-linux `script`), alternating;
+    /// prints each pair and the paired ratio of ticks/s with its 95 %
+    /// confidence interval against the 5 % target
+    BenchWatch(WatchArgs),
     /// What a tick costs in each engine, in one run on the same manifests:
     /// the brains' own decision time, the in-process engine with and
     /// without its recording, and the runtime over zenoh, for the rescue
@@ -195,13 +206,44 @@ struct ScaleArgs {
     /// Also run a recorder, as a real session would
     #[arg(long)]
     recorder: bool,
-    /// Also run `recorder watch` on the world, in a pseudo-terminal of its
-    /// own (util-linux `script`), to measure what the live view costs it
-    #[arg(long)]
-    watch: bool,
     /// Round trips timed for the raw figure
     #[arg(long, default_value_t = 10_000)]
     pings: usize,
+    /// A free loopback port for the run
+    #[arg(long, default_value_t = 7473)]
+    port: u16,
+    /// Where the agent and recorder binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct RouterArgs {
+    /// Endpoint to listen on, `tcp/HOST:PORT` (repeatable; at least one)
+    #[arg(long, value_name = "ENDPOINT", required = true)]
+    listen: Vec<String>,
+    /// Another router to link to, `tcp/HOST:PORT` (repeatable); retried
+    /// until it answers, and after it goes away
+    #[arg(long, value_name = "ENDPOINT")]
+    connect: Vec<String>,
+    /// A zenoh JSON5 configuration file, used as is except for the flags
+    /// above (for TLS or access control; see deploy/)
+    #[arg(long, value_name = "FILE")]
+    zenoh_config: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct WatchArgs {
+    /// Players in the world
+    #[arg(long, default_value_t = 64)]
+    agents: usize,
+    /// Lockstep ticks per run
+    #[arg(long, default_value_t = 2_000)]
+    ticks: u32,
+    /// Pairs of runs (without, with the view); runs here vary by 10-20 %
+    /// from one to the next, so the interval needs several
+    #[arg(long, default_value_t = 8)]
+    pairs: usize,
     /// A free loopback port for the run
     #[arg(long, default_value_t = 7473)]
     port: u16,
@@ -328,9 +370,16 @@ async fn main_impl(cli: Cli) -> Result<Code> {
             }
             Ok(Code::Done)
         }
+        Cmd::Router(a) => {
+            let args = NetArgs { mode: None, connect: a.connect, listen: a.listen, zenoh_config: a.zenoh_config };
+            let net = protocol::net::NetConfig { mode: protocol::net::Mode::Router, ..args.resolve(&[], &[])? };
+            crate::router::run(net, shutdown_signal()).await?;
+            // Stopping is how a router's work ends.
+            Ok(Code::Done)
+        }
         Cmd::Serve(a) => {
             let m = load(&a.manifest)?;
-            if a.net.listen.is_empty() {
+            if a.net.listen.is_empty() && a.net.mode != Some(protocol::net::Mode::Client) {
                 // Listening on the manifest's endpoint: refuse one that
                 // cannot be listened on before anything starts.
                 launch::check_listenable(&m.network.endpoint).map_err(|e| {
@@ -462,15 +511,37 @@ async fn main_impl(cli: Cli) -> Result<Code> {
                 ticks: a.ticks.max(100),
                 window: a.window,
                 recorder: a.recorder,
-                watch: a.watch,
             };
-            let (window, recorder, watch) = (a.window, a.recorder, a.watch);
+            let (window, recorder) = (a.window, a.recorder);
             print!("{}", crate::bench::SCALE_HEAD);
             let (raw, _) = crate::bench::scale(cfg, |r| println!("{}", r.table_row())).await?;
             println!("{}", crate::bench::scale_footer(window, recorder, &raw));
-            if watch {
-                println!("with `recorder watch` on every world, in a pseudo-terminal of its own");
+            Ok(Code::Done)
+        }
+        Cmd::BenchWatch(a) => {
+            if !(2..=255).contains(&a.agents) {
+                return Err(Error::usage(format!("--agents {}: must be 2..=255", a.agents)));
             }
+            if a.pairs == 0 {
+                return Err(Error::usage("--pairs 0: at least one pair is needed (two for an interval)"));
+            }
+            let cfg = crate::bench::ScaleConfig {
+                bin_dir: bin_dir(a.bin_dir)?,
+                port: a.port,
+                pings: 0,
+                agents: vec![a.agents],
+                ticks: a.ticks.max(100),
+                window: 0,
+                recorder: false,
+            };
+            println!(
+                "snowdrift, {} random players, full view, {} ticks a run; `recorder watch` in a pseudo-terminal of its own",
+                a.agents,
+                cfg.ticks
+            );
+            print!("{}", crate::bench::WATCH_HEAD);
+            let pairs = crate::bench::watch_cost(cfg, a.agents, a.pairs, |i, p| println!("{}", p.table_row(i))).await?;
+            println!("{}", crate::bench::watch_footer(&pairs));
             Ok(Code::Done)
         }
         Cmd::Launch(a) => {

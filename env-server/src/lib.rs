@@ -16,6 +16,8 @@ pub mod bench_engines;
 pub mod cli;
 pub mod error;
 pub mod launch;
+pub mod router;
 pub mod server;
 pub mod sweep;
 pub mod timing;
+pub mod view_feed;

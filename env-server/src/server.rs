@@ -166,6 +166,8 @@ struct Publishers {
     /// on an agent's own keys, its secret's.
     world_key: [u8; 32],
     secrets: (u64, HashMap<AgentId, Secret>),
+    /// Copies of what a live view shows, batched for viewers.
+    view: crate::view_feed::ViewFeed,
 }
 
 impl Publishers {
@@ -188,6 +190,7 @@ impl Publishers {
     }
 
     async fn publish(&mut self, outs: Vec<Out>) -> Result<()> {
+        let now = std::time::Instant::now();
         for o in outs {
             let key = o.stream.key(&self.world);
             if !self.map.contains_key(&key) {
@@ -201,11 +204,14 @@ impl Publishers {
                 self.map.insert(key.clone(), p);
             }
             let tag = self.tag(&o.stream, &key, &o.bytes);
+            if self.view.listening() {
+                self.view.push(&o.stream, &key, &o.bytes, now);
+            }
             if let Some(p) = self.map.get(&key) {
                 p.put(o.bytes).attachment(tag).await.map_err(Error::zenoh(format!("publish on {key}")))?;
             }
         }
-        Ok(())
+        self.view.flush(now, &self.world_key).await
     }
 }
 
@@ -334,10 +340,10 @@ pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result
         map: HashMap::new(),
         world_key: key_bytes,
         secrets: (u64::MAX, HashMap::new()),
+        view: crate::view_feed::ViewFeed::declare(&session, &world).await?,
     };
     // The recorders present, by token (a repeated put or a stray delete
     // cannot make the count wrong), and those that proved themselves.
-    // cannot make the count wrong.
     let mut recorders = Recorders { alive: BTreeSet::new(), proven: HashSet::new(), key: key_bytes };
     let mut drops = DropLog::default();
     let mut live_agents: HashSet<AgentId> = HashSet::new();

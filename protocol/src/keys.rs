@@ -16,6 +16,11 @@
 //! | `empathy/W/shown/<slot>`    | server → all         | [`Applied`](crate::Applied) |
 //! | `empathy/W/brain/<agent>`   | server → all         | [`BrainSample`](crate::BrainSample) |
 //!
+//! Live viewers' feed, outside the world's space so that no recorder (which
+//! takes `empathy/W/**`) receives it: `empathy-view/W`, server → viewers,
+//! [`ViewBatch`](crate::ViewBatch) — the messages of [`watched`]'s streams,
+//! batched at most ten times a second (see `messages::view`).
+//!
 //! Liveliness tokens (a separate zenoh key space, seen only by liveliness
 //! subscribers): `empathy/W/alive/server`, `empathy/W/alive/agent/<agent>`,
 //! `empathy/W/alive/recorder/<id>`.
@@ -95,11 +100,20 @@ pub fn brain_all(w: &WorldId) -> String {
     format!("{ROOT}/{w}/brain/*")
 }
 
-/// What a live view (`recorder watch`) needs, and nothing more: not the
-/// observations, which are most of a world's traffic (one per agent per
-/// tick) and which the view does not show.
-pub fn watched(w: &WorldId) -> [String; 6] {
-    [session(w), roster(w), episode(w), truth(w), shown_all(w), brain_all(w)]
+/// `empathy-view/W`: the batched feed of [`watched`]'s streams for live
+/// viewers.
+pub fn view(w: &WorldId) -> String {
+    format!("{ROOT}-view/{w}")
+}
+
+/// The streams a live view (`recorder watch`) shows, and nothing more: not
+/// the observations, which are most of a world's traffic (one per agent
+/// per tick). The env-server batches these onto [`view`].
+pub fn watched(s: &Stream) -> bool {
+    matches!(
+        s,
+        Stream::Session | Stream::Roster | Stream::Episode | Stream::Truth | Stream::Shown(_) | Stream::Brain(_)
+    )
 }
 
 pub fn alive_server(w: &WorldId) -> String {
@@ -264,5 +278,8 @@ mod tests {
         assert_eq!(act_all(&w).trim_end_matches('*'), act(&w, &a).trim_end_matches("a1"));
         assert_eq!(alive_agents(&w).trim_end_matches('*'), alive_agent(&w, &a).trim_end_matches("a1"));
         assert!(truth(&w).starts_with(world_space(&w).trim_end_matches("**")));
+        // Recorders take the world's space; the viewers' feed is outside it.
+        assert!(!view(&w).starts_with(world_space(&w).trim_end_matches("**")));
+        assert!(parse(&w, &view(&w)).is_none());
     }
 }

@@ -15,15 +15,22 @@ use std::path::PathBuf;
 pub enum Mode {
     /// Embedded: no router; connect straight to the env-server.
     Peer,
-    /// Through a zenoh router (`zenohd`) named by `--connect`.
+    /// Through a zenoh router named by `--connect` (`env-server router`,
+    /// or zenoh's `zenohd`).
     Client,
+    /// A zenoh router itself (`env-server router`): forwards between its
+    /// clients and to the routers it connects to. Not a flag of the other
+    /// commands.
+    #[value(skip)]
+    Router,
 }
 
 /// Connection flags, the same in every binary.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct NetArgs {
     /// zenoh mode: `peer` (embedded, no router) or `client` (through a
-    /// zenohd router named by --connect) [default: peer]
+    /// router named by --connect: `env-server router` or zenohd)
+    /// [default: peer]
     #[arg(long, value_enum)]
     pub mode: Option<Mode>,
     /// Endpoint to connect to, `tcp/HOST:PORT` (repeatable). Agents and the
@@ -59,6 +66,8 @@ pub enum NetError {
     NotZenoh { flag: &'static str, endpoint: String, source: zenoh::Error },
     #[error("--mode client needs --connect naming the zenoh router")]
     ClientWithoutRouter,
+    #[error("--mode client listens on nothing (its router is reached with --connect): drop --listen")]
+    ClientListens,
     #[error("--zenoh-config {path}: {reason}")]
     BadConfigFile { path: String, reason: String },
     #[error("cannot open the zenoh session ({endpoints}): {source}")]
@@ -78,14 +87,18 @@ impl NetArgs {
                 given.clone()
             }
         };
+        let mode = self.mode.unwrap_or(Mode::Peer);
+        if mode == Mode::Client && !self.listen.is_empty() {
+            return Err(NetError::ClientListens);
+        }
         let connect = pick(&self.connect, default_connect);
-        let listen = pick(&self.listen, default_listen);
+        // A client listens on nothing: everyone reaches it through its router.
+        let listen = if mode == Mode::Client { Vec::new() } else { pick(&self.listen, default_listen) };
         for (flag, eps) in [("connect", &connect), ("listen", &listen)] {
             for ep in eps {
                 check_endpoint(flag, ep)?;
             }
         }
-        let mode = self.mode.unwrap_or(Mode::Peer);
         if mode == Mode::Client && connect.is_empty() {
             return Err(NetError::ClientWithoutRouter);
         }
@@ -149,16 +162,23 @@ impl NetConfig {
         let mode = match self.mode {
             Mode::Peer => "\"peer\"",
             Mode::Client => "\"client\"",
+            Mode::Router => "\"router\"",
         };
         c.insert_json5("mode", mode).map_err(bad)?;
         // Bigger messages are dropped by the transport, before our code.
         c.insert_json5("transport/link/rx/max_message_size", &crate::limits::MAX_MESSAGE_BYTES.to_string())
             .map_err(bad)?;
-        c.insert_json5("connect/endpoints", &json_list(&self.connect)).map_err(bad)?;
-        c.insert_json5("listen/endpoints", &json_list(&self.listen)).map_err(bad)?;
-        if self.mode == Mode::Client {
-            // Keep retrying the router instead of failing at once, so the
-            // processes can start in any order.
+        // Endpoints from the flags; a configuration file keeps its own when
+        // a flag names none.
+        for (path, eps) in [("connect/endpoints", &self.connect), ("listen/endpoints", &self.listen)] {
+            if self.file.is_none() || !eps.is_empty() {
+                c.insert_json5(path, &json_list(eps)).map_err(bad)?;
+            }
+        }
+        if self.mode != Mode::Peer {
+            // Keep retrying the router (a router: the routers it links to)
+            // instead of failing at once, so the processes can start in any
+            // order and come back after a router restarts.
             c.insert_json5("connect/timeout_ms", "-1").map_err(bad)?;
             c.insert_json5("connect/exit_on_failure", "false").map_err(bad)?;
         }
@@ -231,6 +251,32 @@ mod tests {
     fn client_mode_needs_a_router() {
         let args = NetArgs { mode: Some(Mode::Client), ..Default::default() };
         assert!(matches!(args.resolve(&[], &[]), Err(NetError::ClientWithoutRouter)));
+    }
+
+    #[test]
+    fn a_client_listens_on_nothing() {
+        let ep = vec!["tcp/127.0.0.1:7447".to_string()];
+        let args = NetArgs { mode: Some(Mode::Client), connect: ep.clone(), listen: ep.clone(), zenoh_config: None };
+        assert!(matches!(args.resolve(&[], &[]), Err(NetError::ClientListens)));
+        // The env-server's default listen (its manifest's endpoint) does not apply.
+        let args = NetArgs { mode: Some(Mode::Client), connect: ep.clone(), ..Default::default() };
+        assert!(args.resolve(&[], &ep).expect("valid").listen.is_empty());
+    }
+
+    #[test]
+    fn a_config_file_keeps_its_endpoints_unless_a_flag_names_some() {
+        let path = std::env::temp_dir().join(format!("net-config-{}.json5", std::process::id()));
+        std::fs::write(&path, r#"{ mode: "router", listen: { endpoints: ["tcp/127.0.0.1:7999"] } }"#).expect("write");
+        let args = NetArgs { zenoh_config: Some(path.clone()), ..Default::default() };
+        let cfg = NetConfig { mode: Mode::Router, ..args.resolve(&[], &[]).expect("valid") };
+        let z = cfg.zenoh_config().expect("config");
+        assert!(z.get_json("listen/endpoints").expect("json").contains("7999"));
+        assert_eq!(z.get_json("mode").expect("json"), "\"router\"");
+        let args = NetArgs { listen: vec!["tcp/127.0.0.1:7998".to_string()], ..args };
+        let z = args.resolve(&[], &[]).expect("valid").zenoh_config().expect("config");
+        let _ = std::fs::remove_file(&path);
+        let l = z.get_json("listen/endpoints").expect("json");
+        assert!(l.contains("7998") && !l.contains("7999"), "{l}");
     }
 
     #[test]

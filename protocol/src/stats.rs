@@ -1,5 +1,6 @@
 //! The few statistics the runtime and its reports use, once: mean and
-//! standard deviation, nearest-rank quantiles, and `mean ± sd` as text.
+//! standard deviation, a 95 % confidence interval, nearest-rank quantiles,
+//! and `mean ± sd` as text.
 //! An empty sample has no mean: callers say what they show instead.
 
 /// Mean and population standard deviation; `None` for no values.
@@ -19,6 +20,25 @@ pub fn mean_sd(xs: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
 pub fn quantile_sorted<T: Copy>(sorted: &[T], p: f64) -> Option<T> {
     let last = sorted.len().checked_sub(1)?;
     sorted.get(((last as f64) * p.clamp(0.0, 1.0)).round() as usize).copied()
+}
+
+/// The mean of a sample and the half-width of its 95 % confidence interval
+/// (Student's t on the sample standard deviation); `None` for fewer than
+/// two values.
+pub fn mean_ci95(xs: &[f64]) -> Option<(f64, f64)> {
+    // t(0.975, df) for df = 1..=30; beyond, the normal 1.96 is within 2 %.
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+        2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042,
+    ];
+    let n = xs.len();
+    if n < 2 {
+        return None;
+    }
+    let (mean, sd) = mean_sd(xs.iter().copied())?;
+    let sample_sd = sd * (n as f64 / (n as f64 - 1.0)).sqrt();
+    let t = T.get(n - 2).copied().unwrap_or(1.96);
+    Some((mean, t * sample_sd / (n as f64).sqrt()))
 }
 
 /// `mean ± sd` to `digits` decimals: `–` when there is no mean, the mean
@@ -50,6 +70,14 @@ mod tests {
         assert_eq!(quantile_sorted(&v, 0.99), Some(99));
         assert_eq!(quantile_sorted(&v, 1.0), Some(100));
         assert_eq!(quantile_sorted::<u32>(&[], 0.5), None);
+    }
+
+    #[test]
+    fn a_confidence_interval_from_students_t() {
+        assert_eq!(mean_ci95(&[1.0]), None);
+        let (m, h) = mean_ci95(&[1.0, 2.0, 3.0]).expect("ci");
+        // sd 1, n 3: 4.303 / sqrt(3).
+        assert!((m - 2.0).abs() < 1e-12 && (h - 4.303 / 3f64.sqrt()).abs() < 1e-9, "{m} {h}");
     }
 
     #[test]

@@ -253,6 +253,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                 match verifier.check(&key, stream.as_ref(), &data, tag.as_deref()) {
                     Verdict::Genuine => {}
                     Verdict::Unverified => unverified += 1,
+                    Verdict::Agents => continue,
                     Verdict::Forged => {
                         // Not the env-server's: never in the file, never
                         // acted on (a forged session end must not close it).
@@ -370,10 +371,14 @@ enum Verdict {
     Genuine,
     /// Not the env-server's (no tag, a wrong one, an unknown key).
     Forged,
-    /// Kept without a check: the world key could not be read, or it is an
-    /// agent's own `act` message (signed with its secret, which the
-    /// recorder does not know; nothing depends on those).
+    /// Kept without a check: the world key could not be read.
     Unverified,
+    /// An agent's own `act` message: not the world's, and not recorded.
+    /// What the world made of it is on `shown/` and `brain/`; leaving it
+    /// out makes a recording the same whether the network carries agents'
+    /// messages to the recorder (through a router it does, in the peer
+    /// star it does not).
+    Agents,
 }
 
 /// Checks messages with the world key, read when first needed (the
@@ -393,7 +398,7 @@ impl Verifier {
 
     fn check(&mut self, key: &str, stream: Option<&Stream>, data: &[u8], tag: Option<&[u8]>) -> Verdict {
         if matches!(stream, Some(Stream::Act(_))) {
-            return Verdict::Unverified;
+            return Verdict::Agents;
         }
         if stream.is_none() || matches!(stream, Some(Stream::Join)) {
             return Verdict::Forged;

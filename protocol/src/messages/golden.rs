@@ -386,6 +386,12 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
             },
         ),
         entry("brain_sample", BrainSample { tick: 9, values: vec![1.0, -0.25] }),
+        entry(
+            "view_batch",
+            ViewBatch {
+                items: vec![ViewItem { key: "empathy/demo/truth".to_string(), ago_ms: 40, data: vec![8, 1, 2] }],
+            },
+        ),
     ]
 }
 

@@ -5,7 +5,8 @@
 //! - [`server_to_agent`]: the join reply and the per-tick observation;
 //! - [`recorded`]: what the env-server publishes for everyone — session,
 //!   roster, episodes, ground truth, applied actions and brain telemetry.
-//!   These are the streams a recording holds.
+//!   These are the streams a recording holds;
+//! - [`view`]: the same, batched at a bounded rate for live viewers.
 //!
 //! Field order is the wire format (see [`crate::codec`]); the golden bytes
 //! in `golden.rs` pin it.
@@ -13,6 +14,7 @@
 pub mod agent_to_server;
 pub mod recorded;
 pub mod server_to_agent;
+pub mod view;
 
 #[cfg(test)]
 mod golden;
@@ -20,6 +22,7 @@ mod golden;
 pub use agent_to_server::*;
 pub use recorded::*;
 pub use server_to_agent::*;
+pub use view::*;
 
 /// Which scenario a world runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]

@@ -3,12 +3,15 @@
 //!
 //! Live, it is read-only and invisible to the world: it declares no
 //! liveliness token and proves nothing, so no world waits for it and it
-//! holds no secret; it subscribes to what it shows (session, roster,
-//! episodes, truth, applied actions, telemetry — not the observations,
-//! most of a world's traffic) with a callback that never blocks — each message goes into a bounded queue with
-//! `try_send`, and when the view falls behind the surplus is dropped and
-//! counted — so the publishers' blocking congestion control never waits
-//! for it. Mid-session it asks for the session start as the recorder does.
+//! holds no secret. It subscribes to the viewers' feed (`keys::view`): the
+//! env-server's copies of what a view shows (session, roster, episodes,
+//! truth, applied actions, telemetry — not the observations, most of a
+//! world's traffic), batched at most ten times a second and sent with
+//! dropping congestion control, so a slow or stopped view never holds the
+//! world up. Its callback never blocks either: each batch goes into a
+//! bounded queue with `try_send`, and when the view falls behind the
+//! surplus is dropped and counted. Mid-session it asks for the session
+//! start as the recorder does.
 //!
 //! [`state`] folds messages into what is shown (pure, tested without a
 //! terminal); [`view`] draws it.
@@ -19,7 +22,7 @@ pub mod view;
 use crate::error::{Error, Result};
 use protocol::keys;
 use protocol::net::NetConfig;
-use protocol::WorldId;
+use protocol::{ViewBatch, WorldId};
 use ratatui::crossterm::event::{self, Event, KeyCode, KeyEventKind, KeyModifiers};
 use state::WatchState;
 use std::io::IsTerminal;
@@ -29,9 +32,9 @@ use std::sync::mpsc::{sync_channel, Receiver, TrySendError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-/// Messages the live view holds before it drops (about a second of a
-/// 64-player world).
-pub const QUEUE: usize = 1 << 15;
+/// Batches the live view holds before it drops (a few seconds' worth: the
+/// env-server sends at most ten a second).
+pub const QUEUE: usize = 64;
 /// Redraws per second.
 const FPS: u64 = 10;
 
@@ -41,6 +44,8 @@ pub enum Source {
     Replay { file: PathBuf, speed: f64 },
 }
 
+/// One message of the world, its key and arrival time (ms since the view
+/// started).
 type Message = (String, Vec<u8>, u64);
 
 fn now_ms(start: Instant) -> u64 {
@@ -115,30 +120,29 @@ fn live(world: WorldId, net: NetConfig) -> Result<()> {
         .map_err(|e| Error::Input(format!("cannot start the runtime: {e}")))?;
     let start = Instant::now();
     let dropped = Arc::new(AtomicU64::new(0));
-    let (tx, rx) = sync_channel::<Message>(QUEUE);
+    let (tx, rx) = sync_channel::<Vec<Message>>(QUEUE);
     let zerr = |what: &'static str| move |source: zenoh::Error| Error::Zenoh { what, source };
-    let (session, _subscribers) = rt.block_on(async {
+    let (session, subscriber) = rt.block_on(async {
         let session = net.open().await?;
-        let mut subs = Vec::new();
-        // Only what the view shows: the observations (most of the traffic)
-        // are left to the agents, so the server sends the view little.
-        for key in keys::watched(&world) {
-            let d = dropped.clone();
-            let t = tx.clone();
-            let sub = session
-                .declare_subscriber(key)
-                .callback(move |s| {
-                    let m = (s.key_expr().as_str().to_string(), s.payload().to_bytes().into_owned(), now_ms(start));
-                    // Never wait: a full queue loses this message, counted.
-                    if let Err(TrySendError::Full(_)) = t.try_send(m) {
-                        d.fetch_add(1, Ordering::Relaxed);
-                    }
-                })
-                .await
-                .map_err(zerr("subscribe to the world"))?;
-            subs.push(sub);
-        }
-        Ok::<_, Error>((session, subs))
+        let d = dropped.clone();
+        let t = tx.clone();
+        let sub = session
+            .declare_subscriber(keys::view(&world))
+            .callback(move |s| {
+                let now = now_ms(start);
+                let Ok(batch) = protocol::decode::<ViewBatch>(&s.payload().to_bytes()) else { return };
+                let items: Vec<Message> =
+                    batch.items.into_iter().map(|i| (i.key, i.data, now.saturating_sub(u64::from(i.ago_ms)))).collect();
+                let n = items.len() as u64;
+                // Never wait: a full queue loses this batch, its messages
+                // counted.
+                if let Err(TrySendError::Full(_)) = t.try_send(items) {
+                    d.fetch_add(n, Ordering::Relaxed);
+                }
+            })
+            .await
+            .map_err(zerr("subscribe to the world's view feed"))?;
+        Ok::<_, Error>((session, sub))
     })?;
     // A session already running: its start, asked of the env-server every
     // second until one is seen (the first ask may go out before the link
@@ -152,7 +156,7 @@ fn live(world: WorldId, net: NetConfig) -> Result<()> {
                     while let Ok(r) = replies.recv_async().await {
                         if let Ok(s) = r.result() {
                             let m = (s.key_expr().as_str().to_string(), s.payload().to_bytes().into_owned(), 0);
-                            let _ = tx.try_send(m);
+                            let _ = tx.try_send(vec![m]);
                         }
                     }
                 }
@@ -161,9 +165,11 @@ fn live(world: WorldId, net: NetConfig) -> Result<()> {
         });
     }
     let mut state = WatchState::new(Some(world));
-    let drain = |state: &mut WatchState, rx: &Receiver<Message>| {
-        while let Ok((topic, data, at)) = rx.try_recv() {
-            state.feed(&topic, &data, at);
+    let drain = |state: &mut WatchState, rx: &Receiver<Vec<Message>>| {
+        while let Ok(batch) = rx.try_recv() {
+            for (topic, data, at) in batch {
+                state.feed(&topic, &data, at);
+            }
         }
     };
     let result = draw_loop(
@@ -176,7 +182,7 @@ fn live(world: WorldId, net: NetConfig) -> Result<()> {
         },
         &mut state,
     );
-    drop(_subscribers);
+    drop(subscriber);
     rt.block_on(async {
         let _ = session.close().await;
     });

@@ -13,5 +13,6 @@ mod local_engine;
 mod outside_clients;
 mod rescue_pipeline;
 mod resonance;
+mod routers;
 mod snowdrift;
 mod watch;
