@@ -1,6 +1,7 @@
 //! End-to-end tests: real processes, real zenoh on loopback, a unique world
 //! and port per test, a timeout on every wait. One binary, made of modules.
 
+mod acl;
 mod analysis;
 mod bad_input;
 mod by_hand;

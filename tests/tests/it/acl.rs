@@ -1,0 +1,188 @@
+//! zenoh's access control through a router, with the shipped configs
+//! (deploy/acl-router.json5, deploy/acl-client.json5): every client
+//! authenticated by user name and password (zenoh's usrpwd), its user name
+//! its identity. The router is on 127.0.0.2; the attackers are the official
+//! Python client.
+
+use integration_tests::*;
+use protocol::keys;
+use protocol::{decode, ActSource, Applied, EndReason, SessionEvent, SlotName, WorldId};
+use rand::{Rng, SeedableRng};
+use recording::reader::Recording;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+const LONG: Duration = Duration::from_secs(90);
+const NAMES: [&str; 4] = ["env-server", "helper", "wanderer", "recorder"];
+
+struct Acl {
+    scratch: PathBuf,
+    endpoint: String,
+    router: Proc,
+}
+
+fn password(rng: &mut impl Rng) -> String {
+    (0..24).map(|_| char::from(b'a' + rng.gen_range(0..26u8))).collect()
+}
+
+/// A deploy/ template with its placeholders filled in, written to `out`.
+fn config(template: &str, fill: &[(&str, &str)], out: &Path) -> PathBuf {
+    let mut text = std::fs::read_to_string(repo().join("deploy").join(template)).expect("deploy template");
+    for (from, to) in fill {
+        text = text.replace(from, to);
+    }
+    std::fs::write(out, text).expect("write config");
+    out.to_path_buf()
+}
+
+fn acl_router(s: &Scratch) -> Acl {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(u64::from(std::process::id()));
+    let mut dictionary = String::new();
+    for name in NAMES {
+        let pw = password(&mut rng);
+        dictionary.push_str(&format!("{name}:{pw}\n"));
+        config("acl-client.json5", &[("NAME", name), ("PASSWORD", &pw)], &s.path(&format!("{name}.json5")));
+    }
+    let dict = s.path("credentials.txt");
+    std::fs::write(&dict, dictionary).expect("write dictionary");
+    let router_config =
+        config("acl-router.json5", &[("DICTIONARY", dict.to_str().unwrap_or_default())], &s.path("router.json5"));
+    let endpoint = format!("tcp/127.0.0.2:{}", free_port());
+    let router = Proc::spawn(
+        s,
+        "router",
+        "env-server",
+        &["router", "--zenoh-config", router_config.to_str().unwrap_or_default(), "--listen", &endpoint],
+    );
+    Acl { scratch: s.0.clone(), endpoint, router }
+}
+
+/// One of our processes as the client `name` of the router.
+fn client(s: &Scratch, a: &Acl, name: &str, bin: &str, args: &[&str]) -> Proc {
+    let config = a.scratch.join(format!("{name}.json5"));
+    let mut all = args.to_vec();
+    all.extend(["--mode", "client", "--connect", &a.endpoint, "--zenoh-config", config.to_str().unwrap_or_default()]);
+    Proc::spawn(s, &format!("{name}-{bin}"), bin, &all)
+}
+
+struct World {
+    server: Proc,
+    helper: Proc,
+    wanderer: Proc,
+    recorder: Proc,
+}
+
+fn start(s: &Scratch, a: &Acl, manifest: &Path, world: &str, rec: &Path) -> World {
+    World {
+        server: client(s, a, "env-server", "env-server", &["serve", manifest.to_str().unwrap_or_default()]),
+        helper: client(s, a, "helper", "agent", &["--world", world, "--slot", "helper"]),
+        wanderer: client(s, a, "wanderer", "agent", &["--world", world, "--slot", "wanderer"]),
+        recorder: client(
+            s,
+            a,
+            "recorder",
+            "recorder",
+            &["record", "--world", world, "--file", rec.to_str().unwrap_or_default()],
+        ),
+    }
+}
+
+#[test]
+fn a_world_through_the_access_controlled_router_records_what_the_star_records() {
+    let s = Scratch::new("acl-world");
+    let world = world("aclworld");
+    let manifest = demo_manifest(&s, &world, free_port(), 12, "");
+    let a = acl_router(&s);
+    let rec = s.path("acl.mcap");
+    let mut w = start(&s, &a, &manifest, &world, &rec);
+    for p in [&mut w.server, &mut w.helper, &mut w.wanderer, &mut w.recorder] {
+        p.succeed(LONG);
+    }
+    let star = s.path("star.mcap");
+    let (status, _, err) = run(
+        &s,
+        "star",
+        "env-server",
+        &["launch", manifest.to_str().unwrap_or_default(), "--out", star.to_str().unwrap_or_default()],
+        LONG,
+    );
+    assert!(status.success(), "{err}");
+    let (x, y) = (Recording::read(&rec).expect("acl"), Recording::read(&star).expect("star"));
+    let d = recording::diff::diff(&x, &y);
+    assert!(d.is_same(), "{}", d.render("acl", "star"));
+    drop(a.router);
+}
+
+#[test]
+fn the_acl_router_refuses_strangers_and_denies_what_a_client_may_not_do() {
+    let s = Scratch::new("acl-attack");
+    let world = world("aclattack");
+    // Long enough (about 25 s) for the attack and the refused logins to
+    // happen mid-session (the control below fails otherwise).
+    let manifest = demo_manifest(&s, &world, free_port(), 400, "pace_ms = 5");
+    let a = acl_router(&s);
+    let rec = s.path("attack.mcap");
+    let mut w = start(&s, &a, &manifest, &world, &rec);
+    w.recorder.wait_for_event("recording", LONG);
+
+    // A client with the wanderer's own credentials tries what only the
+    // env-server or the helper may do.
+    let version = protocol::PROTOCOL_VERSION.to_string();
+    let own = s.path("wanderer.json5");
+    let (status, out, err) = run_python(
+        "acl_attacker.py",
+        &[own.to_str().unwrap_or_default(), &a.endpoint, &world, "wanderer", "helper", &version],
+        LONG,
+    );
+    assert!(status.success(), "{err}");
+    let sent: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert_eq!((sent["own_garbage"].as_u64(), sent["victim_forged"].as_u64()), (Some(4), Some(3)), "{sent}");
+
+    // A wrong password, an unknown user, no credentials: no session.
+    let wrong = config("acl-client.json5", &[("NAME", "wanderer"), ("PASSWORD", "guessed")], &s.path("wrong.json5"));
+    let unknown = config("acl-client.json5", &[("NAME", "mallory"), ("PASSWORD", "x")], &s.path("unknown.json5"));
+    let bare = s.path("bare.json5");
+    std::fs::write(&bare, r#"{ mode: "client", scouting: { multicast: { enabled: false } } }"#).expect("write");
+    for (what, cfg) in [("a wrong password", &wrong), ("an unknown user", &unknown), ("no credentials", &bare)] {
+        let (status, out, err) = run_python("auth_client.py", &[cfg.to_str().unwrap_or_default(), &a.endpoint], LONG);
+        assert!(status.success(), "{err}");
+        let got: serde_json::Value = serde_json::from_str(&out).expect("json");
+        assert_eq!(got["opened"], false, "a client with {what} was let in: {got}");
+    }
+
+    for p in [&mut w.server, &mut w.helper, &mut w.wanderer, &mut w.recorder] {
+        p.succeed(LONG);
+    }
+
+    let wid = WorldId::new(world).expect("id");
+    let r = Recording::read(&rec).expect("recording");
+    let end = r
+        .topic(&keys::session(&wid))
+        .find_map(|m| match decode::<SessionEvent>(&m.data) {
+            Ok(SessionEvent::End(e)) => Some(e),
+            _ => None,
+        })
+        .expect("session end");
+    assert_eq!((end.reason, end.episodes), (EndReason::Completed, 400), "the world ran to its end");
+    // Its own key: let through, and counted by the env-server (the control
+    // that the attacker's messages reach the world when allowed).
+    assert_eq!(end.stats.malformed, 4, "{:?}", end.stats);
+    // The helper's key: denied by the router, so nothing to count.
+    assert_eq!(end.stats.unauthorized, 0, "{:?}", end.stats);
+    // The env-server's keys: denied, so the recorder refused nothing (the
+    // end record names a count only when it is not zero).
+    let end_record = r.metadata.iter().find(|(name, _)| name == "recording-end").map(|(_, m)| m);
+    assert_eq!(end_record.and_then(|m| m.get("reason")).map(String::as_str), Some("session-ended"));
+    assert_eq!(end_record.and_then(|m| m.get("forged")), None, "{:?}", r.metadata);
+    // Its false server token and join queryable were denied too: nobody
+    // saw the server leave, and the helper acted at every tick.
+    for p in [&w.helper, &w.wanderer, &w.recorder] {
+        assert!(!p.events().iter().any(|e| e.is("server_gone")), "{}", p.stderr());
+    }
+    let shown: Vec<Applied> = r
+        .topic(&keys::shown(&wid, &SlotName::new("helper").expect("id")))
+        .map(|m| decode(&m.data).expect("applied"))
+        .collect();
+    assert!(!shown.is_empty() && shown.iter().all(|a| a.source == ActSource::Agent));
+    drop(a.router);
+}
