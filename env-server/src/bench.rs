@@ -61,9 +61,36 @@ fn net(listen: Option<&str>, connect: Option<&str>) -> Result<protocol::net::Net
     Ok(args.resolve(&[], &[])?)
 }
 
+/// A client of the zenoh router at `router`.
+pub(crate) fn client_net(router: &str) -> Result<protocol::net::NetConfig> {
+    let args =
+        NetArgs { mode: Some(protocol::net::Mode::Client), connect: vec![router.to_string()], ..Default::default() };
+    Ok(args.resolve(&[], &[])?)
+}
+
+/// How the far side of a benchmark (the pong, the agents) reaches the near
+/// side (the pinger, the env-server): straight to its endpoint as peers, or
+/// as clients of a router.
+#[derive(Debug, Clone)]
+pub(crate) struct Far {
+    pub endpoint: String,
+    pub client: bool,
+}
+
+impl Far {
+    fn args(&self) -> Vec<String> {
+        let mut a = vec!["--connect".to_string(), self.endpoint.clone()];
+        if self.client {
+            a.extend(["--mode".to_string(), "client".to_string()]);
+        }
+        a
+    }
+}
+
 /// The child side of the raw round trip: answer every ping.
-pub async fn pong(endpoint: &str) -> Result<()> {
-    let session = net(None, Some(endpoint))?.open().await?;
+pub async fn pong(endpoint: &str, client: bool) -> Result<()> {
+    let net = if client { client_net(endpoint)? } else { net(None, Some(endpoint))? };
+    let session = net.open().await?;
     let publisher = session
         .declare_publisher(PONG)
         .congestion_control(CongestionControl::Block)
@@ -87,7 +114,18 @@ async fn raw_round_trip(cfg: &BenchConfig) -> Result<Quantiles> {
 
 async fn raw(bin_dir: &Path, port: u16, pings: usize) -> Result<Quantiles> {
     let endpoint = format!("tcp/127.0.0.1:{port}");
-    let session = net(Some(&endpoint), None)?.open().await?;
+    raw_via(bin_dir, net(Some(&endpoint), None)?, &Far { endpoint, client: false }, pings).await
+}
+
+/// The raw round trip between this process (`near`) and a pong process
+/// reaching it as `far` says.
+pub(crate) async fn raw_via(
+    bin_dir: &Path,
+    near: protocol::net::NetConfig,
+    far: &Far,
+    pings: usize,
+) -> Result<Quantiles> {
+    let session = near.open().await?;
     let publisher = session
         .declare_publisher(PING)
         .congestion_control(CongestionControl::Block)
@@ -95,8 +133,12 @@ async fn raw(bin_dir: &Path, port: u16, pings: usize) -> Result<Quantiles> {
         .await
         .map_err(Error::zenoh("the raw round trip"))?;
     let sub = session.declare_subscriber(PONG).await.map_err(Error::zenoh("the raw round trip"))?;
+    let mut pong_args = vec!["bench-pong".to_string(), far.endpoint.clone()];
+    if far.client {
+        pong_args.push("--client".to_string());
+    }
     let mut child = Command::new(bin_dir.join("env-server"))
-        .args(["bench-pong", &endpoint])
+        .args(&pong_args)
         .stdin(Stdio::null())
         .kill_on_drop(true)
         .spawn()
@@ -167,13 +209,25 @@ agent = {{ kind = "wanderer" }}
 /// writing there, all connected to the manifest's endpoint, their output
 /// discarded (the benchmarks' populations).
 pub(crate) fn spawn_population(bin_dir: &Path, m: &Manifest, recording: Option<&Path>) -> Result<Vec<Child>> {
-    let endpoint = m.network.endpoint.clone();
+    let far = Far { endpoint: m.network.endpoint.clone(), client: false };
+    spawn_population_via(bin_dir, m, recording, &far)
+}
+
+/// [`spawn_population`], every process reaching the env-server as `far`
+/// says.
+pub(crate) fn spawn_population_via(
+    bin_dir: &Path,
+    m: &Manifest,
+    recording: Option<&Path>,
+    far: &Far,
+) -> Result<Vec<Child>> {
     let world = m.world.id.to_string();
     let mut children = Vec::new();
     for s in &m.slots {
         children.push(
             Command::new(bin_dir.join("agent"))
-                .args(["--world", &world, "--slot", s.name.as_str(), "--connect", &endpoint])
+                .args(["--world", &world, "--slot", s.name.as_str()])
+                .args(far.args())
                 .stdin(Stdio::null())
                 .stdout(Stdio::null())
                 .stderr(Stdio::null())
@@ -185,7 +239,9 @@ pub(crate) fn spawn_population(bin_dir: &Path, m: &Manifest, recording: Option<&
     if let Some(file) = recording {
         children.push(
             Command::new(bin_dir.join("recorder"))
-                .args(["record", "--world", &world, "--connect", &endpoint, "--file"])
+                .args(["record", "--world", &world])
+                .args(far.args())
+                .arg("--file")
                 .arg(file)
                 .stdin(Stdio::null())
                 .stderr(Stdio::null())
@@ -229,14 +285,22 @@ impl BenchResult {
 
 pub async fn run(cfg: BenchConfig) -> Result<BenchResult> {
     let raw = raw_round_trip(&cfg).await?;
+    let endpoint = format!("tcp/127.0.0.1:{}", cfg.port);
+    let tick = world_via(&cfg, net(Some(&endpoint), None)?, &Far { endpoint, client: false }).await?;
+    Ok(BenchResult { raw, ..tick })
+}
+
+/// The two-agent world served here (`near`), its agents (and recorder)
+/// reaching it as `far` says; `raw` is left at zero for the caller.
+pub(crate) async fn world_via(cfg: &BenchConfig, near: protocol::net::NetConfig, far: &Far) -> Result<BenchResult> {
     let dir = std::env::temp_dir().join(format!("empathy-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
-    let m = bench_manifest(&cfg, &dir)?;
-    let endpoint = m.network.endpoint.clone();
+    let m = bench_manifest(cfg, &dir)?;
     let file = dir.join("bench.mcap");
-    let children = spawn_population(&cfg.bin_dir, &m, cfg.recorder.then_some(file.as_path()))?;
+    let _ = std::fs::remove_file(&file);
+    let children = spawn_population_via(&cfg.bin_dir, &m, cfg.recorder.then_some(file.as_path()), far)?;
     let serve = ServeConfig {
-        net: net(Some(&endpoint), None)?,
+        net: near,
         manifest: m,
         start_timeout: Some(Duration::from_secs(30)),
         results_json: None,
@@ -251,7 +315,7 @@ pub async fn run(cfg: BenchConfig) -> Result<BenchResult> {
     let _ = std::fs::remove_dir_all(&dir);
     let s = report.timing.summary();
     Ok(BenchResult {
-        raw,
+        raw: Quantiles { median_us: 0.0, p99_us: 0.0 },
         ticks: s.ticks,
         ticks_per_s: s.ticks_per_s,
         tick: Quantiles { median_us: s.median_us, p99_us: s.p99_us },

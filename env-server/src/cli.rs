@@ -62,6 +62,11 @@ enum Cmd {
     /// random players over zenoh, every player its own process, the grid
     /// and drifts grown in proportion; prints a markdown table
     BenchScale(ScaleArgs),
+    /// The two-agent rescue world's tick latency and ticks/s in the peer
+    /// star, through one zenoh router and through two linked routers, each
+    /// beside the raw round trip over the same path, in one run; prints a
+    /// markdown table (use a release build)
+    BenchRouters(BenchArgs),
     /// What `recorder watch` costs a running world: pairs of runs of a
     /// snowdrift world of random players, without and with the live view
     /// (in a pseudo-terminal of its own, util-linux `script`), alternating;
@@ -75,7 +80,12 @@ enum Cmd {
     BenchEngines(EnginesArgs),
     /// The echo side of `bench`'s raw round trip (started by `bench`)
     #[command(hide = true)]
-    BenchPong { endpoint: String },
+    BenchPong {
+        endpoint: String,
+        /// Reach it as a client of the router there
+        #[arg(long)]
+        client: bool,
+    },
 }
 
 #[derive(Debug, Args)]
@@ -480,8 +490,8 @@ async fn main_impl(cli: Cli) -> Result<Code> {
             }
             Ok(Code::Done)
         }
-        Cmd::BenchPong { endpoint } => {
-            crate::bench::pong(&endpoint).await?;
+        Cmd::BenchPong { endpoint, client } => {
+            crate::bench::pong(&endpoint, client).await?;
             Ok(Code::Done)
         }
         Cmd::Bench(a) => {
@@ -516,6 +526,26 @@ async fn main_impl(cli: Cli) -> Result<Code> {
             print!("{}", crate::bench::SCALE_HEAD);
             let (raw, _) = crate::bench::scale(cfg, |r| println!("{}", r.table_row())).await?;
             println!("{}", crate::bench::scale_footer(window, recorder, &raw));
+            Ok(Code::Done)
+        }
+        Cmd::BenchRouters(a) => {
+            let cfg = crate::bench::BenchConfig {
+                bin_dir: bin_dir(a.bin_dir)?,
+                port: a.port,
+                pings: a.pings.max(10),
+                episodes: a.episodes.max(1),
+                recorder: a.recorder,
+            };
+            println!(
+                "rescue, greedy helper and wanderer, {} episodes{}; raw: a 28-byte message and its echo between the same two sides",
+                cfg.episodes,
+                if cfg.recorder { ", with a recorder on the far side" } else { "" }
+            );
+            print!("{}", crate::bench_routers::HEAD);
+            for t in crate::bench_routers::Topology::ALL {
+                let r = crate::bench_routers::measure(&cfg, t).await?;
+                println!("{}", crate::bench_routers::row(t, &r));
+            }
             Ok(Code::Done)
         }
         Cmd::BenchWatch(a) => {

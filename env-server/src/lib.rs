@@ -13,6 +13,7 @@
 pub mod admission;
 pub mod bench;
 pub mod bench_engines;
+pub mod bench_routers;
 pub mod cli;
 pub mod error;
 pub mod launch;

@@ -1,0 +1,97 @@
+//! `env-server bench-routers`: the two-agent rescue world's tick latency
+//! and ticks/s in the peer star, through one zenoh router and through two
+//! linked routers, each beside the raw round trip over the same path,
+//! measured in one run.
+//!
+//! The near side (this process: the pinger, then the env-server) and the
+//! far side (the pong process, then the agents) are the same in each
+//! topology; only the path between them changes: straight (peers), via
+//! router A (both clients of A), via A and B (near a client of A, far of B,
+//! B linked to A). The routers are `env-server router` child processes on
+//! loopback.
+
+use crate::bench::{client_net, raw_via, world_via, BenchConfig, BenchResult, Far, Quantiles};
+use crate::error::{Error, Result};
+use std::process::Stdio;
+use tokio::process::{Child, Command};
+
+/// The path between the two sides.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Topology {
+    Star,
+    OneRouter,
+    TwoRouters,
+}
+
+impl Topology {
+    pub const ALL: [Topology; 3] = [Topology::Star, Topology::OneRouter, Topology::TwoRouters];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Topology::Star => "peer star (no router)",
+            Topology::OneRouter => "through one router",
+            Topology::TwoRouters => "through two linked routers",
+        }
+    }
+}
+
+fn router(cfg: &BenchConfig, listen: &str, link: Option<&str>) -> Result<Child> {
+    let mut args = vec!["router".to_string(), "--listen".to_string(), listen.to_string()];
+    if let Some(l) = link {
+        args.extend(["--connect".to_string(), l.to_string()]);
+    }
+    Command::new(cfg.bin_dir.join("env-server"))
+        .args(&args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .kill_on_drop(true)
+        .spawn()
+        .map_err(Error::io("start a router", cfg.bin_dir.join("env-server")))
+}
+
+/// One topology's figures: the raw round trip and the world, both over
+/// the same path.
+pub async fn measure(cfg: &BenchConfig, t: Topology) -> Result<BenchResult> {
+    let ep = |offset: u16| format!("tcp/127.0.0.1:{}", cfg.port + offset);
+    let mut routers = Vec::new();
+    let (near, far) = match t {
+        Topology::Star => {
+            let raw_net = protocol::net::NetArgs { listen: vec![ep(0)], ..Default::default() }.resolve(&[], &[])?;
+            let raw =
+                raw_via(&cfg.bin_dir, raw_net.clone(), &Far { endpoint: ep(0), client: false }, cfg.pings).await?;
+            let world = world_via(cfg, raw_net, &Far { endpoint: ep(0), client: false }).await?;
+            return Ok(BenchResult { raw, ..world });
+        }
+        Topology::OneRouter => {
+            routers.push(router(cfg, &ep(1), None)?);
+            (client_net(&ep(1))?, Far { endpoint: ep(1), client: true })
+        }
+        Topology::TwoRouters => {
+            routers.push(router(cfg, &ep(1), None)?);
+            routers.push(router(cfg, &ep(2), Some(&ep(1)))?);
+            (client_net(&ep(1))?, Far { endpoint: ep(2), client: true })
+        }
+    };
+    let raw = raw_via(&cfg.bin_dir, near.clone(), &far, cfg.pings).await?;
+    let world = world_via(cfg, near, &far).await?;
+    for mut r in routers {
+        let _ = r.kill().await;
+    }
+    Ok(BenchResult { raw, ..world })
+}
+
+/// The head of `bench-routers`' markdown table.
+pub const HEAD: &str = "| path | raw round trip median | raw p99 | tick median | tick p99 | ticks/s | tick / raw (median) |\n|---|---|---|---|---|---|---|\n";
+
+/// Its row of [`HEAD`]'s table.
+pub fn row(t: Topology, r: &BenchResult) -> String {
+    let q = |x: &Quantiles| (x.median_us, x.p99_us);
+    let ((rm, rp), (tm, tp)) = (q(&r.raw), q(&r.tick));
+    format!(
+        "| {} | {rm:.1} µs | {rp:.1} µs | {tm:.1} µs | {tp:.1} µs | {:.0} | {:.2}× |",
+        t.label(),
+        r.ticks_per_s,
+        tm / rm
+    )
+}
