@@ -25,6 +25,16 @@ pub enum Mode {
     Router,
 }
 
+/// How long (µs) a router waits to forward a blocking message on a link
+/// that takes nothing before it closes that link: 1 s, not zenoh's 5 s. A
+/// router forwards a publisher's messages in turn, so one dead subscriber
+/// link (a recorder whose network stopped) holds up everything through it
+/// until the link is closed; at 5 s every agent misses three 2 s deadlines
+/// and loses its slot (measured in tests/tests/it/routers.rs), at 1 s the
+/// world waits about a second once and goes on. The deploy/ configs set the
+/// same.
+pub const ROUTER_BLOCK_CLOSE_US: u64 = 1_000_000;
+
 /// Connection flags, the same in every binary.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct NetArgs {
@@ -174,6 +184,13 @@ impl NetConfig {
             if self.file.is_none() || !eps.is_empty() {
                 c.insert_json5(path, &json_list(eps)).map_err(bad)?;
             }
+        }
+        if self.mode == Mode::Router && self.file.is_none() {
+            c.insert_json5(
+                "transport/link/tx/queue/congestion_control/block/wait_before_close",
+                &ROUTER_BLOCK_CLOSE_US.to_string(),
+            )
+            .map_err(bad)?;
         }
         if self.mode != Mode::Peer {
             // Keep retrying the router (a router: the routers it links to)

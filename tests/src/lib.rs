@@ -4,6 +4,8 @@
 //!
 //! Every wait has a timeout; every child is killed when its handle drops.
 
+pub mod proxy;
+
 use std::io::Read;
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};

@@ -152,3 +152,155 @@ fn a_router_killed_mid_session_and_restarted_loses_only_what_the_policy_says() {
     let (status, out, _) = run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
     assert!(status.success(), "the recording is complete and agrees with the env-server: {out}");
 }
+
+/// Router `a` on 127.0.0.2 (the env-server, the helper), router `b` on
+/// 127.0.0.3 (the wanderer) and router `c` on 127.0.0.4 (the recorder);
+/// `b` and `c` linked to `a` through proxies on 127.0.0.5, which can cut
+/// the link.
+struct Linked {
+    routers: Routers,
+    to_b: integration_tests::proxy::Proxy,
+    to_c: integration_tests::proxy::Proxy,
+}
+
+fn linked(s: &Scratch) -> Linked {
+    let endpoints = [2, 3, 4].map(|host| format!("tcp/127.0.0.{host}:{}", free_port()));
+    let a_addr = endpoints[0].trim_start_matches("tcp/").parse().expect("addr");
+    let to_b = integration_tests::proxy::Proxy::start("127.0.0.5:0", a_addr);
+    let to_c = integration_tests::proxy::Proxy::start("127.0.0.5:0", a_addr);
+    // Router a with a small, fixed send buffer (no kernel autotuning), so a
+    // link that stops moving fills within a second or two, as a real
+    // congested link would, instead of absorbing megabytes first; and with
+    // the deploy/ configs' 1 s before a blocked link is closed.
+    let a_config = s.path("router-a.json5");
+    std::fs::write(
+        &a_config,
+        r#"{ mode: "router", scouting: { multicast: { enabled: false }, gossip: { enabled: false } },
+             transport: { link: { tcp: { so_sndbuf: 32768 },
+                                  tx: { queue: { congestion_control: { block: { wait_before_close: 1000000 } } } } } } }"#,
+    )
+    .expect("write");
+    let a = Proc::spawn(
+        s,
+        "router-a",
+        "env-server",
+        &["router", "--zenoh-config", a_config.to_str().unwrap_or_default(), "--listen", &endpoints[0]],
+    );
+    let procs = vec![
+        a,
+        router(s, "router-b", &endpoints[1], Some(&to_b.endpoint())),
+        router(s, "router-c", &endpoints[2], Some(&to_c.endpoint())),
+    ];
+    Linked { routers: Routers { endpoints, procs }, to_b, to_c }
+}
+
+#[test]
+fn a_partition_between_routers_shorter_than_the_missed_limit_costs_only_missed_ticks() {
+    let s = Scratch::new("routers-partition");
+    let world = world("partition");
+    // action_deadline_ms 2000 and missed_limit 3 (the demo's): a slot is
+    // vacated after about 6 s without actions; the partition lasts 3 s.
+    let manifest = demo_manifest(&s, &world, free_port(), 200, "pace_ms = 5");
+    let l = linked(&s);
+    let rec = s.path("rec.mcap");
+    let mut w = start(&s, &l.routers, manifest.to_str().unwrap_or_default(), &world, rec.to_str().unwrap_or_default());
+    w.recorder.wait_for_event("recording", LONG);
+    std::thread::sleep(Duration::from_millis(600));
+    l.to_b.cut();
+    std::thread::sleep(Duration::from_secs(3));
+    l.to_b.heal();
+    for p in [&mut w.server, &mut w.helper, &mut w.wanderer, &mut w.recorder] {
+        p.succeed(LONG);
+    }
+    let wid = WorldId::new(world).expect("id");
+    let r = Recording::read(&rec).expect("recording");
+    let shown: Vec<Applied> = r
+        .topic(&keys::shown(&wid, &SlotName::new("wanderer").expect("id")))
+        .map(|m| decode(&m.data).expect("applied"))
+        .collect();
+    let missed = shown.iter().filter(|a| a.source == ActSource::Missed).count();
+    assert!((1..=2).contains(&missed), "the partition cost the wanderer 1-2 ticks at the deadline, not {missed}");
+    assert!(!shown.iter().any(|a| a.source == ActSource::Vacant), "the wanderer kept its slot");
+    assert!(shown.last().is_some_and(|a| a.source == ActSource::Agent), "and acts again after it");
+    let roster: Vec<RosterEvent> = r.topic(&keys::roster(&wid)).map(|m| decode(&m.data).expect("roster")).collect();
+    assert!(!roster.iter().any(|e| matches!(e.change, RosterChange::Left(_))), "{roster:?}");
+    let (status, out, _) = run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
+    assert!(status.success(), "nothing else is missing: {out}");
+}
+
+/// The session's wall time and ticks/s, from the env-server's end event.
+fn session_pace(server: &Proc) -> (f64, f64) {
+    let end = event(&server.stderr(), "session_end").expect("the session's end");
+    let msg = end.field("message").unwrap_or_default();
+    // "session completed: N ticks in S s (R ticks/s; ...)"
+    let num = |after: &str| -> f64 {
+        msg.split(after)
+            .nth(1)
+            .and_then(|t| t.split_whitespace().next())
+            .and_then(|t| t.parse().ok())
+            .unwrap_or(f64::NAN)
+    };
+    (num(" ticks in "), num(" s ("))
+}
+
+#[test]
+fn a_recorder_behind_a_dead_link_holds_the_world_up_for_seconds_not_for_ever() {
+    let s = Scratch::new("routers-dead");
+    let world = world("deadlink");
+    let manifest = demo_manifest(&s, &world, free_port(), 150, "");
+    let l = linked(&s);
+    let rec = s.path("rec.mcap");
+    let mut w = start(&s, &l.routers, manifest.to_str().unwrap_or_default(), &world, rec.to_str().unwrap_or_default());
+    w.recorder.wait_for_event("recording", LONG);
+    std::thread::sleep(Duration::from_millis(300));
+    // The recorder's link stops moving (and the kernel buffers fill).
+    l.to_c.cut();
+    for p in [&mut w.server, &mut w.helper, &mut w.wanderer] {
+        p.succeed(LONG);
+    }
+    let end = event(&w.server.stderr(), "session_end").expect("the session's end");
+    assert_eq!(end.number("episodes"), Some(150.0), "the world finished every episode");
+    // The router closes a link that takes nothing for 1 s (our
+    // wait_before_close; zenoh's default of 5 s vacated every slot here):
+    // the world waits about that long once and goes on, every agent
+    // keeping its slot.
+    let (secs, _) = session_pace(&w.server);
+    assert!(secs < 30.0, "held up for seconds, not for ever: the session took {secs} s");
+    for p in [&w.helper, &w.wanderer] {
+        assert!(!p.events().iter().any(|e| e.is("slot_lost")), "{}", p.stderr());
+    }
+    // The recorder behind it is cut off, says so, and its file says so.
+    let status = w.recorder.wait(LONG);
+    assert_eq!(code(status), Some(protocol::exit::Code::ServerLost), "{}", w.recorder.stderr());
+    let r = Recording::read(&rec).expect("a readable recording");
+    assert_eq!(r.metadata.last().and_then(|(_, m)| m.get("reason")).map(String::as_str), Some("server-lost"));
+}
+
+#[test]
+fn every_shipped_deploy_config_is_a_zenoh_config() {
+    let s = Scratch::new("deploy-configs");
+    let dir = repo().join("deploy");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).expect("deploy/") {
+        let path = entry.expect("entry").path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json5") {
+            continue;
+        }
+        // Placeholders filled as an operator would.
+        let text = std::fs::read_to_string(&path).expect("read");
+        let dict = s.path("credentials.txt");
+        std::fs::write(&dict, "helper:x\n").expect("write");
+        let text = text
+            .replace("DICTIONARY", dict.to_str().unwrap_or_default())
+            .replace("ROUTER_A", "127.0.0.1")
+            .replace("NAME", "helper")
+            .replace("PASSWORD", "x");
+        let filled = s.path(path.file_name().and_then(|n| n.to_str()).unwrap_or("c.json5"));
+        std::fs::write(&filled, text).expect("write");
+        let args = protocol::net::NetArgs { zenoh_config: Some(filled.clone()), ..Default::default() };
+        let net = args.resolve(&[], &[]).expect("flags");
+        net.zenoh_config().unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        seen += 1;
+    }
+    assert!(seen >= 4, "the deploy configs: {seen}");
+}

@@ -1,0 +1,92 @@
+//! A TCP proxy between two zenoh routers, for link faults on loopback: it
+//! can cut the link (forward nothing, keep the sockets open: a partition
+//! or a link that stopped moving; no FIN, no RST) and heal it. One thread
+//! per direction per connection; everything stops when the proxy drops.
+
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+#[derive(Debug, Default)]
+struct Control {
+    cut: AtomicBool,
+    stop: AtomicBool,
+}
+
+/// A running proxy; `listen` is where the linking router connects.
+#[derive(Debug)]
+pub struct Proxy {
+    pub listen: SocketAddr,
+    control: Arc<Control>,
+}
+
+impl Proxy {
+    /// Listens on `listen` (e.g. `127.0.0.5:0`) and forwards to `target`.
+    pub fn start(listen: &str, target: SocketAddr) -> Proxy {
+        let l = TcpListener::bind(listen).expect("proxy listen");
+        l.set_nonblocking(true).expect("nonblocking");
+        let addr = l.local_addr().expect("addr");
+        let control = Arc::new(Control::default());
+        let c = control.clone();
+        std::thread::spawn(move || {
+            while !c.stop.load(Ordering::Relaxed) {
+                match l.accept() {
+                    Ok((inbound, _)) => {
+                        let Ok(outbound) = TcpStream::connect(target) else { continue };
+                        for (from, to) in [(&inbound, &outbound), (&outbound, &inbound)] {
+                            let (from, to, c) =
+                                (from.try_clone().expect("clone"), to.try_clone().expect("clone"), c.clone());
+                            std::thread::spawn(move || pump(from, to, &c));
+                        }
+                    }
+                    Err(_) => std::thread::sleep(Duration::from_millis(10)),
+                }
+            }
+        });
+        Proxy { listen: addr, control }
+    }
+
+    /// The endpoint a router `--connect`s to.
+    pub fn endpoint(&self) -> String {
+        format!("tcp/{}", self.listen)
+    }
+
+    /// Forward nothing until [`Proxy::heal`] (the sockets stay open).
+    pub fn cut(&self) {
+        self.control.cut.store(true, Ordering::Relaxed);
+    }
+
+    pub fn heal(&self) {
+        self.control.cut.store(false, Ordering::Relaxed);
+    }
+}
+
+impl Drop for Proxy {
+    fn drop(&mut self) {
+        self.control.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+fn pump(mut from: TcpStream, mut to: TcpStream, c: &Control) {
+    let _ = from.set_read_timeout(Some(Duration::from_millis(50)));
+    let mut buf = [0u8; 4096];
+    while !c.stop.load(Ordering::Relaxed) {
+        if c.cut.load(Ordering::Relaxed) {
+            std::thread::sleep(Duration::from_millis(5));
+            continue;
+        }
+        match from.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => {
+                if to.write_all(&buf[..n]).is_err() {
+                    break;
+                }
+            }
+            Err(e) if matches!(e.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut) => {}
+            Err(_) => break,
+        }
+    }
+    let _ = to.shutdown(std::net::Shutdown::Both);
+}
