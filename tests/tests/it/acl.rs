@@ -116,6 +116,9 @@ fn a_world_through_the_access_controlled_router_records_what_the_star_records() 
 #[test]
 fn the_acl_router_refuses_strangers_and_denies_what_a_client_may_not_do() {
     let s = Scratch::new("acl-attack");
+    // The Python environment first (a fresh machine installs it now, which
+    // takes longer than the world runs): the attack must come mid-session.
+    python();
     let world = world("aclattack");
     // Long enough (about 25 s) for the attack and the refused logins to
     // happen mid-session (the control below fails otherwise).

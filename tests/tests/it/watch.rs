@@ -76,8 +76,14 @@ fn the_live_view_follows_a_launched_world_and_the_replay_plays_its_recording() {
         Duration::from_secs(30),
     );
     assert!(first.contains("ticks/s") && first.contains("live"), "{first}");
-    let later = wait_for(&live, "time going on", |s| tick(s) > tick(&first), Duration::from_secs(10));
-    assert!(later.contains('T') && later.contains('H'), "the board shows T and H:\n{later}");
+    // An agent standing on T or H hides the letter for a while (the helper
+    // stands on H to rescue): the board must show both at some tick.
+    wait_for(
+        &live,
+        "time going on, and the board's T and H",
+        |s| tick(s) > tick(&first) && s.contains('T') && s.contains('H'),
+        Duration::from_secs(20),
+    );
     quit(&live);
     launch.succeed(Duration::from_secs(60));
 
