@@ -56,13 +56,8 @@ pub async fn measure(cfg: &BenchConfig, t: Topology) -> Result<BenchResult> {
     let ep = |offset: u16| format!("tcp/127.0.0.1:{}", cfg.port + offset);
     let mut routers = Vec::new();
     let (near, far) = match t {
-        Topology::Star => {
-            let raw_net = protocol::net::NetArgs { listen: vec![ep(0)], ..Default::default() }.resolve(&[], &[])?;
-            let raw =
-                raw_via(&cfg.bin_dir, raw_net.clone(), &Far { endpoint: ep(0), client: false }, cfg.pings).await?;
-            let world = world_via(cfg, raw_net, &Far { endpoint: ep(0), client: false }).await?;
-            return Ok(BenchResult { raw, ..world });
-        }
+        // `env-server bench` itself.
+        Topology::Star => return crate::bench::run(cfg.clone()).await,
         Topology::OneRouter => {
             routers.push(router(cfg, &ep(1), None)?);
             (client_net(&ep(1))?, Far { endpoint: ep(1), client: true })

@@ -242,6 +242,18 @@ struct RouterArgs {
     zenoh_config: Option<PathBuf>,
 }
 
+impl BenchArgs {
+    fn config(self) -> Result<crate::bench::BenchConfig> {
+        Ok(crate::bench::BenchConfig {
+            bin_dir: bin_dir(self.bin_dir)?,
+            port: self.port,
+            pings: self.pings.max(10),
+            episodes: self.episodes.max(1),
+            recorder: self.recorder,
+        })
+    }
+}
+
 #[derive(Debug, Args)]
 struct WatchArgs {
     /// Players in the world
@@ -495,15 +507,10 @@ async fn main_impl(cli: Cli) -> Result<Code> {
             Ok(Code::Done)
         }
         Cmd::Bench(a) => {
-            let cfg = crate::bench::BenchConfig {
-                bin_dir: bin_dir(a.bin_dir)?,
-                port: a.port,
-                pings: a.pings.max(10),
-                episodes: a.episodes.max(1),
-                recorder: a.recorder,
-            };
+            let cfg = a.config()?;
+            let recorder = cfg.recorder;
             let r = crate::bench::run(cfg).await?;
-            print!("{}", r.render(a.recorder));
+            print!("{}", r.render(recorder));
             Ok(Code::Done)
         }
         Cmd::BenchScale(a) => {
@@ -529,13 +536,7 @@ async fn main_impl(cli: Cli) -> Result<Code> {
             Ok(Code::Done)
         }
         Cmd::BenchRouters(a) => {
-            let cfg = crate::bench::BenchConfig {
-                bin_dir: bin_dir(a.bin_dir)?,
-                port: a.port,
-                pings: a.pings.max(10),
-                episodes: a.episodes.max(1),
-                recorder: a.recorder,
-            };
+            let cfg = a.config()?;
             println!(
                 "rescue, greedy helper and wanderer, {} episodes{}; raw: a 28-byte message and its echo between the same two sides",
                 cfg.episodes,

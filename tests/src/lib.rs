@@ -93,6 +93,58 @@ pub fn demo_manifest(scratch: &Scratch, world: &str, port: u16, episodes: u32, t
     path
 }
 
+/// The demo world's four processes (scenarios/rescue-demo.toml: the
+/// env-server, agents `helper` and `wanderer`, a recorder writing `rec`),
+/// each started with the arguments `reach` gives for its name
+/// (`env-server`, `helper`, `wanderer`, `recorder`): how it reaches the
+/// others — an endpoint, a router, a zenoh config.
+#[derive(Debug)]
+pub struct Demo {
+    pub server: Proc,
+    pub helper: Proc,
+    pub wanderer: Proc,
+    pub recorder: Proc,
+}
+
+impl Demo {
+    pub fn start(
+        scratch: &Scratch,
+        manifest: &Path,
+        world: &str,
+        rec: &Path,
+        reach: impl Fn(&str) -> Vec<String>,
+    ) -> Demo {
+        let spawn = |name: &str, bin: &str, args: &[&str]| {
+            let extra = reach(name);
+            let mut all = args.to_vec();
+            all.extend(extra.iter().map(String::as_str));
+            Proc::spawn(scratch, name.trim_start_matches("env-"), bin, &all)
+        };
+        let (m, r) = (manifest.to_str().unwrap_or_default(), rec.to_str().unwrap_or_default());
+        Demo {
+            server: spawn("env-server", "env-server", &["serve", m]),
+            helper: spawn("helper", "agent", &["--world", world, "--slot", "helper"]),
+            wanderer: spawn("wanderer", "agent", &["--world", world, "--slot", "wanderer"]),
+            recorder: spawn("recorder", "recorder", &["record", "--world", world, "--file", r]),
+        }
+    }
+
+    /// All four, to wait on each.
+    pub fn all(&mut self) -> [&mut Proc; 4] {
+        [&mut self.server, &mut self.helper, &mut self.wanderer, &mut self.recorder]
+    }
+}
+
+/// The session end a recording of world `w` holds.
+pub fn session_end(r: &recording::reader::Recording, w: &protocol::WorldId) -> protocol::SessionEnd {
+    r.topic(&protocol::keys::session(w))
+        .find_map(|m| match protocol::decode::<protocol::SessionEvent>(&m.data) {
+            Ok(protocol::SessionEvent::End(e)) => Some(e),
+            _ => None,
+        })
+        .expect("session end")
+}
+
 /// A child process whose stdout and stderr go to files, killed on drop.
 #[derive(Debug)]
 pub struct Proc {

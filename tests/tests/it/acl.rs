@@ -6,7 +6,7 @@
 
 use integration_tests::*;
 use protocol::keys;
-use protocol::{decode, ActSource, Applied, EndReason, SessionEvent, SlotName, WorldId};
+use protocol::{decode, ActSource, Applied, EndReason, SlotName, WorldId};
 use rand::{Rng, SeedableRng};
 use recording::reader::Recording;
 use std::path::{Path, PathBuf};
@@ -57,34 +57,15 @@ fn acl_router(s: &Scratch) -> Acl {
     Acl { scratch: s.0.clone(), endpoint, router }
 }
 
-/// One of our processes as the client `name` of the router.
-fn client(s: &Scratch, a: &Acl, name: &str, bin: &str, args: &[&str]) -> Proc {
-    let config = a.scratch.join(format!("{name}.json5"));
-    let mut all = args.to_vec();
-    all.extend(["--mode", "client", "--connect", &a.endpoint, "--zenoh-config", config.to_str().unwrap_or_default()]);
-    Proc::spawn(s, &format!("{name}-{bin}"), bin, &all)
-}
-
-struct World {
-    server: Proc,
-    helper: Proc,
-    wanderer: Proc,
-    recorder: Proc,
-}
-
-fn start(s: &Scratch, a: &Acl, manifest: &Path, world: &str, rec: &Path) -> World {
-    World {
-        server: client(s, a, "env-server", "env-server", &["serve", manifest.to_str().unwrap_or_default()]),
-        helper: client(s, a, "helper", "agent", &["--world", world, "--slot", "helper"]),
-        wanderer: client(s, a, "wanderer", "agent", &["--world", world, "--slot", "wanderer"]),
-        recorder: client(
-            s,
-            a,
-            "recorder",
-            "recorder",
-            &["record", "--world", world, "--file", rec.to_str().unwrap_or_default()],
-        ),
-    }
+/// The demo world, every process the client `name` of the router.
+fn start(s: &Scratch, a: &Acl, manifest: &Path, world: &str, rec: &Path) -> Demo {
+    let reach = |name: &str| {
+        let config = a.scratch.join(format!("{name}.json5"));
+        ["--mode", "client", "--connect", &a.endpoint, "--zenoh-config", config.to_str().unwrap_or_default()]
+            .map(String::from)
+            .to_vec()
+    };
+    Demo::start(s, manifest, world, rec, reach)
 }
 
 #[test]
@@ -95,7 +76,7 @@ fn a_world_through_the_access_controlled_router_records_what_the_star_records() 
     let a = acl_router(&s);
     let rec = s.path("acl.mcap");
     let mut w = start(&s, &a, &manifest, &world, &rec);
-    for p in [&mut w.server, &mut w.helper, &mut w.wanderer, &mut w.recorder] {
+    for p in w.all() {
         p.succeed(LONG);
     }
     let star = s.path("star.mcap");
@@ -153,19 +134,13 @@ fn the_acl_router_refuses_strangers_and_denies_what_a_client_may_not_do() {
         assert_eq!(got["opened"], false, "a client with {what} was let in: {got}");
     }
 
-    for p in [&mut w.server, &mut w.helper, &mut w.wanderer, &mut w.recorder] {
+    for p in w.all() {
         p.succeed(LONG);
     }
 
     let wid = WorldId::new(world).expect("id");
     let r = Recording::read(&rec).expect("recording");
-    let end = r
-        .topic(&keys::session(&wid))
-        .find_map(|m| match decode::<SessionEvent>(&m.data) {
-            Ok(SessionEvent::End(e)) => Some(e),
-            _ => None,
-        })
-        .expect("session end");
+    let end = session_end(&r, &wid);
     assert_eq!((end.reason, end.episodes), (EndReason::Completed, 400), "the world ran to its end");
     // Its own key: let through, and counted by the env-server (the control
     // that the attacker's messages reach the world when allowed).

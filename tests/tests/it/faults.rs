@@ -11,22 +11,12 @@ use std::time::Duration;
 
 const LONG: Duration = Duration::from_secs(60);
 
-struct Population {
-    server: Proc,
-    helper: Proc,
-    wanderer: Proc,
-    recorder: Proc,
-}
-
-fn start(s: &Scratch, manifest: &str, world: &str, endpoint: &str, rec: &str) -> Population {
-    let server = Proc::spawn(s, "server", "env-server", &["serve", manifest]);
-    let helper = Proc::spawn(s, "helper", "agent", &["--world", world, "--slot", "helper", "--connect", endpoint]);
-    let wanderer =
-        Proc::spawn(s, "wanderer", "agent", &["--world", world, "--slot", "wanderer", "--connect", endpoint]);
-    let recorder =
-        Proc::spawn(s, "recorder", "recorder", &["record", "--world", world, "--connect", endpoint, "--file", rec]);
-    recorder.wait_for_event("recording", LONG);
-    Population { server, helper, wanderer, recorder }
+fn start(s: &Scratch, manifest: &str, world: &str, endpoint: &str, rec: &str) -> Demo {
+    let reach =
+        |name: &str| if name == "env-server" { vec![] } else { vec!["--connect".to_string(), endpoint.to_string()] };
+    let pop = Demo::start(s, std::path::Path::new(manifest), world, std::path::Path::new(rec), reach);
+    pop.recorder.wait_for_event("recording", LONG);
+    pop
 }
 
 #[test]

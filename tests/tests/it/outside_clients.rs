@@ -4,7 +4,7 @@
 
 use integration_tests::*;
 use protocol::keys;
-use protocol::{decode, EndReason, SessionEvent, WorldId};
+use protocol::{decode, EndReason, WorldId};
 use recording::reader::Recording;
 use std::collections::BTreeMap;
 use std::time::Duration;
@@ -348,14 +348,4 @@ fn forgeries_through_a_hostile_router_move_no_agent_and_stay_out_of_the_recordin
     assert_eq!(r.topic(&keys::notice(&w, &wanderer_id)).count(), 1, "only the real session-over notice");
     let forged: u64 = r.meta("recording-end").and_then(|m| m.get("forged")).and_then(|v| v.parse().ok()).unwrap_or(0);
     assert!(forged > 10, "the recorder counted the forgeries: {forged}");
-}
-
-/// The session end a recording holds.
-fn session_end(r: &Recording, w: &WorldId) -> protocol::SessionEnd {
-    r.topic(&keys::session(w))
-        .find_map(|m| match decode::<SessionEvent>(&m.data) {
-            Ok(SessionEvent::End(e)) => Some(e),
-            _ => None,
-        })
-        .expect("session end")
 }

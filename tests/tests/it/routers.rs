@@ -36,27 +36,16 @@ fn routers(s: &Scratch) -> Routers {
     Routers { endpoints, procs }
 }
 
-struct World {
-    server: Proc,
-    helper: Proc,
-    wanderer: Proc,
-    recorder: Proc,
-}
-
-fn client(s: &Scratch, name: &str, bin: &str, args: &[&str], router: &str) -> Proc {
-    let mut all = args.to_vec();
-    all.extend(["--mode", "client", "--connect", router]);
-    Proc::spawn(s, name, bin, &all)
-}
-
-fn start(s: &Scratch, r: &Routers, manifest: &str, world: &str, rec: &str) -> World {
-    let [a, b, c] = &r.endpoints;
-    World {
-        server: client(s, "server", "env-server", &["serve", manifest], a),
-        helper: client(s, "helper", "agent", &["--world", world, "--slot", "helper"], a),
-        wanderer: client(s, "wanderer", "agent", &["--world", world, "--slot", "wanderer"], b),
-        recorder: client(s, "recorder", "recorder", &["record", "--world", world, "--file", rec], c),
-    }
+/// The demo world: the env-server and the helper on router `a`, the
+/// wanderer on `b`, the recorder on `c`, all clients.
+fn start(s: &Scratch, r: &Routers, manifest: &str, world: &str, rec: &str) -> Demo {
+    let router_of = |name: &str| match name {
+        "wanderer" => &r.endpoints[1],
+        "recorder" => &r.endpoints[2],
+        _ => &r.endpoints[0],
+    };
+    let reach = |name: &str| ["--mode", "client", "--connect", router_of(name)].map(String::from).to_vec();
+    Demo::start(s, std::path::Path::new(manifest), world, std::path::Path::new(rec), reach)
 }
 
 #[test]
@@ -68,7 +57,7 @@ fn a_world_across_routers_records_what_the_peer_star_records() {
     let r = routers(&s);
     let routed = s.path("routed.mcap");
     let mut w = start(&s, &r, m, &world, routed.to_str().unwrap_or_default());
-    for p in [&mut w.server, &mut w.helper, &mut w.wanderer, &mut w.recorder] {
+    for p in w.all() {
         p.succeed(LONG);
     }
     let star = s.path("star.mcap");
@@ -125,7 +114,7 @@ fn a_router_killed_mid_session_and_restarted_loses_only_what_the_policy_says() {
     r.procs[1] = router(&s, "router-b-again", &r.endpoints[1], Some(&r.endpoints[0]));
     // Its client reconnects by itself and the wanderer joins its slot again.
     wait_until("the wanderer's second join", Duration::from_secs(20), || count(&w.wanderer, "joined") >= 2);
-    for p in [&mut w.server, &mut w.helper, &mut w.wanderer, &mut w.recorder] {
+    for p in w.all() {
         p.succeed(LONG);
     }
     let end = event(&w.server.stderr(), "session_end").expect("the session's end");
@@ -209,7 +198,7 @@ fn a_partition_between_routers_shorter_than_the_missed_limit_costs_only_missed_t
     l.to_b.cut();
     std::thread::sleep(Duration::from_secs(3));
     l.to_b.heal();
-    for p in [&mut w.server, &mut w.helper, &mut w.wanderer, &mut w.recorder] {
+    for p in w.all() {
         p.succeed(LONG);
     }
     let wid = WorldId::new(world).expect("id");
