@@ -7,8 +7,9 @@
 //! far side (the pong process, then the agents) are the same in each
 //! topology; only the path between them changes: straight (peers), via
 //! router A (both clients of A), via A and B (near a client of A, far of B,
-//! B linked to A). The routers are `env-server router` child processes on
-//! loopback.
+//! B linked to A; then the same with that link carried over mutual TLS by a
+//! pair of `env-server tunnel` ends). The routers and tunnel ends are child
+//! processes on loopback.
 
 use crate::bench::{client_net, raw_via, world_via, BenchConfig, BenchResult, Far, Quantiles};
 use crate::error::{Error, Result};
@@ -21,16 +22,18 @@ pub enum Topology {
     Star,
     OneRouter,
     TwoRouters,
+    TwoRoutersTls,
 }
 
 impl Topology {
-    pub const ALL: [Topology; 3] = [Topology::Star, Topology::OneRouter, Topology::TwoRouters];
+    pub const ALL: [Topology; 4] = [Topology::Star, Topology::OneRouter, Topology::TwoRouters, Topology::TwoRoutersTls];
 
     pub fn label(self) -> &'static str {
         match self {
             Topology::Star => "peer star (no router)",
             Topology::OneRouter => "through one router",
             Topology::TwoRouters => "through two linked routers",
+            Topology::TwoRoutersTls => "through two routers linked over a TLS tunnel",
         }
     }
 }
@@ -40,14 +43,42 @@ fn router(cfg: &BenchConfig, listen: &str, link: Option<&str>) -> Result<Child> 
     if let Some(l) = link {
         args.extend(["--connect".to_string(), l.to_string()]);
     }
+    child(cfg, &args)
+}
+
+/// The two ends of a TLS tunnel from `dial` (`HOST:PORT`, plain TCP) to
+/// `forward` through `accept`, with certificates issued into `pki`.
+fn tunnel(cfg: &BenchConfig, pki: &std::path::Path, dial: &str, accept: &str, forward: &str) -> Result<Vec<Child>> {
+    let _ = std::fs::remove_dir_all(pki);
+    crate::tls::issue(pki, &["a".into(), "b".into()], 1)?;
+    let files = |name: &str| {
+        let f = |file: String| pki.join(file).display().to_string();
+        [
+            "--cert".into(),
+            f(format!("{name}.pem")),
+            "--key".into(),
+            f(format!("{name}.key")),
+            "--ca".into(),
+            f("ca.pem".into()),
+        ]
+    };
+    let s = |x: &str| x.to_string();
+    let mut a = vec![s("tunnel"), s("accept"), s("--listen"), s(accept), s("--forward"), s(forward)];
+    a.extend(files("a"));
+    let mut d = vec![s("tunnel"), s("dial"), s("--listen"), s(dial), s("--to"), s(accept), s("--server-name"), s("a")];
+    d.extend(files("b"));
+    Ok(vec![child(cfg, &a)?, child(cfg, &d)?])
+}
+
+fn child(cfg: &BenchConfig, args: &[String]) -> Result<Child> {
     Command::new(cfg.bin_dir.join("env-server"))
-        .args(&args)
+        .args(args)
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .kill_on_drop(true)
         .spawn()
-        .map_err(Error::io("start a router", cfg.bin_dir.join("env-server")))
+        .map_err(Error::io("start", cfg.bin_dir.join("env-server")))
 }
 
 /// One topology's figures: the raw round trip and the world, both over
@@ -55,6 +86,7 @@ fn router(cfg: &BenchConfig, listen: &str, link: Option<&str>) -> Result<Child> 
 pub async fn measure(cfg: &BenchConfig, t: Topology) -> Result<BenchResult> {
     let ep = |offset: u16| format!("tcp/127.0.0.1:{}", cfg.port + offset);
     let mut routers = Vec::new();
+    let pki = std::env::temp_dir().join(format!("bench-routers-pki-{}", std::process::id()));
     let (near, far) = match t {
         // `env-server bench` itself.
         Topology::Star => return crate::bench::run(cfg.clone()).await,
@@ -67,13 +99,25 @@ pub async fn measure(cfg: &BenchConfig, t: Topology) -> Result<BenchResult> {
             routers.push(router(cfg, &ep(2), Some(&ep(1)))?);
             (client_net(&ep(1))?, Far { endpoint: ep(2), client: true })
         }
+        Topology::TwoRoutersTls => {
+            let addr = |offset: u16| format!("127.0.0.1:{}", cfg.port + offset);
+            routers.extend(tunnel(cfg, &pki, &addr(3), &addr(4), &addr(1))?);
+            routers.push(router(cfg, &ep(1), None)?);
+            routers.push(router(cfg, &ep(2), Some(&ep(3)))?);
+            (client_net(&ep(1))?, Far { endpoint: ep(2), client: true })
+        }
     };
-    let raw = raw_via(&cfg.bin_dir, near.clone(), &far, cfg.pings).await?;
-    let world = world_via(cfg, near, &far).await?;
+    let measured = async {
+        let raw = raw_via(&cfg.bin_dir, near.clone(), &far, cfg.pings).await?;
+        let world = world_via(cfg, near, &far).await?;
+        Ok(BenchResult { raw, ..world })
+    }
+    .await;
     for mut r in routers {
         let _ = r.kill().await;
     }
-    Ok(BenchResult { raw, ..world })
+    let _ = std::fs::remove_dir_all(&pki);
+    measured
 }
 
 /// The head of `bench-routers`' markdown table.

@@ -49,6 +49,12 @@ enum Cmd {
     /// every other process a client of its nearest (`--mode client
     /// --connect ROUTER`); see deploy/README.md. Runs until Ctrl-C/SIGTERM
     Router(RouterArgs),
+    /// Carry zenoh's TCP links between hosts over mutual TLS 1.3 (zenoh's
+    /// own TLS link is unusable in 1.10.2): an `accept` end before a
+    /// router, a `dial` end on each host that links to it, and `certs` to
+    /// issue their certificates; see deploy/README.md
+    #[command(subcommand)]
+    Tunnel(TunnelCmd),
     /// Validate a manifest and print what it describes; start nothing
     Check {
         /// The scenario manifest (TOML)
@@ -227,6 +233,77 @@ struct ScaleArgs {
     bin_dir: Option<PathBuf>,
 }
 
+#[derive(Debug, Subcommand)]
+enum TunnelCmd {
+    /// Listen for TLS, require a client certificate from the authority,
+    /// and forward each authenticated connection to a TCP address on this
+    /// host (the router's listen endpoint). Runs until Ctrl-C/SIGTERM
+    Accept {
+        /// Where to listen for TLS, `HOST:PORT` (the address other hosts
+        /// dial)
+        #[arg(long, value_name = "HOST:PORT")]
+        listen: String,
+        /// Where to forward, `HOST:PORT` (e.g. the router on 127.0.0.1)
+        #[arg(long, value_name = "HOST:PORT")]
+        forward: String,
+        #[command(flatten)]
+        tls: TlsArgs,
+    },
+    /// Listen for TCP on this host (what a router or client here
+    /// `--connect`s to, as `tcp/HOST:PORT`) and carry each connection over
+    /// TLS to an accept end, checked against the authority and its name.
+    /// Runs until Ctrl-C/SIGTERM
+    Dial {
+        /// Where to listen for TCP, `HOST:PORT` (keep it on loopback)
+        #[arg(long, value_name = "HOST:PORT")]
+        listen: String,
+        /// The accept end, `HOST:PORT`
+        #[arg(long, value_name = "HOST:PORT")]
+        to: String,
+        /// The name the accept end's certificate must be issued to
+        /// [default: the host part of --to]
+        #[arg(long, value_name = "NAME")]
+        server_name: Option<String>,
+        #[command(flatten)]
+        tls: TlsArgs,
+    },
+    /// Issue certificates, for both ends' uses, to hosts (DNS names or IP
+    /// addresses) as DIR/NAME.pem and DIR/NAME.key, signed by the authority
+    /// DIR/ca.pem and DIR/ca.key, made first if DIR has none (keep ca.key
+    /// to issue more later, and away from the hosts). Overwrites nothing
+    Certs {
+        /// The directory of the authority and the certificates
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Days the certificates are valid
+        #[arg(long, default_value_t = 365)]
+        days: u32,
+        /// The hosts' names (at least one)
+        #[arg(required = true, value_name = "NAME")]
+        names: Vec<String>,
+    },
+}
+
+/// One tunnel end's certificate files (PEM; make them with `tunnel certs`).
+#[derive(Debug, Args)]
+struct TlsArgs {
+    /// This end's certificate
+    #[arg(long, value_name = "FILE")]
+    cert: PathBuf,
+    /// This end's private key
+    #[arg(long, value_name = "FILE")]
+    key: PathBuf,
+    /// The authority the other end's certificate must chain to
+    #[arg(long, value_name = "FILE")]
+    ca: PathBuf,
+}
+
+impl From<TlsArgs> for crate::tls::TlsFiles {
+    fn from(a: TlsArgs) -> Self {
+        crate::tls::TlsFiles { cert: a.cert, key: a.key, ca: a.ca }
+    }
+}
+
 #[derive(Debug, Args)]
 struct RouterArgs {
     /// Endpoint to listen on, `tcp/HOST:PORT` (repeatable; at least one)
@@ -237,7 +314,7 @@ struct RouterArgs {
     #[arg(long, value_name = "ENDPOINT")]
     connect: Vec<String>,
     /// A zenoh JSON5 configuration file, used as is except for the flags
-    /// above (for TLS or access control; see deploy/)
+    /// above (for access control; see deploy/)
     #[arg(long, value_name = "FILE")]
     zenoh_config: Option<PathBuf>,
 }
@@ -397,6 +474,34 @@ async fn main_impl(cli: Cli) -> Result<Code> {
             let net = protocol::net::NetConfig { mode: protocol::net::Mode::Router, ..args.resolve(&[], &[])? };
             crate::router::run(net, shutdown_signal()).await?;
             // Stopping is how a router's work ends.
+            Ok(Code::Done)
+        }
+        Cmd::Tunnel(TunnelCmd::Certs { out, days, names }) => {
+            let issued = crate::tls::issue(&out, &names, days)?;
+            if issued.new_ca {
+                println!("a new authority: {}", out.join(crate::tls::CA_CERT).display());
+            }
+            for f in &issued.files {
+                println!("wrote {}", f.display());
+            }
+            Ok(Code::Done)
+        }
+        Cmd::Tunnel(t) => {
+            use crate::tunnel::{Side, TunnelConfig};
+            let cfg = match t {
+                TunnelCmd::Accept { listen, forward, tls } => {
+                    TunnelConfig { listen, side: Side::Accept { forward }, tls: tls.into() }
+                }
+                TunnelCmd::Dial { listen, to, server_name, tls } => {
+                    let server_name = match server_name {
+                        Some(n) => crate::tunnel::server_name(&n)?,
+                        None => crate::tunnel::default_server_name(&to)?,
+                    };
+                    TunnelConfig { listen, side: Side::Dial { to, server_name }, tls: tls.into() }
+                }
+                TunnelCmd::Certs { .. } => unreachable!("matched above"),
+            };
+            crate::tunnel::run(cfg, shutdown_signal()).await?;
             Ok(Code::Done)
         }
         Cmd::Serve(a) => {

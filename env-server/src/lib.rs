@@ -4,6 +4,8 @@
 //! - [`server`]: the zenoh shell around the engine (`serve`);
 //! - [`launch`]: the launcher that starts a whole population from a manifest;
 //! - [`sweep`]: many sessions, over zenoh or in-process (`local-engine`);
+//! - [`router`], [`tunnel`] (with [`tls`]): zenoh's router, and mutual TLS
+//!   between hosts, for worlds across machines;
 //! - [`bench`], [`bench_engines`]: the benchmarks.
 //!
 //! Architecture invariant: the worlds and the engine live in `worlds`, the
@@ -21,4 +23,6 @@ pub mod router;
 pub mod server;
 pub mod sweep;
 pub mod timing;
+pub mod tls;
+pub mod tunnel;
 pub mod view_feed;

@@ -9,6 +9,9 @@ use std::net::{SocketAddr, ToSocketAddrs};
 pub enum EndpointError {
     #[error("`{0}` is not a TCP endpoint: expected `tcp/HOST:PORT`, e.g. `{default}`", default = crate::manifest::DEFAULT_ENDPOINT)]
     NotTcp(String),
+    /// zenoh's TLS and QUIC links are not built (broken in zenoh 1.10.2).
+    #[error("`{0}`: this build carries zenoh's TCP links only; encrypt a `tcp/` link between hosts with `env-server tunnel` (deploy/README.md)")]
+    Encrypted(String),
     #[error("`{0}` has no port: expected `tcp/HOST:PORT`")]
     NoPort(String),
     #[error("`{0}` has no host")]
@@ -29,6 +32,9 @@ pub struct TcpEndpoint {
 
 impl TcpEndpoint {
     pub fn parse(ep: &str) -> Result<TcpEndpoint, EndpointError> {
+        if ep.starts_with("tls/") || ep.starts_with("quic/") {
+            return Err(EndpointError::Encrypted(ep.to_string()));
+        }
         let addr = ep.strip_prefix("tcp/").ok_or_else(|| EndpointError::NotTcp(ep.to_string()))?;
         let addr = addr.split(['?', '#']).next().unwrap_or("");
         let (host, port) = addr.rsplit_once(':').ok_or_else(|| EndpointError::NoPort(ep.to_string()))?;
@@ -63,6 +69,8 @@ mod tests {
         assert_eq!(TcpEndpoint::parse("tcp/127.0.0.1:7460"), Ok(TcpEndpoint { host: "127.0.0.1".into(), port: 7460 }));
         assert_eq!(TcpEndpoint::parse("tcp/[::1]:7460?x=1").map(|e| e.port), Ok(7460));
         assert!(matches!(TcpEndpoint::parse("udp/127.0.0.1:1"), Err(EndpointError::NotTcp(_))));
+        let tls = TcpEndpoint::parse("tls/127.0.0.1:1").expect_err("not built");
+        assert!(matches!(tls, EndpointError::Encrypted(_)) && tls.to_string().contains("env-server tunnel"), "{tls}");
         assert!(matches!(TcpEndpoint::parse("tcp/127.0.0.1"), Err(EndpointError::NoPort(_))));
         assert!(matches!(TcpEndpoint::parse("tcp/:1"), Err(EndpointError::NoHost(_))));
         assert!(matches!(TcpEndpoint::parse("tcp/h:99999"), Err(EndpointError::BadPort { .. })));

@@ -1,6 +1,7 @@
 //! A TCP proxy between two zenoh routers, for link faults on loopback: it
 //! can cut the link (forward nothing, keep the sockets open: a partition
-//! or a link that stopped moving; no FIN, no RST) and heal it. One thread
+//! or a link that stopped moving; no FIN, no RST) and heal it, and it
+//! keeps what crossed (a wiretap, for what a link shows). One thread
 //! per direction per connection; everything stops when the proxy drops.
 
 use std::io::{Read, Write};
@@ -13,7 +14,12 @@ use std::time::Duration;
 struct Control {
     cut: AtomicBool,
     stop: AtomicBool,
+    /// Everything forwarded, both ways, up to [`TAP_CAP`] bytes.
+    tap: std::sync::Mutex<Vec<u8>>,
 }
+
+/// How much of a link the proxy keeps for [`Proxy::tapped`].
+pub const TAP_CAP: usize = 8 << 20;
 
 /// A running proxy; `listen` is where the linking router connects.
 #[derive(Debug)]
@@ -61,6 +67,12 @@ impl Proxy {
     pub fn heal(&self) {
         self.control.cut.store(false, Ordering::Relaxed);
     }
+
+    /// The bytes forwarded so far, both ways interleaved (the first
+    /// [`TAP_CAP`]).
+    pub fn tapped(&self) -> Vec<u8> {
+        self.control.tap.lock().map(|t| t.clone()).unwrap_or_default()
+    }
 }
 
 impl Drop for Proxy {
@@ -80,6 +92,10 @@ fn pump(mut from: TcpStream, mut to: TcpStream, c: &Control) {
         match from.read(&mut buf) {
             Ok(0) => break,
             Ok(n) => {
+                if let Ok(mut t) = c.tap.lock() {
+                    let room = TAP_CAP.saturating_sub(t.len()).min(n);
+                    t.extend_from_slice(&buf[..room]);
+                }
                 if to.write_all(&buf[..n]).is_err() {
                     break;
                 }

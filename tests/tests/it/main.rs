@@ -16,4 +16,5 @@ mod rescue_pipeline;
 mod resonance;
 mod routers;
 mod snowdrift;
+mod tunnel;
 mod watch;
