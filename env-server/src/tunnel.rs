@@ -17,9 +17,10 @@
 //!
 //! zenoh's own authentication (user and password) and access control run
 //! inside the tunnel unchanged. Each connection is its own task; the ends
-//! hold no more than [`MAX_LINKS`] at once and give a handshake
-//! [`HANDSHAKE`] before dropping it, so neither idle nor unauthenticated
-//! connections accumulate. When either direction of a connection ends, the
+//! hold no more than [`MAX_LINKS`] at once, give a handshake [`HANDSHAKE`]
+//! before dropping it, and take at most [`HANDSHAKES_PER_PEER`] handshakes
+//! from one address at a time, so neither idle nor unauthenticated
+//! connections accumulate, nor can one host crowd out the others. When either direction of a connection ends, the
 //! connection ends: a link half gone is no use to zenoh, whose leases
 //! notice a dead peer and close their side, which frees ours.
 
@@ -38,6 +39,44 @@ use tokio::sync::Semaphore;
 pub const MAX_LINKS: usize = 256;
 /// How long a TLS handshake, or a connection to the far address, may take.
 pub const HANDSHAKE: Duration = Duration::from_secs(10);
+/// Handshakes one address may have under way at once: a host that opens
+/// connections and never speaks cannot take every slot from the others.
+pub const HANDSHAKES_PER_PEER: usize = 8;
+
+/// Handshakes under way, by peer address.
+#[derive(Debug, Default)]
+struct Pending(std::sync::Mutex<std::collections::HashMap<std::net::IpAddr, usize>>);
+
+impl Pending {
+    /// A place for one more handshake from `ip`, if it has fewer than
+    /// [`HANDSHAKES_PER_PEER`] under way; freed when dropped.
+    fn enter(self: &Arc<Self>, ip: std::net::IpAddr) -> Option<PendingGuard> {
+        let mut m = self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let n = m.entry(ip).or_insert(0);
+        if *n >= HANDSHAKES_PER_PEER {
+            return None;
+        }
+        *n += 1;
+        Some(PendingGuard { pending: self.clone(), ip })
+    }
+}
+
+struct PendingGuard {
+    pending: Arc<Pending>,
+    ip: std::net::IpAddr,
+}
+
+impl Drop for PendingGuard {
+    fn drop(&mut self) {
+        let mut m = self.pending.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(n) = m.get_mut(&self.ip) {
+            *n -= 1;
+            if *n == 0 {
+                m.remove(&self.ip);
+            }
+        }
+    }
+}
 
 /// Which end, and where it sends what it accepts.
 #[derive(Debug, Clone)]
@@ -102,6 +141,7 @@ pub async fn run(cfg: TunnelConfig, shutdown: impl Future<Output = ()>) -> Resul
     tracing::info!(event = "tunnel_ready", listen = %here, "tunnel: {what}");
     println!("tunnel: {what}");
     let permits = Arc::new(Semaphore::new(MAX_LINKS));
+    let pending = Arc::new(Pending::default());
     tokio::pin!(shutdown);
     loop {
         let (tcp, peer) = tokio::select! {
@@ -120,9 +160,18 @@ pub async fn run(cfg: TunnelConfig, shutdown: impl Future<Output = ()>) -> Resul
             tracing::warn!(event = "tunnel_full", peer = %peer, "refused: {MAX_LINKS} connections open already");
             continue;
         };
+        let Some(handshaking) = pending.enter(peer.ip()) else {
+            tracing::warn!(
+                event = "tunnel_busy",
+                peer = %peer,
+                "refused {peer}: {HANDSHAKES_PER_PEER} handshakes from {} under way already",
+                peer.ip()
+            );
+            continue;
+        };
         let end = end.clone();
         tokio::spawn(async move {
-            carry(&end, tcp, peer).await;
+            carry(&end, tcp, peer, handshaking).await;
             drop(permit);
         });
     }
@@ -136,8 +185,9 @@ async fn connect(to: &str) -> std::io::Result<TcpStream> {
     Ok(tcp)
 }
 
-/// Carries one accepted connection to its far side and back.
-async fn carry(end: &End, tcp: TcpStream, peer: SocketAddr) {
+/// Carries one accepted connection to its far side and back; `handshaking`
+/// is released once the connection is set up (or refused).
+async fn carry(end: &End, tcp: TcpStream, peer: SocketAddr, handshaking: PendingGuard) {
     // zenoh sets no-delay on its own sockets; a tunnel that batched would
     // add its delay to every tick.
     let _ = tcp.set_nodelay(true);
@@ -154,6 +204,7 @@ async fn carry(end: &End, tcp: TcpStream, peer: SocketAddr) {
                 Ok(s) => s,
                 Err(e) => return tracing::warn!(event = "tunnel_forward", "cannot reach {forward} for {peer}: {e}"),
             };
+            drop(handshaking);
             tracing::debug!(event = "tunnel_link", peer = %peer, "{peer} authenticated, carried to {forward}");
             splice(tls, out).await;
         }
@@ -169,6 +220,7 @@ async fn carry(end: &End, tcp: TcpStream, peer: SocketAddr) {
                     return tracing::warn!(event = "tls_refused", peer = %to, "refused {to}: no handshake within {HANDSHAKE:?}")
                 }
             };
+            drop(handshaking);
             tracing::debug!(event = "tunnel_link", peer = %peer, "{peer} carried to {to}");
             splice(tcp, tls).await;
         }
@@ -192,6 +244,19 @@ async fn splice(a: impl AsyncRead + AsyncWrite, b: impl AsyncRead + AsyncWrite) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_address_has_a_bounded_number_of_handshakes_under_way() {
+        let p = Arc::new(Pending::default());
+        let (a, b): (std::net::IpAddr, std::net::IpAddr) = ([127, 0, 0, 8].into(), [127, 0, 0, 9].into());
+        let held: Vec<_> = (0..HANDSHAKES_PER_PEER).map(|_| p.enter(a).expect("room")).collect();
+        assert!(p.enter(a).is_none(), "one too many from a");
+        let other = p.enter(b).expect("another address is not crowded out");
+        drop(held);
+        assert!(p.enter(a).is_some(), "freed when done");
+        drop(other);
+        assert!(p.0.lock().expect("lock").is_empty(), "nothing kept for addresses gone");
+    }
 
     #[test]
     fn the_default_server_name_is_the_host_dialled() {

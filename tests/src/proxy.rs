@@ -1,7 +1,8 @@
 //! A TCP proxy between two zenoh routers, for link faults on loopback: it
 //! can cut the link (forward nothing, keep the sockets open: a partition
 //! or a link that stopped moving; no FIN, no RST) and heal it, and it
-//! keeps what crossed (a wiretap, for what a link shows). One thread
+//! keeps what crossed (a wiretap, for what a link shows), and it can slow
+//! the link to a given rate. One thread
 //! per direction per connection; everything stops when the proxy drops.
 
 use std::io::{Read, Write};
@@ -14,9 +15,14 @@ use std::time::Duration;
 struct Control {
     cut: AtomicBool,
     stop: AtomicBool,
+    /// Bytes per second each way, 0 for as fast as it goes.
+    rate: std::sync::atomic::AtomicU64,
     /// Everything forwarded, both ways, up to [`TAP_CAP`] bytes.
     tap: std::sync::Mutex<Vec<u8>>,
 }
+
+/// The receive buffer of the proxy's sockets (the kernel doubles it).
+const RCVBUF: usize = 16 << 10;
 
 /// How much of a link the proxy keeps for [`Proxy::tapped`].
 pub const TAP_CAP: usize = 8 << 20;
@@ -41,6 +47,15 @@ impl Proxy {
                 match l.accept() {
                     Ok((inbound, _)) => {
                         let Ok(outbound) = TcpStream::connect(target) else { continue };
+                        // As zenoh's own sockets: Nagle's delay on every small
+                        // message would pace the world by itself.
+                        let _ = inbound.set_nodelay(true);
+                        let _ = outbound.set_nodelay(true);
+                        // A throttled link (throttle before its router connects).
+                        let slow = c.rate.load(Ordering::Relaxed) > 0;
+                        for sock in [&inbound, &outbound].into_iter().filter(|_| slow) {
+                            let _ = nix::sys::socket::setsockopt(sock, nix::sys::socket::sockopt::RcvBuf, &RCVBUF);
+                        }
                         for (from, to) in [(&inbound, &outbound), (&outbound, &inbound)] {
                             let (from, to, c) =
                                 (from.try_clone().expect("clone"), to.try_clone().expect("clone"), c.clone());
@@ -68,6 +83,14 @@ impl Proxy {
         self.control.cut.store(false, Ordering::Relaxed);
     }
 
+    /// Forward at most `bytes_per_s` each way (0: no limit): a link that
+    /// still moves, slowly. Connections accepted while throttled keep a
+    /// small receive buffer, so the sender feels the pace within a second
+    /// or two instead of filling the kernel's autotuned megabytes first.
+    pub fn throttle(&self, bytes_per_s: u64) {
+        self.control.rate.store(bytes_per_s, Ordering::Relaxed);
+    }
+
     /// The bytes forwarded so far, both ways interleaved (the first
     /// [`TAP_CAP`]).
     pub fn tapped(&self) -> Vec<u8> {
@@ -89,7 +112,10 @@ fn pump(mut from: TcpStream, mut to: TcpStream, c: &Control) {
             std::thread::sleep(Duration::from_millis(5));
             continue;
         }
-        match from.read(&mut buf) {
+        let rate = c.rate.load(Ordering::Relaxed);
+        // Small reads when slow, so the pace is even.
+        let chunk = if rate == 0 { buf.len() } else { (rate as usize / 100).clamp(64, buf.len()) };
+        match from.read(&mut buf[..chunk]) {
             Ok(0) => break,
             Ok(n) => {
                 if let Ok(mut t) = c.tap.lock() {
@@ -98,6 +124,9 @@ fn pump(mut from: TcpStream, mut to: TcpStream, c: &Control) {
                 }
                 if to.write_all(&buf[..n]).is_err() {
                     break;
+                }
+                if rate > 0 {
+                    std::thread::sleep(Duration::from_secs_f64(n as f64 / rate as f64));
                 }
             }
             Err(e) if matches!(e.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut) => {}

@@ -153,10 +153,16 @@ struct Linked {
 }
 
 fn linked(s: &Scratch) -> Linked {
+    linked_at(s, 0)
+}
+
+/// [`linked`], the link to `c` slowed to `c_rate` bytes/s (0: unslowed).
+fn linked_at(s: &Scratch, c_rate: u64) -> Linked {
     let endpoints = [2, 3, 4].map(|host| format!("tcp/127.0.0.{host}:{}", free_port()));
     let a_addr = endpoints[0].trim_start_matches("tcp/").parse().expect("addr");
     let to_b = integration_tests::proxy::Proxy::start("127.0.0.5:0", a_addr);
     let to_c = integration_tests::proxy::Proxy::start("127.0.0.5:0", a_addr);
+    to_c.throttle(c_rate);
     // Router a with a small, fixed send buffer (no kernel autotuning), so a
     // link that stops moving fills within a second or two, as a real
     // congested link would, instead of absorbing megabytes first; and with
@@ -263,6 +269,57 @@ fn a_recorder_behind_a_dead_link_holds_the_world_up_for_seconds_not_for_ever() {
     assert_eq!(code(status), Some(protocol::exit::Code::ServerLost), "{}", w.recorder.stderr());
     let r = Recording::read(&rec).expect("a readable recording");
     assert_eq!(r.metadata.last().and_then(|(_, m)| m.get("reason")).map(String::as_str), Some("server-lost"));
+}
+
+/// One demo world with the recorder's link to router `a` at `rate`
+/// bytes/s (0: unslowed): its session's seconds and ticks/s, and the bytes
+/// that crossed that link; every process succeeds and the recording is
+/// complete (`recorder summary`) with no tick missed or vacated.
+fn world_behind_a_link_at(rate: u64) -> (f64, f64, usize) {
+    let s = Scratch::new("routers-slow");
+    let world = world("slowlink");
+    let manifest = demo_manifest(&s, &world, free_port(), 100, "");
+    let l = linked_at(&s, rate);
+    let rec = s.path("rec.mcap");
+    let mut w = start(&s, &l.routers, manifest.to_str().unwrap_or_default(), &world, rec.to_str().unwrap_or_default());
+    for p in w.all() {
+        p.succeed(LONG);
+    }
+    let (secs, ticks_per_s) = session_pace(&w.server);
+    let (status, out, _) = run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
+    assert!(status.success(), "at {rate} B/s nothing is missing: {out}");
+    let wid = WorldId::new(world).expect("id");
+    let r = Recording::read(&rec).expect("recording");
+    for slot in ["helper", "wanderer"] {
+        let shown: Vec<Applied> = r
+            .topic(&keys::shown(&wid, &SlotName::new(slot).expect("id")))
+            .map(|m| decode(&m.data).expect("applied"))
+            .collect();
+        assert!(shown.iter().all(|a| a.source == ActSource::Agent), "at {rate} B/s {slot} acted at every tick");
+    }
+    (secs, ticks_per_s, l.to_c.tapped().len())
+}
+
+#[test]
+fn a_recorder_behind_a_slow_link_slows_the_world_to_its_pace_and_loses_nothing() {
+    // The recorder's link at 40 KB/s, well below what the world sends it
+    // at full speed (about 110 KB/s in a debug build here: 5-6 s for the
+    // session's 595 KB unslowed), but above what zenoh's 1 s limit on a
+    // blocked link allows (at 20 KB/s it closed the link as dead).
+    const RATE: u64 = 40_000;
+    // What the routers' and the kernel's buffers may still hold when the
+    // session ends (measured at 50 KB/s: about 50 KB).
+    const BUFFERED: usize = 150_000;
+    let (secs, ticks_per_s, crossed) = world_behind_a_link_at(RATE);
+    let paced = crossed.saturating_sub(BUFFERED) as f64 / RATE as f64;
+    eprintln!(
+        "slow link: {crossed} B at {RATE} B/s; session {secs} s, {ticks_per_s} ticks/s; paced bound {paced:.1} s"
+    );
+    assert!(
+        crossed > 2 * BUFFERED && secs >= paced,
+        "the world waited for the link: {crossed} B crossed it at {RATE} B/s, which takes {paced:.1} s beyond \
+         the buffers; the session took {secs} s ({ticks_per_s} ticks/s)"
+    );
 }
 
 #[test]

@@ -225,6 +225,50 @@ fn a_tunnel_end_refuses_whoever_holds_no_certificate_of_its_authority() {
 }
 
 #[test]
+fn one_host_that_opens_connections_and_never_speaks_cannot_crowd_out_another() {
+    let py = python();
+    let s = Scratch::new("tunnel-squat");
+    let pki = certs(&s, "pki", &["127.0.0.6", "client"]);
+    let echo = Echo::start();
+    let port = free_port().to_string();
+    let listen = format!("127.0.0.6:{port}");
+    let accept = tunnel(
+        &s,
+        "accept",
+        &["accept", "--listen", &listen, "--forward", &echo.addr.to_string()],
+        tls(&pki, "127.0.0.6", &pki),
+    );
+    // From 127.0.0.9: one connection more than an address may hold in
+    // handshake, all of them silent, held for 8 s (the handshake limit is 10).
+    let out = s.path("squatter.out");
+    let script = repo().join("tests/py/tunnel_squatter.py");
+    let n = (env_server::tunnel::HANDSHAKES_PER_PEER + 1).to_string();
+    let mut squatter = std::process::Command::new(py)
+        .arg(script)
+        .args(["127.0.0.6", &port, "127.0.0.9", &n, "8"])
+        .stdout(std::fs::File::create(&out).expect("file"))
+        .spawn()
+        .expect("python");
+    let until = std::time::Instant::now() + LONG;
+    let held = loop {
+        if let Some(line) = std::fs::read_to_string(&out).ok().filter(|t| t.ends_with('\n')) {
+            break serde_json::from_str::<serde_json::Value>(line.trim()).expect("json");
+        }
+        assert!(std::time::Instant::now() < until, "the squatter never reported");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert_eq!(held["closed"], 1, "the one too many is closed at once: {held}");
+    assert_eq!(held["open"], env_server::tunnel::HANDSHAKES_PER_PEER, "{held}");
+    // Meanwhile a client from another address is carried.
+    let p = |f: &str| pki.join(f).to_str().unwrap_or_default().to_string();
+    let r = client(&["127.0.0.6", &port, "127.0.0.6", &p("ca.pem"), &p("client.pem"), &p("client.key")]);
+    assert_eq!(r["echoed"], true, "not crowded out: {r}");
+    assert!(accept.events().iter().any(|e| e.is("tunnel_busy")), "{}", accept.stderr());
+    let _ = squatter.kill();
+    let _ = squatter.wait();
+}
+
+#[test]
 fn tunnel_flags_and_files_that_cannot_work_are_refused_before_it_listens() {
     let s = Scratch::new("tunnel-usage");
     let pki = certs(&s, "pki", &["a"]);
