@@ -254,7 +254,9 @@ enum TunnelCmd {
     /// TLS to an accept end, checked against the authority and its name.
     /// Runs until Ctrl-C/SIGTERM
     Dial {
-        /// Where to listen for TCP, `HOST:PORT` (keep it on loopback)
+        /// Where to listen for TCP, `HOST:PORT`, on loopback (any other
+        /// address is refused: whoever reaches a dial end is carried as
+        /// this host)
         #[arg(long, value_name = "HOST:PORT")]
         listen: String,
         /// The accept end, `HOST:PORT`

@@ -128,6 +128,18 @@ pub async fn run(cfg: TunnelConfig, shutdown: impl Future<Output = ()>) -> Resul
             server_name: server_name.clone(),
         },
     });
+    if let Side::Dial { .. } = cfg.side {
+        // Whoever reaches a dial end is carried as this host: it must not
+        // take connections from the network.
+        let addrs = tokio::net::lookup_host(&cfg.listen)
+            .await
+            .map_err(|e| Error::usage(format!("cannot listen on {}: {e}", cfg.listen)))?;
+        if let Some(open) = addrs.into_iter().find(|a| !a.ip().is_loopback()) {
+            return Err(Error::usage(format!(
+                "a dial end listens on loopback only (whoever reaches it is carried as this host), not {open}"
+            )));
+        }
+    }
     let listener = TcpListener::bind(&cfg.listen).await.map_err(|e| Error::Usage {
         message: format!("cannot listen on {}: {e}", cfg.listen),
         file: None,

@@ -287,6 +287,13 @@ fn tunnel_flags_and_files_that_cannot_work_are_refused_before_it_listens() {
         assert_eq!(code(status), Some(protocol::exit::Code::Usage), "{what}: {err}");
         assert!(event(&err, "usage").is_some(), "{what}: {err}");
     }
+    // A dial end open to the network would carry anyone as this host.
+    let mut args = vec!["tunnel", "dial", "--listen", "0.0.0.0:1", "--to", "127.0.0.1:1"];
+    let files = tls(&pki, "a", &pki);
+    args.extend(files.iter().map(String::as_str));
+    let (status, _, err) = run(&s, "open-dial", "env-server", &args, LONG);
+    assert_eq!(code(status), Some(protocol::exit::Code::Usage), "{err}");
+    assert!(err.contains("loopback only"), "{err}");
     // Issuing over existing files.
     let (status, _, err) =
         run(&s, "again", "env-server", &["tunnel", "certs", "--out", pki.to_str().unwrap_or_default(), "a"], LONG);
