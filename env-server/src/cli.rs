@@ -764,6 +764,8 @@ fn print_results(r: &server::ServeReport, rows: usize) {
         end = ?end,
         episodes = r.results.len(),
         ticks = s.ticks,
+        secs = timing.wall.as_secs_f64(),
+        ticks_per_s = s.ticks_per_s,
         "session {}: {} ticks in {:.2} s ({:.0} ticks/s; tick latency median {:.0} µs, p99 {:.0} µs)",
         match end {
             EndReason::Completed => "completed",

@@ -226,16 +226,7 @@ fn a_partition_between_routers_shorter_than_the_missed_limit_costs_only_missed_t
 /// The session's wall time and ticks/s, from the env-server's end event.
 fn session_pace(server: &Proc) -> (f64, f64) {
     let end = event(&server.stderr(), "session_end").expect("the session's end");
-    let msg = end.field("message").unwrap_or_default();
-    // "session completed: N ticks in S s (R ticks/s; ...)"
-    let num = |after: &str| -> f64 {
-        msg.split(after)
-            .nth(1)
-            .and_then(|t| t.split_whitespace().next())
-            .and_then(|t| t.parse().ok())
-            .unwrap_or(f64::NAN)
-    };
-    (num(" ticks in "), num(" s ("))
+    (end.number("secs").unwrap_or(f64::NAN), end.number("ticks_per_s").unwrap_or(f64::NAN))
 }
 
 #[test]
