@@ -55,6 +55,20 @@ enum Cmd {
     /// issue their certificates; see deploy/README.md
     #[command(subcommand)]
     Tunnel(TunnelCmd),
+    /// Write the access-control files of a world across routers from its
+    /// manifest into DIR: router.json5 (authenticated links; zenoh's ACL
+    /// allowing the env-server the world and each agent, named as its
+    /// slot, only its own actions and presence), credentials.txt (a fresh
+    /// password per identity) and one NAME.json5 per client (env-server,
+    /// each agent, recorder), all readable by their owner only. Overwrites
+    /// nothing; see deploy/README.md
+    Acl {
+        /// The scenario manifest (TOML)
+        manifest: PathBuf,
+        /// The directory to write them to
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
     /// Validate a manifest and print what it describes; start nothing
     Check {
         /// The scenario manifest (TOML)
@@ -476,6 +490,13 @@ async fn main_impl(cli: Cli) -> Result<Code> {
             let net = protocol::net::NetConfig { mode: protocol::net::Mode::Router, ..args.resolve(&[], &[])? };
             crate::router::run(net, shutdown_signal()).await?;
             // Stopping is how a router's work ends.
+            Ok(Code::Done)
+        }
+        Cmd::Acl { manifest, out } => {
+            let m = load(&manifest)?;
+            for f in crate::acl::write(&out, &crate::acl::agents(&m)?)? {
+                println!("wrote {}", f.display());
+            }
             Ok(Code::Done)
         }
         Cmd::Tunnel(TunnelCmd::Certs { out, days, names }) => {

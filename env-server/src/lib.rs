@@ -12,6 +12,7 @@
 //! brains in `brain`; this crate reaches brains only through `local-engine`
 //! and never depends on `agent` (CI checks both with `cargo tree`).
 
+pub mod acl;
 pub mod admission;
 pub mod bench;
 pub mod bench_engines;

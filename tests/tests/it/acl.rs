@@ -1,5 +1,7 @@
-//! zenoh's access control through a router, with the shipped configs
-//! (deploy/acl-router.json5, deploy/acl-client.json5): every client
+//! zenoh's access control through a router, with the files `env-server acl`
+//! writes for the manifest (for the demo, the shipped deploy/acl-router.json5
+//! and acl-client.json5 with their placeholders filled; a unit test of
+//! env-server's `acl` keeps them so): every client
 //! authenticated by user name and password (zenoh's usrpwd), its user name
 //! its identity. The router is on 127.0.0.2; the attackers are the official
 //! Python client.
@@ -7,22 +9,16 @@
 use integration_tests::*;
 use protocol::keys;
 use protocol::{decode, ActSource, Applied, EndReason, SlotName, WorldId};
-use rand::{Rng, SeedableRng};
 use recording::reader::Recording;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 const LONG: Duration = Duration::from_secs(90);
-const NAMES: [&str; 4] = ["env-server", "helper", "wanderer", "recorder"];
 
 struct Acl {
     scratch: PathBuf,
     endpoint: String,
     router: Proc,
-}
-
-fn password(rng: &mut impl Rng) -> String {
-    (0..24).map(|_| char::from(b'a' + rng.gen_range(0..26u8))).collect()
 }
 
 /// A deploy/ template with its placeholders filled in, written to `out`.
@@ -35,18 +31,19 @@ fn config(template: &str, fill: &[(&str, &str)], out: &Path) -> PathBuf {
     out.to_path_buf()
 }
 
-fn acl_router(s: &Scratch) -> Acl {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(u64::from(std::process::id()));
-    let mut dictionary = String::new();
-    for name in NAMES {
-        let pw = password(&mut rng);
-        dictionary.push_str(&format!("{name}:{pw}\n"));
-        config("acl-client.json5", &[("NAME", name), ("PASSWORD", &pw)], &s.path(&format!("{name}.json5")));
-    }
-    let dict = s.path("credentials.txt");
-    std::fs::write(&dict, dictionary).expect("write dictionary");
-    let router_config =
-        config("acl-router.json5", &[("DICTIONARY", dict.to_str().unwrap_or_default())], &s.path("router.json5"));
+/// A router on 127.0.0.2 with the files `env-server acl` writes for the
+/// manifest (router config, credentials, one client config per identity).
+fn acl_router(s: &Scratch, manifest: &Path) -> Acl {
+    let dir = s.path("acl");
+    let (status, _, err) = run(
+        s,
+        "acl-files",
+        "env-server",
+        &["acl", manifest.to_str().unwrap_or_default(), "--out", dir.to_str().unwrap_or_default()],
+        LONG,
+    );
+    assert!(status.success(), "{err}");
+    let router_config = dir.join("router.json5");
     let endpoint = format!("tcp/127.0.0.2:{}", free_port());
     let router = Proc::spawn(
         s,
@@ -54,7 +51,7 @@ fn acl_router(s: &Scratch) -> Acl {
         "env-server",
         &["router", "--zenoh-config", router_config.to_str().unwrap_or_default(), "--listen", &endpoint],
     );
-    Acl { scratch: s.0.clone(), endpoint, router }
+    Acl { scratch: dir, endpoint, router }
 }
 
 /// The demo world, every process the client `name` of the router.
@@ -73,7 +70,7 @@ fn a_world_through_the_access_controlled_router_records_what_the_star_records() 
     let s = Scratch::new("acl-world");
     let world = world("aclworld");
     let manifest = demo_manifest(&s, &world, free_port(), 12, "");
-    let a = acl_router(&s);
+    let a = acl_router(&s, &manifest);
     let rec = s.path("acl.mcap");
     let mut w = start(&s, &a, &manifest, &world, &rec);
     for p in w.all() {
@@ -104,7 +101,7 @@ fn the_acl_router_refuses_strangers_and_denies_what_a_client_may_not_do() {
     // Long enough (about 25 s) for the attack and the refused logins to
     // happen mid-session (the control below fails otherwise).
     let manifest = demo_manifest(&s, &world, free_port(), 400, "pace_ms = 5");
-    let a = acl_router(&s);
+    let a = acl_router(&s, &manifest);
     let rec = s.path("attack.mcap");
     let mut w = start(&s, &a, &manifest, &world, &rec);
     w.recorder.wait_for_event("recording", LONG);
@@ -112,7 +109,7 @@ fn the_acl_router_refuses_strangers_and_denies_what_a_client_may_not_do() {
     // A client with the wanderer's own credentials tries what only the
     // env-server or the helper may do.
     let version = protocol::PROTOCOL_VERSION.to_string();
-    let own = s.path("wanderer.json5");
+    let own = a.scratch.join("wanderer.json5");
     let (status, out, err) = run_python(
         "acl_attacker.py",
         &[own.to_str().unwrap_or_default(), &a.endpoint, &world, "wanderer", "helper", &version],
