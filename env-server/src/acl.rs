@@ -161,18 +161,6 @@ fn password() -> String {
     (0..24).map(|_| char::from(b'a' + rng.gen_range(0..26u8))).collect()
 }
 
-fn write_private(path: &Path, text: &str) -> Result<()> {
-    use std::io::Write;
-    use std::os::unix::fs::OpenOptionsExt;
-    let mut f = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .mode(0o600)
-        .open(path)
-        .map_err(Error::io("create", path))?;
-    f.write_all(text.as_bytes()).map_err(Error::io("write", path))
-}
-
 /// Writes `router.json5`, `credentials.txt` (a fresh password per
 /// identity) and one `NAME.json5` per identity into `dir`, all readable by
 /// their owner only; overwrites nothing. Returns what it wrote.
@@ -190,10 +178,14 @@ pub fn write(dir: &Path, agents: &[AgentId]) -> Result<Vec<PathBuf>> {
     for n in &names {
         let pw = password();
         credentials.push_str(&format!("{n}:{pw}\n"));
-        write_private(&dir.join(format!("{n}.json5")), &client_config(n, &pw))?;
+        crate::new_file::create(&dir.join(format!("{n}.json5")), &client_config(n, &pw), true)?;
     }
-    write_private(&dictionary, &credentials)?;
-    write_private(&dir.join("router.json5"), &router_config(agents, &dictionary.display().to_string()))?;
+    crate::new_file::create(&dictionary, &credentials, true)?;
+    crate::new_file::create(
+        &dir.join("router.json5"),
+        &router_config(agents, &dictionary.display().to_string()),
+        true,
+    )?;
     Ok(files)
 }
 

@@ -20,6 +20,7 @@ pub mod bench_routers;
 pub mod cli;
 pub mod error;
 pub mod launch;
+pub mod new_file;
 pub mod router;
 pub mod server;
 pub mod sweep;

@@ -109,20 +109,6 @@ fn cert_error(e: rcgen::Error) -> Error {
     Error::usage(format!("cannot issue the certificate: {e}"))
 }
 
-/// Writes `contents` to a file that must not exist yet; private keys are
-/// readable by their owner only.
-fn write_new(path: &Path, contents: &str, private: bool) -> Result<()> {
-    use std::io::Write;
-    use std::os::unix::fs::OpenOptionsExt;
-    let mut f = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .mode(if private { 0o600 } else { 0o644 })
-        .open(path)
-        .map_err(Error::io("create", path))?;
-    f.write_all(contents.as_bytes()).map_err(Error::io("write", path))
-}
-
 /// Issues a certificate, valid for `days` from now and for both TLS uses,
 /// to each name (a DNS name, or an IP address, that dialling ends will
 /// check) as `NAME.pem` and `NAME.key` in `dir`, signed by the authority
@@ -162,8 +148,8 @@ pub fn issue(dir: &Path, names: &[String], days: u32) -> Result<Issued> {
         let mut p = ca_params();
         validity(&mut p);
         let cert = p.self_signed(&key).map_err(cert_error)?;
-        write_new(&ca_key, &key.serialize_pem(), true)?;
-        write_new(&ca_cert, &cert.pem(), false)?;
+        crate::new_file::create(&ca_key, &key.serialize_pem(), true)?;
+        crate::new_file::create(&ca_cert, &cert.pem(), false)?;
         files.extend([ca_cert.clone(), ca_key.clone()]);
     }
     let key_pem = std::fs::read_to_string(&ca_key).map_err(Error::io("read", &ca_key))?;
@@ -182,8 +168,8 @@ pub fn issue(dir: &Path, names: &[String], days: u32) -> Result<Issued> {
         let cert = p.signed_by(&key, &issuer).map_err(cert_error)?;
         verify(&ca_cert, cert.der())?;
         let (c, k) = (dir.join(format!("{n}.pem")), dir.join(format!("{n}.key")));
-        write_new(&k, &key.serialize_pem(), true)?;
-        write_new(&c, &cert.pem(), false)?;
+        crate::new_file::create(&k, &key.serialize_pem(), true)?;
+        crate::new_file::create(&c, &cert.pem(), false)?;
         files.extend([c, k]);
     }
     Ok(Issued { new_ca, files })
