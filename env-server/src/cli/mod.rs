@@ -14,6 +14,9 @@ use protocol::EndReason;
 use std::path::PathBuf;
 use std::time::Duration;
 
+mod bench;
+mod deploy;
+
 /// The world authority of the empathy runtime: it owns one world, steps it
 /// in lockstep over zenoh and is the only source of ground truth.
 #[derive(Debug, Parser)]
@@ -48,13 +51,13 @@ enum Cmd {
     /// machines, one per host or site, linked to each other with --connect,
     /// every other process a client of its nearest (`--mode client
     /// --connect ROUTER`); see deploy/README.md. Runs until Ctrl-C/SIGTERM
-    Router(RouterArgs),
+    Router(deploy::RouterArgs),
     /// Carry zenoh's TCP links between hosts over mutual TLS 1.3 (zenoh's
     /// own TLS link is unusable in 1.10.2): an `accept` end before a
     /// router, a `dial` end on each host that links to it, and `certs` to
     /// issue their certificates; see deploy/README.md
     #[command(subcommand)]
-    Tunnel(TunnelCmd),
+    Tunnel(deploy::TunnelCmd),
     /// Write the access-control files of a world across routers from its
     /// manifest into DIR: router.json5 (authenticated links; zenoh's ACL
     /// allowing the env-server the world and each agent, named as its
@@ -62,13 +65,7 @@ enum Cmd {
     /// password per identity) and one NAME.json5 per client (env-server,
     /// each agent, recorder), all readable by their owner only. Overwrites
     /// nothing; see deploy/README.md
-    Acl {
-        /// The scenario manifest (TOML)
-        manifest: PathBuf,
-        /// The directory to write them to
-        #[arg(long, value_name = "DIR")]
-        out: PathBuf,
-    },
+    Acl(deploy::AclArgs),
     /// Validate a manifest and print what it describes; start nothing
     Check {
         /// The scenario manifest (TOML)
@@ -77,27 +74,28 @@ enum Cmd {
     /// Measure lockstep ticks per second and per-tick latency of the
     /// two-agent rescue world over zenoh, beside a raw zenoh round trip
     /// between two processes measured in the same run (use a release build)
-    Bench(BenchArgs),
+    Bench(bench::BenchArgs),
     /// Ticks per second and per-tick latency of snowdrift worlds of 2 to 64
     /// random players over zenoh, every player its own process, the grid
     /// and drifts grown in proportion; prints a markdown table
-    BenchScale(ScaleArgs),
+    BenchScale(bench::ScaleArgs),
     /// The two-agent rescue world's tick latency and ticks/s in the peer
-    /// star, through one zenoh router and through two linked routers, each
-    /// beside the raw round trip over the same path, in one run; prints a
-    /// markdown table (use a release build)
-    BenchRouters(BenchArgs),
+    /// star, through one zenoh router, through two linked routers and
+    /// through two linked over a TLS tunnel, each beside the raw round trip
+    /// over the same path, in one run; prints a markdown table (use a
+    /// release build)
+    BenchRouters(bench::BenchArgs),
     /// What `recorder watch` costs a running world: pairs of runs of a
     /// snowdrift world of random players, without and with the live view
     /// (in a pseudo-terminal of its own, util-linux `script`), alternating;
     /// prints each pair and the paired ratio of ticks/s with its 95 %
     /// confidence interval against the 5 % target
-    BenchWatch(WatchArgs),
+    BenchWatch(bench::WatchArgs),
     /// What a tick costs in each engine, in one run on the same manifests:
     /// the brains' own decision time, the in-process engine with and
     /// without its recording, and the runtime over zenoh, for the rescue
     /// and snowdrift worlds; prints a markdown table (use a release build)
-    BenchEngines(EnginesArgs),
+    BenchEngines(bench::EnginesArgs),
     /// The echo side of `bench`'s raw round trip (started by `bench`)
     #[command(hide = true)]
     BenchPong {
@@ -182,189 +180,6 @@ struct SimulateArgs {
     /// Episodes listed one per row in the results table
     #[arg(long, default_value_t = 50, value_name = "N")]
     table_rows: usize,
-}
-
-#[derive(Debug, Args)]
-struct BenchArgs {
-    /// Round trips timed for the raw figure
-    #[arg(long, default_value_t = 20_000)]
-    pings: usize,
-    /// Rescue episodes to run (about 7 ticks each with the greedy helper)
-    #[arg(long, default_value_t = 3_000)]
-    episodes: u32,
-    /// Also run a recorder, as a real session would
-    #[arg(long)]
-    recorder: bool,
-    /// A free loopback port for the run
-    #[arg(long, default_value_t = 7470)]
-    port: u16,
-    /// Where the agent and recorder binaries are [default: next to this one]
-    #[arg(long, value_name = "DIR")]
-    bin_dir: Option<PathBuf>,
-}
-
-#[derive(Debug, Args)]
-struct EnginesArgs {
-    /// The rescue manifest measured
-    #[arg(long, default_value = "scenarios/rescue-empathic.toml", value_name = "FILE")]
-    rescue: PathBuf,
-    /// Its episodes
-    #[arg(long, default_value_t = 2000, value_name = "N")]
-    rescue_episodes: u32,
-    /// The snowdrift manifest measured
-    #[arg(long, default_value = "scenarios/snowdrift.toml", value_name = "FILE")]
-    snowdrift: PathBuf,
-    /// Its episodes (100 steps each)
-    #[arg(long, default_value_t = 200, value_name = "N")]
-    snowdrift_episodes: u32,
-    /// Where the agent and recorder binaries are [default: next to this one]
-    #[arg(long, value_name = "DIR")]
-    bin_dir: Option<PathBuf>,
-}
-
-#[derive(Debug, Args)]
-struct ScaleArgs {
-    /// World sizes, in players
-    #[arg(long, value_delimiter = ',', default_value = "2,4,8,16,32,64")]
-    agents: Vec<usize>,
-    /// Lockstep ticks per world
-    #[arg(long, default_value_t = 3_000)]
-    ticks: u32,
-    /// The observation window: 0 for the whole grid, else odd (e.g. 5)
-    #[arg(long, default_value_t = 0)]
-    window: u8,
-    /// Also run a recorder, as a real session would
-    #[arg(long)]
-    recorder: bool,
-    /// Round trips timed for the raw figure
-    #[arg(long, default_value_t = 10_000)]
-    pings: usize,
-    /// A free loopback port for the run
-    #[arg(long, default_value_t = 7473)]
-    port: u16,
-    /// Where the agent and recorder binaries are [default: next to this one]
-    #[arg(long, value_name = "DIR")]
-    bin_dir: Option<PathBuf>,
-}
-
-#[derive(Debug, Subcommand)]
-enum TunnelCmd {
-    /// Listen for TLS, require a client certificate from the authority,
-    /// and forward each authenticated connection to a TCP address on this
-    /// host (the router's listen endpoint). Runs until Ctrl-C/SIGTERM
-    Accept {
-        /// Where to listen for TLS, `HOST:PORT` (the address other hosts
-        /// dial)
-        #[arg(long, value_name = "HOST:PORT")]
-        listen: String,
-        /// Where to forward, `HOST:PORT` (e.g. the router on 127.0.0.1)
-        #[arg(long, value_name = "HOST:PORT")]
-        forward: String,
-        #[command(flatten)]
-        tls: TlsArgs,
-    },
-    /// Listen for TCP on this host (what a router or client here
-    /// `--connect`s to, as `tcp/HOST:PORT`) and carry each connection over
-    /// TLS to an accept end, checked against the authority and its name.
-    /// Runs until Ctrl-C/SIGTERM
-    Dial {
-        /// Where to listen for TCP, `HOST:PORT`, on loopback (any other
-        /// address is refused: whoever reaches a dial end is carried as
-        /// this host)
-        #[arg(long, value_name = "HOST:PORT")]
-        listen: String,
-        /// The accept end, `HOST:PORT`
-        #[arg(long, value_name = "HOST:PORT")]
-        to: String,
-        /// The name the accept end's certificate must be issued to
-        /// [default: the host part of --to]
-        #[arg(long, value_name = "NAME")]
-        server_name: Option<String>,
-        #[command(flatten)]
-        tls: TlsArgs,
-    },
-    /// Issue certificates, for both ends' uses, to hosts (DNS names or IP
-    /// addresses) as DIR/NAME.pem and DIR/NAME.key, signed by the authority
-    /// DIR/ca.pem and DIR/ca.key, made first if DIR has none (keep ca.key
-    /// to issue more later, and away from the hosts). Overwrites nothing
-    Certs {
-        /// The directory of the authority and the certificates
-        #[arg(long, value_name = "DIR")]
-        out: PathBuf,
-        /// Days the certificates are valid
-        #[arg(long, default_value_t = 365)]
-        days: u32,
-        /// The hosts' names (at least one)
-        #[arg(required = true, value_name = "NAME")]
-        names: Vec<String>,
-    },
-}
-
-/// One tunnel end's certificate files (PEM; make them with `tunnel certs`).
-#[derive(Debug, Args)]
-struct TlsArgs {
-    /// This end's certificate
-    #[arg(long, value_name = "FILE")]
-    cert: PathBuf,
-    /// This end's private key
-    #[arg(long, value_name = "FILE")]
-    key: PathBuf,
-    /// The authority the other end's certificate must chain to
-    #[arg(long, value_name = "FILE")]
-    ca: PathBuf,
-}
-
-impl From<TlsArgs> for crate::tls::TlsFiles {
-    fn from(a: TlsArgs) -> Self {
-        crate::tls::TlsFiles { cert: a.cert, key: a.key, ca: a.ca }
-    }
-}
-
-#[derive(Debug, Args)]
-struct RouterArgs {
-    /// Endpoint to listen on, `tcp/HOST:PORT` (repeatable; at least one)
-    #[arg(long, value_name = "ENDPOINT", required = true)]
-    listen: Vec<String>,
-    /// Another router to link to, `tcp/HOST:PORT` (repeatable); retried
-    /// until it answers, and after it goes away
-    #[arg(long, value_name = "ENDPOINT")]
-    connect: Vec<String>,
-    /// A zenoh JSON5 configuration file, used as is except for the flags
-    /// above (for access control; see deploy/)
-    #[arg(long, value_name = "FILE")]
-    zenoh_config: Option<PathBuf>,
-}
-
-impl BenchArgs {
-    fn config(self) -> Result<crate::bench::BenchConfig> {
-        Ok(crate::bench::BenchConfig {
-            bin_dir: bin_dir(self.bin_dir)?,
-            port: self.port,
-            pings: self.pings.max(10),
-            episodes: self.episodes.max(1),
-            recorder: self.recorder,
-        })
-    }
-}
-
-#[derive(Debug, Args)]
-struct WatchArgs {
-    /// Players in the world
-    #[arg(long, default_value_t = 64)]
-    agents: usize,
-    /// Lockstep ticks per run
-    #[arg(long, default_value_t = 2_000)]
-    ticks: u32,
-    /// Pairs of runs (without, with the view); runs here vary by 10-20 %
-    /// from one to the next, so the interval needs several
-    #[arg(long, default_value_t = 8)]
-    pairs: usize,
-    /// A free loopback port for the run
-    #[arg(long, default_value_t = 7473)]
-    port: u16,
-    /// Where the agent and recorder binaries are [default: next to this one]
-    #[arg(long, value_name = "DIR")]
-    bin_dir: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -485,48 +300,9 @@ async fn main_impl(cli: Cli) -> Result<Code> {
             }
             Ok(Code::Done)
         }
-        Cmd::Router(a) => {
-            let args = NetArgs { mode: None, connect: a.connect, listen: a.listen, zenoh_config: a.zenoh_config };
-            let net = protocol::net::NetConfig { mode: protocol::net::Mode::Router, ..args.resolve(&[], &[])? };
-            crate::router::run(net, shutdown_signal()).await?;
-            // Stopping is how a router's work ends.
-            Ok(Code::Done)
-        }
-        Cmd::Acl { manifest, out } => {
-            let m = load(&manifest)?;
-            for f in crate::acl::write(&out, &crate::acl::agents(&m)?)? {
-                println!("wrote {}", f.display());
-            }
-            Ok(Code::Done)
-        }
-        Cmd::Tunnel(TunnelCmd::Certs { out, days, names }) => {
-            let issued = crate::tls::issue(&out, &names, days)?;
-            if issued.new_ca {
-                println!("a new authority: {}", out.join(crate::tls::CA_CERT).display());
-            }
-            for f in &issued.files {
-                println!("wrote {}", f.display());
-            }
-            Ok(Code::Done)
-        }
-        Cmd::Tunnel(t) => {
-            use crate::tunnel::{Side, TunnelConfig};
-            let cfg = match t {
-                TunnelCmd::Accept { listen, forward, tls } => {
-                    TunnelConfig { listen, side: Side::Accept { forward }, tls: tls.into() }
-                }
-                TunnelCmd::Dial { listen, to, server_name, tls } => {
-                    let server_name = match server_name {
-                        Some(n) => crate::tunnel::server_name(&n)?,
-                        None => crate::tunnel::default_server_name(&to)?,
-                    };
-                    TunnelConfig { listen, side: Side::Dial { to, server_name }, tls: tls.into() }
-                }
-                TunnelCmd::Certs { .. } => unreachable!("matched above"),
-            };
-            crate::tunnel::run(cfg, shutdown_signal()).await?;
-            Ok(Code::Done)
-        }
+        Cmd::Router(a) => deploy::router(a).await,
+        Cmd::Acl(a) => deploy::acl(a),
+        Cmd::Tunnel(t) => deploy::tunnel(t).await,
         Cmd::Serve(a) => {
             let m = load(&a.manifest)?;
             if a.net.listen.is_empty() && a.net.mode != Some(protocol::net::Mode::Client) {
@@ -614,95 +390,15 @@ async fn main_impl(cli: Cli) -> Result<Code> {
                 Code::Done
             })
         }
-        Cmd::BenchEngines(a) => {
-            let cfg = crate::bench_engines::EnginesConfig {
-                bin_dir: bin_dir(a.bin_dir)?,
-                worlds: vec![
-                    ("rescue".to_string(), a.rescue, a.rescue_episodes.max(1)),
-                    ("snowdrift".to_string(), a.snowdrift, a.snowdrift_episodes.max(1)),
-                ],
-            };
-            launch::check_binaries(&cfg.bin_dir)?;
-            print!("{}", crate::bench_engines::TABLE_HEAD);
-            let same = crate::bench_engines::run(&cfg, |r| println!("{}", r.table_row())).await?;
-            for (world, same) in same {
-                println!("{}", crate::bench_engines::verdict(&world, same));
-            }
-            Ok(Code::Done)
-        }
+        Cmd::BenchEngines(a) => bench::engines(a).await,
         Cmd::BenchPong { endpoint, client } => {
             crate::bench::pong(&endpoint, client).await?;
             Ok(Code::Done)
         }
-        Cmd::Bench(a) => {
-            let cfg = a.config()?;
-            let recorder = cfg.recorder;
-            let r = crate::bench::run(cfg).await?;
-            print!("{}", r.render(recorder));
-            Ok(Code::Done)
-        }
-        Cmd::BenchScale(a) => {
-            if a.agents.iter().any(|n| !(2..=255).contains(n)) {
-                return Err(Error::usage(format!("--agents {:?}: each size must be 2..=255", a.agents)));
-            }
-            if a.window != 0 && a.window.is_multiple_of(2) {
-                return Err(Error::usage(format!("--window {}: must be 0 or odd", a.window)));
-            }
-            let cfg = crate::bench::ScaleConfig {
-                bin_dir: bin_dir(a.bin_dir)?,
-                port: a.port,
-                pings: a.pings.max(10),
-                agents: a.agents,
-                ticks: a.ticks.max(100),
-                window: a.window,
-                recorder: a.recorder,
-            };
-            let (window, recorder) = (a.window, a.recorder);
-            print!("{}", crate::bench::SCALE_HEAD);
-            let (raw, _) = crate::bench::scale(cfg, |r| println!("{}", r.table_row())).await?;
-            println!("{}", crate::bench::scale_footer(window, recorder, &raw));
-            Ok(Code::Done)
-        }
-        Cmd::BenchRouters(a) => {
-            let cfg = a.config()?;
-            println!(
-                "rescue, greedy helper and wanderer, {} episodes{}; raw: a 28-byte message and its echo between the same two sides",
-                cfg.episodes,
-                if cfg.recorder { ", with a recorder on the far side" } else { "" }
-            );
-            print!("{}", crate::bench_routers::HEAD);
-            for t in crate::bench_routers::Topology::ALL {
-                let r = crate::bench_routers::measure(&cfg, t).await?;
-                println!("{}", crate::bench_routers::row(t, &r));
-            }
-            Ok(Code::Done)
-        }
-        Cmd::BenchWatch(a) => {
-            if !(2..=255).contains(&a.agents) {
-                return Err(Error::usage(format!("--agents {}: must be 2..=255", a.agents)));
-            }
-            if a.pairs == 0 {
-                return Err(Error::usage("--pairs 0: at least one pair is needed (two for an interval)"));
-            }
-            let cfg = crate::bench::ScaleConfig {
-                bin_dir: bin_dir(a.bin_dir)?,
-                port: a.port,
-                pings: 0,
-                agents: vec![a.agents],
-                ticks: a.ticks.max(100),
-                window: 0,
-                recorder: false,
-            };
-            println!(
-                "snowdrift, {} random players, full view, {} ticks a run; `recorder watch` in a pseudo-terminal of its own",
-                a.agents,
-                cfg.ticks
-            );
-            print!("{}", crate::bench::WATCH_HEAD);
-            let pairs = crate::bench::watch_cost(cfg, a.agents, a.pairs, |i, p| println!("{}", p.table_row(i))).await?;
-            println!("{}", crate::bench::watch_footer(&pairs));
-            Ok(Code::Done)
-        }
+        Cmd::Bench(a) => bench::bench(a).await,
+        Cmd::BenchScale(a) => bench::scale(a).await,
+        Cmd::BenchRouters(a) => bench::routers(a).await,
+        Cmd::BenchWatch(a) => bench::watch(a).await,
         Cmd::Launch(a) => {
             let m = load(&a.manifest)?;
             let bin_dir = bin_dir(a.bin_dir)?;
