@@ -170,7 +170,11 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
         .map_err(|e| Error::Writer(format!("its task failed: {e}")))?
         .map_err(|_| Error::Writer("it panicked".to_string()))??;
     hello.abort();
-    session.close().await.map_err(zerr("close the zenoh session"))?;
+    // The file is finished and its end decided: a close that cannot flush
+    // (a link gone dead, zenoh times the close out) changes neither.
+    if let Err(e) = session.close().await {
+        tracing::warn!(event = "close_failed", "the zenoh session did not close cleanly: {e}");
+    }
     Ok(report)
 }
 

@@ -273,3 +273,45 @@ fn a_recorder_started_mid_session_takes_the_env_servers_answer_and_records_the_r
     assert!(r.messages.len() > 10, "it recorded the rest of the session");
     assert!(r.meta("recording-end").is_some_and(|m| !m.contains_key("forged")), "nothing refused");
 }
+
+#[test]
+fn in_the_peer_star_a_recorder_behind_a_dead_link_ends_server_lost_and_the_world_goes_on() {
+    let s = Scratch::new("star-dead-recorder");
+    let world = world("stardead");
+    let port = free_port();
+    let manifest = demo_manifest(&s, &world, port, 400, "");
+    let server_ep = format!("127.0.0.1:{port}");
+    // The recorder reaches the env-server through a proxy that is cut
+    // mid-session; small buffers on the proxy (the throttle, set far above
+    // any rate the world needs) make the stopped link fill soon.
+    let link = integration_tests::proxy::Proxy::start("127.0.0.5:0", server_ep.parse().expect("addr"));
+    link.throttle(1 << 30);
+    let direct = format!("tcp/{server_ep}");
+    let reach = |name: &str| match name {
+        "env-server" => vec![],
+        "recorder" => vec!["--connect".to_string(), link.endpoint()],
+        _ => vec!["--connect".to_string(), direct.clone()],
+    };
+    let rec = s.path("rec.mcap");
+    let mut w = Demo::start(&s, &manifest, &world, &rec, reach);
+    w.recorder.wait_for_event("recording", LONG);
+    std::thread::sleep(Duration::from_millis(300));
+    link.cut();
+    for p in [&mut w.server, &mut w.helper, &mut w.wanderer] {
+        p.succeed(LONG);
+    }
+    // A star peer keeps zenoh's default of 5 s before it closes a blocked
+    // link (our routers use 1 s); with the demo's 2 s deadlines and 3
+    // misses, no one loses a slot.
+    let end = event(&w.server.stderr(), "session_end").expect("the session's end");
+    assert_eq!(end.number("episodes"), Some(400.0), "the world finished every episode");
+    for p in [&w.helper, &w.wanderer] {
+        assert!(!p.events().iter().any(|e| e.is("slot_lost")), "{}", p.stderr());
+    }
+    // The recorder says what happened, by its exit code too, even though
+    // its zenoh session cannot close cleanly over the dead link.
+    let status = w.recorder.wait(LONG);
+    assert_eq!(code(status), Some(Code::ServerLost), "{}", w.recorder.stderr());
+    let r = Recording::read(&rec).expect("a readable recording");
+    assert_eq!(r.metadata.last().and_then(|(_, m)| m.get("reason")).map(String::as_str), Some("server-lost"));
+}
