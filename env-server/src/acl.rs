@@ -14,6 +14,17 @@ use std::path::{Path, PathBuf};
 pub const SERVER: &str = "env-server";
 pub const RECORDER: &str = "recorder";
 
+/// How both configs reach the others: retry a router for ever (processes
+/// start in any order and outlive a router's restart), never scout.
+const REACH: &str = "  connect: {
+    endpoints: [],
+    timeout_ms: -1,
+    exit_on_failure: false,
+    retry: { period_init_ms: 100, period_max_ms: 500, period_increase_factor: 2 },
+  },
+  scouting: { multicast: { enabled: false }, gossip: { enabled: false }, delay: 0 },
+";
+
 /// The router's config: usrpwd links from `dictionary`, a default-deny ACL
 /// allowing the env-server the world, each agent its own action and
 /// presence keys, recorders their presence.
@@ -53,14 +64,7 @@ pub fn router_config(agents: &[AgentId], dictionary: &str) -> String {
 {{
   mode: "router",
   listen: {{ endpoints: ["tcp/0.0.0.0:7447"] }},
-  connect: {{
-    endpoints: [],
-    timeout_ms: -1,
-    exit_on_failure: false,
-    retry: {{ period_init_ms: 100, period_max_ms: 500, period_increase_factor: 2 }},
-  }},
-  scouting: {{ multicast: {{ enabled: false }}, gossip: {{ enabled: false }}, delay: 0 }},
-  transport: {{
+{reach}  transport: {{
     auth: {{ usrpwd: {{ dictionary_file: "{dictionary}" }} }},
     // Close a link that takes nothing for 1 s rather than hold up everything
     // forwarded through this router for zenoh's default 5 s
@@ -107,6 +111,7 @@ pub fn router_config(agents: &[AgentId], dictionary: &str) -> String {
 }}
 "#,
         agents = names.join(", "),
+        reach = REACH,
         close_us = protocol::net::ROUTER_BLOCK_CLOSE_US,
         everyone = everyone.join(", "),
     )
@@ -123,16 +128,10 @@ pub fn client_config(name: &str, password: &str) -> String {
 // file readable by its process's user only.
 {{
   mode: "client",
-  connect: {{
-    endpoints: [],
-    timeout_ms: -1,
-    exit_on_failure: false,
-    retry: {{ period_init_ms: 100, period_max_ms: 500, period_increase_factor: 2 }},
-  }},
-  scouting: {{ multicast: {{ enabled: false }}, gossip: {{ enabled: false }}, delay: 0 }},
-  transport: {{ auth: {{ usrpwd: {{ user: "{name}", password: "{password}" }} }} }},
+{reach}  transport: {{ auth: {{ usrpwd: {{ user: "{name}", password: "{password}" }} }} }},
 }}
-"#
+"#,
+        reach = REACH,
     )
 }
 

@@ -28,6 +28,17 @@ fn refused(path: &Path, why: impl std::fmt::Display) -> Error {
     Error::usage(format!("{}: {why}", path.display()))
 }
 
+/// The certificates of a PEM file, at least one.
+fn pem_certificates(path: &Path) -> Result<Vec<CertificateDer<'static>>> {
+    let certs = CertificateDer::pem_file_iter(path)
+        .and_then(|it| it.collect::<std::result::Result<Vec<_>, _>>())
+        .map_err(|e| refused(path, format!("not a PEM certificate file: {e}")))?;
+    if certs.is_empty() {
+        return Err(refused(path, "holds no certificate"));
+    }
+    Ok(certs)
+}
+
 /// ring: a small C build, where aws-lc (rustls' default, with the
 /// post-quantum key exchange ring lacks, hence the deprecation) is a large
 /// one. X25519 and AES-GCM are what the tunnel needs today.
@@ -38,13 +49,7 @@ fn provider() -> Arc<rustls::crypto::CryptoProvider> {
 
 impl TlsFiles {
     fn chain(&self) -> Result<Vec<CertificateDer<'static>>> {
-        let certs = CertificateDer::pem_file_iter(&self.cert)
-            .and_then(|it| it.collect::<std::result::Result<Vec<_>, _>>())
-            .map_err(|e| refused(&self.cert, format!("not a PEM certificate file: {e}")))?;
-        if certs.is_empty() {
-            return Err(refused(&self.cert, "holds no certificate"));
-        }
-        Ok(certs)
+        pem_certificates(&self.cert)
     }
 
     fn private_key(&self) -> Result<PrivateKeyDer<'static>> {
@@ -53,14 +58,8 @@ impl TlsFiles {
 
     fn roots(&self) -> Result<Arc<RootCertStore>> {
         let mut roots = RootCertStore::empty();
-        let certs = CertificateDer::pem_file_iter(&self.ca)
-            .and_then(|it| it.collect::<std::result::Result<Vec<_>, _>>())
-            .map_err(|e| refused(&self.ca, format!("not a PEM certificate file: {e}")))?;
-        for c in certs {
+        for c in pem_certificates(&self.ca)? {
             roots.add(c).map_err(|e| refused(&self.ca, format!("not a usable authority: {e}")))?;
-        }
-        if roots.is_empty() {
-            return Err(refused(&self.ca, "holds no certificate"));
         }
         Ok(Arc::new(roots))
     }

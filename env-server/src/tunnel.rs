@@ -205,13 +205,7 @@ async fn carry(end: &End, tcp: TcpStream, peer: SocketAddr, handshaking: Pending
     let _ = tcp.set_nodelay(true);
     match end {
         End::Accept { acceptor, forward } => {
-            let tls = match tokio::time::timeout(HANDSHAKE, acceptor.accept(tcp)).await {
-                Ok(Ok(tls)) => tls,
-                Ok(Err(e)) => return tracing::warn!(event = "tls_refused", peer = %peer, "refused {peer}: {e}"),
-                Err(_) => {
-                    return tracing::warn!(event = "tls_refused", peer = %peer, "refused {peer}: no handshake within {HANDSHAKE:?}")
-                }
-            };
+            let Some(tls) = handshake(acceptor.accept(tcp), &peer.to_string()).await else { return };
             let out = match connect(forward).await {
                 Ok(s) => s,
                 Err(e) => return tracing::warn!(event = "tunnel_forward", "cannot reach {forward} for {peer}: {e}"),
@@ -225,16 +219,25 @@ async fn carry(end: &End, tcp: TcpStream, peer: SocketAddr, handshaking: Pending
                 Ok(s) => s,
                 Err(e) => return tracing::warn!(event = "tunnel_forward", "cannot reach {to} for {peer}: {e}"),
             };
-            let tls = match tokio::time::timeout(HANDSHAKE, connector.connect(server_name.clone(), far)).await {
-                Ok(Ok(tls)) => tls,
-                Ok(Err(e)) => return tracing::warn!(event = "tls_refused", peer = %to, "refused {to}: {e}"),
-                Err(_) => {
-                    return tracing::warn!(event = "tls_refused", peer = %to, "refused {to}: no handshake within {HANDSHAKE:?}")
-                }
-            };
+            let Some(tls) = handshake(connector.connect(server_name.clone(), far), to).await else { return };
             drop(handshaking);
             tracing::debug!(event = "tunnel_link", peer = %peer, "{peer} carried to {to}");
             splice(tcp, tls).await;
+        }
+    }
+}
+
+/// A TLS handshake with `peer` within [`HANDSHAKE`], or a logged refusal.
+async fn handshake<S>(shake: impl Future<Output = std::io::Result<S>>, peer: &str) -> Option<S> {
+    match tokio::time::timeout(HANDSHAKE, shake).await {
+        Ok(Ok(tls)) => Some(tls),
+        Ok(Err(e)) => {
+            tracing::warn!(event = "tls_refused", peer, "refused {peer}: {e}");
+            None
+        }
+        Err(_) => {
+            tracing::warn!(event = "tls_refused", peer, "refused {peer}: no handshake within {HANDSHAKE:?}");
+            None
         }
     }
 }

@@ -135,6 +135,27 @@ impl Demo {
     }
 }
 
+/// What the world applied for `slot`, tick by tick, as recorded.
+pub fn shown(r: &recording::reader::Recording, w: &protocol::WorldId, slot: &str) -> Vec<protocol::Applied> {
+    let slot = protocol::SlotName::new(slot).expect("slot name");
+    r.topic(&protocol::keys::shown(w, &slot)).map(|m| protocol::decode(&m.data).expect("applied")).collect()
+}
+
+/// Launches `manifest` as the peer star (`env-server launch`), recording to
+/// `out`, and asserts it ran through.
+pub fn launch_star(scratch: &Scratch, manifest: &Path, out: &Path) {
+    let (m, o) = (manifest.to_str().unwrap_or_default(), out.to_str().unwrap_or_default());
+    let (status, _, err) = run(scratch, "star", "env-server", &["launch", m, "--out", o], Duration::from_secs(90));
+    assert!(status.success(), "{err}");
+}
+
+/// `recorder diff A B`: whether it found them the same, and what it said.
+pub fn recorder_diff(scratch: &Scratch, a: &Path, b: &Path) -> (bool, String) {
+    let (a, b) = (a.to_str().unwrap_or_default(), b.to_str().unwrap_or_default());
+    let (status, out, _) = run(scratch, "diff", "recorder", &["diff", a, b], Duration::from_secs(90));
+    (status.success(), out)
+}
+
 /// The session end a recording of world `w` holds.
 pub fn session_end(r: &recording::reader::Recording, w: &protocol::WorldId) -> protocol::SessionEnd {
     r.topic(&protocol::keys::session(w))

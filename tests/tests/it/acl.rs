@@ -7,8 +7,7 @@
 //! Python client.
 
 use integration_tests::*;
-use protocol::keys;
-use protocol::{decode, ActSource, Applied, EndReason, SlotName, WorldId};
+use protocol::{ActSource, EndReason, WorldId};
 use recording::reader::Recording;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -77,14 +76,7 @@ fn a_world_through_the_access_controlled_router_records_what_the_star_records() 
         p.succeed(LONG);
     }
     let star = s.path("star.mcap");
-    let (status, _, err) = run(
-        &s,
-        "star",
-        "env-server",
-        &["launch", manifest.to_str().unwrap_or_default(), "--out", star.to_str().unwrap_or_default()],
-        LONG,
-    );
-    assert!(status.success(), "{err}");
+    launch_star(&s, &manifest, &star);
     let (x, y) = (Recording::read(&rec).expect("acl"), Recording::read(&star).expect("star"));
     let d = recording::diff::diff(&x, &y);
     assert!(d.is_same(), "{}", d.render("acl", "star"));
@@ -154,10 +146,7 @@ fn the_acl_router_refuses_strangers_and_denies_what_a_client_may_not_do() {
     for p in [&w.helper, &w.wanderer, &w.recorder] {
         assert!(!p.events().iter().any(|e| e.is("server_gone")), "{}", p.stderr());
     }
-    let shown: Vec<Applied> = r
-        .topic(&keys::shown(&wid, &SlotName::new("helper").expect("id")))
-        .map(|m| decode(&m.data).expect("applied"))
-        .collect();
+    let shown = shown(&r, &wid, "helper");
     assert!(!shown.is_empty() && shown.iter().all(|a| a.source == ActSource::Agent));
     drop(a.router);
 }

@@ -5,7 +5,7 @@
 use integration_tests::*;
 use protocol::exit::Code;
 use protocol::keys;
-use protocol::{decode, ActSource, Applied, LeaveReason, RosterChange, RosterEvent, SessionEvent, SlotName, WorldId};
+use protocol::{decode, ActSource, LeaveReason, RosterChange, RosterEvent, SessionEvent, WorldId};
 use recording::reader::Recording;
 use std::time::Duration;
 
@@ -56,10 +56,7 @@ fn an_agent_killed_mid_episode_leaves_the_world_running_and_can_come_back() {
             .any(|e| e.agent.as_str() == "wanderer" && matches!(e.change, RosterChange::Joined { .. })),
         "the wanderer's return is recorded: {roster:?}"
     );
-    let shown: Vec<Applied> = r
-        .topic(&keys::shown(&w, &SlotName::new("wanderer").expect("id")))
-        .map(|m| decode(&m.data).expect("applied"))
-        .collect();
+    let shown = shown(&r, &w, "wanderer");
     let first_vacant =
         shown.iter().position(|a| a.source == ActSource::Vacant).expect("the empty slot was filled with Stay");
     assert!(

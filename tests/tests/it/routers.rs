@@ -5,7 +5,7 @@
 
 use integration_tests::*;
 use protocol::keys;
-use protocol::{decode, ActSource, Applied, LeaveReason, RosterChange, RosterEvent, SlotName, WorldId};
+use protocol::{decode, ActSource, LeaveReason, RosterChange, RosterEvent, WorldId};
 use recording::reader::Recording;
 use std::time::{Duration, Instant};
 
@@ -61,23 +61,15 @@ fn a_world_across_routers_records_what_the_peer_star_records() {
         p.succeed(LONG);
     }
     let star = s.path("star.mcap");
-    let (status, _, err) =
-        run(&s, "star", "env-server", &["launch", m, "--out", star.to_str().unwrap_or_default()], LONG);
-    assert!(status.success(), "{err}");
+    launch_star(&s, &manifest, &star);
     let (a, b) = (Recording::read(&routed).expect("routed"), Recording::read(&star).expect("star"));
     assert!(a.truncated.is_none() && b.truncated.is_none());
     // Through routers the recorder also hears the agents' own messages;
     // the recording is the world's all the same.
     let d = recording::diff::diff(&a, &b);
     assert!(d.is_same(), "{}", d.render("routed", "star"));
-    let (status, out, _) = run(
-        &s,
-        "diff",
-        "recorder",
-        &["diff", routed.to_str().unwrap_or_default(), star.to_str().unwrap_or_default()],
-        LONG,
-    );
-    assert!(status.success(), "recorder diff: {out}");
+    let (same, out) = recorder_diff(&s, &routed, &star);
+    assert!(same, "recorder diff: {out}");
     let wid = WorldId::new(world).expect("id");
     assert!(a.topic(&keys::truth(&wid)).count() > 12, "the episodes are there");
     drop(r.procs);
@@ -132,10 +124,7 @@ fn a_router_killed_mid_session_and_restarted_loses_only_what_the_policy_says() {
         .any(|e| e.agent.as_str() == "wanderer" && matches!(e.change, RosterChange::Joined { .. })));
     // The gap is filled with Stay (vacant), then the wanderer acts again;
     // nothing else is missing: the recorder's own router never went away.
-    let shown: Vec<Applied> = rd
-        .topic(&keys::shown(&wid, &SlotName::new("wanderer").expect("id")))
-        .map(|m| decode(&m.data).expect("applied"))
-        .collect();
+    let shown = shown(&rd, &wid, "wanderer");
     let first_vacant = shown.iter().position(|a| a.source == ActSource::Vacant).expect("vacant ticks");
     assert!(shown[first_vacant..].iter().any(|a| a.source == ActSource::Agent));
     let (status, out, _) = run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
@@ -209,10 +198,7 @@ fn a_partition_between_routers_shorter_than_the_missed_limit_costs_only_missed_t
     }
     let wid = WorldId::new(world).expect("id");
     let r = Recording::read(&rec).expect("recording");
-    let shown: Vec<Applied> = r
-        .topic(&keys::shown(&wid, &SlotName::new("wanderer").expect("id")))
-        .map(|m| decode(&m.data).expect("applied"))
-        .collect();
+    let shown = shown(&r, &wid, "wanderer");
     let missed = shown.iter().filter(|a| a.source == ActSource::Missed).count();
     assert!((1..=2).contains(&missed), "the partition cost the wanderer 1-2 ticks at the deadline, not {missed}");
     assert!(!shown.iter().any(|a| a.source == ActSource::Vacant), "the wanderer kept its slot");
@@ -282,11 +268,10 @@ fn world_behind_a_link_at(rate: u64) -> (f64, f64, usize) {
     let wid = WorldId::new(world).expect("id");
     let r = Recording::read(&rec).expect("recording");
     for slot in ["helper", "wanderer"] {
-        let shown: Vec<Applied> = r
-            .topic(&keys::shown(&wid, &SlotName::new(slot).expect("id")))
-            .map(|m| decode(&m.data).expect("applied"))
-            .collect();
-        assert!(shown.iter().all(|a| a.source == ActSource::Agent), "at {rate} B/s {slot} acted at every tick");
+        assert!(
+            shown(&r, &wid, slot).iter().all(|a| a.source == ActSource::Agent),
+            "at {rate} B/s {slot} acted at every tick"
+        );
     }
     (secs, ticks_per_s, l.to_c.tapped().len())
 }
@@ -294,7 +279,7 @@ fn world_behind_a_link_at(rate: u64) -> (f64, f64, usize) {
 #[test]
 fn a_recorder_behind_a_slow_link_slows_the_world_to_its_pace_and_loses_nothing() {
     // The recorder's link at 40 KB/s, well below what the world sends it
-    // at full speed (about 110 KB/s in a debug build here: 5-6 s for the
+    // at full speed (about 110 KB/s in a debug build here: 4.8-6.2 s for the
     // session's 595 KB unslowed), but above what zenoh's 1 s limit on a
     // blocked link allows (at 20 KB/s it closed the link as dead).
     const RATE: u64 = 40_000;

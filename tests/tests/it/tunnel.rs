@@ -60,7 +60,6 @@ fn a_world_whose_routers_link_through_a_tls_tunnel_records_what_the_star_records
     let pki = certs(&s, "pki", &["router-a", "router-b"]);
     let world = world("tunneled");
     let manifest = demo_manifest(&s, &world, free_port(), 12, "");
-    let m = manifest.to_str().unwrap_or_default();
     let [a, b, c] = [2, 3, 4].map(|host| format!("127.0.0.{host}:{}", free_port()));
     // Host A: router a behind an accept end on 127.0.0.6. Between the hosts,
     // a wiretap. Host B: router b links to a through its dial end. Host C:
@@ -92,17 +91,9 @@ fn a_world_whose_routers_link_through_a_tls_tunnel_records_what_the_star_records
         p.succeed(LONG);
     }
     let star = s.path("star.mcap");
-    let (status, _, err) =
-        run(&s, "star", "env-server", &["launch", m, "--out", star.to_str().unwrap_or_default()], LONG);
-    assert!(status.success(), "{err}");
-    let (status, out, _) = run(
-        &s,
-        "diff",
-        "recorder",
-        &["diff", tunneled.to_str().unwrap_or_default(), star.to_str().unwrap_or_default()],
-        LONG,
-    );
-    assert!(status.success(), "the wanderer's link went through TLS and the world is the star's: {out}");
+    launch_star(&s, &manifest, &star);
+    let (same, out) = recorder_diff(&s, &tunneled, &star);
+    assert!(same, "the wanderer's link went through TLS and the world is the star's: {out}");
 
     // On the plain link the world's keys are there to read; on the TLS
     // link, with the wanderer's whole session across it, nothing is.
@@ -156,6 +147,18 @@ impl Echo {
     }
 }
 
+/// An accept end on 127.0.0.6 with `pki`'s certificate for that address,
+/// forwarding to an [`Echo`]; and its port.
+fn echoing_accept_end(s: &Scratch, pki: &Path) -> (Echo, String, Proc) {
+    let echo = Echo::start();
+    let port = free_port().to_string();
+    let listen = format!("127.0.0.6:{port}");
+    let forward = echo.addr.to_string();
+    let accept =
+        tunnel(s, "accept", &["accept", "--listen", &listen, "--forward", &forward], tls(pki, "127.0.0.6", pki));
+    (echo, port, accept)
+}
+
 fn client(args: &[&str]) -> serde_json::Value {
     let (status, out, err) = run_python("tls_client.py", args, LONG);
     assert!(status.success(), "{err}");
@@ -169,15 +172,7 @@ fn a_tunnel_end_refuses_whoever_holds_no_certificate_of_its_authority() {
     let pki = certs(&s, "pki", &["127.0.0.6", "client"]);
     // Another authority, issuing the same names.
     let rogue = certs(&s, "rogue", &["127.0.0.6", "client"]);
-    let echo = Echo::start();
-    let port = free_port().to_string();
-    let listen = format!("127.0.0.6:{port}");
-    let accept = tunnel(
-        &s,
-        "accept",
-        &["accept", "--listen", &listen, "--forward", &echo.addr.to_string()],
-        tls(&pki, "127.0.0.6", &pki),
-    );
+    let (echo, port, accept) = echoing_accept_end(&s, &pki);
     let p = |d: &Path, f: &str| d.join(f).to_str().unwrap_or_default().to_string();
     let (ca, cert, key) = (p(&pki, "ca.pem"), p(&pki, "client.pem"), p(&pki, "client.key"));
     let (rcert, rkey) = (p(&rogue, "client.pem"), p(&rogue, "client.key"));
@@ -229,15 +224,7 @@ fn one_host_that_opens_connections_and_never_speaks_cannot_crowd_out_another() {
     let py = python();
     let s = Scratch::new("tunnel-squat");
     let pki = certs(&s, "pki", &["127.0.0.6", "client"]);
-    let echo = Echo::start();
-    let port = free_port().to_string();
-    let listen = format!("127.0.0.6:{port}");
-    let accept = tunnel(
-        &s,
-        "accept",
-        &["accept", "--listen", &listen, "--forward", &echo.addr.to_string()],
-        tls(&pki, "127.0.0.6", &pki),
-    );
+    let (_echo, port, accept) = echoing_accept_end(&s, &pki);
     // From 127.0.0.9: one connection more than an address may hold in
     // handshake, all of them silent, held for 8 s (the handshake limit is 10).
     let out = s.path("squatter.out");
