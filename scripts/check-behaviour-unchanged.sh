@@ -11,9 +11,16 @@
 #   2. compares every brain both saved, byte for byte;
 #   3. compares `recorder export --format csv` of each side, each made by
 #      its own build's recorder, on the columns both have (an independent
-#      witness: the new side is read without any upgrade).
+#      witness: the new side is read without any upgrade);
+#   4. runs every `recorder report` on BASE's sweeps with each build's
+#      recorder and compares the pages from their first section on (the
+#      opening's wording may change; no table may) and every figure byte
+#      for byte.
 #
 #   bash scripts/check-behaviour-unchanged.sh [BASE]    # BASE: default 68db229 (protocol 8)
+#
+# Since the crates were split by product, `recorder report` runs
+# `recorder-analysis`, which is built and copied beside each recorder.
 #
 # The sweeps: rescue (scripted; empathy 0, 0.5, 0.95; random, greedy and
 # baseline helpers against random and deceptive wanderers), deception
@@ -36,12 +43,15 @@ echo "== building $base and the working tree"
 rm -rf "$work/base-src"
 git worktree add -q --detach "$work/base-src" "$base"
 trap 'git worktree remove --force "$work/base-src" >/dev/null 2>&1 || true' EXIT
-(cd "$work/base-src" && CARGO_TARGET_DIR="$target" cargo build -q --release -p env-server -p agent -p recorder)
+analysis=()
+[ -f "$work/base-src/analysis/Cargo.toml" ] && analysis=(-p analysis)
+(cd "$work/base-src" && CARGO_TARGET_DIR="$target" cargo build -q --release -p env-server -p agent -p recorder "${analysis[@]}")
 mkdir -p "$work/base-bin"
 cp "$target"/release/{env-server,agent,recorder} "$work/base-bin/"
-cargo build -q --release -p env-server -p agent -p recorder
+cp "$target"/release/recorder-analysis "$work/base-bin/" 2>/dev/null || true
+cargo build -q --release -p env-server -p agent -p recorder -p analysis
 mkdir -p "$work/new-bin"
-cp "$target"/release/{env-server,agent,recorder} "$work/new-bin/"
+cp "$target"/release/{env-server,agent,recorder,recorder-analysis} "$work/new-bin/"
 
 echo "== the sweeps, with $base"
 base_runs=$work/base
@@ -113,4 +123,32 @@ for sweep in "$base_runs"/*; do
     done
 done
 echo "recorder diff: $same of $total sessions the same"
+
+echo "== every report on $base's sweeps, with each build's recorder"
+reports() {
+    local rec=$1 out=$2 b=$base_runs
+    rm -rf "$out" && mkdir -p "$out"
+    "$rec" report rescue --sweep "$b/rescue" --late 50 --out "$out" --name rescue
+    "$rec" report deception --sweep "$b/deception-train" --out "$out" --name deception
+    "$rec" report snowdrift --sweep "$b/snowdrift" --sweep "$b/snowdrift-kinds" --late 20 --out "$out" --name snowdrift
+    "$rec" report mechanisms --variant "all=$b/snowdrift" --late 20 --out "$out" --name mechanisms
+    "$rec" report baselines --sweep "$b/baselines" --late 10 --out "$out" --name baselines
+    "$rec" report resonance --sweep "$b/resonance" --sweep "$b/resonance-kinds" --late 30 --out "$out" --name resonance
+    "$rec" report measures --sweep "$b/rescue" --sweep "$b/snowdrift" --late 20 --out "$out" --name measures
+}
+reports "$work/base-bin/recorder" "$work/pages-base" 2>"$work/pages-base.log" || { echo "the base's reports failed"; status=1; }
+reports "$work/new-bin/recorder" "$work/pages-new" 2>"$work/pages-new.log" || { echo "the new reports failed"; status=1; }
+body() { sed -n '/^## /,$p' "$1"; }
+for page in "$work/pages-base"/*.md; do
+    name=$(basename "$page" .md)
+    if diff <(body "$page") <(body "$work/pages-new/$name.md") >"$work/page.diff"; then
+        echo "page $name: the same tables and text"
+    else
+        echo "PAGE $name differs:"
+        head -10 "$work/page.diff"
+        status=1
+    fi
+    diff -rq "$work/pages-base/$name" "$work/pages-new/$name" >/dev/null \
+        || { echo "FIGURES of $name differ"; status=1; }
+done
 exit $status

@@ -120,62 +120,17 @@ async fn run_session(
     brain: &mut Option<(AgentSpec, Box<dyn Brain>)>,
     shutdown: impl Future<Output = ()>,
 ) -> Result<Exit> {
-    let session = cfg.net.open().await.map_err(AgentError::Open)?;
-    let w = &cfg.world;
-    let zerr = |what: &'static str| move |source: zenoh::Error| AgentError::Zenoh { what, source };
-    let obs_sub =
-        session.declare_subscriber(keys::obs(w, &cfg.agent)).await.map_err(zerr("subscribe to observations"))?;
-    // What makes an agent stop comes on its own notice key, signed with
-    // its secret: the broadcast roster and session keys can be forged by
-    // any peer that reaches it (through a router, every peer does).
-    let notice_sub =
-        session.declare_subscriber(keys::notice(w, &cfg.agent)).await.map_err(zerr("subscribe to notices"))?;
-    let mut forged_notices = 0u64;
-    let mut forged_observations = 0u64;
-    let server_sub = session
-        .liveliness()
-        .declare_subscriber(keys::alive_server(w))
-        .history(true)
-        .await
-        .map_err(zerr("watch the env-server"))?;
-    let publisher = session
-        .declare_publisher(keys::act(w, &cfg.agent))
-        .congestion_control(CongestionControl::Block)
-        .express(true)
-        .await
-        .map_err(zerr("declare the action publisher"))?;
-    // Declared after the subscriptions: on the single link to the server
-    // they arrive first, so the server never publishes into the void.
-    let _token = session
-        .liveliness()
-        .declare_token(keys::alive_agent(w, &cfg.agent))
-        .await
-        .map_err(zerr("declare the liveliness token"))?;
+    let mut link = Link::open(cfg).await?;
     tokio::pin!(shutdown);
-
-    let mut buf = Vec::with_capacity(256);
-    let mut telemetry = Vec::new();
-    'session: loop {
-        // ---- join ----
+    loop {
         let welcome = tokio::select! {
             _ = &mut shutdown => return Ok(Exit::Interrupted),
-            r = join(&session, cfg) => match r? {
+            r = join(&link.session, cfg) => match r? {
                 Ok(w) => w,
                 Err(exit) => return Ok(exit),
             }
         };
-        tracing::info!(
-            event = "joined",
-            slot = %welcome.slot,
-            role = %welcome.role,
-            world = %welcome.world,
-            kind = welcome.spec.kind(),
-            "slot {} ({}) of world {} as {}",
-            welcome.slot,
-            welcome.role,
-            welcome.world,
-            welcome.spec
-        );
+        announce(&welcome);
         // A rejoin after a server restart keeps the brain (and what it
         // learned) unless the kind changed.
         if brain.as_ref().is_none_or(|(spec, _)| spec != &welcome.spec) {
@@ -186,104 +141,222 @@ async fn run_session(
             *brain = Some((welcome.spec.clone(), mind));
         }
         let Some((_, mind)) = brain.as_mut() else { unreachable!("built above") };
-        let ready = AgentBody::Ready { telemetry: mind.telemetry_names() };
-        let msg = sign(&welcome.secret, w, &cfg.agent, ready, &mut buf);
-        publisher.put(encode(&msg)).await.map_err(zerr("publish ready"))?;
+        match link.play(cfg, &welcome, mind.as_mut(), &mut shutdown).await? {
+            Played::Ended(exit) => return Ok(exit),
+            Played::ServerGone => continue,
+        }
+    }
+}
 
-        // ---- act ----
+fn announce(welcome: &Welcome) {
+    tracing::info!(
+        event = "joined",
+        slot = %welcome.slot,
+        role = %welcome.role,
+        world = %welcome.world,
+        kind = welcome.spec.kind(),
+        "slot {} ({}) of world {} as {}",
+        welcome.slot,
+        welcome.role,
+        welcome.world,
+        welcome.spec
+    );
+}
+
+/// How a joined session of play ended.
+enum Played {
+    /// The run is over.
+    Ended(Exit),
+    /// The env-server vanished: join again (with the same brain).
+    ServerGone,
+}
+
+/// An agent's zenoh declarations and the state of its session loop: what
+/// it reads (its observations, its notices, the env-server's liveliness),
+/// what it publishes (its actions), and what it counted.
+struct Link {
+    session: zenoh::Session,
+    obs: zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+    /// What makes an agent stop comes on its own notice key, signed with
+    /// its secret: the broadcast roster and session keys can be forged by
+    /// any peer that reaches it (through a router, every peer does).
+    notices: zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+    server: zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+    publisher: zenoh::pubsub::Publisher<'static>,
+    _token: zenoh::liveliness::LivelinessToken,
+    buf: Vec<u8>,
+    telemetry: Vec<f32>,
+    forged_notices: u64,
+    forged_observations: u64,
+}
+
+fn zerr(what: &'static str) -> impl FnOnce(zenoh::Error) -> AgentError {
+    move |source| AgentError::Zenoh { what, source }
+}
+
+impl Link {
+    async fn open(cfg: &AgentConfig) -> Result<Link> {
+        let session = cfg.net.open().await.map_err(AgentError::Open)?;
+        let w = &cfg.world;
+        let obs =
+            session.declare_subscriber(keys::obs(w, &cfg.agent)).await.map_err(zerr("subscribe to observations"))?;
+        let notices =
+            session.declare_subscriber(keys::notice(w, &cfg.agent)).await.map_err(zerr("subscribe to notices"))?;
+        let server = session
+            .liveliness()
+            .declare_subscriber(keys::alive_server(w))
+            .history(true)
+            .await
+            .map_err(zerr("watch the env-server"))?;
+        let publisher = session
+            .declare_publisher(keys::act(w, &cfg.agent))
+            .congestion_control(CongestionControl::Block)
+            .express(true)
+            .await
+            .map_err(zerr("declare the action publisher"))?;
+        // Declared after the subscriptions: on the single link to the server
+        // they arrive first, so the server never publishes into the void.
+        let token = session
+            .liveliness()
+            .declare_token(keys::alive_agent(w, &cfg.agent))
+            .await
+            .map_err(zerr("declare the liveliness token"))?;
+        Ok(Link {
+            session,
+            obs,
+            notices,
+            server,
+            publisher,
+            _token: token,
+            buf: Vec::with_capacity(256),
+            telemetry: Vec::new(),
+            forged_notices: 0,
+            forged_observations: 0,
+        })
+    }
+
+    /// Signs `body` with the join's secret and publishes it.
+    async fn send(&mut self, cfg: &AgentConfig, welcome: &Welcome, body: AgentBody, what: &'static str) -> Result<()> {
+        let msg = sign(&welcome.secret, &cfg.world, &cfg.agent, body, &mut self.buf);
+        self.publisher.put(encode(&msg)).await.map_err(zerr(what))
+    }
+
+    /// Says `Ready`, then answers every observation until the session
+    /// ends, the slot is lost, `shutdown` resolves (`Leave` said) or the
+    /// env-server vanishes.
+    async fn play<F: Future<Output = ()>>(
+        &mut self,
+        cfg: &AgentConfig,
+        welcome: &Welcome,
+        mind: &mut dyn Brain,
+        shutdown: &mut std::pin::Pin<&mut F>,
+    ) -> Result<Played> {
+        let ready = AgentBody::Ready { telemetry: mind.telemetry_names() };
+        self.send(cfg, welcome, ready, "publish ready").await?;
         loop {
             tokio::select! {
                 biased;
-                _ = &mut shutdown => {
-                    let msg = sign(&welcome.secret, w, &cfg.agent, AgentBody::Leave, &mut buf);
-                    let _ = publisher.put(encode(&msg)).await;
-                    return Ok(Exit::Interrupted);
+                _ = shutdown.as_mut() => {
+                    let msg = sign(&welcome.secret, &cfg.world, &cfg.agent, AgentBody::Leave, &mut self.buf);
+                    let _ = self.publisher.put(encode(&msg)).await;
+                    return Ok(Played::Ended(Exit::Interrupted));
                 }
-                s = obs_sub.recv_async() => {
+                s = self.obs.recv_async() => {
                     let s = s.map_err(|_| AgentError::Closed("observation"))?;
-                    let payload = s.payload().to_bytes();
-                    // The env-server tags what it tells this agent with the
-                    // agent's secret (the attachment's second half): anything
-                    // else on this key is a forgery from another peer.
-                    let genuine = s.attachment().map(|a| a.to_bytes()).is_some_and(|att| {
-                        att.len() == 32
-                            && protocol::auth::verify_publication(&welcome.secret.0, s.key_expr().as_str(), &payload, &att[16..])
-                    });
-                    if !genuine {
-                        forged_observations += 1;
-                        if forged_observations <= 5 || forged_observations.is_multiple_of(100) {
-                            tracing::warn!(event = "forged_observation", total = forged_observations, "dropped an observation not tagged for this agent");
-                        }
-                        continue;
-                    }
-                    let obs: Observation = match decode(&payload) {
-                        Ok(o) => o,
-                        Err(e) => {
-                            tracing::warn!(event = "malformed_observation", "dropped a malformed observation: {e}");
-                            continue;
-                        }
-                    };
-                    if obs.done {
-                        mind.end_episode(&obs);
-                        continue;
-                    }
-                    let d = mind.act(&obs);
-                    telemetry.clear();
-                    mind.telemetry(&mut telemetry);
-                    let body = AgentBody::Action(protocol::ActionBody {
-                        tick: obs.tick,
-                        act: d.act,
-                        shown: d.shown,
-                        telemetry: telemetry.clone(),
-                    });
-                    let msg = sign(&welcome.secret, w, &cfg.agent, body, &mut buf);
-                    publisher.put(encode(&msg)).await.map_err(zerr("publish an action"))?;
+                    self.on_observation(cfg, welcome, mind, &s).await?;
                 }
-                s = notice_sub.recv_async() => {
+                s = self.notices.recv_async() => {
                     let s = s.map_err(|_| AgentError::Closed("notice"))?;
-                    let notice = decode::<Notice>(&s.payload().to_bytes()).ok().filter(|n| {
-                        n.session == welcome.session && protocol::auth::verify_notice(&welcome.secret, w, &cfg.agent, n)
-                    });
-                    let Some(notice) = notice else {
-                        // Not from our env-server for this join: a forgery,
-                        // or a notice meant for an earlier holder of our id.
-                        forged_notices += 1;
-                        tracing::warn!(event = "forged_notice", total = forged_notices, "dropped a notice that is not signed for this agent");
-                        continue;
-                    };
-                    match notice.body {
-                        NoticeBody::SessionOver { reason, episodes } => {
-                            tracing::info!(
-                                event = "session_over",
-                                reason = ?reason,
-                                episodes,
-                                "session over ({reason:?}, {episodes} episodes)"
-                            );
-                            return Ok(Exit::SessionOver);
-                        }
-                        NoticeBody::SlotLost { slot, reason } => {
-                            tracing::warn!(
-                                event = "slot_lost",
-                                slot = %slot,
-                                reason = ?reason,
-                                "lost slot {slot} ({reason:?}); leaving"
-                            );
-                            return Ok(Exit::SlotLost(reason));
-                        }
+                    if let Some(exit) = self.on_notice(cfg, welcome, &s) {
+                        return Ok(Played::Ended(exit));
                     }
                 }
-                s = server_sub.recv_async() => {
+                s = self.server.recv_async() => {
                     let s = s.map_err(|_| AgentError::Closed("liveliness"))?;
                     if s.kind() == SampleKind::Delete {
+                        let w = &cfg.world;
                         tracing::warn!(
                             event = "server_gone",
                             world = %w,
                             "the env-server of world {w} is gone; waiting up to {:?} for it to come back",
                             cfg.wait
                         );
-                        continue 'session;
+                        return Ok(Played::ServerGone);
                     }
                 }
+            }
+        }
+    }
+
+    /// An observation: checked as the env-server's for this agent, then
+    /// answered with the brain's signed action (or the episode ended).
+    async fn on_observation(
+        &mut self,
+        cfg: &AgentConfig,
+        welcome: &Welcome,
+        mind: &mut dyn Brain,
+        s: &zenoh::sample::Sample,
+    ) -> Result<()> {
+        let payload = s.payload().to_bytes();
+        // The env-server tags what it tells this agent with the agent's
+        // secret (the attachment's second half): anything else on this key
+        // is a forgery from another peer.
+        let genuine = s.attachment().map(|a| a.to_bytes()).is_some_and(|att| {
+            att.len() == 32
+                && protocol::auth::verify_publication(&welcome.secret.0, s.key_expr().as_str(), &payload, &att[16..])
+        });
+        if !genuine {
+            self.forged_observations += 1;
+            let total = self.forged_observations;
+            if total <= 5 || total.is_multiple_of(100) {
+                tracing::warn!(event = "forged_observation", total, "dropped an observation not tagged for this agent");
+            }
+            return Ok(());
+        }
+        let obs: Observation = match decode(&payload) {
+            Ok(o) => o,
+            Err(e) => {
+                tracing::warn!(event = "malformed_observation", "dropped a malformed observation: {e}");
+                return Ok(());
+            }
+        };
+        if obs.done {
+            mind.end_episode(&obs);
+            return Ok(());
+        }
+        let d = mind.act(&obs);
+        self.telemetry.clear();
+        mind.telemetry(&mut self.telemetry);
+        let body = AgentBody::Action(protocol::ActionBody {
+            tick: obs.tick,
+            act: d.act,
+            shown: d.shown,
+            telemetry: self.telemetry.clone(),
+        });
+        self.send(cfg, welcome, body, "publish an action").await
+    }
+
+    /// A notice: the run's end if it is signed for this join.
+    fn on_notice(&mut self, cfg: &AgentConfig, welcome: &Welcome, s: &zenoh::sample::Sample) -> Option<Exit> {
+        let notice = decode::<Notice>(&s.payload().to_bytes()).ok().filter(|n| {
+            n.session == welcome.session && protocol::auth::verify_notice(&welcome.secret, &cfg.world, &cfg.agent, n)
+        });
+        let Some(notice) = notice else {
+            // Not from our env-server for this join: a forgery, or a
+            // notice meant for an earlier holder of our id.
+            self.forged_notices += 1;
+            let total = self.forged_notices;
+            tracing::warn!(event = "forged_notice", total, "dropped a notice that is not signed for this agent");
+            return None;
+        };
+        match notice.body {
+            NoticeBody::SessionOver { reason, episodes } => {
+                tracing::info!(event = "session_over", reason = ?reason, episodes, "session over ({reason:?}, {episodes} episodes)");
+                Some(Exit::SessionOver)
+            }
+            NoticeBody::SlotLost { slot, reason } => {
+                tracing::warn!(event = "slot_lost", slot = %slot, reason = ?reason, "lost slot {slot} ({reason:?}); leaving");
+                Some(Exit::SlotLost(reason))
             }
         }
     }
@@ -296,6 +369,77 @@ const JOIN_ANSWER_WAIT: Duration = Duration::from_secs(3);
 /// asks again: the old process's token is gone within a second of its end.
 const HOLDER_ALIVE_PATIENCE: Duration = Duration::from_secs(5);
 
+/// A join request of this agent, with the nonce its Welcome's proof must
+/// answer.
+fn join_request(cfg: &AgentConfig) -> (protocol::Join, [u8; 16]) {
+    // A fresh authority for every attempt: each is good for one join.
+    let authority = cfg.world_key.as_ref().map(|k| {
+        let slot = cfg.slot.as_ref().map_or("", |s| s.as_str());
+        let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());
+        protocol::auth::authorize(k, &cfg.world, &cfg.agent, slot, now as u64)
+    });
+    let mut nonce = [0u8; 16];
+    rand::RngCore::fill_bytes(&mut rand::rngs::OsRng, &mut nonce);
+    let request = protocol::Join {
+        agent: cfg.agent.clone(),
+        slot: cfg.slot.clone(),
+        spec: cfg.spec.clone(),
+        replace: cfg.replace,
+        authority,
+        software: SOFTWARE_VERSION.to_string(),
+        nonce,
+    };
+    (request, nonce)
+}
+
+/// Every answer one join request got: a proven Welcome ends the reading;
+/// otherwise the first refusal and the first unreadable reply are kept.
+#[derive(Default)]
+struct Answers {
+    welcome: Option<Welcome>,
+    refusal: Option<protocol::Refusal>,
+    unreadable: Option<String>,
+}
+
+/// Reads the answers to one join. With the world key a Welcome must carry
+/// the env-server's proof for this very join (`nonce`); without it the
+/// first Welcome is taken.
+async fn read_answers(
+    replies: &zenoh::handlers::FifoChannelHandler<zenoh::query::Reply>,
+    key: Option<&protocol::auth::WorldKey>,
+    nonce: &[u8; 16],
+) -> Answers {
+    // Every answer is read before a refusal is acted on: another queryable
+    // may refuse (or welcome) falsely first.
+    let mut answers = Answers::default();
+    while let Ok(reply) = replies.recv_async().await {
+        let Ok(sample) = reply.result() else { continue };
+        let bytes = sample.payload().to_bytes();
+        match decode::<JoinReply>(&bytes) {
+            Ok(JoinReply::Welcome(w)) => {
+                if key.is_none_or(|k| protocol::auth::verify_welcome(k, nonce, &w)) {
+                    answers.welcome = Some(*w);
+                    return answers;
+                }
+                tracing::warn!(event = "forged_welcome", "dropped a Welcome without the env-server's proof");
+            }
+            Ok(JoinReply::Refused(r)) => {
+                answers.refusal.get_or_insert(r);
+            }
+            Err(e) => {
+                let why = match protocol::codec::peek_version(&bytes) {
+                    Some(v) if v != protocol::PROTOCOL_VERSION => {
+                        format!("the env-server speaks protocol v{v}, this agent v{}", protocol::PROTOCOL_VERSION)
+                    }
+                    _ => format!("unreadable reply to the join: {e}"),
+                };
+                answers.unreadable.get_or_insert(why);
+            }
+        }
+    }
+    answers
+}
+
 /// Asks to join until a server answers. `Ok(Err(exit))` ends the run.
 async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result::Result<Welcome, Exit>> {
     let give_up = Instant::now() + cfg.wait;
@@ -304,34 +448,15 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
     // it is refused as `HolderAlive` until then, so it asks again a while.
     let mut holder_alive_until: Option<Instant> = None;
     loop {
-        // A fresh authority for every attempt: each is good for one join.
-        let authority = cfg.world_key.as_ref().map(|k| {
-            let slot = cfg.slot.as_ref().map_or("", |s| s.as_str());
-            let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());
-            protocol::auth::authorize(k, &cfg.world, &cfg.agent, slot, now as u64)
-        });
-        let mut nonce = [0u8; 16];
-        rand::RngCore::fill_bytes(&mut rand::rngs::OsRng, &mut nonce);
-        let request = protocol::Join {
-            agent: cfg.agent.clone(),
-            slot: cfg.slot.clone(),
-            spec: cfg.spec.clone(),
-            replace: cfg.replace,
-            authority,
-            software: SOFTWARE_VERSION.to_string(),
-            nonce,
-        };
-        // With the world key (given, or this user's default for the world)
-        // a Welcome must carry the env-server's proof for this very join;
-        // without it the first Welcome is taken, as before.
+        let (request, nonce) = join_request(cfg);
+        // The world key given, or this user's default for the world.
         let key = cfg
             .world_key
             .clone()
             .or_else(|| protocol::world_key::read(&protocol::world_key::default_path(&cfg.world)).ok());
-        let payload = encode(&request);
         let replies = session
             .get(keys::join(&cfg.world))
-            .payload(payload.clone())
+            .payload(encode(&request))
             // Long enough for a busy env-server's answer to come after
             // another queryable's: a Welcome lost to the timeout would
             // leave the slot held by this very agent (`HolderAlive`). With
@@ -340,35 +465,11 @@ async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result
             .await
             .map_err(|source| AgentError::Zenoh { what: "send the join request", source })?;
         let asked = Instant::now();
-        // Every answer is read before a refusal is acted on: another
-        // queryable may refuse (or welcome) falsely first.
-        let mut refusal: Option<protocol::Refusal> = None;
-        let mut unreadable: Option<String> = None;
-        while let Ok(reply) = replies.recv_async().await {
-            let Ok(sample) = reply.result() else { continue };
-            let bytes = sample.payload().to_bytes();
-            match decode::<JoinReply>(&bytes) {
-                Ok(JoinReply::Welcome(w)) => {
-                    if key.as_ref().is_none_or(|k| protocol::auth::verify_welcome(k, &nonce, &w)) {
-                        return Ok(Ok(*w));
-                    }
-                    tracing::warn!(event = "forged_welcome", "dropped a Welcome without the env-server's proof");
-                }
-                Ok(JoinReply::Refused(r)) => {
-                    refusal.get_or_insert(r);
-                }
-                Err(e) => {
-                    let why = match protocol::codec::peek_version(&bytes) {
-                        Some(v) if v != protocol::PROTOCOL_VERSION => {
-                            format!("the env-server speaks protocol v{v}, this agent v{}", protocol::PROTOCOL_VERSION)
-                        }
-                        _ => format!("unreadable reply to the join: {e}"),
-                    };
-                    unreadable.get_or_insert(why);
-                }
-            }
+        let answers = read_answers(&replies, key.as_ref(), &nonce).await;
+        if let Some(w) = answers.welcome {
+            return Ok(Ok(w));
         }
-        match (refusal, unreadable) {
+        match (answers.refusal, answers.unreadable) {
             (Some(r), _)
                 if r.reason == protocol::RefusalReason::HolderAlive
                     && holder_alive_until.is_none_or(|t| Instant::now() < t) =>

@@ -343,114 +343,126 @@ impl Engine {
     }
 
     fn join_inner(&mut self, join: Join, secret: Secret, now_unix_ms: u64) -> (JoinReply, Vec<Out>) {
-        let mut out = Vec::new();
-        let refuse = |reason, detail: String| JoinReply::Refused(Refusal { reason, detail });
+        let checked = self.slot_for(&join).and_then(|index| {
+            let spec = self.spec_for(&join, index)?;
+            self.check_takeover(&join, index, now_unix_ms)?;
+            Ok((index, spec))
+        });
+        match checked {
+            Ok((index, spec)) => self.seat(join, index, spec, secret),
+            Err(refusal) => (JoinReply::Refused(refusal), Vec::new()),
+        }
+    }
+
+    /// The slot a join asks for: the one it names, the one its agent
+    /// already holds, or the first free one its kind may play.
+    fn slot_for(&self, join: &Join) -> Result<usize, Refusal> {
+        let refuse = |reason, detail: String| Refusal { reason, detail };
         if self.state == State::Finished {
-            return (refuse(RefusalReason::SessionOver, "the session is over".into()), out);
+            return Err(refuse(RefusalReason::SessionOver, "the session is over".into()));
         }
         let held = self.slot_of(&join.agent);
         let index = match (&join.slot, held) {
-            (Some(name), _) => match self.slots.iter().position(|s| &s.name == name) {
-                Some(i) => i,
-                None => {
-                    let names: Vec<&str> = self.slots.iter().map(|s| s.name.as_str()).collect();
-                    return (
-                        refuse(
-                            RefusalReason::UnknownSlot,
-                            format!("world {} has no slot `{name}`; its slots are {}", self.world_id, names.join(", ")),
-                        ),
-                        out,
-                    );
-                }
-            },
+            (Some(name), _) => self.slots.iter().position(|s| &s.name == name).ok_or_else(|| {
+                let names: Vec<&str> = self.slots.iter().map(|s| s.name.as_str()).collect();
+                refuse(
+                    RefusalReason::UnknownSlot,
+                    format!("world {} has no slot `{name}`; its slots are {}", self.world_id, names.join(", ")),
+                )
+            })?,
             // An agent that already holds a slot and names none means that one.
             (None, Some(i)) => i,
             (None, None) => {
                 let def = self.m.def();
-                let free = self.slots.iter().position(|s| {
-                    let spec = join.spec.as_ref().unwrap_or(&s.spec);
-                    s.holder.is_none() && def.role(s.role.as_str()).is_some_and(|r| r.takes(spec))
-                });
-                match free {
-                    Some(i) => i,
-                    None => {
-                        return (
-                            refuse(
-                                RefusalReason::NoFreeSlot,
-                                format!("world {} has no free slot for this agent", self.world_id),
-                            ),
-                            out,
+                self.slots
+                    .iter()
+                    .position(|s| {
+                        let spec = join.spec.as_ref().unwrap_or(&s.spec);
+                        s.holder.is_none() && def.role(s.role.as_str()).is_some_and(|r| r.takes(spec))
+                    })
+                    .ok_or_else(|| {
+                        refuse(
+                            RefusalReason::NoFreeSlot,
+                            format!("world {} has no free slot for this agent", self.world_id),
                         )
-                    }
-                }
+                    })?
             }
         };
         if let Some(h) = held.filter(|h| *h != index) {
-            return (
-                refuse(
-                    RefusalReason::AgentAlreadyJoined,
-                    format!("agent {} already holds slot `{}`", join.agent, self.slots[h].name),
-                ),
-                out,
-            );
+            return Err(refuse(
+                RefusalReason::AgentAlreadyJoined,
+                format!("agent {} already holds slot `{}`", join.agent, self.slots[h].name),
+            ));
         }
+        Ok(index)
+    }
+
+    /// The kind the join plays slot `index` as (its own, else the
+    /// manifest's), if it may.
+    fn spec_for(&self, join: &Join, index: usize) -> Result<AgentSpec, Refusal> {
         let slot = &self.slots[index];
         let spec = join.spec.clone().unwrap_or_else(|| slot.spec.clone());
         if let Some(problem) = self.m.slot_problem(&spec, &slot.role) {
-            return (
-                refuse(
-                    RefusalReason::KindCannotPlayRole,
-                    format!("`{spec}` cannot play role `{}` of slot `{}`: {problem}", slot.role, slot.name),
+            return Err(Refusal {
+                reason: RefusalReason::KindCannotPlayRole,
+                detail: format!("`{spec}` cannot play role `{}` of slot `{}`: {problem}", slot.role, slot.name),
+            });
+        }
+        spec.validate().map_err(|e| Refusal { reason: RefusalReason::BadRequest, detail: e.to_string() })?;
+        Ok(spec)
+    }
+
+    /// Whether the join may take slot `index` from its holder, if it has
+    /// one: a live holder gives it up only to the operator's authority.
+    fn check_takeover(&mut self, join: &Join, index: usize, now_unix_ms: u64) -> Result<(), Refusal> {
+        let slot = &self.slots[index];
+        let Some(h) = &slot.holder else { return Ok(()) };
+        if h.agent != join.agent && !join.replace {
+            return Err(Refusal {
+                reason: RefusalReason::SlotTaken,
+                detail: format!("slot `{}` is held by agent {}; join with replace to take it", slot.name, h.agent),
+            });
+        }
+        // A live holder (its liveliness token is there: a vanished one has
+        // no slot) gives it up only to the operator.
+        let slot_name = join.slot.as_ref().map_or("", |s| s.as_str()).to_string();
+        let authorized = match (&mut self.authority, &join.authority) {
+            (Some((key, guard)), Some(a)) => {
+                protocol::auth::verify_authority(key, &self.world_id, &join.agent, &slot_name, a)
+                    && guard.admit(a, now_unix_ms)
+            }
+            _ => false,
+        };
+        if authorized {
+            return Ok(());
+        }
+        let slot = &self.slots[index];
+        let Some(h) = &slot.holder else { return Ok(()) };
+        Err(if h.agent == join.agent && !join.replace {
+            Refusal {
+                reason: RefusalReason::HolderAlive,
+                detail: format!(
+                    "agent {} holds slot `{}` and is alive; a restart takes the slot back once the old process is gone (or replace it with the world key)",
+                    h.agent, slot.name
                 ),
-                out,
-            );
-        }
-        if let Err(e) = spec.validate() {
-            return (refuse(RefusalReason::BadRequest, e.to_string()), out);
-        }
-        if let Some(h) = &slot.holder {
-            if h.agent != join.agent && !join.replace {
-                return (
-                    refuse(
-                        RefusalReason::SlotTaken,
-                        format!("slot `{}` is held by agent {}; join with replace to take it", slot.name, h.agent),
-                    ),
-                    out,
-                );
             }
-            // A live holder (its liveliness token is there: a vanished one
-            // has no slot) gives it up only to the operator.
-            let slot_name = join.slot.as_ref().map_or("", |s| s.as_str()).to_string();
-            let authorized = match (&mut self.authority, &join.authority) {
-                (Some((key, guard)), Some(a)) => {
-                    protocol::auth::verify_authority(key, &self.world_id, &join.agent, &slot_name, a)
-                        && guard.admit(a, now_unix_ms)
-                }
-                _ => false,
-            };
-            if !authorized {
-                let (reason, detail) = if h.agent == join.agent && !join.replace {
-                    (
-                        RefusalReason::HolderAlive,
-                        format!(
-                            "agent {} holds slot `{}` and is alive; a restart takes the slot back once the old process is gone (or replace it with the world key)",
-                            h.agent, slot.name
-                        ),
-                    )
-                } else {
-                    (
-                        RefusalReason::NoAuthority,
-                        format!(
-                            "taking slot `{}` from live agent {} needs the operator's authority (the world key){}",
-                            slot.name,
-                            h.agent,
-                            if join.authority.is_some() { ": the one given is wrong, stale or used" } else { "" }
-                        ),
-                    )
-                };
-                return (refuse(reason, detail), out);
+        } else {
+            Refusal {
+                reason: RefusalReason::NoAuthority,
+                detail: format!(
+                    "taking slot `{}` from live agent {} needs the operator's authority (the world key){}",
+                    slot.name,
+                    h.agent,
+                    if join.authority.is_some() { ": the one given is wrong, stale or used" } else { "" }
+                ),
             }
-        }
+        })
+    }
+
+    /// Seats the join's agent in slot `index` (vacating its holder) and
+    /// writes its Welcome, proven with the world key when there is one.
+    fn seat(&mut self, join: Join, index: usize, spec: AgentSpec, secret: Secret) -> (JoinReply, Vec<Out>) {
+        let mut out = Vec::new();
         if let Some(h) = &self.slots[index].holder {
             // Replaced by another agent, or a restart of the same one.
             let reason = if h.agent == join.agent { LeaveReason::Restarted } else { LeaveReason::Replaced };

@@ -768,7 +768,7 @@ mod tests {
             "protocol/src/kinds.rs",            // the table itself
             "brain/src/lib.rs",                 // `build`: one arm per variant, exhaustive by the compiler
             "brain/src/rl/mod.rs",              // the RL module dispatching its own four kinds
-            "recorder/src/report/baselines.rs", // the paper's Fig. 12b numbers, keyed by method
+            "analysis/src/report/baselines.rs", // the paper's Fig. 12b numbers, keyed by method
         ];
         fn rust_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
             for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {

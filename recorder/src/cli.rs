@@ -1,6 +1,9 @@
 //! The recorder's command line: record a world's sessions to MCAP;
-//! summarise, report, diff and dump recordings; and the map from each
-//! outcome to its exit code ([`protocol::exit::Code`]).
+//! summarise, diff and dump recordings; and the map from each outcome to
+//! its exit code ([`protocol::exit::Code`]). `report`, `export` and `watch`
+//! are handed, arguments unchanged, to `recorder-analysis` beside this
+//! binary (crate `analysis`), so the recording process links none of what
+//! they need.
 
 use crate::error::{Error, Result};
 use crate::record::{self, RecordConfig, RecordEnd};
@@ -71,12 +74,6 @@ enum Cmd {
         #[arg(long, default_value_t = 50, value_name = "N")]
         rows: usize,
     },
-    /// The paper's tables and figures from recordings: writes
-    /// <OUT>/<NAME>.md and its SVG figures in <OUT>/<NAME>/
-    Report {
-        #[command(subcommand)]
-        what: ReportKind,
-    },
     /// Whether two recordings hold the same session: the same messages on
     /// every channel, in order, and the same metadata, apart from the
     /// session id, the wall-clock times and the engine that produced each.
@@ -88,48 +85,19 @@ enum Cmd {
         /// The second recording (.mcap)
         right: PathBuf,
     },
-    /// Recordings as tidy tables for pandas, polars or R: <OUT>/steps (a row
-    /// per slot per tick: truth, what it perceived, what it did and how it
-    /// was applied, the reward, every telemetry value as a column),
-    /// <OUT>/episodes (each world's per-episode measures, recomputed from
-    /// the truth) and <OUT>/sessions (manifest, seeds, versions, whether the
-    /// file is complete). Every input's rows go in the same three files; a
-    /// file cut short is read up to the cut
-    Export {
-        /// Recordings (.mcap)
-        recordings: Vec<PathBuf>,
-        /// Sweep directories: every recording their sweep.json lists (repeatable)
-        #[arg(long, value_name = "DIR")]
-        sweep: Vec<PathBuf>,
-        /// The files' format: the three tables as Parquet or CSV, or
-        /// `mcap-json`, a copy of each recording with JSON messages and
-        /// their JSON Schemas that Foxglove and other MCAP viewers decode
-        #[arg(long, value_enum, default_value = "parquet")]
-        format: crate::export::Format,
-        /// The directory the three files go to (created if missing)
-        #[arg(long, value_name = "DIR")]
-        out: PathBuf,
-    },
-    /// A live terminal view of a running world, from any terminal: the
-    /// grid (agents, dangers, T and H, drifts; resonance: the arms), each
-    /// slot's holder and kind, what it feels against what it shows (a liar
-    /// is marked), F_e and a DA sparkline, the tick rate, and roster and
-    /// episode events as they happen. Read-only and invisible to the world
-    /// (no secret, no token; it drops what it cannot draw in time rather
-    /// than slow the world). With a FILE it replays a recording. Keys: q
-    /// quits; in a replay space pauses and + / - double or halve the speed
-    Watch {
-        /// A recording to replay instead of a live world
-        file: Option<PathBuf>,
-        /// The world to watch live
-        #[arg(long, default_value = protocol::ids::DEFAULT_WORLD)]
-        world: WorldId,
-        /// Replay speed, × the recorded time
-        #[arg(long, default_value_t = 1.0, value_name = "X")]
-        speed: f64,
-        #[command(flatten)]
-        net: NetArgs,
-    },
+    /// The paper's tables and figures from recordings: writes
+    /// <OUT>/<NAME>.md and its SVG figures in <OUT>/<NAME>/ (`recorder
+    /// report --help` lists the reports)
+    #[command(disable_help_flag = true)]
+    Report(HandedOver),
+    /// Recordings as tidy tables for pandas, polars or R (Parquet or CSV),
+    /// or as copies MCAP viewers decode (`recorder export --help`)
+    #[command(disable_help_flag = true)]
+    Export(HandedOver),
+    /// A live terminal view of a running world, or the replay of a
+    /// recording (`recorder watch --help`)
+    #[command(disable_help_flag = true)]
+    Watch(HandedOver),
     /// Print a recording's messages as JSON lines (topic, time, message)
     Dump {
         /// The recording (.mcap)
@@ -140,315 +108,34 @@ enum Cmd {
     },
 }
 
-#[derive(Debug, Subcommand)]
-enum ReportKind {
-    /// Any world's results from its own headline measures (`agent worlds`
-    /// names them): per cell of each sweep (the values it varied), the
-    /// mean ± sd over root seeds of each session's late episodes; a table
-    /// per sweep and a figure per measure
-    Measures {
-        /// Sweep directories (repeatable; at least one)
-        #[arg(long, value_name = "DIR", required = true)]
-        sweep: Vec<PathBuf>,
-        /// Where the report and its figures go
-        #[arg(long, default_value = "docs/results", value_name = "DIR")]
-        out: PathBuf,
-        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
-        #[arg(long, default_value = "measures")]
-        name: String,
-        /// The page's title
-        #[arg(long, default_value = "Measures by sweep")]
-        title: String,
-        /// Episodes at the end of each session the measures are taken over
-        #[arg(long, default_value_t = 100, value_name = "N")]
-        late: usize,
-        /// The command that regenerates the report, quoted at its top
-        #[arg(long, default_value = "bash scripts/reproduce-all.sh")]
-        command: String,
-        /// A markdown file of notes appended to the report
-        #[arg(long, value_name = "FILE")]
-        notes: Option<PathBuf>,
-    },
-    /// The resonance results (the paper's robot experiment, simulated):
-    /// bends answered, latency, injuries, false alarms and deceived cries
-    /// by observer, empathy level, defence and patient; the figures against
-    /// F_e and a spike raster around one bend (from a saved brain beside
-    /// its recording)
-    Resonance {
-        /// Sweep directories (repeatable)
-        #[arg(long, value_name = "DIR")]
-        sweep: Vec<PathBuf>,
-        /// Recordings, instead of (or beside) sweeps
-        recordings: Vec<PathBuf>,
-        /// Where the report and its figures go
-        #[arg(long, default_value = "docs/results", value_name = "DIR")]
-        out: PathBuf,
-        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
-        #[arg(long, default_value = "resonance")]
-        name: String,
-        /// The page's title
-        #[arg(long, default_value = "Resonance: the robot experiment, simulated (model-spec §5.4)")]
-        title: String,
-        /// Episodes at the end of each session the measures are taken over
-        #[arg(long, default_value_t = 100, value_name = "N")]
-        late: usize,
-        /// The command that regenerates the report, quoted at its top
-        #[arg(long, default_value = "bash scripts/reproduce-all.sh")]
-        command: String,
-        /// A markdown file of notes appended to the report
-        #[arg(long, value_name = "FILE")]
-        notes: Option<PathBuf>,
-    },
-    /// The deception results (the paper's adversarial table and the
-    /// deception probability swept) from test sessions
-    Deception {
-        /// Sweep directories of test sessions (repeatable)
-        #[arg(long, value_name = "DIR")]
-        sweep: Vec<PathBuf>,
-        /// Recordings, instead of (or beside) sweeps
-        recordings: Vec<PathBuf>,
-        /// Where the report and its figures go
-        #[arg(long, default_value = "docs/results", value_name = "DIR")]
-        out: PathBuf,
-        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
-        #[arg(long, default_value = "deception")]
-        name: String,
-        /// The command that regenerates the report, quoted at its top
-        #[arg(long, default_value = "bash scripts/reproduce-deception.sh")]
-        command: String,
-        /// A markdown file of notes appended to the report
-        #[arg(long, value_name = "FILE")]
-        notes: Option<PathBuf>,
-    },
-    /// The snowdrift results (paper Fig. 12a, 14, the observability
-    /// table): drifts cleared against empathy and view, the mixed-empathy
-    /// matrix, any other mix
-    Snowdrift {
-        /// A sweep directory (with sweep.json), as `env-server sweep`
-        /// writes (repeatable)
-        #[arg(long, value_name = "DIR")]
-        sweep: Vec<PathBuf>,
-        /// Recordings, instead of (or beside) a sweep
-        recordings: Vec<PathBuf>,
-        /// Where the report and its figures go
-        #[arg(long, default_value = "docs/results", value_name = "DIR")]
-        out: PathBuf,
-        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
-        #[arg(long, default_value = "snowdrift")]
-        name: String,
-        /// Episodes at the end of each run counted as "after convergence"
-        #[arg(long, default_value_t = 100)]
-        late: usize,
-        /// The command that regenerates the report, quoted at its top
-        #[arg(long, default_value = "bash scripts/reproduce-snowdrift.sh")]
-        command: String,
-        /// A markdown file of notes appended to the report
-        #[arg(long, value_name = "FILE")]
-        notes: Option<PathBuf>,
-    },
-    /// The snowdrift mechanisms page: one row per model variant (a sweep
-    /// of homogeneous empathic groups), drifts cleared per level beside
-    /// the paper, the error, the order, and what a clear earned inside
-    Mechanisms {
-        /// A variant: its label and its sweep directory, LABEL=DIR
-        /// (repeatable; rows keep this order)
-        #[arg(long, value_name = "LABEL=DIR", required = true)]
-        variant: Vec<String>,
-        /// Where the report and its figures go
-        #[arg(long, default_value = "docs/results", value_name = "DIR")]
-        out: PathBuf,
-        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
-        #[arg(long, default_value = "snowdrift-mechanisms")]
-        name: String,
-        /// Episodes at the end of each run counted as "after convergence"
-        #[arg(long, default_value_t = 100)]
-        late: usize,
-        /// The command that regenerates the report, quoted at its top
-        #[arg(long, default_value = "bash scripts/reproduce-mechanisms.sh")]
-        command: String,
-        /// A markdown file of notes appended to the report
-        #[arg(long, value_name = "FILE")]
-        notes: Option<PathBuf>,
-    },
-    /// The RL baselines beside the empathic spiking brain in snowdrift
-    /// (paper Fig. 12b): drifts cleared by method, learning curves, mixes
-    Baselines {
-        /// A sweep directory (with sweep.json), as `env-server sweep`
-        /// writes (repeatable)
-        #[arg(long, value_name = "DIR")]
-        sweep: Vec<PathBuf>,
-        /// Recordings, instead of (or beside) a sweep
-        recordings: Vec<PathBuf>,
-        /// Where the report and its figures go
-        #[arg(long, default_value = "docs/results", value_name = "DIR")]
-        out: PathBuf,
-        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
-        #[arg(long, default_value = "baselines")]
-        name: String,
-        /// Episodes at the end of each run counted as "after convergence"
-        #[arg(long, default_value_t = 100)]
-        late: usize,
-        /// The command that regenerates the report, quoted at its top
-        #[arg(long, default_value = "bash scripts/reproduce-baselines.sh")]
-        command: String,
-        /// A markdown file of notes appended to the report
-        #[arg(long, value_name = "FILE")]
-        notes: Option<PathBuf>,
-    },
-    /// The rescue results (paper Fig. 5, 9, 10, 11) from a sweep over
-    /// empathy levels
-    Rescue {
-        /// A sweep directory (with sweep.json), as `env-server sweep`
-        /// writes (repeatable)
-        #[arg(long, value_name = "DIR")]
-        sweep: Vec<PathBuf>,
-        /// Recordings, instead of (or beside) a sweep
-        recordings: Vec<PathBuf>,
-        /// Where the report and its figures go
-        #[arg(long, default_value = "docs/results", value_name = "DIR")]
-        out: PathBuf,
-        /// The report's name: <OUT>/<NAME>.md and <OUT>/<NAME>/*.svg
-        #[arg(long, default_value = "rescue")]
-        name: String,
-        /// The report's title
-        #[arg(long, default_value = "Rescue: empathy-driven altruism (model-spec §6; paper Fig. 5, 9, 10, 11)")]
-        title: String,
-        /// Episodes at the end of each run counted as "after convergence"
-        #[arg(long, default_value_t = 500)]
-        late: usize,
-        /// Empathy levels drawn as training curves
-        #[arg(long, value_delimiter = ',', default_value = "0.95,0.7,0.45,0.1")]
-        curves: Vec<f32>,
-        /// The command that regenerates the report, quoted at its top
-        #[arg(long, default_value = "bash scripts/reproduce-rescue.sh")]
-        command: String,
-        /// A markdown file of notes appended to the report
-        #[arg(long, value_name = "FILE")]
-        notes: Option<PathBuf>,
-    },
+/// The arguments of a command `recorder-analysis` runs, as given.
+#[derive(Debug, clap::Args)]
+struct HandedOver {
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true, num_args = 0.., value_name = "ARGS")]
+    args: Vec<std::ffi::OsString>,
 }
 
-/// Every recording of the given sweep directories, after the files given.
-fn gather(sweeps: &[PathBuf], recordings: &mut Vec<PathBuf>) -> Result<()> {
-    for dir in sweeps {
-        recordings.extend(crate::report::sweep_recordings(dir)?);
-    }
-    if recordings.is_empty() {
-        return Err(Error::Input("no recordings: give --sweep DIR or recording files".to_string()));
-    }
-    Ok(())
-}
+/// The binary that runs the analysis commands.
+pub const ANALYSIS_BIN: &str = "recorder-analysis";
 
-fn wrote(path: &std::path::Path, n: usize, of: &str) {
-    tracing::info!(event = "report_written", path = %path.display(), inputs = n, "wrote {} from {n} {of}", path.display());
-}
-
-fn report(what: ReportKind) -> Result<()> {
-    let baselines = matches!(what, ReportKind::Baselines { .. });
-    match what {
-        ReportKind::Measures { sweep, out, name, title, late, command, notes } => {
-            let cfg = crate::report::measures::MeasuresConfig {
-                out,
-                name,
-                title,
-                command,
-                notes,
-                late: late.max(1),
-                sweeps: crate::report::sweeps(&sweep),
-            };
-            let path = crate::report::measures::report(&sweep, &cfg)?;
-            wrote(&path, sweep.len(), "sweeps");
-            Ok(())
-        }
-        ReportKind::Deception { sweep, mut recordings, out, name, command, notes } => {
-            gather(&sweep, &mut recordings)?;
-            let cfg = crate::report::deception::DeceptionConfig {
-                out,
-                name,
-                command,
-                notes,
-                sweeps: crate::report::sweeps(&sweep),
-            };
-            let path = crate::report::deception::report(&recordings, &cfg)?;
-            wrote(&path, recordings.len(), "recordings");
-            Ok(())
-        }
-        ReportKind::Snowdrift { sweep, mut recordings, out, name, late, command, notes }
-        | ReportKind::Baselines { sweep, mut recordings, out, name, late, command, notes } => {
-            gather(&sweep, &mut recordings)?;
-            let cfg = crate::report::snowdrift::SnowdriftConfig {
-                out,
-                name,
-                command,
-                notes,
-                late: late.max(1),
-                sweeps: crate::report::sweeps(&sweep),
-            };
-            let path = if baselines {
-                crate::report::baselines::report(&recordings, &cfg)?
-            } else {
-                crate::report::snowdrift::report(&recordings, &cfg)?
-            };
-            wrote(&path, recordings.len(), "recordings");
-            Ok(())
-        }
-        ReportKind::Mechanisms { variant, out, name, late, command, notes } => {
-            let mut variants = Vec::new();
-            let mut dirs = Vec::new();
-            for v in &variant {
-                let Some((label, dir)) = v.split_once('=') else {
-                    return Err(Error::Input(format!("--variant {v:?}: expected LABEL=DIR")));
-                };
-                let dir = PathBuf::from(dir);
-                let recordings = crate::report::sweep_recordings(&dir)
-                    .map_err(|e| Error::Input(format!("--variant {label}: {e}")))?;
-                variants.push(crate::report::mechanisms::Variant { label: label.to_string(), recordings });
-                dirs.push(dir);
-            }
-            let cfg = crate::report::snowdrift::SnowdriftConfig {
-                out,
-                name,
-                command,
-                notes,
-                late: late.max(1),
-                sweeps: crate::report::sweeps(&dirs),
-            };
-            let path = crate::report::mechanisms::report(&variants, &cfg)?;
-            wrote(&path, variants.len(), "variants");
-            Ok(())
-        }
-        ReportKind::Resonance { sweep, mut recordings, out, name, title, late, command, notes } => {
-            gather(&sweep, &mut recordings)?;
-            let cfg = crate::report::resonance::ResonanceConfig {
-                out,
-                name,
-                title,
-                command,
-                notes,
-                late: late.max(1),
-                sweeps: crate::report::sweeps(&sweep),
-            };
-            let path = crate::report::resonance::report(&recordings, &cfg)?;
-            wrote(&path, recordings.len(), "recordings");
-            Ok(())
-        }
-        ReportKind::Rescue { sweep, mut recordings, out, name, title, late, curves, command, notes } => {
-            gather(&sweep, &mut recordings)?;
-            let cfg = crate::report::rescue::ReportConfig {
-                late: late.max(10),
-                curves,
-                out,
-                name,
-                title,
-                command,
-                notes,
-                sweeps: crate::report::sweeps(&sweep),
-            };
-            let path = crate::report::rescue::report(&recordings, &cfg)?;
-            wrote(&path, recordings.len(), "recordings");
-            Ok(())
-        }
-    }
+/// Replaces this process with `recorder-analysis <command> <args>`: the one
+/// beside this binary, else the one on `PATH`. Returns only if it cannot
+/// be started.
+fn hand_over(command: &str, h: HandedOver, log: protocol::log::LogFormat) -> Code {
+    use std::os::unix::process::CommandExt;
+    let beside = std::env::current_exe().ok().and_then(|e| e.parent().map(|d| d.join(ANALYSIS_BIN)));
+    let exe = beside.filter(|p| p.is_file()).unwrap_or_else(|| PathBuf::from(ANALYSIS_BIN));
+    let format = match log {
+        protocol::log::LogFormat::Human => "human",
+        protocol::log::LogFormat::Json => "json",
+    };
+    let e = std::process::Command::new(&exe).arg(command).args(h.args).env("EMPATHY_LOG_FORMAT", format).exec();
+    tracing::error!(
+        event = "failed",
+        "recorder {command} is run by {ANALYSIS_BIN}, which cannot be started ({}: {e}); build it with `cargo build --release -p analysis`, beside this recorder",
+        exe.display()
+    );
+    Code::Failure
 }
 
 /// A command line refused before anything starts (exit 2).
@@ -539,46 +226,14 @@ pub fn main() -> Code {
             Ok(false) => Code::Incomplete,
             Err(e) => failed(e),
         },
-        Cmd::Report { what } => match report(what) {
-            Ok(()) => Code::Done,
-            Err(e) => failed(e),
-        },
         Cmd::Diff { left, right } => match diff(&left, &right) {
             Ok(true) => Code::Done,
             Ok(false) => Code::Different,
             Err(e) => failed(e),
         },
-        Cmd::Export { mut recordings, sweep, format, out } => {
-            match gather(&sweep, &mut recordings).and_then(|()| crate::export::export(&recordings, format, &out)) {
-                Ok(w) => {
-                    for (path, n) in &w.files {
-                        tracing::info!(event = "export_written", path = %path.display(), count = n, unit = w.unit, "wrote {} ({n} {})", path.display(), w.unit);
-                    }
-                    Code::Done
-                }
-                Err(e) => failed(e),
-            }
-        }
-        Cmd::Watch { file, world, speed, net } => {
-            if !(speed.is_finite() && speed > 0.0) {
-                tracing::error!(event = "usage", "--speed {speed}: must be a number above 0");
-                return Code::Usage;
-            }
-            let source = match file {
-                Some(file) => crate::watch::Source::Replay { file, speed },
-                None => match net.resolve_client_side() {
-                    Ok(net) => crate::watch::Source::Live { world, net },
-                    Err(e) => {
-                        tracing::error!(event = "usage", "{e}");
-                        return Code::Usage;
-                    }
-                },
-            };
-            match crate::watch::run(source) {
-                Ok(()) => Code::Done,
-                Err(e) => failed(e),
-            }
-        }
+        Cmd::Report(h) => hand_over("report", h, cli.log.log_format),
+        Cmd::Export(h) => hand_over("export", h, cli.log.log_format),
+        Cmd::Watch(h) => hand_over("watch", h, cli.log.log_format),
         Cmd::Dump { file, topic } => match dump(&file, topic.as_deref()) {
             Ok(()) => Code::Done,
             Err(e) => failed(e),

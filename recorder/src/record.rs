@@ -184,132 +184,157 @@ struct Open {
 }
 
 fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
-    let mut open: Option<Open> = None;
     let give_up = cfg.wait.map(|w| Instant::now() + w);
-    let mut verifier =
-        Verifier::new(cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world)));
-    let (mut forged, mut unverified) = (0u64, 0u64);
-    let finish = |o: Open, reason: &str, forged: u64, unverified: u64| -> Result<(PathBuf, u64)> {
-        Ok(o.file.finish_noting(reason, &[("forged", forged), ("unverified", unverified)])?)
+    let mut w = Writer {
+        verifier: Verifier::new(cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world))),
+        cfg,
+        open: None,
+        forged: 0,
+        unverified: 0,
     };
     loop {
         let ev = match rx.recv_timeout(Duration::from_millis(200)) {
             Ok(ev) => ev,
             Err(RecvTimeoutError::Timeout) => {
-                if let Some(o) = open.as_mut() {
-                    if o.last_flush.elapsed() >= cfg.flush_every {
-                        o.file.flush()?;
-                        o.last_flush = Instant::now();
-                    }
+                if let Some(o) = w.open.as_mut() {
+                    o.flush_if_due(w.cfg.flush_every)?;
                 } else if give_up.is_some_and(|t| Instant::now() >= t) {
-                    tracing::error!(event = "no_session", world = %cfg.world, "no session of world {} started in time", cfg.world);
+                    let world = &w.cfg.world;
+                    tracing::error!(event = "no_session", world = %world, "no session of world {world} started in time");
                     return Ok(RecordReport { end: RecordEnd::NoSession, path: None, messages: 0 });
                 }
                 continue;
             }
-            Err(RecvTimeoutError::Disconnected) => {
-                return match open {
-                    Some(o) => {
-                        let (path, messages) = finish(o, "interrupted", forged, unverified)?;
-                        Ok(RecordReport { end: RecordEnd::Interrupted, path: Some(path), messages })
-                    }
-                    None => Ok(RecordReport { end: RecordEnd::Interrupted, path: None, messages: 0 }),
-                }
-            }
+            Err(RecvTimeoutError::Disconnected) => return w.close("interrupted", RecordEnd::Interrupted),
         };
-        match ev {
+        let ended = match ev {
             Event::Shutdown => {
                 tracing::warn!(event = "interrupted", "interrupted; closing the recording");
-                return match open {
-                    Some(o) => {
-                        let (path, messages) = finish(o, "interrupted", forged, unverified)?;
-                        Ok(RecordReport { end: RecordEnd::Interrupted, path: Some(path), messages })
-                    }
-                    None => Ok(RecordReport { end: RecordEnd::Interrupted, path: None, messages: 0 }),
-                };
+                Some(w.close("interrupted", RecordEnd::Interrupted)?)
             }
-            Event::ServerAlive(true) => {}
-            Event::ServerAlive(false) => {
-                if let Some(o) = open.take() {
-                    tracing::warn!(
-                        event = "server_gone",
-                        world = %cfg.world,
-                        "the env-server of world {} is gone; closing the recording (marked server-lost)",
-                        cfg.world
-                    );
-                    let (path, messages) = finish(o, "server-lost", forged, unverified)?;
-                    return Ok(RecordReport { end: RecordEnd::ServerLost, path: Some(path), messages });
-                }
+            Event::ServerAlive(true) => None,
+            Event::ServerAlive(false) if w.open.is_some() => {
+                let world = &w.cfg.world;
+                tracing::warn!(
+                    event = "server_gone",
+                    world = %world,
+                    "the env-server of world {world} is gone; closing the recording (marked server-lost)"
+                );
+                Some(w.close("server-lost", RecordEnd::ServerLost)?)
             }
+            Event::ServerAlive(false) => None,
             Event::Ongoing(start) => {
-                if open.is_none() {
+                if w.open.is_none() {
+                    let world = &w.cfg.world;
                     tracing::warn!(
                         event = "joined_late",
-                        world = %cfg.world,
-                        "joined world {}'s session late; the file will be marked incomplete",
-                        cfg.world
+                        world = %world,
+                        "joined world {world}'s session late; the file will be marked incomplete"
                     );
-                    open = Some(start_file(&cfg, &start, true)?);
+                    w.open = Some(start_file(&w.cfg, &start, true)?);
                 }
+                None
             }
-            Event::Sample(key, data, t, tag) => {
-                let stream = keys::parse(&cfg.world, &key);
-                match verifier.check(&key, stream.as_ref(), &data, tag.as_deref()) {
-                    Verdict::Genuine => {}
-                    Verdict::Unverified => unverified += 1,
-                    Verdict::Agents => continue,
-                    Verdict::Forged => {
-                        // Not the env-server's: never in the file, never
-                        // acted on (a forged session end must not close it).
-                        forged += 1;
-                        if forged <= 5 || forged.is_multiple_of(100) {
-                            tracing::warn!(event = "forged", key = %key, total = forged, "refused a message not from the env-server");
-                        }
-                        continue;
-                    }
+            Event::Sample(key, data, t, tag) => w.on_sample(key, data, t, tag)?,
+        };
+        if let Some(report) = ended {
+            return Ok(report);
+        }
+    }
+}
+
+impl Open {
+    /// The file flushes itself at every episode end; the clock bounds the
+    /// time between flushes in the middle of one.
+    fn flush_if_due(&mut self, every: Duration) -> Result<()> {
+        if self.last_flush.elapsed() >= every {
+            self.file.flush()?;
+            self.last_flush = Instant::now();
+        }
+        Ok(())
+    }
+}
+
+/// The writer thread's state: the open file (if a session is being
+/// recorded), the check of who sent what, and what it refused or could
+/// not verify (noted in the file's end record).
+struct Writer {
+    cfg: RecordConfig,
+    open: Option<Open>,
+    verifier: Verifier,
+    forged: u64,
+    unverified: u64,
+}
+
+impl Writer {
+    /// Closes the open file noting `reason` (if one is open), as a run that
+    /// ended with `end`.
+    fn close(&mut self, reason: &str, end: RecordEnd) -> Result<RecordReport> {
+        match self.open.take() {
+            Some(o) => {
+                let (path, messages) = self.finish(o, reason)?;
+                Ok(RecordReport { end, path: Some(path), messages })
+            }
+            None => Ok(RecordReport { end, path: None, messages: 0 }),
+        }
+    }
+
+    fn finish(&self, o: Open, reason: &str) -> Result<(PathBuf, u64)> {
+        Ok(o.file.finish_noting(reason, &[("forged", self.forged), ("unverified", self.unverified)])?)
+    }
+
+    /// One message of the world's key space: verified, written to the open
+    /// file (a session start opens one; another session's start closes
+    /// the old one), and the run's end when it is this session's end.
+    fn on_sample(&mut self, key: String, data: Vec<u8>, t: u64, tag: Option<Vec<u8>>) -> Result<Option<RecordReport>> {
+        let stream = keys::parse(&self.cfg.world, &key);
+        match self.verifier.check(&key, stream.as_ref(), &data, tag.as_deref()) {
+            Verdict::Genuine => {}
+            Verdict::Unverified => self.unverified += 1,
+            Verdict::Agents => return Ok(None),
+            Verdict::Forged => {
+                // Not the env-server's: never in the file, never acted on
+                // (a forged session end must not close it).
+                self.forged += 1;
+                let total = self.forged;
+                if total <= 5 || total.is_multiple_of(100) {
+                    tracing::warn!(event = "forged", key = %key, total, "refused a message not from the env-server");
                 }
-                let session_event = match stream {
-                    Some(Stream::Session) => decode::<SessionEvent>(&data).ok(),
-                    _ => None,
-                };
-                if let Some(SessionEvent::Start(start)) = &session_event {
-                    if let Some(o) = open.as_ref() {
-                        if o.file.session() != start.session {
-                            // The server restarted under us: that is another session.
-                            let o = open.take().ok_or_else(|| Error::Writer("no open file".to_string()))?;
-                            let _ = finish(o, "server-restarted", forged, unverified);
-                        }
-                    }
-                    if open.is_none() {
-                        open = Some(start_file(&cfg, start, false)?);
-                    }
-                }
-                let Some(o) = open.as_mut() else {
-                    continue;
-                };
-                // The file flushes itself at every episode end; the clock
-                // bounds the time between flushes in the middle of one.
-                o.file.write(&key, stream.as_ref(), &data, t)?;
-                if o.last_flush.elapsed() >= cfg.flush_every {
-                    o.file.flush()?;
-                    o.last_flush = Instant::now();
-                }
-                if let Some(SessionEvent::End(end)) = session_event {
-                    if end.session == o.file.session() {
-                        let o = open.take().ok_or_else(|| Error::Writer("no open file".to_string()))?;
-                        let (path, messages) = finish(o, "session-ended", forged, unverified)?;
-                        tracing::info!(
-                            event = "session_over",
-                            messages,
-                            path = %path.display(),
-                            "session over; wrote {messages} messages to {}",
-                            path.display()
-                        );
-                        return Ok(RecordReport { end: RecordEnd::SessionEnded, path: Some(path), messages });
-                    }
-                }
+                return Ok(None);
             }
         }
+        let session_event = match stream {
+            Some(Stream::Session) => decode::<SessionEvent>(&data).ok(),
+            _ => None,
+        };
+        if let Some(SessionEvent::Start(start)) = &session_event {
+            if self.open.as_ref().is_some_and(|o| o.file.session() != start.session) {
+                // The server restarted under us: that is another session.
+                if let Some(o) = self.open.take() {
+                    let _ = self.finish(o, "server-restarted");
+                }
+            }
+            if self.open.is_none() {
+                self.open = Some(start_file(&self.cfg, start, false)?);
+            }
+        }
+        let Some(o) = self.open.as_mut() else { return Ok(None) };
+        o.file.write(&key, stream.as_ref(), &data, t)?;
+        o.flush_if_due(self.cfg.flush_every)?;
+        let Some(SessionEvent::End(end)) = session_event else { return Ok(None) };
+        if end.session != o.file.session() {
+            return Ok(None);
+        }
+        let report = self.close("session-ended", RecordEnd::SessionEnded)?;
+        let (messages, path) = (report.messages, report.path.clone().unwrap_or_default());
+        tracing::info!(
+            event = "session_over",
+            messages,
+            path = %path.display(),
+            "session over; wrote {messages} messages to {}",
+            path.display()
+        );
+        Ok(Some(report))
     }
 }
 

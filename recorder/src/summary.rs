@@ -60,127 +60,157 @@ fn world_of(rec: &Recording) -> Result<WorldId> {
     }
 }
 
+/// What a summary reads of a recording: each task episode's layout and
+/// end, every truth and applied act in order, the session's end, and how
+/// many messages each topic holds.
+struct Streams<'a> {
+    layouts: BTreeMap<u32, WorldPart>,
+    ends: BTreeMap<u32, EpisodeEnd>,
+    truths: Vec<Truth>,
+    applied: Vec<Applied>,
+    session_end: Option<SessionEnd>,
+    counts: HashMap<&'a str, u64>,
+    undecodable: u64,
+}
+
+impl<'a> Streams<'a> {
+    fn read(rec: &'a Recording, world: &WorldId) -> Streams<'a> {
+        let mut s = Streams {
+            layouts: BTreeMap::new(),
+            ends: BTreeMap::new(),
+            truths: Vec::new(),
+            applied: Vec::new(),
+            session_end: None,
+            counts: HashMap::new(),
+            undecodable: 0,
+        };
+        for m in &rec.messages {
+            *s.counts.entry(&*m.topic).or_default() += 1;
+            let read = match keys::parse(world, &m.topic) {
+                Some(Stream::Episode) => decode::<EpisodeEvent>(&m.data).map(|e| match e {
+                    EpisodeEvent::Start(e) if e.phase == Phase::Task => {
+                        s.layouts.insert(e.episode, e.layout);
+                    }
+                    EpisodeEvent::End(e) if e.phase == Phase::Task => {
+                        s.ends.insert(e.episode, e);
+                    }
+                    _ => {}
+                }),
+                Some(Stream::Truth) => decode::<Truth>(&m.data).map(|t| s.truths.push(t)),
+                Some(Stream::Shown(_)) => decode::<Applied>(&m.data).map(|a| s.applied.push(a)),
+                Some(Stream::Session) => decode::<SessionEvent>(&m.data).map(|e| {
+                    if let SessionEvent::End(e) = e {
+                        s.session_end = Some(e);
+                    }
+                }),
+                _ => Ok(()),
+            };
+            if read.is_err() {
+                s.undecodable += 1;
+            }
+        }
+        s.truths.sort_by_key(|t| t.tick);
+        s.applied.sort_by_key(|a| (a.tick, a.slot));
+        s
+    }
+
+    /// Each task episode's measures recomputed from the truth and the
+    /// applied acts, and where they disagree with the env-server's.
+    fn recompute(&self, def: &dyn WorldDef, gaps: &mut Vec<String>) -> (Vec<WorldPart>, Vec<String>) {
+        // Each task episode's truths, in tick order, grouped in one pass.
+        let mut by_episode: HashMap<u32, Vec<&Truth>> = HashMap::new();
+        for t in self.truths.iter().filter(|t| t.phase == Phase::Task) {
+            by_episode.entry(t.episode).or_default().push(t);
+        }
+        let (mut episodes, mut mismatches) = (Vec::new(), Vec::new());
+        for (ep, end) in &self.ends {
+            if end.end == EpisodeEndReason::INTERRUPTED {
+                continue;
+            }
+            let Some(layout) = self.layouts.get(ep) else {
+                gaps.push(format!("episode {ep}: its start (layout) is missing"));
+                continue;
+            };
+            let mut acc = match def.measure(*ep, layout) {
+                Ok(acc) => acc,
+                Err(e) => {
+                    gaps.push(format!("episode {ep}: its layout does not read: {e}"));
+                    continue;
+                }
+            };
+            // Truth of tick t, then what was shown at t, then the truth of t + 1.
+            let mine: &[&Truth] = by_episode.get(ep).map_or(&[], Vec::as_slice);
+            let (first, last) = (mine.first().map_or(0, |t| t.tick), mine.last().map_or(0, |t| t.tick));
+            let lo = self.applied.partition_point(|a| a.tick < first);
+            let mut shown = self.applied[lo..].iter().take_while(|a| a.tick <= last).peekable();
+            for &t in mine {
+                while let Some(a) = shown.next_if(|a| a.tick < t.tick) {
+                    acc.observe_applied(a);
+                }
+                acc.observe(t);
+            }
+            let mine = acc.finish();
+            if EpisodeSummary::Task(mine.clone()) != end.summary {
+                let reported = match &end.summary {
+                    EpisodeSummary::Task(p) => def.json(PartKind::Measures, p),
+                    other => serde_json::to_value(other).unwrap_or_default(),
+                };
+                mismatches.push(format!(
+                    "episode {ep}: recomputed {}, the env-server reported {reported}",
+                    def.json(PartKind::Measures, &mine)
+                ));
+            }
+            episodes.push(mine);
+        }
+        (episodes, mismatches)
+    }
+
+    /// What is missing: undecodable messages, a cut, a late start, and any
+    /// topic holding fewer messages than the env-server says it published.
+    fn gaps(&self, rec: &Recording, world: &WorldId, gaps: &mut Vec<String>) {
+        if self.undecodable > 0 {
+            gaps.push(format!("{} messages could not be decoded", self.undecodable));
+        }
+        if let Some(reason) = &rec.truncated {
+            gaps.push(format!("the file is cut short ({reason})"));
+        }
+        if rec.meta("session").and_then(|m| m.get("late_join")).is_some_and(|v| v == "true") {
+            gaps.push("the recorder joined the session after it started".to_string());
+        }
+        let Some(end) = &self.session_end else {
+            gaps.push("the session's end is not in the recording".to_string());
+            return;
+        };
+        let session_key = keys::session(world);
+        for (key, published) in &end.published {
+            let mut got = self.counts.get(key.as_str()).copied().unwrap_or(0);
+            if *key == session_key {
+                got = got.saturating_sub(1); // the end itself is not counted
+            }
+            if got != *published {
+                gaps.push(format!("{key}: {got} of {published} messages"));
+            }
+        }
+    }
+}
+
 pub fn summarize(rec: &Recording) -> Result<Summary> {
     let world = world_of(rec)?;
     let def = rec.def();
-    let mut layouts: BTreeMap<u32, WorldPart> = BTreeMap::new();
-    let mut ends: BTreeMap<u32, EpisodeEnd> = BTreeMap::new();
-    let mut truths: Vec<Truth> = Vec::new();
-    let mut applied: Vec<Applied> = Vec::new();
-    let mut session_end: Option<SessionEnd> = None;
-    let mut counts: HashMap<&str, u64> = HashMap::new();
-    let mut undecodable = 0u64;
-    for m in &rec.messages {
-        *counts.entry(&*m.topic).or_default() += 1;
-        match keys::parse(&world, &m.topic) {
-            Some(Stream::Episode) => match decode::<EpisodeEvent>(&m.data) {
-                Ok(EpisodeEvent::Start(s)) if s.phase == Phase::Task => {
-                    layouts.insert(s.episode, s.layout);
-                }
-                Ok(EpisodeEvent::End(e)) if e.phase == Phase::Task => {
-                    ends.insert(e.episode, e);
-                }
-                Ok(_) => {}
-                Err(_) => undecodable += 1,
-            },
-            Some(Stream::Truth) => match decode::<Truth>(&m.data) {
-                Ok(t) => truths.push(t),
-                Err(_) => undecodable += 1,
-            },
-            Some(Stream::Shown(_)) => match decode::<Applied>(&m.data) {
-                Ok(a) => applied.push(a),
-                Err(_) => undecodable += 1,
-            },
-            Some(Stream::Session) => match decode::<SessionEvent>(&m.data) {
-                Ok(SessionEvent::End(e)) => session_end = Some(e),
-                Ok(SessionEvent::Start(_)) => {}
-                Err(_) => undecodable += 1,
-            },
-            _ => {}
-        }
-    }
-    truths.sort_by_key(|t| t.tick);
-    applied.sort_by_key(|a| (a.tick, a.slot));
-    // Each task episode's truths, in tick order, grouped in one pass.
-    let mut by_episode: HashMap<u32, Vec<&Truth>> = HashMap::new();
-    for t in truths.iter().filter(|t| t.phase == Phase::Task) {
-        by_episode.entry(t.episode).or_default().push(t);
-    }
-
-    let mut episodes = Vec::new();
-    let mut mismatches = Vec::new();
+    let streams = Streams::read(rec, &world);
     let mut gaps = Vec::new();
-    if def.is_none() {
-        gaps.push(format!(
-            "its world `{}` is none of this build's ({}): its measures cannot be recomputed",
-            rec.scenario().unwrap_or("?"),
-            worlds::names().join(", ")
-        ));
-    }
-    for (ep, end) in ends.iter().filter(|_| def.is_some()) {
-        let Some(def) = def else { break };
-        if end.end == EpisodeEndReason::INTERRUPTED {
-            continue;
-        }
-        let Some(layout) = layouts.get(ep) else {
-            gaps.push(format!("episode {ep}: its start (layout) is missing"));
-            continue;
-        };
-        let mut acc = match def.measure(*ep, layout) {
-            Ok(acc) => acc,
-            Err(e) => {
-                gaps.push(format!("episode {ep}: its layout does not read: {e}"));
-                continue;
-            }
-        };
-        // Truth of tick t, then what was shown at t, then the truth of t + 1.
-        let mine: &[&Truth] = by_episode.get(ep).map_or(&[], Vec::as_slice);
-        let (first, last) = (mine.first().map_or(0, |t| t.tick), mine.last().map_or(0, |t| t.tick));
-        let lo = applied.partition_point(|a| a.tick < first);
-        let mut shown = applied[lo..].iter().take_while(|a| a.tick <= last).peekable();
-        for &t in mine {
-            while let Some(a) = shown.next_if(|a| a.tick < t.tick) {
-                acc.observe_applied(a);
-            }
-            acc.observe(t);
-        }
-        let mine = acc.finish();
-        if EpisodeSummary::Task(mine.clone()) != end.summary {
-            let reported = match &end.summary {
-                EpisodeSummary::Task(p) => def.json(PartKind::Measures, p),
-                other => serde_json::to_value(other).unwrap_or_default(),
-            };
-            mismatches.push(format!(
-                "episode {ep}: recomputed {}, the env-server reported {reported}",
-                def.json(PartKind::Measures, &mine)
+    let (episodes, mismatches) = match def {
+        Some(def) => streams.recompute(def, &mut gaps),
+        None => {
+            gaps.push(format!(
+                "its world `{}` is none of this build's ({}): its measures cannot be recomputed",
+                rec.scenario().unwrap_or("?"),
+                worlds::names().join(", ")
             ));
+            (Vec::new(), Vec::new())
         }
-        episodes.push(mine);
-    }
-    if undecodable > 0 {
-        gaps.push(format!("{undecodable} messages could not be decoded"));
-    }
-    if let Some(reason) = &rec.truncated {
-        gaps.push(format!("the file is cut short ({reason})"));
-    }
-    if rec.meta("session").and_then(|m| m.get("late_join")).is_some_and(|v| v == "true") {
-        gaps.push("the recorder joined the session after it started".to_string());
-    }
-    match &session_end {
-        Some(end) => {
-            let session_key = keys::session(&world);
-            for (key, published) in &end.published {
-                let mut got = counts.get(key.as_str()).copied().unwrap_or(0);
-                if *key == session_key {
-                    got = got.saturating_sub(1); // the end itself is not counted
-                }
-                if got != *published {
-                    gaps.push(format!("{key}: {got} of {published} messages"));
-                }
-            }
-        }
-        None => gaps.push("the session's end is not in the recording".to_string()),
-    }
+    };
+    streams.gaps(rec, &world, &mut gaps);
     let meta = rec.meta("session");
     let get = |k: &str| meta.and_then(|m| m.get(k)).cloned();
     Ok(Summary {
@@ -192,7 +222,7 @@ pub fn summarize(rec: &Recording) -> Result<Summary> {
         episodes,
         mismatches,
         gaps,
-        ended: session_end.is_some(),
+        ended: streams.session_end.is_some(),
     })
 }
 

@@ -7,7 +7,9 @@ agent and a recorder act on. It prints what it sent as JSON.
 
 Each KEY=HEX is a key (below empathy/WORLD/) and the payload to forge there.
 It forges for SECONDS, then goes on routing until it is killed (the world's
-processes depend on it).
+processes depend on it). join=HEX answers every join query instead of
+being published; answered=FILE keeps the number of answers; ready=FILE is
+written once the router listens.
 """
 
 import json
@@ -24,7 +26,9 @@ def main() -> int:
     # answered=FILE is where the number of answers is kept.
     join_reply = dict(forgeries).pop("join", None)
     answered_file = dict(forgeries).pop("answered", None)
-    forgeries = [(k, v) for k, v in forgeries if k not in ("join", "answered")]
+    # ready=FILE is written once the router listens (what the test waits on).
+    ready_file = dict(forgeries).pop("ready", None)
+    forgeries = [(k, v) for k, v in forgeries if k not in ("join", "answered", "ready")]
     answered = [0]
 
     def answer(q):
@@ -41,6 +45,9 @@ def main() -> int:
     conf.insert_json5("scouting/gossip/enabled", "false")
     sent = {}
     with zenoh.open(conf) as session:
+        if ready_file:
+            with open(ready_file, "w") as f:
+                f.write("listening")
         queryable = None  # kept: an undeclared queryable answers nothing
         if join_reply is not None:
             queryable = session.declare_queryable(f"empathy/{world}/join", answer)

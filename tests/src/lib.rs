@@ -356,11 +356,12 @@ pub fn assert_every_recording_complete(dir: &Path) {
 
 /// Whether any process runs a binary of this workspace with `needle` in its
 /// command line (to prove nothing was left behind).
+///
+/// Panics where /proc cannot be read: "nothing left behind" must not pass
+/// because nothing could be looked at.
 pub fn processes_mentioning(needle: &str) -> Vec<String> {
     let mut found = Vec::new();
-    let Ok(dir) = std::fs::read_dir("/proc") else {
-        return found;
-    };
+    let dir = std::fs::read_dir("/proc").expect("/proc lists this machine's processes (the check needs it)");
     for e in dir.flatten() {
         let Ok(cmd) = std::fs::read(e.path().join("cmdline")) else {
             continue;
@@ -446,4 +447,36 @@ pub fn run_python_file(script: &Path, args: &[&str], timeout: Duration) -> (Exit
         std::thread::sleep(Duration::from_millis(20));
     };
     (status, read(&stdout), read(&stderr))
+}
+
+/// Waits until `ok` holds, polling every 50 ms; fails the test, naming
+/// `what`, after `timeout`.
+pub fn wait_until(what: &str, timeout: Duration, mut ok: impl FnMut() -> bool) {
+    let until = Instant::now() + timeout;
+    while !ok() {
+        assert!(Instant::now() < until, "timed out after {timeout:?} waiting for {what}");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Waits until the recording being written at `path` holds at least `n`
+/// messages on disk (what its flushes wrote: a file cut there keeps them).
+pub fn wait_for_messages(path: &Path, n: usize, timeout: Duration) {
+    wait_until(&format!("{} to hold {n} messages", path.display()), timeout, || {
+        recording::reader::Recording::read(path).is_ok_and(|r| r.messages.len() >= n)
+    });
+}
+
+/// Waits until no process mentions `needle` (children exiting after their
+/// parent), failing after `timeout` with those still there.
+pub fn wait_until_gone(needle: &str, timeout: Duration) {
+    let until = Instant::now() + timeout;
+    loop {
+        let left = processes_mentioning(needle);
+        if left.is_empty() {
+            return;
+        }
+        assert!(Instant::now() < until, "left behind after {timeout:?}: {left:?}");
+        std::thread::sleep(Duration::from_millis(50));
+    }
 }

@@ -95,9 +95,9 @@ mod tests {
     fn the_table_is_the_only_list_of_worlds() {
         const ALLOWED: [(&str, &str); 4] = [
             ("worlds/src/lib.rs", "the table itself"),
-            ("env-server/src/bench.rs", "the benchmarks: a rescue tick, and snowdrift worlds of 2-64 players"),
+            ("bench/src/zenoh.rs", "the benchmarks: a rescue tick, and snowdrift worlds of 2-64 players"),
             ("recording/src/upgrade/v8.rs", "the frozen reader of protocol 8, whose shared enums listed its worlds"),
-            ("recorder/src/cli.rs", "`recorder report`: the paper's analyses, one per results page, each of one world"),
+            ("analysis/src/cli.rs", "`recorder report`: the paper's analyses, one per results page, each of one world"),
         ];
         fn rust_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
             for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {

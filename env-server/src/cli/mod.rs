@@ -2,20 +2,20 @@
 //! launch a whole population, simulate, sweep, benchmark; and the map from
 //! each outcome to its exit code ([`protocol::exit::Code`]).
 
-use crate::error::{Error, Result};
-use crate::launch::{self, LaunchConfig};
-use crate::server::{self, ServeConfig};
 use clap::{Args, Parser, Subcommand};
 use protocol::exit::Code;
 use protocol::log::LogArgs;
 use protocol::net::{shutdown_signal, NetArgs};
 use protocol::EndReason;
+use runtime::error::{Error, Result};
+use runtime::launch::{self, LaunchConfig};
+use runtime::server::{self, ServeConfig};
 use std::path::PathBuf;
 use std::time::Duration;
 use worlds::Manifest;
 
-mod bench;
-mod deploy;
+mod benchmarks;
+mod deployment;
 
 /// The world authority of the empathy runtime: it owns one world, steps it
 /// in lockstep over zenoh and is the only source of ground truth.
@@ -51,13 +51,13 @@ enum Cmd {
     /// machines, one per host or site, linked to each other with --connect,
     /// every other process a client of its nearest (`--mode client
     /// --connect ROUTER`); see deploy/README.md. Runs until Ctrl-C/SIGTERM
-    Router(deploy::RouterArgs),
+    Router(deployment::RouterArgs),
     /// Carry zenoh's TCP links between hosts over mutual TLS 1.3 (zenoh's
     /// own TLS link is unusable in 1.10.2): an `accept` end before a
     /// router, a `dial` end on each host that links to it, and `certs` to
     /// issue their certificates; see deploy/README.md
     #[command(subcommand)]
-    Tunnel(deploy::TunnelCmd),
+    Tunnel(deployment::TunnelCmd),
     /// Write the access-control files of a world across routers from its
     /// manifest into DIR: router.json5 (authenticated links; zenoh's ACL
     /// allowing the env-server the world and each agent, named as its
@@ -65,7 +65,7 @@ enum Cmd {
     /// password per identity) and one NAME.json5 per client (env-server,
     /// each agent, recorder), all readable by their owner only. Overwrites
     /// nothing; see deploy/README.md
-    Acl(deploy::AclArgs),
+    Acl(deployment::AclArgs),
     /// Validate a manifest and print what it describes (its world, its
     /// slots, and the world's own section with every default filled in);
     /// start nothing
@@ -76,28 +76,28 @@ enum Cmd {
     /// Measure lockstep ticks per second and per-tick latency of the
     /// two-agent rescue world over zenoh, beside a raw zenoh round trip
     /// between two processes measured in the same run (use a release build)
-    Bench(bench::BenchArgs),
+    Bench(benchmarks::BenchArgs),
     /// Ticks per second and per-tick latency of snowdrift worlds of 2 to 64
     /// random players over zenoh, every player its own process, the grid
     /// and drifts grown in proportion; prints a markdown table
-    BenchScale(bench::ScaleArgs),
+    BenchScale(benchmarks::ScaleArgs),
     /// The two-agent rescue world's tick latency and ticks/s in the peer
     /// star, through one zenoh router, through two linked routers and
     /// through two linked over a TLS tunnel, each beside the raw round trip
     /// over the same path, in one run; prints a markdown table (use a
     /// release build)
-    BenchRouters(bench::BenchArgs),
+    BenchRouters(benchmarks::BenchArgs),
     /// What `recorder watch` costs a running world: pairs of runs of a
     /// snowdrift world of random players, without and with the live view
     /// (in a pseudo-terminal of its own, util-linux `script`), alternating;
     /// prints each pair and the paired ratio of ticks/s with its 95 %
     /// confidence interval against the 5 % target
-    BenchWatch(bench::WatchArgs),
+    BenchWatch(benchmarks::WatchArgs),
     /// What a tick costs in each engine, in one run on the same manifests:
     /// the brains' own decision time, the in-process engine with and
     /// without its recording, and the runtime over zenoh, for the rescue
     /// and snowdrift worlds; prints a markdown table (use a release build)
-    BenchEngines(bench::EnginesArgs),
+    BenchEngines(benchmarks::EnginesArgs),
     /// The echo side of `bench`'s raw round trip (started by `bench`)
     #[command(hide = true)]
     BenchPong {
@@ -130,7 +130,7 @@ struct SweepArgs {
     /// sample of them re-run over zenoh and diffed (see --check); `zenoh`:
     /// every session launched as processes over zenoh
     #[arg(long, default_value = "local", value_name = "ENGINE")]
-    engine: crate::sweep::Engine,
+    engine: runtime::sweep::Engine,
     /// Sessions run at once [default: the number of cores]
     #[arg(long, short)]
     jobs: Option<usize>,
@@ -260,7 +260,11 @@ fn load(path: &std::path::Path) -> Result<Manifest> {
 /// [`Code::Failure`].
 pub fn main() -> Code {
     let cli = Cli::parse();
-    protocol::log::init("env-server", cli.log.log_format, "warn,env_server=info,progress=info");
+    protocol::log::init(
+        "env-server",
+        cli.log.log_format,
+        "warn,env_server=info,runtime=info,bench=info,deploy=info,progress=info",
+    );
     let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
         Ok(rt) => rt,
         Err(e) => {
@@ -286,143 +290,153 @@ pub fn main() -> Code {
 
 async fn main_impl(cli: Cli) -> Result<Code> {
     match cli.cmd {
-        Cmd::Check { manifest } => {
-            let m = load(&manifest)?;
-            println!(
-                "{}: world {} ({}), seed {}, {} episodes, endpoint {}",
-                manifest.display(),
-                m.world.id,
-                m.world.scenario,
-                m.world.seed,
-                m.world.episodes,
-                m.network.endpoint
-            );
-            for s in &m.slots {
-                println!("  slot {} ({}): {}", s.name, s.role, s.agent);
-            }
-            // The world's own section as it resolved, defaults included,
-            // under its name (so its own tables read as `[world.table]`).
-            let rules: toml::Table = toml::from_str(&m.rules.describe()).unwrap_or_default();
-            let section = toml::Table::from_iter([(m.world.scenario.to_string(), toml::Value::Table(rules))]);
-            print!("\n{}", toml::to_string(&section).unwrap_or_default());
-            Ok(Code::Done)
-        }
-        Cmd::Router(a) => deploy::router(a).await,
-        Cmd::Acl(a) => deploy::acl(a),
-        Cmd::Tunnel(t) => deploy::tunnel(t).await,
-        Cmd::Serve(a) => {
-            let m = load(&a.manifest)?;
-            if a.net.listen.is_empty() && a.net.mode != Some(protocol::net::Mode::Client) {
-                // Listening on the manifest's endpoint: refuse one that
-                // cannot be listened on before anything starts.
-                launch::check_listenable(&m.network.endpoint).map_err(|e| {
-                    let file = m.path.display().to_string();
-                    Error::manifest(&file, "network.endpoint", format!("{file}: `network.endpoint`: {e}"))
-                })?;
-            }
-            let net = a.net.resolve(&[], std::slice::from_ref(&m.network.endpoint))?;
-            let cfg = ServeConfig {
-                manifest: m,
-                net,
-                start_timeout: a.start_timeout.map(|s| seconds("start-timeout", s)).transpose()?,
-                results_json: a.results_json,
-                linger: seconds("linger", a.linger)?,
-                verbose: !a.quiet,
-                world_key: a.world_key,
-            };
-            let quiet = a.quiet;
-            let report = server::run(cfg, shutdown_signal()).await?;
-            if !quiet {
-                print_results(&report, a.table_rows);
-            }
-            Ok(match report.end {
-                EndReason::Completed => Code::Done,
-                EndReason::Interrupted => Code::Interrupted,
-                EndReason::Failed(_) => Code::Failure,
-            })
-        }
+        Cmd::Check { manifest } => check(manifest),
+        Cmd::Router(a) => deployment::router(a).await,
+        Cmd::Acl(a) => deployment::acl(a),
+        Cmd::Tunnel(t) => deployment::tunnel(t).await,
+        Cmd::Serve(a) => serve(a).await,
         Cmd::Simulate(a) => simulate(a).await,
-        Cmd::Sweep(a) => {
-            let params =
-                a.params.iter().map(|p| crate::sweep::parse_param(p)).collect::<std::result::Result<Vec<_>, _>>()?;
-            let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
-            if jobs == 0 || jobs > 64 {
-                return Err(Error::usage(format!("--jobs {jobs}: must be 1..=64")));
-            }
-            if a.check == 0 && a.engine == crate::sweep::Engine::Local {
-                tracing::warn!(
-                    event = "unchecked_sweep",
-                    "sweep: --check 0: no session will be re-run over zenoh; sweep-done.json, and any results page drawn from this sweep, will say so"
-                );
-            }
-            let sets = a
-                .sets
-                .iter()
-                .map(|s| protocol::toml_path::split_assignment(s).map(|(p, v)| (p.to_string(), v.to_string())))
-                .collect::<std::result::Result<Vec<_>, _>>()?;
-            let cfg = crate::sweep::SweepConfig {
-                base: a.manifest,
-                params,
-                sets,
-                seeds: a.seeds,
-                jobs,
-                out: a.out,
-                bin_dir: bin_dir(a.bin_dir)?,
-                engine: a.engine,
-                check: a.check,
-            };
-            if cfg.engine == crate::sweep::Engine::Local {
-                launch::check_binaries(&cfg.bin_dir)?;
-            }
-            let runs = crate::sweep::plan(&cfg)?;
-            tracing::info!(
-                event = "sweep_planned",
-                runs = runs.len(),
-                "sweep: {} runs ({}), {} at a time, into {}",
-                runs.len(),
-                match cfg.engine {
-                    crate::sweep::Engine::Local =>
-                        format!("in-process, {} checked over zenoh", cfg.check.min(runs.len())),
-                    crate::sweep::Engine::Zenoh => "over zenoh".to_string(),
-                },
-                cfg.jobs,
-                cfg.out.display()
-            );
-            let done = crate::sweep::run(&cfg, &runs, shutdown_signal()).await?;
-            Ok(if !done.failed.is_empty() {
-                Code::Failure
-            } else if !done.ok() {
-                Code::Different
-            } else {
-                Code::Done
-            })
-        }
-        Cmd::BenchEngines(a) => bench::engines(a).await,
+        Cmd::Sweep(a) => sweep(a).await,
+        Cmd::BenchEngines(a) => benchmarks::engines(a).await,
         Cmd::BenchPong { endpoint, client } => {
-            crate::bench::pong(&endpoint, client).await?;
+            bench::zenoh::pong(&endpoint, client).await?;
             Ok(Code::Done)
         }
-        Cmd::Bench(a) => bench::bench(a).await,
-        Cmd::BenchScale(a) => bench::scale(a).await,
-        Cmd::BenchRouters(a) => bench::routers(a).await,
-        Cmd::BenchWatch(a) => bench::watch(a).await,
-        Cmd::Launch(a) => {
-            let m = load(&a.manifest)?;
-            let bin_dir = bin_dir(a.bin_dir)?;
-            let recording = a.outputs.recording(&m);
-            let cfg = LaunchConfig {
-                manifest: m,
-                bin_dir,
-                recording,
-                results_json: a.outputs.results_json,
-                start_timeout: seconds("start-timeout", a.start_timeout)?,
-                grace: seconds("grace", a.grace)?,
-            };
-            launch::preflight(&cfg)?;
-            let report = launch::run(cfg, shutdown_signal()).await?;
-            Ok(if report.interrupted { Code::Interrupted } else { Code::Done })
-        }
+        Cmd::Bench(a) => benchmarks::bench(a).await,
+        Cmd::BenchScale(a) => benchmarks::scale(a).await,
+        Cmd::BenchRouters(a) => benchmarks::routers(a).await,
+        Cmd::BenchWatch(a) => benchmarks::watch(a).await,
+        Cmd::Launch(a) => launch(a).await,
     }
+}
+
+/// `check`: the manifest as it resolved, its world's section included.
+fn check(manifest: PathBuf) -> Result<Code> {
+    let m = load(&manifest)?;
+    println!(
+        "{}: world {} ({}), seed {}, {} episodes, endpoint {}",
+        manifest.display(),
+        m.world.id,
+        m.world.scenario,
+        m.world.seed,
+        m.world.episodes,
+        m.network.endpoint
+    );
+    for s in &m.slots {
+        println!("  slot {} ({}): {}", s.name, s.role, s.agent);
+    }
+    // The world's own section as it resolved, defaults included,
+    // under its name (so its own tables read as `[world.table]`).
+    let rules: toml::Table = toml::from_str(&m.rules.describe()).unwrap_or_default();
+    let section = toml::Table::from_iter([(m.world.scenario.to_string(), toml::Value::Table(rules))]);
+    print!("\n{}", toml::to_string(&section).unwrap_or_default());
+    Ok(Code::Done)
+}
+
+/// `serve`: one world over zenoh, and its results table.
+async fn serve(a: ServeArgs) -> Result<Code> {
+    let m = load(&a.manifest)?;
+    if a.net.listen.is_empty() && a.net.mode != Some(protocol::net::Mode::Client) {
+        // Listening on the manifest's endpoint: refuse one that
+        // cannot be listened on before anything starts.
+        launch::check_listenable(&m.network.endpoint).map_err(|e| {
+            let file = m.path.display().to_string();
+            Error::manifest(&file, "network.endpoint", format!("{file}: `network.endpoint`: {e}"))
+        })?;
+    }
+    let net = a.net.resolve(&[], std::slice::from_ref(&m.network.endpoint))?;
+    let cfg = ServeConfig {
+        manifest: m,
+        net,
+        start_timeout: a.start_timeout.map(|s| seconds("start-timeout", s)).transpose()?,
+        results_json: a.results_json,
+        linger: seconds("linger", a.linger)?,
+        verbose: !a.quiet,
+        world_key: a.world_key,
+    };
+    let quiet = a.quiet;
+    let report = server::run(cfg, shutdown_signal()).await?;
+    if !quiet {
+        print_results(&report, a.table_rows);
+    }
+    Ok(match report.end {
+        EndReason::Completed => Code::Done,
+        EndReason::Interrupted => Code::Interrupted,
+        EndReason::Failed(_) => Code::Failure,
+    })
+}
+
+/// `sweep`: the plan of runs, run in-process or over zenoh.
+async fn sweep(a: SweepArgs) -> Result<Code> {
+    let params = a.params.iter().map(|p| runtime::sweep::parse_param(p)).collect::<std::result::Result<Vec<_>, _>>()?;
+    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
+    if jobs == 0 || jobs > 64 {
+        return Err(Error::usage(format!("--jobs {jobs}: must be 1..=64")));
+    }
+    if a.check == 0 && a.engine == runtime::sweep::Engine::Local {
+        tracing::warn!(
+            event = "unchecked_sweep",
+            "sweep: --check 0: no session will be re-run over zenoh; sweep-done.json, and any results page drawn from this sweep, will say so"
+        );
+    }
+    let sets = a
+        .sets
+        .iter()
+        .map(|s| protocol::toml_path::split_assignment(s).map(|(p, v)| (p.to_string(), v.to_string())))
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    let cfg = runtime::sweep::SweepConfig {
+        base: a.manifest,
+        params,
+        sets,
+        seeds: a.seeds,
+        jobs,
+        out: a.out,
+        bin_dir: bin_dir(a.bin_dir)?,
+        engine: a.engine,
+        check: a.check,
+    };
+    if cfg.engine == runtime::sweep::Engine::Local {
+        launch::check_binaries(&cfg.bin_dir)?;
+    }
+    let runs = runtime::sweep::plan(&cfg)?;
+    tracing::info!(
+        event = "sweep_planned",
+        runs = runs.len(),
+        "sweep: {} runs ({}), {} at a time, into {}",
+        runs.len(),
+        match cfg.engine {
+            runtime::sweep::Engine::Local => format!("in-process, {} checked over zenoh", cfg.check.min(runs.len())),
+            runtime::sweep::Engine::Zenoh => "over zenoh".to_string(),
+        },
+        cfg.jobs,
+        cfg.out.display()
+    );
+    let done = runtime::sweep::run(&cfg, &runs, shutdown_signal()).await?;
+    Ok(if !done.failed.is_empty() {
+        Code::Failure
+    } else if !done.ok() {
+        Code::Different
+    } else {
+        Code::Done
+    })
+}
+
+/// `launch`: the whole population as child processes.
+async fn launch(a: LaunchArgs) -> Result<Code> {
+    let m = load(&a.manifest)?;
+    let bin_dir = bin_dir(a.bin_dir)?;
+    let recording = a.outputs.recording(&m);
+    let cfg = LaunchConfig {
+        manifest: m,
+        bin_dir,
+        recording,
+        results_json: a.outputs.results_json,
+        start_timeout: seconds("start-timeout", a.start_timeout)?,
+        grace: seconds("grace", a.grace)?,
+    };
+    launch::preflight(&cfg)?;
+    let report = launch::run(cfg, shutdown_signal()).await?;
+    Ok(if report.interrupted { Code::Interrupted } else { Code::Done })
 }
 
 /// `simulate`: one session in this process, recorded like a launch.
@@ -463,7 +477,7 @@ async fn simulate(a: SimulateArgs) -> Result<Code> {
     };
     let report = joined.map_err(|e| Error::Worker("the session's thread", e.to_string()))??;
     println!("{}", m.def().table(&report.results, a.table_rows).trim_end());
-    for line in crate::sweep::in_process::facts(&report) {
+    for line in runtime::sweep::in_process::facts(&report) {
         tracing::info!(event = "session_fact", "{line}");
     }
     tracing::info!(

@@ -62,6 +62,8 @@ fn any_start_order_runs_the_same_world_as_the_launcher() {
                 ),
             };
             procs.push(p);
+            // Not a synchronisation: the gap makes the start order real
+            // (each process is up before the next starts).
             std::thread::sleep(Duration::from_millis(300));
         }
         for p in &mut procs {

@@ -96,7 +96,7 @@ fn a_deceptive_agent_injected_from_another_terminal_takes_the_wanderers_slot() {
     let mut honest =
         Proc::spawn(&s, "wanderer", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
     recorder.wait_for_event("recording", LONG);
-    std::thread::sleep(Duration::from_millis(500));
+    wait_for_messages(&rec, 50, LONG);
     // The other terminal.
     let mut liar = Proc::spawn(
         &s,

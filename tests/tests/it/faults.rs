@@ -29,10 +29,9 @@ fn an_agent_killed_mid_episode_leaves_the_world_running_and_can_come_back() {
     let m = manifest.to_str().unwrap_or_default();
     let rec = s.path("rec.mcap");
     let mut pop = start(&s, m, &world, &endpoint, rec.to_str().unwrap_or_default());
-    std::thread::sleep(Duration::from_millis(600));
+    wait_for_messages(&rec, 50, LONG);
     pop.wanderer.kill9();
     pop.server.wait_for_event("agent_vanished", Duration::from_secs(10));
-    std::thread::sleep(Duration::from_millis(400));
     let mut back =
         Proc::spawn(&s, "wanderer-again", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
     back.wait_for_event_where("joined", |e| e.field("slot").as_deref() == Some("wanderer"), Duration::from_secs(20));
@@ -77,7 +76,7 @@ fn a_killed_env_server_is_reported_and_agents_rejoin_its_successor() {
     let long = demo_manifest(&s, &world, port, 100_000, "pace_ms = 5");
     let rec = s.path("first.mcap");
     let mut pop = start(&s, long.to_str().unwrap_or_default(), &world, &endpoint, rec.to_str().unwrap_or_default());
-    std::thread::sleep(Duration::from_millis(600));
+    wait_for_messages(&rec, 50, LONG);
     pop.server.kill9();
 
     // The recorder says so, closes its file, exits 3; the file is readable.
@@ -140,7 +139,8 @@ fn a_recording_cut_by_kill_9_is_readable_up_to_its_last_flush() {
     let manifest = demo_manifest(&s, &world, port, 100_000, "pace_ms = 2");
     let rec = s.path("cut.mcap");
     let mut pop = start(&s, manifest.to_str().unwrap_or_default(), &world, &endpoint, rec.to_str().unwrap_or_default());
-    std::thread::sleep(Duration::from_millis(1500));
+    // Killed once its flushes hold a few hundred messages (30 ticks or so).
+    wait_for_messages(&rec, 300, LONG);
     pop.recorder.kill9();
     // The world goes on without its recorder; stop it by hand.
     let _ = std::process::Command::new("kill").args(["-TERM", &pop.server.pid().to_string()]).status();
@@ -196,11 +196,10 @@ fn a_recorder_killed_by_kill_9_loses_at_most_its_last_second() {
     );
     let mut pop = start(&s, manifest.to_str().unwrap_or_default(), &world, &endpoint, cut.to_str().unwrap_or_default());
     reference.wait_for_event("recording", LONG);
-    std::thread::sleep(Duration::from_millis(2500));
+    wait_for_messages(&cut, 300, LONG);
     let killed_at =
         std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);
     pop.recorder.kill9();
-    std::thread::sleep(Duration::from_millis(500));
     let _ = std::process::Command::new("kill").args(["-TERM", &pop.server.pid().to_string()]).status();
     assert_eq!(code(pop.server.wait(LONG)), Some(Code::Interrupted));
     reference.succeed(LONG);
@@ -210,15 +209,23 @@ fn a_recorder_killed_by_kill_9_loses_at_most_its_last_second() {
     let (a, b) = (Recording::read(&cut).expect("the cut file reads"), Recording::read(&whole).expect("the reference"));
     assert!(a.truncated.is_some(), "no footer after kill -9");
     let topics: std::collections::BTreeSet<&str> = b.messages.iter().map(|m| &*m.topic).collect();
+    // When the cut file began (its first message on any topic).
+    let began = a.messages.iter().map(|m| m.log_time_ns).min().expect("the cut file holds messages");
     let mut lost = 0;
     for t in topics {
         let (ours, theirs): (Vec<_>, Vec<_>) = (a.topic(t).collect(), b.topic(t).collect());
         // The cut file may have joined a moment after the reference: align
         // on its first message, then it must be the reference's run of
-        // messages from there, message for message.
-        let from = ours.first().map_or(theirs.len(), |first| {
-            theirs.iter().position(|m| m.data == first.data).expect("the cut file's first message is in the reference")
-        });
+        // messages from there, message for message. A topic it lacks
+        // altogether owes everything the reference got on it after the cut
+        // file began (0.2 s of margin): missing is lost, not "nothing".
+        let from = match ours.first() {
+            Some(first) => theirs
+                .iter()
+                .position(|m| m.data == first.data)
+                .expect("the cut file's first message is in the reference"),
+            None => theirs.iter().position(|m| m.log_time_ns > began + 200_000_000).unwrap_or(theirs.len()),
+        };
         assert!(from + ours.len() <= theirs.len(), "{t}: more than the reference");
         for (x, y) in ours.iter().zip(&theirs[from..]) {
             assert_eq!(x.data, y.data, "{t}: the cut file differs from the reference");
@@ -247,8 +254,9 @@ fn a_recorder_started_mid_session_takes_the_env_servers_answer_and_records_the_r
         Proc::spawn(&s, "helper", "agent", &["--world", &world, "--slot", "helper", "--connect", &endpoint]);
     let mut wanderer =
         Proc::spawn(&s, "wanderer", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
+    // The session has started before the recorder does.
+    server.wait_for_event("started", LONG);
     helper.wait_for_event("joined", LONG);
-    std::thread::sleep(Duration::from_millis(1000));
     let rec = s.path("late.mcap");
     let mut recorder = Proc::spawn(
         &s,
@@ -259,7 +267,7 @@ fn a_recorder_started_mid_session_takes_the_env_servers_answer_and_records_the_r
     // It asks for the running session; the env-server's answer (with its
     // tag) opens the file, marked as joined late.
     recorder.wait_for_event("joined_late", LONG);
-    std::thread::sleep(Duration::from_millis(500));
+    wait_for_messages(&rec, 20, LONG);
     let _ = std::process::Command::new("kill").args(["-TERM", &server.pid().to_string()]).status();
     assert_eq!(code(server.wait(LONG)), Some(Code::Interrupted));
     recorder.succeed(LONG);
@@ -292,7 +300,7 @@ fn in_the_peer_star_a_recorder_behind_a_dead_link_ends_server_lost_and_the_world
     let rec = s.path("rec.mcap");
     let mut w = Demo::start(&s, &manifest, &world, &rec, reach);
     w.recorder.wait_for_event("recording", LONG);
-    std::thread::sleep(Duration::from_millis(300));
+    wait_for_messages(&rec, 50, LONG);
     link.cut();
     for p in [&mut w.server, &mut w.helper, &mut w.wanderer] {
         p.succeed(LONG);

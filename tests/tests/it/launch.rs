@@ -108,8 +108,7 @@ fn a_failing_child_stops_the_launch_and_leaves_nothing_behind() {
     assert!(!status.success());
     let failed = event(&err, "child_failed").expect("the launcher names the failed child");
     assert_eq!(failed.number("code"), Some(7.0), "{err}");
-    std::thread::sleep(Duration::from_millis(300));
-    assert!(processes_mentioning(&world).is_empty(), "left behind: {:?}", processes_mentioning(&world));
+    wait_until_gone(&world, Duration::from_secs(5));
 }
 
 #[test]
@@ -125,7 +124,7 @@ fn ctrl_c_stops_every_child_and_the_recording_is_whole() {
         &["launch", manifest.to_str().unwrap_or_default(), "--out", rec.to_str().unwrap_or_default()],
     );
     p.wait_for_event("recording", Duration::from_secs(30));
-    std::thread::sleep(Duration::from_millis(500));
+    wait_for_messages(&rec, 50, Duration::from_secs(30));
     let ok = std::process::Command::new("kill").args(["-INT", &p.pid().to_string()]).status().expect("kill");
     assert!(ok.success());
     let status = p.wait(Duration::from_secs(30));

@@ -3,6 +3,7 @@
 
 mod acl;
 mod analysis;
+mod architecture;
 mod bad_input;
 mod by_hand;
 mod cleanup;

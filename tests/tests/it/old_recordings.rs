@@ -86,7 +86,8 @@ fn every_recorder_command_reads_protocol_8_as_the_old_build_did() {
         );
         assert!(json.join(format!("{f}.json.mcap")).exists());
     }
-    // reports: the pages the old build drew from the same files.
+    // reports: the pages the old build drew from the same files, their
+    // tables and figures.
     for (report, files) in [
         ("rescue", &["rescue", "rescue-zenoh"][..]),
         ("deception", &["rescue"][..]),
@@ -102,7 +103,11 @@ fn every_recorder_command_reads_protocol_8_as_the_old_build_did() {
         recorder(&s, &format!("report-{report}"), &args);
         let page = std::fs::read_to_string(out.join(format!("{report}.md"))).expect("a page");
         let old = std::fs::read_to_string(dir.join(format!("reports/{report}.md"))).expect("the old page");
-        assert_eq!(page, old, "recorder report {report}");
+        // From the first section on: every table and figure link the old
+        // build drew (the reports' shared opening was reworded since).
+        let body = |p: &str| p.find("\n## ").map(|i| p[i..].to_string()).unwrap_or_default();
+        assert!(!body(&old).is_empty(), "the old page has sections");
+        assert_eq!(body(&page), body(&old), "recorder report {report}");
     }
     let after: Vec<Vec<u8>> =
         FILES.iter().map(|f| std::fs::read(dir.join(format!("{f}.mcap"))).expect("fixture")).collect();
@@ -113,7 +118,7 @@ fn every_recorder_command_reads_protocol_8_as_the_old_build_did() {
 fn an_old_recording_folds_into_the_live_view() {
     let rec = recording::reader::Recording::read(&repo().join(FIXTURES).join("snowdrift.mcap")).expect("readable");
     assert_eq!(rec.upgraded_from, Some(8), "upgraded on read");
-    let mut state = recorder::watch::state::WatchState::new(rec.world());
+    let mut state = analysis::watch::state::WatchState::new(rec.world());
     for (i, m) in rec.messages.iter().enumerate() {
         state.feed(&m.topic, &m.data, i as u64);
     }

@@ -298,6 +298,7 @@ fn forgeries_through_a_hostile_router_move_no_agent_and_stay_out_of_the_recordin
         format!("roster={}", hex(protocol::encode(&forged_roster))),
         format!("join={}", hex(protocol::encode(&forged_welcome))),
         format!("answered={}", s.path("answered").display()),
+        format!("ready={}", s.path("ready").display()),
     ];
     let mut attacker = std::process::Command::new(python())
         .arg(repo().join("tests/py/hostile_router.py"))
@@ -306,7 +307,7 @@ fn forgeries_through_a_hostile_router_move_no_agent_and_stay_out_of_the_recordin
         .stderr(std::process::Stdio::null())
         .spawn()
         .expect("python");
-    std::thread::sleep(Duration::from_millis(800));
+    integration_tests::wait_until("the hostile router to listen", LONG, || s.path("ready").exists());
     // Every process in client mode, through the router.
     let client = ["--mode", "client", "--connect", &router];
     let mut server = Proc::spawn(&s, "server", "env-server", &[&["serve", m][..], &client[..]].concat());

@@ -3,9 +3,9 @@
 //! the recordings, and the direction of the effect. The full experiment is
 //! `scripts/reproduce-rescue.sh`, a command people run, not a test.
 
+use analysis::report::rescue::analyse;
+use analysis::report::run::RunData;
 use integration_tests::*;
-use recorder::report::rescue::analyse;
-use recorder::report::run::RunData;
 use std::time::Duration;
 
 #[test]

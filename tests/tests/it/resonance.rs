@@ -6,8 +6,8 @@
 //! agent with its kind on its own command line. The full experiment is part
 //! of `scripts/reproduce-all.sh`, a command people run, not a test.
 
+use analysis::report::resonance::Session;
 use integration_tests::*;
-use recorder::report::resonance::Session;
 use std::time::Duration;
 
 const EPISODES: &str = "world.episodes=40";

@@ -7,7 +7,7 @@ use integration_tests::*;
 use protocol::keys;
 use protocol::{decode, ActSource, LeaveReason, RosterChange, RosterEvent, WorldId};
 use recording::reader::Recording;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const LONG: Duration = Duration::from_secs(90);
 
@@ -80,14 +80,6 @@ fn count(p: &Proc, name: &str) -> usize {
     p.events().iter().filter(|e| e.is(name)).count()
 }
 
-fn wait_until(what: &str, timeout: Duration, mut ok: impl FnMut() -> bool) {
-    let until = Instant::now() + timeout;
-    while !ok() {
-        assert!(Instant::now() < until, "timed out waiting for {what}");
-        std::thread::sleep(Duration::from_millis(50));
-    }
-}
-
 #[test]
 fn a_router_killed_mid_session_and_restarted_loses_only_what_the_policy_says() {
     let s = Scratch::new("routers-kill");
@@ -97,12 +89,11 @@ fn a_router_killed_mid_session_and_restarted_loses_only_what_the_policy_says() {
     let rec = s.path("rec.mcap");
     let mut w = start(&s, &r, manifest.to_str().unwrap_or_default(), &world, rec.to_str().unwrap_or_default());
     w.recorder.wait_for_event("recording", LONG);
-    std::thread::sleep(Duration::from_millis(600));
+    wait_for_messages(&rec, 50, LONG);
     // The wanderer's router dies: to the world the wanderer is gone.
     r.procs[1].kill9();
     w.server.wait_for_event("agent_vanished", Duration::from_secs(10));
     w.wanderer.wait_for_event("server_gone", Duration::from_secs(10));
-    std::thread::sleep(Duration::from_millis(300));
     r.procs[1] = router(&s, "router-b-again", &r.endpoints[1], Some(&r.endpoints[0]));
     // Its client reconnects by itself and the wanderer joins its slot again.
     wait_until("the wanderer's second join", Duration::from_secs(20), || count(&w.wanderer, "joined") >= 2);
@@ -189,8 +180,9 @@ fn a_partition_between_routers_shorter_than_the_missed_limit_costs_only_missed_t
     let rec = s.path("rec.mcap");
     let mut w = start(&s, &l.routers, manifest.to_str().unwrap_or_default(), &world, rec.to_str().unwrap_or_default());
     w.recorder.wait_for_event("recording", LONG);
-    std::thread::sleep(Duration::from_millis(600));
+    wait_for_messages(&rec, 50, LONG);
     l.to_b.cut();
+    // The partition itself: 3 s, under the 6 s after which a slot is vacated.
     std::thread::sleep(Duration::from_secs(3));
     l.to_b.heal();
     for p in w.all() {
@@ -224,7 +216,7 @@ fn a_recorder_behind_a_dead_link_holds_the_world_up_for_seconds_not_for_ever() {
     let rec = s.path("rec.mcap");
     let mut w = start(&s, &l.routers, manifest.to_str().unwrap_or_default(), &world, rec.to_str().unwrap_or_default());
     w.recorder.wait_for_event("recording", LONG);
-    std::thread::sleep(Duration::from_millis(300));
+    wait_for_messages(&rec, 50, LONG);
     // The recorder's link stops moving (and the kernel buffers fill).
     l.to_c.cut();
     for p in [&mut w.server, &mut w.helper, &mut w.wanderer] {

@@ -4,8 +4,8 @@
 //! two empathic players and a deceptive one. The full experiment is
 //! `scripts/reproduce-snowdrift.sh`, a command people run, not a test.
 
+use analysis::report::snowdrift::SnowRun;
 use integration_tests::*;
-use recorder::report::snowdrift::SnowRun;
 use std::time::Duration;
 
 #[test]

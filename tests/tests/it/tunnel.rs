@@ -229,7 +229,7 @@ fn one_host_that_opens_connections_and_never_speaks_cannot_crowd_out_another() {
     // handshake, all of them silent, held for 8 s (the handshake limit is 10).
     let out = s.path("squatter.out");
     let script = repo().join("tests/py/tunnel_squatter.py");
-    let n = (env_server::tunnel::HANDSHAKES_PER_PEER + 1).to_string();
+    let n = (deploy::tunnel::HANDSHAKES_PER_PEER + 1).to_string();
     let mut squatter = std::process::Command::new(py)
         .arg(script)
         .args(["127.0.0.6", &port, "127.0.0.9", &n, "8"])
@@ -245,7 +245,7 @@ fn one_host_that_opens_connections_and_never_speaks_cannot_crowd_out_another() {
         std::thread::sleep(Duration::from_millis(20));
     };
     assert_eq!(held["closed"], 1, "the one too many is closed at once: {held}");
-    assert_eq!(held["open"], env_server::tunnel::HANDSHAKES_PER_PEER, "{held}");
+    assert_eq!(held["open"], deploy::tunnel::HANDSHAKES_PER_PEER, "{held}");
     // Meanwhile a client from another address is carried.
     let p = |f: &str| pki.join(f).to_str().unwrap_or_default().to_string();
     let r = client(&["127.0.0.6", &port, "127.0.0.6", &p("ca.pem"), &p("client.pem"), &p("client.key")]);

@@ -1,0 +1,738 @@
+//! The zenoh shell around the [`Engine`]: it moves bytes, keeps time and
+//! prints; every decision is the engine's.
+//!
+//! One task owns the engine. zenoh callbacks (joins, actions, liveliness)
+//! only forward what they received into one bounded inbox, so the engine
+//! sees events in one order and never needs a lock.
+
+use crate::admission::{Admission, Admitted};
+use crate::error::{Error, Result};
+use crate::timing::TickTiming;
+use progress::Progress;
+use protocol::auth::Secret;
+use protocol::keys::{self, Stream};
+use protocol::limits::{ACTIONS_PER_AGENT, CONTROL_QUEUE, MAX_JOIN_BYTES};
+use protocol::net::NetConfig;
+use protocol::{
+    decode, encode, AgentId, EndReason, Join, JoinReply, RecorderHello, RecorderWelcome, Refusal, RefusalReason, Stats,
+};
+use rand::RngCore;
+use std::collections::{BTreeSet, HashMap, HashSet};
+use std::future::Future;
+use std::path::PathBuf;
+use worlds::Manifest;
+
+use engine::{Engine, Out, State};
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use tokio::sync::mpsc;
+use tokio::time::sleep_until;
+use zenoh::qos::CongestionControl;
+use zenoh::query::Query;
+use zenoh::sample::SampleKind;
+
+/// What `serve` needs, validated.
+#[derive(Debug, Clone)]
+pub struct ServeConfig {
+    pub manifest: Manifest,
+    pub net: NetConfig,
+    /// Give up when the slots are not filled in this time (`None`: wait).
+    pub start_timeout: Option<Duration>,
+    /// Also write every episode's measures here as JSON.
+    pub results_json: Option<PathBuf>,
+    /// How long to wait at the end for the recorder and agents to leave.
+    pub linger: Duration,
+    /// Print progress and the results table.
+    pub verbose: bool,
+    /// Where to write this world's key, the operator's authority to replace
+    /// live agents (`None`: `protocol::world_key::default_path`).
+    pub world_key: Option<PathBuf>,
+}
+
+/// How a served session went.
+#[derive(Debug)]
+pub struct ServeReport {
+    /// The world it ran.
+    pub world: &'static dyn worlds::WorldDef,
+    pub end: EndReason,
+    /// Every task episode's measures, in the world's own types.
+    pub results: Vec<protocol::WorldPart>,
+    pub stats: Stats,
+    pub timing: TickTiming,
+}
+
+enum Event {
+    Join(Query),
+    SessionQuery(Query),
+    /// An action that passed the admission check.
+    Agent(Admitted),
+    BadKey,
+    AgentGone(AgentId),
+    /// A recorder proving itself with the world key.
+    RecorderHello(Query),
+    /// A recorder's liveliness token (its key) appeared or went.
+    Recorder(String, bool),
+}
+
+/// Two bounded lanes fed from zenoh's callback threads, never blocking
+/// them: admitted actions (each agent bounded by its own queue, see
+/// `admission`), and everything else (joins, queries, liveliness), so a
+/// flood of one never takes the other's place. A full lane drops and
+/// counts.
+#[derive(Clone)]
+struct Inbox {
+    actions: mpsc::Sender<Event>,
+    control: mpsc::Sender<Event>,
+    admission: Arc<Admission>,
+}
+
+impl Inbox {
+    fn send(&self, ev: Event) {
+        let lane = if matches!(ev, Event::Agent(_)) { &self.actions } else { &self.control };
+        if lane.try_send(ev).is_err() {
+            self.admission.note_overflow();
+        }
+    }
+}
+
+/// The two lanes' receiving ends: actions first, so the world's own
+/// traffic is never behind a burst of joins.
+struct Lanes {
+    actions: mpsc::Receiver<Event>,
+    control: mpsc::Receiver<Event>,
+}
+
+impl Lanes {
+    async fn next(&mut self) -> Option<Event> {
+        tokio::select! {
+            biased;
+            Some(ev) = self.actions.recv() => Some(ev),
+            ev = self.control.recv() => ev,
+        }
+    }
+}
+
+fn now_unix_ms() -> u64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64)
+}
+
+/// Removes the world key's file when the server is done with it.
+struct KeyFile(PathBuf);
+
+impl Drop for KeyFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+/// The recorders: their liveliness tokens, and the ids that proved they
+/// hold the world key. Only a proven recorder with a live token counts as
+/// the one a world may require: a bare token anyone can declare does not.
+struct Recorders {
+    alive: BTreeSet<String>,
+    proven: HashSet<String>,
+    key: [u8; 32],
+}
+
+impl Recorders {
+    fn present(&self) -> bool {
+        self.alive.iter().any(|k| k.rsplit('/').next().is_some_and(|id| self.proven.contains(id)))
+    }
+
+    fn prove(&mut self, world: protocol::WorldId, hello: RecorderHello) -> RecorderWelcome {
+        let key = protocol::auth::WorldKey(self.key);
+        let fresh = hello.authority.unix_ms.abs_diff(now_unix_ms()) <= engine::AUTHORITY_WINDOW_MS;
+        if !fresh || !protocol::auth::verify_authority(&key, &world, &hello.id, "recorder", &hello.authority) {
+            return RecorderWelcome::Refused("its authority is not the world key's, or stale".to_string());
+        }
+        self.proven.insert(hello.id.to_string());
+        RecorderWelcome::Counted
+    }
+}
+
+fn fresh_secret() -> Secret {
+    let mut s = [0u8; 32];
+    rand::rngs::OsRng.fill_bytes(&mut s);
+    Secret(s)
+}
+
+/// Publishers, declared on first use, all with blocking congestion
+/// control: a slow recorder slows the world down rather than losing data.
+struct Publishers {
+    session: zenoh::Session,
+    world: protocol::WorldId,
+    map: HashMap<String, zenoh::pubsub::Publisher<'static>>,
+    /// Tags every publication (its attachment): the world key's tag, then,
+    /// on an agent's own keys, its secret's.
+    world_key: [u8; 32],
+    secrets: (u64, HashMap<AgentId, Secret>),
+    /// Copies of what a live view shows, batched for viewers.
+    view: crate::view_feed::ViewFeed,
+}
+
+impl Publishers {
+    /// Takes the holders' secrets when they changed. Called after a batch
+    /// is published, so a leaver's last notice is still tagged for it.
+    fn sync(&mut self, engine: &Engine) {
+        if self.secrets.0 != engine.holders_version() {
+            self.secrets = (engine.holders_version(), engine.holders().into_iter().collect());
+        }
+    }
+
+    fn tag(&self, stream: &Stream, key: &str, payload: &[u8]) -> Vec<u8> {
+        let mut att = protocol::auth::publication_tag(&self.world_key, key, payload).to_vec();
+        if let Stream::Obs(a) | Stream::Notice(a) = stream {
+            if let Some(secret) = self.secrets.1.get(a) {
+                att.extend_from_slice(&protocol::auth::publication_tag(&secret.0, key, payload));
+            }
+        }
+        att
+    }
+
+    async fn publish(&mut self, outs: Vec<Out>) -> Result<()> {
+        let now = std::time::Instant::now();
+        for o in outs {
+            let key = o.stream.key(&self.world);
+            if !self.map.contains_key(&key) {
+                let p = self
+                    .session
+                    .declare_publisher(key.clone())
+                    .congestion_control(CongestionControl::Block)
+                    .express(matches!(o.stream, Stream::Obs(_)))
+                    .await
+                    .map_err(Error::zenoh(format!("declare the publisher {key}")))?;
+                self.map.insert(key.clone(), p);
+            }
+            let tag = self.tag(&o.stream, &key, &o.bytes);
+            if self.view.listening() {
+                self.view.push(&o.stream, &key, &o.bytes, now);
+            }
+            if let Some(p) = self.map.get(&key) {
+                p.put(o.bytes).attachment(tag).await.map_err(Error::zenoh(format!("publish on {key}")))?;
+            }
+        }
+        self.view.flush(now, &self.world_key).await
+    }
+}
+
+/// Logs dropped messages, the first few of each kind and then every 100th,
+/// so a flood cannot flood the log too.
+#[derive(Default)]
+struct DropLog {
+    last: Stats,
+}
+
+impl DropLog {
+    fn check(&mut self, now: &Stats, from: &str) {
+        // (the `Stats` field, what it means)
+        let kinds = [
+            ("malformed", "malformed", now.malformed, self.last.malformed),
+            ("unauthorized", "unauthorized", now.unauthorized, self.last.unauthorized),
+            ("unknown_agent", "from an agent holding no slot", now.unknown_agent, self.last.unknown_agent),
+            ("stale", "stale", now.stale, self.last.stale),
+            ("duplicate", "duplicate", now.duplicate, self.last.duplicate),
+            ("invalid_act", "an act the world does not allow", now.invalid_act, self.last.invalid_act),
+            ("oversized", "over its key's size limit", now.oversized, self.last.oversized),
+            ("overflow", "past its sender's queue", now.overflow, self.last.overflow),
+        ];
+        for (kind, what, n, before) in kinds {
+            if n > before && (n <= 5 || n.is_multiple_of(100)) {
+                tracing::warn!(event = "dropped", kind, from, total = n, "dropped a message: {what}");
+            }
+        }
+        self.last = now.clone();
+    }
+}
+
+/// The phases of a served session, in order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Until every slot is held (and a proven recorder is present, if the
+    /// manifest asks).
+    Waiting,
+    /// The episodes, tick by tick.
+    Ticking,
+    /// After the end: the recorder and the agents are given `linger` to
+    /// take the last messages and leave.
+    Lingering,
+}
+
+/// What keeps the world's zenoh declarations alive: dropping it undeclares
+/// them.
+struct Declarations {
+    _join: zenoh::query::Queryable<()>,
+    _recorder_hello: zenoh::query::Queryable<()>,
+    _session: zenoh::query::Queryable<()>,
+    _acts: zenoh::pubsub::Subscriber<()>,
+    _agents: zenoh::pubsub::Subscriber<()>,
+    _recorders: zenoh::pubsub::Subscriber<()>,
+    _token: zenoh::liveliness::LivelinessToken,
+}
+
+impl Declarations {
+    /// Declares the world's queryables, subscribers and liveliness token,
+    /// each callback forwarding into `inbox`.
+    async fn declare(session: &zenoh::Session, world: &protocol::WorldId, inbox: &Inbox) -> Result<Declarations> {
+        let zerr = |what: &str| Error::zenoh(what.to_string());
+        let i = inbox.clone();
+        let join = session
+            .declare_queryable(keys::join(world))
+            .callback(move |q| i.send(Event::Join(q)))
+            .await
+            .map_err(zerr("declare the join queryable"))?;
+        let i = inbox.clone();
+        let recorder_hello = session
+            .declare_queryable(keys::recorder_hello(world))
+            .callback(move |q| i.send(Event::RecorderHello(q)))
+            .await
+            .map_err(zerr("declare the recorder queryable"))?;
+        let i = inbox.clone();
+        let session_q = session
+            .declare_queryable(keys::session(world))
+            .callback(move |q| i.send(Event::SessionQuery(q)))
+            .await
+            .map_err(zerr("declare the session queryable"))?;
+        let i = inbox.clone();
+        let w = world.clone();
+        let acts = session
+            .declare_subscriber(keys::act_all(world))
+            .callback(move |s| match keys::parse(&w, s.key_expr().as_str()) {
+                Some(Stream::Act(agent)) => {
+                    // Checked where it arrives: nothing that cannot be this
+                    // agent's takes memory or a place in line.
+                    if let Some(a) = i.admission.action(agent, &s.payload().to_bytes()) {
+                        i.send(Event::Agent(a));
+                    }
+                }
+                _ => i.send(Event::BadKey),
+            })
+            .await
+            .map_err(zerr("subscribe to actions"))?;
+        let i = inbox.clone();
+        let prefix = keys::alive_agents(world).trim_end_matches('*').to_string();
+        let agents = session
+            .liveliness()
+            .declare_subscriber(keys::alive_agents(world))
+            .history(true)
+            .callback(move |s| {
+                if s.kind() == SampleKind::Delete {
+                    if let Some(Ok(a)) = s.key_expr().as_str().strip_prefix(&prefix).map(AgentId::new) {
+                        i.send(Event::AgentGone(a));
+                    }
+                }
+            })
+            .await
+            .map_err(zerr("watch agents' liveliness"))?;
+        let i = inbox.clone();
+        let recorders = session
+            .liveliness()
+            .declare_subscriber(keys::alive_recorders(world))
+            .history(true)
+            .callback(move |s| i.send(Event::Recorder(s.key_expr().to_string(), s.kind() == SampleKind::Put)))
+            .await
+            .map_err(zerr("watch recorders' liveliness"))?;
+        let token = session
+            .liveliness()
+            .declare_token(keys::alive_server(world))
+            .await
+            .map_err(zerr("declare the server's liveliness token"))?;
+        Ok(Declarations {
+            _join: join,
+            _recorder_hello: recorder_hello,
+            _session: session_q,
+            _acts: acts,
+            _agents: agents,
+            _recorders: recorders,
+            _token: token,
+        })
+    }
+}
+
+/// One served session: the engine, everything around it, and the phase it
+/// is in. One task owns it; zenoh's callbacks reach it through its inbox.
+struct Server {
+    cfg: ServeConfig,
+    world: protocol::WorldId,
+    session: zenoh::Session,
+    engine: Engine,
+    pubs: Publishers,
+    recorders: Recorders,
+    drops: DropLog,
+    /// The agents whose liveliness token is up, so lingering waits for them.
+    live_agents: HashSet<AgentId>,
+    admission: Arc<Admission>,
+    rx: Lanes,
+    phase: Phase,
+    interrupted: bool,
+    timing: TickTiming,
+    _declarations: Declarations,
+    _key_file: KeyFile,
+}
+
+/// Runs one session of the manifest's world until it completes, fails, or
+/// `shutdown` resolves.
+pub async fn run(cfg: ServeConfig, shutdown: impl Future<Output = ()>) -> Result<ServeReport> {
+    let mut server = Server::open(cfg).await?;
+    tokio::pin!(shutdown);
+    // Each phase moves the server to the next (an interruption too: the
+    // ticking phase publishes the session's end).
+    loop {
+        match server.phase {
+            Phase::Waiting => server.wait_for_population(&mut shutdown).await?,
+            Phase::Ticking => server.tick(&mut shutdown).await?,
+            Phase::Lingering => {
+                server.linger().await?;
+                return server.finish().await;
+            }
+        }
+    }
+}
+
+impl Server {
+    /// Opens the session, writes a fresh world key and declares the world.
+    async fn open(cfg: ServeConfig) -> Result<Server> {
+        let m = cfg.manifest.clone();
+        let world = m.world.id.clone();
+        let session = cfg.net.open().await?;
+        let mut engine = Engine::new(m.clone(), rand::rngs::OsRng.next_u64());
+        // A fresh world key per run: only who can read its file (this user,
+        // or whoever the operator copies it to) may take a live agent's slot.
+        let mut key = [0u8; 32];
+        rand::rngs::OsRng.fill_bytes(&mut key);
+        let key = protocol::auth::WorldKey(key);
+        let key_path = cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&world));
+        protocol::world_key::write(&key_path, &key).map_err(Error::WorldKey)?;
+        let key_file = KeyFile(key_path);
+        let key_bytes = key.0;
+        engine.set_world_key(key);
+
+        let admission = Admission::new(world.clone());
+        admission.update(engine.holders_version(), || engine.holders());
+        // Each holder has at most ACTIONS_PER_AGENT in the actions lane.
+        let (actions_tx, actions_rx) = mpsc::channel(m.slots.len().max(1) * ACTIONS_PER_AGENT + 1);
+        let (control_tx, control_rx) = mpsc::channel(CONTROL_QUEUE);
+        let rx = Lanes { actions: actions_rx, control: control_rx };
+        let inbox = Inbox { actions: actions_tx, control: control_tx, admission: admission.clone() };
+        let declarations = Declarations::declare(&session, &world, &inbox).await?;
+        let pubs = Publishers {
+            session: session.clone(),
+            world: world.clone(),
+            map: HashMap::new(),
+            world_key: key_bytes,
+            secrets: (u64::MAX, HashMap::new()),
+            view: crate::view_feed::ViewFeed::declare(&session, &world).await?,
+        };
+        if cfg.verbose {
+            tracing::info!(
+                event = "serving",
+                world = %world,
+                "world {world} ({}, {} episodes, seed {}) on {}",
+                m.world.scenario,
+                m.world.episodes,
+                m.world.seed,
+                cfg.net.describe()
+            );
+        }
+        Ok(Server {
+            cfg,
+            world,
+            session,
+            engine,
+            pubs,
+            // The recorders present, by token (a repeated put or a stray
+            // delete cannot make the count wrong), and those that proved
+            // themselves.
+            recorders: Recorders { alive: BTreeSet::new(), proven: HashSet::new(), key: key_bytes },
+            drops: DropLog::default(),
+            live_agents: HashSet::new(),
+            admission,
+            rx,
+            phase: Phase::Waiting,
+            interrupted: false,
+            timing: TickTiming::default(),
+            _declarations: declarations,
+            _key_file: key_file,
+        })
+    }
+
+    /// Who the world still waits for (the slots' names, and "a recorder").
+    fn missing(&self) -> Vec<String> {
+        let mut what = self.engine.waiting_for();
+        if self.cfg.manifest.recorder.required && !self.recorders.present() {
+            what.push("a recorder".to_string());
+        }
+        what
+    }
+
+    /// The next event of the inbox, handled, with the admission check and
+    /// the publishers' secrets brought up to date.
+    async fn handle_next(&mut self, ev: Option<Event>) -> Result<()> {
+        let Some(ev) = ev else { return Err(Error::Worker("the server's inbox", "closed".to_string())) };
+        self.handle(ev).await?;
+        self.admission.update(self.engine.holders_version(), || self.engine.holders());
+        self.pubs.sync(&self.engine);
+        Ok(())
+    }
+
+    /// [`Phase::Waiting`]: until the population is complete, `shutdown`
+    /// resolves, or the start timeout passes (an error).
+    async fn wait_for_population<F: Future<Output = ()>>(
+        &mut self,
+        shutdown: &mut std::pin::Pin<&mut F>,
+    ) -> Result<()> {
+        let waiting_since = Instant::now();
+        let mut next_note = waiting_since + Duration::from_secs(2);
+        let give_up = self.cfg.start_timeout.map(|t| waiting_since + t);
+        loop {
+            let missing = self.missing();
+            if missing.is_empty() {
+                let world = &self.world;
+                tracing::info!(event = "started", world = %world, "world {world}: every slot is held; the session starts");
+                self.phase = Phase::Ticking;
+                return Ok(());
+            }
+            tokio::select! {
+                _ = shutdown.as_mut() => {
+                    self.interrupted = true;
+                    self.phase = Phase::Ticking;
+                    return Ok(());
+                }
+                ev = self.rx.next() => self.handle_next(ev).await?,
+                _ = sleep_until(next_note.into()) => {
+                    let world = &self.world;
+                    tracing::info!(event = "waiting", missing = %missing.join(", "), "world {world} waiting for {}", missing.join(", "));
+                    next_note = Instant::now() + Duration::from_secs(5);
+                }
+                _ = async { match give_up { Some(t) => sleep_until(t.into()).await, None => std::future::pending().await } } => {
+                    let outs = self.engine.interrupt();
+                    self.pubs.publish(outs).await?;
+                    return Err(Error::StartTimeout {
+                        world: self.world.to_string(),
+                        waited: self.cfg.start_timeout.unwrap_or_default(),
+                        missing: missing.join(", "),
+                    });
+                }
+            }
+        }
+    }
+
+    /// [`Phase::Ticking`]: every episode, each tick until its last action
+    /// or its deadline, paced as the manifest says; then the end of the
+    /// session is published.
+    async fn tick<F: Future<Output = ()>>(&mut self, shutdown: &mut std::pin::Pin<&mut F>) -> Result<()> {
+        let m = &self.cfg.manifest;
+        let def = m.def();
+        let progress = Progress::new(format!("world {}", self.world), u64::from(m.world.episodes), "episodes");
+        let deadline_for = Duration::from_millis(m.timing.action_deadline_ms);
+        let pace = Duration::from_millis(m.timing.pace_ms);
+        let started = Instant::now();
+        // A tick is timed from the moment its observations start going out,
+        // so the figure includes publishing them (with many players or a
+        // slow subscriber that is most of the cost), to the moment its last
+        // action arrives or its deadline passes.
+        let mut tick_start = Instant::now();
+        if !self.interrupted {
+            let outs = self.engine.start(now_unix_ms());
+            self.pubs.publish(outs).await?;
+        }
+        'ticks: while self.engine.state() == State::Running && !self.interrupted {
+            let deadline = Instant::now() + deadline_for;
+            while !self.engine.tick_complete() {
+                // The deadline before the inbox: a flood cannot hold a tick
+                // past it.
+                tokio::select! {
+                    biased;
+                    _ = shutdown.as_mut() => { self.interrupted = true; break 'ticks; }
+                    _ = sleep_until(deadline.into()) => {
+                        tracing::debug!(event = "deadline", tick = self.engine.tick(), "deadline passed");
+                        break;
+                    }
+                    ev = self.rx.next() => self.handle_next(ev).await?,
+                }
+            }
+            self.timing.push(tick_start.elapsed());
+            let rejects = self.admission.take_rejects();
+            if rejects != protocol::Stats::default() {
+                self.engine.note_rejects(&rejects);
+                self.drops.check(self.engine.stats(), "the admission check");
+            }
+            if !pace.is_zero() {
+                let until = tick_start + pace;
+                tokio::select! {
+                    _ = shutdown.as_mut() => { self.interrupted = true; break 'ticks; }
+                    _ = sleep_until(until.into()) => {}
+                }
+            }
+            tick_start = Instant::now();
+            let outs = self.engine.advance();
+            self.pubs.publish(outs).await?;
+            if self.cfg.verbose && self.engine.episode_just_ended() {
+                progress.set_message(def.live(self.engine.results()));
+                progress.set(self.engine.results().len() as u64);
+            }
+        }
+        self.timing.wall = started.elapsed();
+        if self.interrupted {
+            let outs = self.engine.interrupt();
+            self.pubs.publish(outs).await?;
+        }
+        if self.cfg.verbose {
+            progress.finish();
+        }
+        self.phase = Phase::Lingering;
+        Ok(())
+    }
+
+    /// [`Phase::Lingering`]: lets the recorder and the agents finish, for
+    /// at most `linger`.
+    async fn linger(&mut self) -> Result<()> {
+        let linger_until = Instant::now() + self.cfg.linger;
+        while (!self.recorders.alive.is_empty() || !self.live_agents.is_empty()) && Instant::now() < linger_until {
+            tokio::select! {
+                ev = self.rx.next() => {
+                    let Some(ev) = ev else { break };
+                    self.handle(ev).await?;
+                }
+                _ = sleep_until(linger_until.into()) => break,
+            }
+        }
+        if !self.recorders.alive.is_empty() {
+            tracing::warn!(
+                event = "recorder_unfinished",
+                "the recorder had not finished when the server stopped waiting"
+            );
+        }
+        Ok(())
+    }
+
+    /// Writes the results and closes the session.
+    async fn finish(self) -> Result<ServeReport> {
+        let Server { cfg, session, engine, pubs, interrupted, timing, _declarations, .. } = self;
+        let end = if interrupted { EndReason::Interrupted } else { EndReason::Completed };
+        let def = cfg.manifest.def();
+        let results = engine.results().to_vec();
+        if let Some(path) = &cfg.results_json {
+            write_results_json(path, &def.measures_json(&results))?;
+        }
+        drop(pubs);
+        session.close().await.map_err(Error::zenoh("close the zenoh session"))?;
+        Ok(ServeReport { world: def, end, results, stats: engine.stats().clone(), timing })
+    }
+
+    async fn handle(&mut self, ev: Event) -> Result<()> {
+        match ev {
+            Event::Join(q) => self.on_join(q).await?,
+            Event::RecorderHello(q) => {
+                let answer = match q
+                    .payload()
+                    .filter(|p| p.len() <= MAX_JOIN_BYTES)
+                    .map(|p| decode::<RecorderHello>(&p.to_bytes()))
+                {
+                    Some(Ok(hello)) => self.recorders.prove(self.world.clone(), hello),
+                    _ => RecorderWelcome::Refused("not a recorder's hello".to_string()),
+                };
+                if let RecorderWelcome::Refused(why) = &answer {
+                    tracing::warn!(event = "recorder_refused", "a recorder's hello refused: {why}");
+                }
+                if let Err(e) = q.reply(q.key_expr().clone(), encode(&answer)).await {
+                    tracing::warn!(event = "query_unanswered", "cannot answer a recorder: {e}");
+                }
+            }
+            Event::SessionQuery(q) => {
+                if self.engine.state() != State::Waiting {
+                    let bytes = encode(&protocol::SessionEvent::Start(self.engine.session_start()));
+                    // Tagged like everything the env-server sends, so a
+                    // recorder joining late can tell its answer from another's.
+                    let tag = protocol::auth::publication_tag(&self.pubs.world_key, q.key_expr().as_str(), &bytes);
+                    if let Err(e) = q.reply(q.key_expr().clone(), bytes).attachment(tag.to_vec()).await {
+                        tracing::warn!(event = "query_unanswered", "cannot answer a session query: {e}");
+                    }
+                }
+            }
+            Event::Agent(a) => {
+                // Verified on arrival; the engine checks again only if the
+                // slots changed hands since.
+                let outs = self.engine.agent_msg_admitted(&a.agent, &a.bytes, a.holders_version);
+                self.drops.check(self.engine.stats(), a.agent.as_str());
+                drop(a); // frees its place in its sender's queue
+                self.pubs.publish(outs).await?;
+            }
+            Event::BadKey => {
+                self.engine.note_malformed_key();
+                self.drops.check(self.engine.stats(), "a key that names no agent");
+            }
+            Event::AgentGone(agent) => {
+                self.live_agents.remove(&agent);
+                let outs = self.engine.vanished(&agent);
+                if !outs.is_empty() && self.engine.state() == State::Running {
+                    tracing::warn!(event = "agent_vanished", %agent, "agent vanished; its slot is free for it to come back");
+                }
+                self.pubs.publish(outs).await?;
+            }
+            Event::Recorder(key, alive) => {
+                if alive {
+                    self.recorders.alive.insert(key);
+                } else {
+                    self.recorders.alive.remove(&key);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A join request: read (bounded), decided by the engine, answered.
+    async fn on_join(&mut self, q: Query) -> Result<()> {
+        let too_big = q.payload().is_some_and(|p| p.len() > MAX_JOIN_BYTES);
+        // The engine counts the refusals it decides itself.
+        let mut engine_counted = too_big;
+        let reply = match q.payload().filter(|_| !too_big).map(|p| decode::<Join>(&p.to_bytes())) {
+            None if too_big => {
+                self.engine.note_oversized_join();
+                JoinReply::Refused(Refusal {
+                    reason: RefusalReason::BadRequest,
+                    detail: format!("a join request of over {MAX_JOIN_BYTES} bytes"),
+                })
+            }
+            Some(Ok(join)) => {
+                let agent = join.agent.clone();
+                let (reply, outs) = self.engine.join(join, fresh_secret(), now_unix_ms());
+                engine_counted = true;
+                // Before the Welcome goes out: the agent's first message
+                // (its Ready) may arrive at once, and must find it a holder.
+                self.admission.update(self.engine.holders_version(), || self.engine.holders());
+                match &reply {
+                    JoinReply::Welcome(w) => {
+                        tracing::info!(event = "agent_joined", %agent, slot = %w.slot, kind = %w.spec, "agent {agent} joined slot {} as {}", w.slot, w.spec);
+                        self.live_agents.insert(agent);
+                    }
+                    JoinReply::Refused(r) => {
+                        tracing::warn!(event = "join_refused", %agent, reason = ?r.reason, "join refused: {}", r.detail)
+                    }
+                }
+                self.pubs.publish(outs).await?;
+                reply
+            }
+            Some(Err(e)) => JoinReply::Refused(Refusal {
+                reason: RefusalReason::BadRequest,
+                detail: format!("cannot read the join request: {e}"),
+            }),
+            None => JoinReply::Refused(Refusal {
+                reason: RefusalReason::BadRequest,
+                detail: "the join request has no payload".to_string(),
+            }),
+        };
+        if matches!(reply, JoinReply::Refused(_)) && !engine_counted {
+            self.engine.note_unreadable_join();
+        }
+        if let Err(e) = q.reply(q.key_expr().clone(), encode(&reply)).await {
+            tracing::warn!(event = "join_unanswered", "cannot answer a join: {e}");
+        }
+        Ok(())
+    }
+}
+
+fn write_results_json(path: &std::path::Path, results: &serde_json::Value) -> Result<()> {
+    // Plain numbers and strings: serialising them cannot fail.
+    let json = serde_json::to_string_pretty(results).unwrap_or_default();
+    std::fs::write(path, json).map_err(Error::io("write", path))
+}
