@@ -18,6 +18,7 @@
 #      for byte.
 #
 #   bash scripts/check-behaviour-unchanged.sh [BASE]    # BASE: default 68db229 (protocol 8)
+#   BASE_BIN=DIR NEW_BIN=DIR bash scripts/check-behaviour-unchanged.sh BASE   # binaries built already
 #
 # Since the crates were split by product, `recorder report` runs
 # `recorder-analysis`, which is built and copied beside each recorder.
@@ -43,15 +44,27 @@ echo "== building $base and the working tree"
 rm -rf "$work/base-src"
 git worktree add -q --detach "$work/base-src" "$base"
 trap 'git worktree remove --force "$work/base-src" >/dev/null 2>&1 || true' EXIT
-analysis=()
-[ -f "$work/base-src/analysis/Cargo.toml" ] && analysis=(-p analysis)
-(cd "$work/base-src" && CARGO_TARGET_DIR="$target" cargo build -q --release -p env-server -p agent -p recorder "${analysis[@]}")
-mkdir -p "$work/base-bin"
-cp "$target"/release/{env-server,agent,recorder} "$work/base-bin/"
-cp "$target"/release/recorder-analysis "$work/base-bin/" 2>/dev/null || true
-cargo build -q --release -p env-server -p agent -p recorder -p analysis
-mkdir -p "$work/new-bin"
-cp "$target"/release/{env-server,agent,recorder,recorder-analysis} "$work/new-bin/"
+mkdir -p "$work/base-bin" "$work/new-bin"
+if [ -n "${BASE_BIN:-}" ]; then
+    # Binaries of BASE built already (e.g. a debug build kept aside).
+    cp "$BASE_BIN"/{env-server,agent,recorder} "$work/base-bin/"
+    cp "$BASE_BIN"/recorder-analysis "$work/base-bin/" 2>/dev/null || true
+else
+    # A target of its own: two checkouts sharing one can leave stale
+    # artifacts of the other's path crates.
+    base_target=$target/behaviour-base
+    analysis=()
+    [ -f "$work/base-src/analysis/Cargo.toml" ] && analysis=(-p analysis)
+    (cd "$work/base-src" && CARGO_TARGET_DIR="$base_target" cargo build -q --release -p env-server -p agent -p recorder "${analysis[@]}")
+    cp "$base_target"/release/{env-server,agent,recorder} "$work/base-bin/"
+    cp "$base_target"/release/recorder-analysis "$work/base-bin/" 2>/dev/null || true
+fi
+if [ -n "${NEW_BIN:-}" ]; then
+    cp "$NEW_BIN"/{env-server,agent,recorder,recorder-analysis} "$work/new-bin/"
+else
+    cargo build -q --release -p env-server -p agent -p recorder -p analysis
+    cp "$target"/release/{env-server,agent,recorder,recorder-analysis} "$work/new-bin/"
+fi
 
 echo "== the sweeps, with $base"
 base_runs=$work/base

@@ -162,11 +162,11 @@ pub fn main() -> Code {
             return Code::Done;
         }
         Some(("params", _)) => {
-            print!("{}", protocol::brain_config::params_markdown());
+            print!("{}", params::brain_config::params_markdown());
             return Code::Done;
         }
         Some(("rl-params", _)) => {
-            print!("{}", protocol::rl_config::rl_params_markdown());
+            print!("{}", params::rl_config::rl_params_markdown());
             return Code::Done;
         }
         _ => {}

@@ -6,8 +6,8 @@
 //! refuse the same things with the same words.
 
 use clap::{Arg, ArgAction, ArgMatches, Command};
+use params::toml_path::{self, Missing, PathError};
 use protocol::kinds::{self, ArgForm, SpecParseError};
-use protocol::toml_path::{self, Missing, PathError};
 use protocol::{AgentSpec, KindDef};
 
 /// A kind given on the command line that does not make a spec.

@@ -134,10 +134,10 @@ async fn run_session(
         // A rejoin after a server restart keeps the brain (and what it
         // learned) unless the kind changed.
         if brain.as_ref().is_none_or(|(spec, _)| spec != &welcome.spec) {
-            let mind = match checkpoint {
-                Some(bytes) => brain::restore_for_welcome(&welcome, bytes)?,
-                None => brain::for_welcome(&welcome)?,
-            };
+            let mind = brain::for_welcome_or_restored(&welcome, checkpoint).map_err(|e| match e {
+                brain::WelcomeBrainError::Build(e) => AgentError::Build(e),
+                brain::WelcomeBrainError::Restore(e) => AgentError::Restore(e),
+            })?;
             *brain = Some((welcome.spec.clone(), mind));
         }
         let Some((_, mind)) = brain.as_mut() else { unreachable!("built above") };

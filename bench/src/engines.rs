@@ -8,8 +8,8 @@
 //! session.
 
 use local_engine::LocalConfig;
+use params::toml_path::{self, Missing};
 use protocol::net::NetArgs;
-use protocol::toml_path::{self, Missing};
 use recording::reader::Recording;
 use runtime::error::{Error, Result};
 use runtime::server::{self, ServeConfig};

@@ -10,7 +10,7 @@
 
 use brain::snn::SpikingBrain;
 use brain::Brain;
-use protocol::brain_config::SnnConfig;
+use params::brain_config::SnnConfig;
 use protocol::{Cell, Emotion, Observation, Phase, Size};
 use std::hint::black_box;
 use std::time::Instant;

@@ -6,7 +6,7 @@
 //! it travels as. Prints a markdown table;
 //! `BENCH_ACTS` sets the count (default 20 000).
 
-use protocol::rl_config::DqnConfig;
+use params::rl_config::DqnConfig;
 use protocol::{AgentSpec, Cell, Emotion, Observation, Phase, Size};
 use std::hint::black_box;
 use std::time::Instant;

@@ -118,6 +118,28 @@ pub fn restore_for_welcome(w: &protocol::Welcome, bytes: &[u8]) -> Result<Box<dy
     restore(&w.spec, world, w.role.as_str(), w.seed, bytes)
 }
 
+/// Why the brain a Welcome names could not be had.
+#[derive(Debug, thiserror::Error)]
+pub enum WelcomeBrainError {
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    #[error(transparent)]
+    Restore(#[from] RestoreError),
+}
+
+/// The brain a Welcome names: restored from `checkpoint` when there is
+/// one, else built fresh. The one choice the agent process and the
+/// in-process engine both make.
+pub fn for_welcome_or_restored(
+    w: &protocol::Welcome,
+    checkpoint: Option<&[u8]>,
+) -> Result<Box<dyn Brain>, WelcomeBrainError> {
+    Ok(match checkpoint {
+        Some(bytes) => restore_for_welcome(w, bytes)?,
+        None => for_welcome(w)?,
+    })
+}
+
 #[cfg(test)]
 pub(crate) mod test_support {
     use protocol::{Observation, Phase, WorldPart};

@@ -143,16 +143,18 @@ impl Population {
                 }
             };
             // A slot's load_brain is honoured as the agent process does it.
-            let brain = match &slot.load_brain {
+            let checkpoint = match &slot.load_brain {
                 Some(path) => {
-                    let bytes =
-                        std::fs::read(path).map_err(|source| LocalError::ReadBrain { path: path.clone(), source })?;
-                    brain::restore_for_welcome(&w, &bytes)
-                        .map_err(|source| LocalError::Restore { path: path.clone(), source })?
+                    Some(std::fs::read(path).map_err(|source| LocalError::ReadBrain { path: path.clone(), source })?)
                 }
-                None => brain::for_welcome(&w)
-                    .map_err(|source| LocalError::Build { slot: slot.name.to_string(), source })?,
+                None => None,
             };
+            let brain = brain::for_welcome_or_restored(&w, checkpoint.as_deref()).map_err(|e| match e {
+                brain::WelcomeBrainError::Restore(source) => {
+                    LocalError::Restore { path: slot.load_brain.clone().unwrap_or_default(), source }
+                }
+                brain::WelcomeBrainError::Build(source) => LocalError::Build { slot: slot.name.to_string(), source },
+            })?;
             engine.agent_body_in_process(&agent, AgentBody::Ready { telemetry: brain.telemetry_names() });
             members.push(Member { agent, brain });
         }

@@ -85,7 +85,7 @@ mod tests {
 
     #[test]
     fn readme_carries_the_table() {
-        crate::brain_config::docs_carry_table(
+        params::docs_carry_table(
             "../README.md",
             "exit-codes",
             &table_markdown(),

@@ -13,8 +13,9 @@
 //! default therefore changes no wire layout and bumps nothing, while an
 //! unknown parameter or another format is refused by name.
 
-use crate::brain_config::SnnConfig;
-use crate::rl_config::{DqnConfig, DEFAULT_ALPHA, DEFAULT_BETA, DEFAULT_SELFISHNESS, DEFAULT_SMOOTHING};
+use params::brain_config::SnnConfig;
+use params::rl_config::{DqnConfig, DEFAULT_ALPHA, DEFAULT_BETA, DEFAULT_SELFISHNESS, DEFAULT_SMOOTHING};
+pub use params::{Range, SpecError};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
 
@@ -73,40 +74,6 @@ impl Needs {
     pub const REWARDS: Needs = Needs { positions: false, rewards: true, situations: false };
 }
 
-/// A closed or half-open range a number parameter must lie in.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Range {
-    pub lo: f64,
-    pub hi: f64,
-    /// Whether `hi` itself is allowed.
-    pub hi_included: bool,
-}
-
-impl Range {
-    /// `[0, 1]`: levels and probabilities.
-    pub const UNIT: Range = Range { lo: 0.0, hi: 1.0, hi_included: true };
-    /// `[0, 1)`: decays.
-    pub const DECAY: Range = Range { lo: 0.0, hi: 1.0, hi_included: false };
-    /// `[0, 100]`: aversion weights.
-    pub const WEIGHT: Range = Range { lo: 0.0, hi: 100.0, hi_included: true };
-    /// `[0, 1000]`: a count of ticks.
-    pub const TICKS: Range = Range { lo: 0.0, hi: 1000.0, hi_included: true };
-
-    pub fn contains(&self, v: f64) -> bool {
-        v >= self.lo && (v < self.hi || (self.hi_included && v == self.hi))
-    }
-}
-
-impl fmt::Display for Range {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.hi_included {
-            write!(f, "{}..={}", self.lo, self.hi)
-        } else {
-            write!(f, "[{}, {})", self.lo, self.hi)
-        }
-    }
-}
-
 /// How a parameter is given on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ArgForm {
@@ -148,14 +115,6 @@ pub struct KindDef {
     /// Whether it learns from a self-experience phase.
     pub self_experience: bool,
     pub fields: &'static [FieldDef],
-}
-
-/// A parameter of an agent spec out of its range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("`{param}` {reason}")]
-pub struct SpecError {
-    pub param: &'static str,
-    pub reason: String,
 }
 
 /// What a field type contributes to the table: how it is given on the

@@ -8,7 +8,6 @@
 //! tokio. The zenoh glue the binaries share lives behind the `net` feature.
 
 pub mod auth;
-pub mod brain_config;
 pub mod codec;
 pub mod durable;
 pub mod endpoint;
@@ -19,11 +18,9 @@ pub mod keys;
 pub mod kinds;
 pub mod limits;
 pub mod messages;
-pub mod rl_config;
 pub mod seed;
 pub mod stamp;
 pub mod stats;
-pub mod toml_path;
 pub mod world_key;
 
 #[cfg(feature = "net")]

@@ -7,7 +7,6 @@
 
 use crate::error::{Error, Result};
 use crate::record::{self, RecordConfig, RecordEnd};
-use crate::summary::summarize;
 use clap::{Parser, Subcommand};
 use protocol::exit::Code;
 use protocol::ids::DEFAULT_WORLD;
@@ -244,8 +243,7 @@ pub fn main() -> Code {
 /// Prints the summary; `Ok(false)` when the recording is incomplete or
 /// disagrees with the env-server (exit 5, after printing what it could).
 fn summary(file: &std::path::Path, json: bool, rows: usize) -> Result<bool> {
-    let rec = Recording::read(file)?;
-    let s = summarize(&rec).map_err(|e| Error::NotASession { path: file.to_path_buf(), reason: e.to_string() })?;
+    let (_, s) = crate::summary::read(file)?;
     if json {
         // Plain numbers and strings: serialising them cannot fail.
         println!("{}", serde_json::to_string_pretty(&s.measures_json()).unwrap_or_default());

@@ -194,6 +194,15 @@ impl<'a> Streams<'a> {
     }
 }
 
+/// Reads the recording at `path` and summarises it; a file that reads but
+/// is no session of a world is refused, naming it.
+pub fn read(path: &std::path::Path) -> crate::error::Result<(Recording, Summary)> {
+    let rec = Recording::read(path)?;
+    let summary = summarize(&rec)
+        .map_err(|e| crate::error::Error::NotASession { path: path.to_path_buf(), reason: e.to_string() })?;
+    Ok((rec, summary))
+}
+
 pub fn summarize(rec: &Recording) -> Result<Summary> {
     let world = world_of(rec)?;
     let def = rec.def();

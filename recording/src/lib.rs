@@ -17,6 +17,7 @@ pub mod diff;
 pub mod error;
 pub mod json;
 pub mod reader;
+pub mod recorded;
 pub mod session_file;
 pub mod sweep_dir;
 pub mod upgrade;

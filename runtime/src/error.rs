@@ -21,9 +21,9 @@ pub enum Error {
     Io { what: &'static str, path: PathBuf, source: std::io::Error },
     /// A sweep's `--param` or `--set` refused.
     #[error(transparent)]
-    Param(#[from] crate::sweep::plan::ParamError),
+    Param(#[from] crate::sweep::param::ParamError),
     #[error(transparent)]
-    Path(#[from] protocol::toml_path::PathError),
+    Path(#[from] params::toml_path::PathError),
     #[error(transparent)]
     Recording(#[from] recording::error::Error),
     #[error(transparent)]

@@ -480,3 +480,28 @@ pub fn wait_until_gone(needle: &str, timeout: Duration) {
         std::thread::sleep(Duration::from_millis(50));
     }
 }
+
+/// `env-server sweep BASE ARGS… --out <scratch>/sweep`, which must succeed
+/// within `timeout` (a guard against a hang, not a speed target); returns
+/// the sweep directory.
+pub fn sweep(scratch: &Scratch, base: &Path, args: &[&str], timeout: Duration) -> PathBuf {
+    let out = scratch.path("sweep");
+    let mut all = vec!["sweep", base.to_str().unwrap_or_default()];
+    all.extend_from_slice(args);
+    all.extend(["--out", out.to_str().unwrap_or_default()]);
+    let (status, _, err) = run(scratch, "sweep", "env-server", &all, timeout);
+    assert!(status.success(), "env-server sweep {args:?}: {err}");
+    out
+}
+
+/// `recorder report KIND --sweep SWEEP --out <scratch>/docs ARGS…`, which
+/// must succeed; returns the docs directory the page and its figures are in.
+pub fn report(scratch: &Scratch, kind: &str, sweep: &Path, args: &[&str]) -> PathBuf {
+    let docs = scratch.path("docs");
+    let mut all = vec!["report", kind, "--sweep", sweep.to_str().unwrap_or_default()];
+    all.extend(["--out", docs.to_str().unwrap_or_default()]);
+    all.extend_from_slice(args);
+    let (status, _, err) = run(scratch, "report", "recorder", &all, Duration::from_secs(120));
+    assert!(status.success(), "recorder report {kind} {args:?}: {err}");
+    docs
+}

@@ -271,7 +271,7 @@ fn every_worlds_readers_survive_arbitrary_and_mutated_parts() {
                     view: p.clone(),
                 };
                 if reader.read(&obs) {
-                    let _ = reader.place(&protocol::brain_config::DecisionConfig::default());
+                    let _ = reader.place(&params::brain_config::DecisionConfig::default());
                 }
             }
         }

@@ -6,7 +6,7 @@
 //! through these and never names a world; a world's module answers them
 //! with its own types.
 
-use crate::manifest::{Invalid, Manifest, ManifestCore, ManifestError};
+use crate::manifest_core::{Invalid, ManifestCore, ManifestError};
 use crate::mind::{Brain, Glance, Reader};
 use crate::part::{PartError, PartKind};
 use crate::world::World;
@@ -148,7 +148,7 @@ pub trait Rules: std::fmt::Debug + Send + Sync {
     fn def(&self) -> &'static dyn WorldDef;
 
     /// The world's state machine for `m` (whose rules these are), seeded.
-    fn build(&self, m: &Manifest, seed: u64) -> Box<dyn World>;
+    fn build(&self, m: &ManifestCore, seed: u64) -> Box<dyn World>;
 
     /// Why a kind that needs `needs` of the others cannot play here with
     /// these rules (`None`: it can), naming the field that would share it.

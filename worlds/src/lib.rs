@@ -18,6 +18,7 @@
 
 pub mod def;
 pub mod manifest;
+pub mod manifest_core;
 pub mod mind;
 pub mod part;
 pub mod perceived;

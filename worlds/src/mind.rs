@@ -4,7 +4,7 @@
 //! knowing its types. A world's module writes its own scripted kinds as
 //! `Brain`s and one `Reader` per role; the generic brains are written once.
 
-use protocol::brain_config::DecisionConfig;
+use params::brain_config::DecisionConfig;
 use protocol::{Act, Emotion, Observation};
 
 /// What a brain decides at one tick: the act, and the expression it shows.

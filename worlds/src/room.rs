@@ -11,7 +11,7 @@
 //! kinds read of a room view, whatever the world.
 
 use crate::draw;
-use crate::manifest::SelfExperienceParams;
+use crate::manifest_core::SelfExperienceParams;
 use crate::mind::{Face, Glance};
 use protocol::{Act, AgentTruth, Cell, Emotion, Size};
 use rand_chacha::ChaCha8Rng;

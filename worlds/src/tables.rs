@@ -71,13 +71,13 @@ mod tests {
 
     #[test]
     fn readme_carries_the_kinds_and_worlds_tables() {
-        protocol::brain_config::docs_carry_table(
+        params::docs_carry_table(
             "../README.md",
             "kinds",
             &kinds_markdown(),
             "-p worlds readme_carries_the_kinds_and_worlds_tables",
         );
-        protocol::brain_config::docs_carry_table(
+        params::docs_carry_table(
             "../README.md",
             "worlds",
             &worlds_markdown(),

@@ -18,7 +18,7 @@ use protocol::{
     decode, AgentId, AgentSpec, Applied, BrainSample, Observation, RosterChange, RosterEvent, SessionEvent,
     SessionStart, Truth,
 };
-use recorder::summary::{summarize, Summary};
+use recorder::summary::Summary;
 use recording::reader::Recording;
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -97,9 +97,7 @@ fn act_name(def: Option<&dyn WorldDef>, act: protocol::Act) -> String {
 
 /// Reads one recording into its tables; `file` names it in every row.
 pub fn tables(path: &Path, file: &str) -> recorder::error::Result<Tables> {
-    let rec = Recording::read(path)?;
-    let summary = summarize(&rec)
-        .map_err(|e| recorder::error::Error::NotASession { path: path.to_path_buf(), reason: e.to_string() })?;
+    let (rec, summary) = recorder::summary::read(path)?;
     Ok(from_recording(&rec, &summary, file))
 }
 

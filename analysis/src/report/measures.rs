@@ -10,8 +10,6 @@ use super::mean_sd;
 use super::page::{Figures, Inputs, Page};
 use super::plot::{lines, Series};
 use recorder::error::{Error, Result};
-use recorder::summary::summarize;
-use recording::reader::Recording;
 use recording::sweep_dir::PlannedRun;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -45,9 +43,7 @@ fn late_means(rows: &[Vec<f64>], width: usize, late: usize) -> Vec<f64> {
 }
 
 fn read(path: &Path, late: usize) -> Result<Session> {
-    let rec = Recording::read(path)?;
-    let summary =
-        summarize(&rec).map_err(|e| Error::NotASession { path: path.to_path_buf(), reason: e.to_string() })?;
+    let (_, summary) = recorder::summary::read(path)?;
     let def = summary.def.ok_or_else(|| Error::NotASession {
         path: path.to_path_buf(),
         reason: format!("its world `{}` is none of this build's", summary.scenario.as_deref().unwrap_or("?")),

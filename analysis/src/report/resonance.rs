@@ -12,11 +12,10 @@ use super::mean_sd;
 use super::page::{Figures, Inputs, Page};
 use super::plot::{lines, raster, Band, Series};
 use super::run::{samples_of, session_start};
-use protocol::brain_config::SnnConfig;
+use params::brain_config::SnnConfig;
 use protocol::keys::{self, Stream};
 use protocol::{decode, AgentId, AgentSpec, EpisodeEvent, Observation, Truth};
 use recorder::error::{Error, Result};
-use recorder::summary::summarize;
 use worlds::resonance::measures::{ResonanceMetrics, ResonanceTotals};
 use worlds::resonance::parts::{Event, Layout, ResonanceTruth};
 use worlds::resonance::{Resonance, OBSERVER, PATIENT};
@@ -55,9 +54,7 @@ pub struct Session {
 
 impl Session {
     pub fn read(path: &Path) -> Result<Option<Session>> {
-        let rec = Recording::read(path)?;
-        let summary =
-            summarize(&rec).map_err(|e| Error::NotASession { path: path.to_path_buf(), reason: e.to_string() })?;
+        let (rec, summary) = recorder::summary::read(path)?;
         let world = summary.world.clone();
         let start = session_start(&rec, &world, path)?;
         if start.scenario != Resonance.name() {

@@ -3,7 +3,6 @@
 use protocol::keys::{self, Stream};
 use protocol::{decode, AgentSpec, BrainSample, EpisodeEvent, Phase, SessionEvent, SessionStart, WorldId};
 use recorder::error::{Error, Result};
-use recorder::summary::summarize;
 use recording::reader::Recording;
 use std::path::{Path, PathBuf};
 use worlds::rescue::measures::RescueMetrics;
@@ -37,9 +36,7 @@ pub struct RunData {
 
 impl RunData {
     pub fn read(path: &Path) -> Result<RunData> {
-        let rec = Recording::read(path)?;
-        let summary =
-            summarize(&rec).map_err(|e| Error::NotASession { path: path.to_path_buf(), reason: e.to_string() })?;
+        let (rec, summary) = recorder::summary::read(path)?;
         let world = summary.world.clone();
         let start = session_start(&rec, &world, path)?;
         let helper_slot = start.slots.iter().find(|s| s.role == HELPER);

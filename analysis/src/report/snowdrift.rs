@@ -17,8 +17,6 @@ use super::{mean_sd, pearson};
 use protocol::keys;
 use protocol::{decode, AgentSpec, SessionEvent};
 use recorder::error::{Error, Result};
-use recorder::summary::summarize;
-use recording::reader::Recording;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -160,9 +158,7 @@ fn inside(names: &[String], samples: &[Sample]) -> BTreeMap<u32, Inside> {
 
 impl SnowRun {
     pub fn read(path: &Path) -> Result<SnowRun> {
-        let rec = Recording::read(path)?;
-        let summary =
-            summarize(&rec).map_err(|e| Error::NotASession { path: path.to_path_buf(), reason: e.to_string() })?;
+        let (rec, summary) = recorder::summary::read(path)?;
         let world = summary.world.clone();
         let start = rec
             .topic(&keys::session(&world))

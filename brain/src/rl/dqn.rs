@@ -22,7 +22,7 @@
 //! every sum runs in a fixed order, so the same seed gives the same run on
 //! any machine (tested).
 
-use protocol::rl_config::DqnConfig;
+use params::rl_config::DqnConfig;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 

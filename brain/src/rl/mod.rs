@@ -23,7 +23,7 @@ pub mod shaping;
 
 use crate::{Brain, Decision};
 use dqn::{Batch, QNet, Replay};
-use protocol::rl_config::DqnConfig;
+use params::rl_config::DqnConfig;
 use protocol::{Act, AgentSpec, Emotion, Observation, Phase};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -7,9 +7,9 @@
 //! File format: `EMPBRAIN`, a little-endian u16 format version, then the
 //! postcard encoding of [`Checkpoint`].
 
-use super::empathy::Calibration;
+use super::empathy::EmpathyState;
 use crate::RestoreError;
-use protocol::brain_config::SnnConfig;
+use params::brain_config::SnnConfig;
 use serde::{Deserialize, Serialize};
 
 const MAGIC: &[u8; 8] = b"EMPBRAIN";
@@ -24,24 +24,6 @@ pub struct Checkpoint {
     pub learned: Option<EmpathyState>,
     pub decision_w: Vec<f32>,
     pub calibrated: bool,
-}
-
-/// The empathy module's learned state.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EmpathyState {
-    pub w_em: Vec<f32>,
-    pub w_mp: Vec<f32>,
-    pub w_se: Vec<f32>,
-    pub calibration: Option<(u32, u32, u32, f32)>,
-    pub vta_p: f32,
-    pub vta_rest: u32,
-    pub vta_floor: u32,
-}
-
-impl EmpathyState {
-    pub fn calibration(&self) -> Option<Calibration> {
-        self.calibration.map(|(e_full, e_inhibited, m_full, fe)| Calibration { e_full, e_inhibited, m_full, fe })
-    }
 }
 
 pub fn encode(c: &Checkpoint) -> Vec<u8> {

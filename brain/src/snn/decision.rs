@@ -18,7 +18,7 @@
 //! for every remembered step, clamped to [0, w_max] [ours].
 
 use super::lif::Lif;
-use protocol::brain_config::DecisionConfig;
+use params::brain_config::DecisionConfig;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 

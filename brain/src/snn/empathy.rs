@@ -33,7 +33,7 @@ use super::mirror::Mirror;
 use super::perception::{valence_drive, Perception, HALF, NEG, POS};
 use super::situation::{situation_drive, Situation};
 use super::vta::Vta;
-use protocol::brain_config::SnnConfig;
+use params::brain_config::SnnConfig;
 use protocol::Emotion;
 
 const N: usize = 2 * HALF;
@@ -70,6 +70,25 @@ pub struct Counts {
     pub e_neg: u32,
     pub e_pos: u32,
     pub d: u32,
+}
+
+/// The empathy module's learned state, as a checkpoint holds it
+/// (`checkpoint.rs`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EmpathyState {
+    pub w_em: Vec<f32>,
+    pub w_mp: Vec<f32>,
+    pub w_se: Vec<f32>,
+    pub calibration: Option<(u32, u32, u32, f32)>,
+    pub vta_p: f32,
+    pub vta_rest: u32,
+    pub vta_floor: u32,
+}
+
+impl EmpathyState {
+    pub fn calibration(&self) -> Option<Calibration> {
+        self.calibration.map(|(e_full, e_inhibited, m_full, fe)| Calibration { e_full, e_inhibited, m_full, fe })
+    }
 }
 
 /// What the calibration probes measured (after self-experience).
@@ -220,8 +239,8 @@ impl Empathy {
     }
 
     /// What it learned, for a checkpoint.
-    pub fn save(&self) -> super::checkpoint::EmpathyState {
-        super::checkpoint::EmpathyState {
+    pub fn save(&self) -> EmpathyState {
+        EmpathyState {
             w_em: self.w_em.clone(),
             w_mp: self.w_mp.clone(),
             w_se: self.w_se.clone(),
@@ -233,7 +252,7 @@ impl Empathy {
     }
 
     /// Restores what [`Empathy::save`] saved.
-    pub fn load(&mut self, s: &super::checkpoint::EmpathyState) -> Result<(), crate::RestoreError> {
+    pub fn load(&mut self, s: &EmpathyState) -> Result<(), crate::RestoreError> {
         for w in [&s.w_em, &s.w_mp, &s.w_se] {
             if w.len() != N * N {
                 return Err(crate::RestoreError::Shape { what: "empathy weights", found: w.len(), expected: N * N });

@@ -7,7 +7,7 @@
 //! One region per module: [`perception`], [`mirror`], [`emotion`],
 //! [`inhibition`], [`vta`], [`decision`]; [`empathy`] wires the first five;
 //! [`lif`] is the neuron. Every parameter is in
-//! [`protocol::brain_config::SnnConfig`].
+//! [`params::brain_config::SnnConfig`].
 //!
 //! Per observation:
 //! - **self-experience** phase: one self-experience tick of the empathy
@@ -32,8 +32,8 @@ use crate::{Brain, Decision as Out};
 use decision::Decision;
 use empathy::{Counts, Empathy};
 use lif::Lif;
+use params::brain_config::SnnConfig;
 use perception::HALF;
-use protocol::brain_config::SnnConfig;
 use protocol::{Act, Emotion, Observation, Phase};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

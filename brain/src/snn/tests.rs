@@ -1,7 +1,7 @@
 //! The whole spiking brain, fed observations by hand.
 
 use super::*;
-use protocol::brain_config::StateEncoding;
+use params::brain_config::StateEncoding;
 use protocol::{Cell, Size, WorldPart};
 use worlds::perceived::{Perceived, Situation};
 use worlds::rescue::parts::{RescueRole, RescueView, View};
@@ -329,7 +329,7 @@ fn a_player_that_feels_its_own_mood_is_hurt_by_its_own_negative_mood_whatever_it
 
 #[test]
 fn a_reward_baseline_learns_from_the_reward_prediction_error() {
-    let cfg = protocol::brain_config::DecisionConfig { reward_baseline: 0.1, noise: 0.0, ..Default::default() };
+    let cfg = params::brain_config::DecisionConfig { reward_baseline: 0.1, noise: 0.0, ..Default::default() };
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let mut d = decision::Decision::new(&cfg, Lif::new(10.0, 0.5, 0.0), 1, 4, &mut rng);
     // The same reward every step: the first is news, the hundredth is not.

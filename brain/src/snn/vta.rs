@@ -15,7 +15,7 @@
 //! few ms before E− gets going in a window do not leave a floor under S.
 
 use super::lif::{Lif, Population};
-use protocol::brain_config::VtaConfig;
+use params::brain_config::VtaConfig;
 
 #[derive(Debug, Clone)]
 pub struct Vta {

@@ -382,7 +382,7 @@ async fn sweep(a: SweepArgs) -> Result<Code> {
     let sets = a
         .sets
         .iter()
-        .map(|s| protocol::toml_path::split_assignment(s).map(|(p, v)| (p.to_string(), v.to_string())))
+        .map(|s| params::toml_path::split_assignment(s).map(|(p, v)| (p.to_string(), v.to_string())))
         .collect::<std::result::Result<Vec<_>, _>>()?;
     let cfg = runtime::sweep::SweepConfig {
         base: a.manifest,

@@ -58,7 +58,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                 spec: Some(AgentSpec::Empathic {
                     empathy: 0.95,
                     defence: true,
-                    snn: crate::brain_config::SnnConfig::default(),
+                    snn: params::brain_config::SnnConfig::default(),
                 }),
                 replace: true,
                 authority: Some(crate::auth::Authority { unix_ms: 1_797_000_000_000, mac: [9; 16] }),

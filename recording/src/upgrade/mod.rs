@@ -14,7 +14,7 @@
 
 pub mod v8;
 
-use crate::reader::Recording;
+use crate::recorded::Recording;
 use bytes::Bytes;
 use protocol::keys::{self, Stream};
 

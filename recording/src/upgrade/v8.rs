@@ -11,7 +11,7 @@
 //! types for this reader). This file lists the three worlds of protocol 8:
 //! it is the one place allowed to, as the reader of their old shared enums.
 
-use crate::reader::Recording;
+use crate::recorded::Recording;
 use protocol::keys::Stream;
 use protocol::{AgentId, AgentSpec, Cell, Emotion, Size, SlotName, WorldId, WorldPart};
 use serde::{Deserialize, Serialize};

@@ -17,10 +17,12 @@
 
 pub mod in_process;
 pub mod over_zenoh;
+pub mod param;
 pub mod plan;
 pub mod twins;
 
-pub use plan::{parse_param, plan, Param, Run};
+pub use param::{parse_param, Param};
+pub use plan::{plan, Run};
 pub use recording::session_file::EngineKind as Engine;
 pub use recording::sweep_dir::{Check, Done};
 

@@ -9,27 +9,9 @@ use std::time::Duration;
 #[test]
 fn the_worked_example_redraws_altruism_against_fe_from_the_export() {
     let s = Scratch::new("analysis");
-    let sweep = s.path("sweep");
     let base = repo().join("scenarios/rescue-empathic.toml");
-    let (status, _, err) = run(
-        &s,
-        "sweep",
-        "env-server",
-        &[
-            "sweep",
-            base.to_str().unwrap_or_default(),
-            "--param",
-            "slots.0.agent.empathy=0,0.5,0.95",
-            "--set",
-            "world.episodes=300",
-            "--check",
-            "0",
-            "--out",
-            sweep.to_str().unwrap_or_default(),
-        ],
-        Duration::from_secs(120),
-    );
-    assert!(status.success(), "{err}");
+    let args = ["--param", "slots.0.agent.empathy=0,0.5,0.95", "--set", "world.episodes=300", "--check", "0"];
+    let sweep = sweep(&s, &base, &args, Duration::from_secs(120));
     let tables = s.path("tables");
     let (status, _, err) = run(
         &s,

@@ -24,66 +24,38 @@ fn collective(path: &Path) -> Vec<f64> {
 #[test]
 fn a_small_sweep_and_its_page_show_empathy_raising_the_collective_return() {
     let s = Scratch::new("cleanup-pipeline");
-    let out = s.path("sweep");
     let base = repo().join("scenarios/cleanup.toml");
-    let (status, _, err) = run(
-        &s,
-        "sweep",
-        "env-server",
-        &[
-            "sweep",
-            base.to_str().unwrap_or_default(),
-            "--param",
-            "slots.0.agent.empathy=1.0,0.0",
-            "--set",
-            "slots.1.agent.empathy={empathy}",
-            "--set",
-            "slots.2.agent.empathy={empathy}",
-            "--set",
-            "world.episodes=100",
-            "--set",
-            &format!("network.endpoint=\"tcp/127.0.0.1:{}\"", free_port()),
-            "--set",
-            &format!("world.id=\"{}\"", world("cleanup")),
-            // The zenoh twin of an in-process session is the second test's
-            // (a debug build runs this world over zenoh at about 100 ticks
-            // a second, so a twin here would cost two minutes).
-            "--check",
-            "0",
-            "--seeds",
-            "1,2",
-            "--jobs",
-            "2",
-            "--out",
-            out.to_str().unwrap_or_default(),
-        ],
-        // A guard against a hang, not a speed target: seconds in-process.
-        Duration::from_secs(300),
-    );
-    assert!(status.success(), "{err}");
+    let (endpoint, id) =
+        (format!("network.endpoint=\"tcp/127.0.0.1:{}\"", free_port()), format!("world.id=\"{}\"", world("cleanup")));
+    let args = [
+        "--param",
+        "slots.0.agent.empathy=1.0,0.0",
+        "--set",
+        "slots.1.agent.empathy={empathy}",
+        "--set",
+        "slots.2.agent.empathy={empathy}",
+        "--set",
+        "world.episodes=100",
+        "--set",
+        &endpoint,
+        "--set",
+        &id,
+        // The zenoh twin of an in-process session is the second test's
+        // (a debug build runs this world over zenoh at about 100 ticks a
+        // second, so a twin here would cost two minutes).
+        "--check",
+        "0",
+        "--seeds",
+        "1,2",
+        "--jobs",
+        "2",
+    ];
+    // Seconds in-process.
+    let out = sweep(&s, &base, &args, Duration::from_secs(300));
     assert_every_recording_complete(&out);
     let done = recording::sweep_dir::Done::read(&out).expect("sweep-done.json");
     assert!(done.ok() && done.failed.is_empty(), "{}", done.describe());
-    let docs = s.path("docs");
-    let (status, _, err) = run(
-        &s,
-        "report",
-        "recorder",
-        &[
-            "report",
-            "measures",
-            "--sweep",
-            out.to_str().unwrap_or_default(),
-            "--out",
-            docs.to_str().unwrap_or_default(),
-            "--name",
-            "cleanup",
-            "--late",
-            "50",
-        ],
-        Duration::from_secs(60),
-    );
-    assert!(status.success(), "{err}");
+    let docs = report(&s, "measures", &out, &["--name", "cleanup", "--late", "50"]);
     let md = std::fs::read_to_string(docs.join("cleanup.md")).expect("the page");
     assert!(md.contains("| collective |") && md.contains("| 1, 2 |"), "{md}");
     let svg = std::fs::read_to_string(docs.join("cleanup/sweep-collective.svg")).expect("a figure");

@@ -21,25 +21,8 @@ fn summary_json(s: &Scratch, rec: &std::path::Path) -> serde_json::Value {
 #[test]
 fn exported_tables_read_in_pandas_agree_with_the_summary() {
     let s = Scratch::new("export");
-    let sweep = s.path("sweep");
     let demo = repo().join("scenarios/rescue-demo.toml");
-    let (status, _, err) = run(
-        &s,
-        "sweep",
-        "env-server",
-        &[
-            "sweep",
-            demo.to_str().unwrap_or_default(),
-            "--seeds",
-            "1,2",
-            "--check",
-            "0",
-            "--out",
-            sweep.to_str().unwrap_or_default(),
-        ],
-        Duration::from_secs(120),
-    );
-    assert!(status.success(), "{err}");
+    let sweep = sweep(&s, &demo, &["--seeds", "1,2", "--check", "0"], Duration::from_secs(120));
     let text = std::fs::read_to_string(repo().join("scenarios/resonance.toml"))
         .expect("the resonance scenario")
         .replace("episodes = 300", "episodes = 30");

@@ -11,45 +11,10 @@ use std::time::Duration;
 #[test]
 fn a_small_sweep_learns_altruism_only_with_empathy() {
     let s = Scratch::new("rescue-pipeline");
-    let out = s.path("sweep");
     let base = repo().join("scenarios/rescue-empathic.toml");
-    let (status, _, err) = run(
-        &s,
-        "sweep",
-        "env-server",
-        &[
-            "sweep",
-            base.to_str().unwrap_or_default(),
-            "--param",
-            "slots.0.agent.empathy=0,0.95",
-            "--param",
-            "world.episodes=300",
-            "--jobs",
-            "2",
-            "--out",
-            out.to_str().unwrap_or_default(),
-        ],
-        Duration::from_secs(400),
-    );
-    assert!(status.success(), "{err}");
-    let docs = s.path("docs");
-    let (status, _, err) = run(
-        &s,
-        "report",
-        "recorder",
-        &[
-            "report",
-            "rescue",
-            "--sweep",
-            out.to_str().unwrap_or_default(),
-            "--out",
-            docs.to_str().unwrap_or_default(),
-            "--late",
-            "150",
-        ],
-        Duration::from_secs(120),
-    );
-    assert!(status.success(), "{err}");
+    let args = ["--param", "slots.0.agent.empathy=0,0.95", "--param", "world.episodes=300", "--jobs", "2"];
+    let out = sweep(&s, &base, &args, Duration::from_secs(400));
+    let docs = report(&s, "rescue", &out, &["--late", "150"]);
     let md = std::fs::read_to_string(docs.join("rescue.md")).expect("the report");
     assert!(!md.is_empty());
     assert_every_recording_complete(&out);

@@ -15,56 +15,29 @@ const EPISODES: &str = "world.episodes=40";
 #[test]
 fn a_small_sweep_over_zenoh_answers_bends_only_with_empathy() {
     let s = Scratch::new("resonance-pipeline");
-    let out = s.path("sweep");
     let base = repo().join("scenarios/resonance.toml");
-    let port = free_port().to_string();
-    let (status, _, err) = run(
-        &s,
-        "sweep",
-        "env-server",
-        &[
-            "sweep",
-            base.to_str().unwrap_or_default(),
-            "--engine",
-            "zenoh",
-            "--param",
-            "slots.0.agent.empathy=1.0,0.0",
-            "--set",
-            EPISODES,
-            "--set",
-            &format!("network.endpoint=\"tcp/127.0.0.1:{port}\""),
-            "--set",
-            &format!("world.id=\"{}\"", world("res")),
-            "--set",
-            "slots.0.save_brain=\"{out}/{run}.brain\"",
-            "--jobs",
-            "1",
-            "--out",
-            out.to_str().unwrap_or_default(),
-        ],
-        // A guard against a hang, not a speed target: a few seconds a session.
-        Duration::from_secs(300),
-    );
-    assert!(status.success(), "{err}");
+    let (endpoint, id) =
+        (format!("network.endpoint=\"tcp/127.0.0.1:{}\"", free_port()), format!("world.id=\"{}\"", world("res")));
+    let args = [
+        "--engine",
+        "zenoh",
+        "--param",
+        "slots.0.agent.empathy=1.0,0.0",
+        "--set",
+        EPISODES,
+        "--set",
+        &endpoint,
+        "--set",
+        &id,
+        "--set",
+        "slots.0.save_brain=\"{out}/{run}.brain\"",
+        "--jobs",
+        "1",
+    ];
+    // A few seconds a session.
+    let out = sweep(&s, &base, &args, Duration::from_secs(300));
     assert_every_recording_complete(&out);
-    let docs = s.path("docs");
-    let (status, _, err) = run(
-        &s,
-        "report",
-        "recorder",
-        &[
-            "report",
-            "resonance",
-            "--sweep",
-            out.to_str().unwrap_or_default(),
-            "--out",
-            docs.to_str().unwrap_or_default(),
-            "--late",
-            "40",
-        ],
-        Duration::from_secs(120),
-    );
-    assert!(status.success(), "{err}");
+    let docs = report(&s, "resonance", &out, &["--late", "40"]);
     let md = std::fs::read_to_string(docs.join("resonance.md")).expect("the report");
     assert!(md.contains("| empathic 100 % | 0.5 | 1 | wanderer | 1 |"), "{md}");
     assert!(md.contains("equal the recorded telemetry"), "the raster's replay agrees with the recording: {md}");

@@ -11,53 +11,24 @@ use std::time::Duration;
 #[test]
 fn a_small_sweep_clears_drifts_only_with_empathy() {
     let s = Scratch::new("snowdrift-pipeline");
-    let out = s.path("sweep");
     let base = repo().join("scenarios/snowdrift.toml");
-    let (status, _, err) = run(
-        &s,
-        "sweep",
-        "env-server",
-        &[
-            "sweep",
-            base.to_str().unwrap_or_default(),
-            "--param",
-            "slots.0.agent.empathy=1.0,0.0",
-            "--set",
-            "slots.1.agent.empathy={empathy}",
-            "--set",
-            "slots.2.agent.empathy={empathy}",
-            "--set",
-            "world.episodes=120",
-            "--set",
-            "self_experience.steps=120",
-            "--jobs",
-            "2",
-            "--out",
-            out.to_str().unwrap_or_default(),
-        ],
-        // A guard against a hang, not a speed target: about 2 minutes on a
-        // quiet machine, several times that beside other work.
-        Duration::from_secs(900),
-    );
-    assert!(status.success(), "{err}");
-    let docs = s.path("docs");
-    let (status, _, err) = run(
-        &s,
-        "report",
-        "recorder",
-        &[
-            "report",
-            "snowdrift",
-            "--sweep",
-            out.to_str().unwrap_or_default(),
-            "--out",
-            docs.to_str().unwrap_or_default(),
-            "--late",
-            "40",
-        ],
-        Duration::from_secs(120),
-    );
-    assert!(status.success(), "{err}");
+    let args = [
+        "--param",
+        "slots.0.agent.empathy=1.0,0.0",
+        "--set",
+        "slots.1.agent.empathy={empathy}",
+        "--set",
+        "slots.2.agent.empathy={empathy}",
+        "--set",
+        "world.episodes=120",
+        "--set",
+        "self_experience.steps=120",
+        "--jobs",
+        "2",
+    ];
+    // About 2 minutes on a quiet machine, several times that beside other work.
+    let out = sweep(&s, &base, &args, Duration::from_secs(900));
+    let docs = report(&s, "snowdrift", &out, &["--late", "40"]);
     let md = std::fs::read_to_string(docs.join("snowdrift.md")).expect("the report");
     assert_every_recording_complete(&out);
     assert!(md.contains("| full | ours |") && md.contains("| | paper | 8.53"), "{md}");

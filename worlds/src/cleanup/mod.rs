@@ -20,11 +20,15 @@ pub mod show;
 pub mod state;
 
 use crate::def::{Count, Measure, RoleDef, Rules, Scene, WorldDef};
-use crate::manifest::{ManifestCore, ManifestError};
+use crate::manifest_core::{ManifestCore, ManifestError};
 use crate::mind::{Brain, Glance, Reader};
 use crate::part::{self, PartError, PartKind};
+use crate::world::World;
 use measures::{CleanupAccumulator, CleanupMetrics};
+use protocol::kinds::Needs;
 use protocol::{Act, AgentSpec, Class, Phase, Truth, WorldPart};
+use rules::CleanupParams;
+use state::CleanupWorld;
 use std::sync::Arc;
 
 pub const NAME: &str = "cleanup";
@@ -185,5 +189,41 @@ impl WorldDef for Cleanup {
 
     fn reader(&self, _role: &str) -> Box<dyn Reader> {
         Box::<minds::CleanupReader>::default()
+    }
+}
+
+/// How the world's rules answer the runtime: they build its state machine
+/// ([`state`]), and say which kinds they cannot serve.
+impl Rules for CleanupParams {
+    fn def(&self) -> &'static dyn WorldDef {
+        &Cleanup
+    }
+
+    fn build(&self, m: &ManifestCore, seed: u64) -> Box<dyn World> {
+        Box::new(CleanupWorld::new(self.clone(), m.self_experience.clone(), m.slots.len(), seed))
+    }
+
+    fn needs_problem(&self, needs: Needs, kind: &str) -> Option<String> {
+        if needs.situations {
+            return Some(format!(
+                "the defence reads the other's perceived situation, which `cleanup` does not give: drop \
+                 `defence` from `{kind}`"
+            ));
+        }
+        if needs.positions && !(self.share_positions || self.window == 0) {
+            return Some(format!(
+                "`{kind}` learns from the others' positions, which a {w}×{w} window hides: set \
+                 `cleanup.share_positions = true` (or `cleanup.window = 0`)",
+                w = self.window
+            ));
+        }
+        if needs.rewards && !self.share_rewards {
+            return Some(format!("`{kind}` learns from the others' rewards: set `cleanup.share_rewards = true`"));
+        }
+        None
+    }
+
+    fn describe(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
     }
 }

@@ -6,11 +6,8 @@
 //! Pot's `clean_up` substrate (`meltingpot/configs/substrates/clean_up.py`:
 //! "MP"); [ours] where our grid world has to choose.
 
-use super::state::CleanupWorld;
-use crate::def::{check_slots, Rules, WorldDef};
-use crate::manifest::{read_sections, Invalid, Manifest, ManifestCore, ManifestError};
-use crate::world::World;
-use protocol::kinds::Needs;
+use crate::def::{check_slots, Rules};
+use crate::manifest_core::{read_sections, Invalid, ManifestCore, ManifestError};
 use protocol::Size;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -165,39 +162,5 @@ impl CleanupParams {
             );
         }
         Ok(())
-    }
-}
-
-impl Rules for CleanupParams {
-    fn def(&self) -> &'static dyn WorldDef {
-        &super::Cleanup
-    }
-
-    fn build(&self, m: &Manifest, seed: u64) -> Box<dyn World> {
-        Box::new(CleanupWorld::new(self.clone(), m.self_experience.clone(), m.slots.len(), seed))
-    }
-
-    fn needs_problem(&self, needs: Needs, kind: &str) -> Option<String> {
-        if needs.situations {
-            return Some(format!(
-                "the defence reads the other's perceived situation, which `cleanup` does not give: drop \
-                 `defence` from `{kind}`"
-            ));
-        }
-        if needs.positions && !(self.share_positions || self.window == 0) {
-            return Some(format!(
-                "`{kind}` learns from the others' positions, which a {w}×{w} window hides: set \
-                 `cleanup.share_positions = true` (or `cleanup.window = 0`)",
-                w = self.window
-            ));
-        }
-        if needs.rewards && !self.share_rewards {
-            return Some(format!("`{kind}` learns from the others' rewards: set `cleanup.share_rewards = true`"));
-        }
-        None
-    }
-
-    fn describe(&self) -> String {
-        toml::to_string(self).unwrap_or_default()
     }
 }

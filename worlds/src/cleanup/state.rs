@@ -31,7 +31,7 @@
 use super::parts::{CleanupLayout, CleanupOther, CleanupTruth, CleanupView, Event, Layout, Truth, View};
 use super::rules::CleanupParams;
 use super::{CLEAN, VERSION};
-use crate::manifest::SelfExperienceParams;
+use crate::manifest_core::SelfExperienceParams;
 use crate::room::Room;
 use crate::{draw, part, World};
 use protocol::{Act, AgentTruth, Cell, Emotion, EpisodeEndReason, Phase, WorldPart};

@@ -7,7 +7,7 @@ use crate::mind::{Brain, Decision, Face, Glance, Reader, SnnShape};
 use crate::part;
 use crate::room;
 use crate::steer::{toward, toward_avoiding};
-use protocol::brain_config::{DecisionConfig, StateEncoding};
+use params::brain_config::{DecisionConfig, StateEncoding};
 use protocol::{Act, Emotion, Observation};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -17,11 +17,15 @@ pub mod show;
 pub mod state;
 
 use crate::def::{Count, Measure, RoleDef, Rules, Scene, WorldDef};
-use crate::manifest::{ManifestCore, ManifestError};
+use crate::manifest_core::{ManifestCore, ManifestError};
 use crate::mind::{Brain, Glance, Reader};
 use crate::part::{self, PartError, PartKind};
+use crate::world::World;
 use measures::{RescueAccumulator, RescueMetrics};
+use protocol::kinds::Needs;
 use protocol::{Act, AgentSpec, Class, EpisodeEndReason, Phase, Truth, WorldPart};
+use rules::RescueParams;
+use state::RescueWorld;
 use std::sync::Arc;
 
 pub const NAME: &str = "rescue";
@@ -180,5 +184,38 @@ impl WorldDef for Rescue {
 
     fn reader(&self, _role: &str) -> Box<dyn Reader> {
         Box::<minds::RescueReader>::default()
+    }
+}
+
+/// How the world's rules answer the runtime: they build its state machine
+/// ([`state`]), and say which kinds they cannot serve.
+impl Rules for RescueParams {
+    fn def(&self) -> &'static dyn WorldDef {
+        &Rescue
+    }
+
+    fn build(&self, m: &ManifestCore, seed: u64) -> Box<dyn World> {
+        let helper = m.slot_of(HELPER).unwrap_or(0);
+        let wanderer = m.slot_of(WANDERER).unwrap_or(1);
+        Box::new(RescueWorld::new(self.clone(), m.self_experience.clone(), helper, wanderer, seed))
+    }
+
+    fn needs_problem(&self, needs: Needs, kind: &str) -> Option<String> {
+        if needs.situations && !self.perceive_situation {
+            return Some(format!(
+                "`{kind} --defence` reads the other's situation, which this world does not show: set \
+                 `rescue.perceive_situation = true`"
+            ));
+        }
+        if needs.positions || needs.rewards {
+            return Some(format!(
+                "`{kind}` learns from what `rescue` does not share (the others' positions or rewards)"
+            ));
+        }
+        None
+    }
+
+    fn describe(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
     }
 }

@@ -2,11 +2,8 @@
 //! its source, and its checks. Tags: [paper] stated in the paper, [ours]
 //! our reasoned default.
 
-use super::state::RescueWorld;
-use crate::def::{check_slots, Rules, WorldDef};
-use crate::manifest::{read_sections, Invalid, Manifest, ManifestCore, ManifestError};
-use crate::world::World;
-use protocol::kinds::Needs;
+use crate::def::{check_slots, Rules};
+use crate::manifest_core::{read_sections, Invalid, ManifestCore, ManifestError};
 use protocol::Size;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -121,36 +118,5 @@ impl RescueParams {
             );
         }
         Ok(())
-    }
-}
-
-impl Rules for RescueParams {
-    fn def(&self) -> &'static dyn WorldDef {
-        &super::Rescue
-    }
-
-    fn build(&self, m: &Manifest, seed: u64) -> Box<dyn World> {
-        let helper = m.slot_of(super::HELPER).unwrap_or(0);
-        let wanderer = m.slot_of(super::WANDERER).unwrap_or(1);
-        Box::new(RescueWorld::new(self.clone(), m.self_experience.clone(), helper, wanderer, seed))
-    }
-
-    fn needs_problem(&self, needs: Needs, kind: &str) -> Option<String> {
-        if needs.situations && !self.perceive_situation {
-            return Some(format!(
-                "`{kind} --defence` reads the other's situation, which this world does not show: set \
-                 `rescue.perceive_situation = true`"
-            ));
-        }
-        if needs.positions || needs.rewards {
-            return Some(format!(
-                "`{kind}` learns from what `rescue` does not share (the others' positions or rewards)"
-            ));
-        }
-        None
-    }
-
-    fn describe(&self) -> String {
-        toml::to_string(self).unwrap_or_default()
     }
 }

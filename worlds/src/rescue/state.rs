@@ -30,7 +30,7 @@
 use super::parts::{Event, Layout, RescueLayout, RescueRole, RescueTruth, RescueView, Truth, View};
 use super::rules::RescueParams;
 use super::{GOAL_REACHED, VERSION};
-use crate::manifest::SelfExperienceParams;
+use crate::manifest_core::SelfExperienceParams;
 use crate::perceived::{Perceived, Situation};
 use crate::room::Room;
 use crate::{draw, part, World};

@@ -6,7 +6,7 @@ use super::parts::ResonanceView;
 use super::{ARM, BENDER, NAME, OBSERVER, VERSION, VOICE};
 use crate::mind::{Brain, Decision, Face, Glance, Reader, SnnShape};
 use crate::part;
-use protocol::brain_config::DecisionConfig;
+use params::brain_config::DecisionConfig;
 use protocol::{Act, Emotion, Observation, Phase};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -18,12 +18,16 @@ pub mod show;
 pub mod state;
 
 use crate::def::{Count, Measure, RoleDef, Rules, Scene, WorldDef};
-use crate::manifest::{ManifestCore, ManifestError};
+use crate::manifest_core::{ManifestCore, ManifestError};
 use crate::mind::{Brain, Glance, Reader};
 use crate::part::{self, PartError, PartKind};
+use crate::world::World;
 use measures::{ResonanceAccumulator, ResonanceMetrics};
 use parts::ResonanceRole;
+use protocol::kinds::Needs;
 use protocol::{Act, AgentSpec, Class, EpisodeEndReason, Phase, Truth, WorldPart};
+use rules::ResonanceParams;
+use state::ResonanceWorld;
 use std::sync::Arc;
 
 pub const NAME: &str = "resonance";
@@ -223,5 +227,35 @@ impl WorldDef for Resonance {
 
     fn reader(&self, role: &str) -> Box<dyn Reader> {
         Box::new(minds::ResonanceReader::new(role))
+    }
+}
+
+/// How the world's rules answer the runtime: they build its state machine
+/// ([`state`]), and say which kinds they cannot serve.
+impl Rules for ResonanceParams {
+    fn def(&self) -> &'static dyn WorldDef {
+        &Resonance
+    }
+
+    fn build(&self, m: &ManifestCore, seed: u64) -> Box<dyn World> {
+        let roles = m.slots.iter().map(|s| role_of(s.role.as_str())).collect();
+        Box::new(ResonanceWorld::new(self.clone(), m.self_experience.steps, roles, seed))
+    }
+
+    fn needs_problem(&self, needs: Needs, kind: &str) -> Option<String> {
+        if needs.situations && !self.perceive_situation {
+            return Some(format!(
+                "`{kind} --defence` reads the other's situation, which this world does not show: set \
+                 `resonance.perceive_situation = true`"
+            ));
+        }
+        if needs.positions || needs.rewards {
+            return Some(format!("`{kind}` learns from what `resonance` does not share (positions or rewards)"));
+        }
+        None
+    }
+
+    fn describe(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
     }
 }

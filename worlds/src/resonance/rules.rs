@@ -1,11 +1,8 @@
 //! `resonance`'s manifest section, `[resonance]`: every rule with its
 //! default and its reason (the paper gives no numbers), and its checks.
 
-use super::state::ResonanceWorld;
-use crate::def::{check_slots, Rules, WorldDef};
-use crate::manifest::{read_sections, Invalid, Manifest, ManifestCore, ManifestError};
-use crate::world::World;
-use protocol::kinds::Needs;
+use crate::def::{check_slots, Rules};
+use crate::manifest_core::{read_sections, Invalid, ManifestCore, ManifestError};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -142,37 +139,10 @@ impl ResonanceParams {
     }
 }
 
-impl Rules for ResonanceParams {
-    fn def(&self) -> &'static dyn WorldDef {
-        &super::Resonance
-    }
-
-    fn build(&self, m: &Manifest, seed: u64) -> Box<dyn World> {
-        let roles = m.slots.iter().map(|s| super::role_of(s.role.as_str())).collect();
-        Box::new(ResonanceWorld::new(self.clone(), m.self_experience.steps, roles, seed))
-    }
-
-    fn needs_problem(&self, needs: Needs, kind: &str) -> Option<String> {
-        if needs.situations && !self.perceive_situation {
-            return Some(format!(
-                "`{kind} --defence` reads the other's situation, which this world does not show: set \
-                 `resonance.perceive_situation = true`"
-            ));
-        }
-        if needs.positions || needs.rewards {
-            return Some(format!("`{kind}` learns from what `resonance` does not share (positions or rewards)"));
-        }
-        None
-    }
-
-    fn describe(&self) -> String {
-        toml::to_string(self).unwrap_or_default()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Manifest;
     use std::path::Path;
 
     #[test]

@@ -9,7 +9,7 @@ use crate::mind::{Brain, Decision, Face, Features, Glance, Other, Reader, SnnSha
 use crate::part;
 use crate::room;
 use crate::steer::toward;
-use protocol::brain_config::DecisionConfig;
+use params::brain_config::DecisionConfig;
 use protocol::{Act, Cell, Observation, Phase};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,11 +1,8 @@
 //! `snowdrift`'s manifest section, `[snowdrift]`: every rule with its
 //! default and its source, and its checks.
 
-use super::state::SnowdriftWorld;
-use crate::def::{check_slots, Rules, WorldDef};
-use crate::manifest::{read_sections, Invalid, Manifest, ManifestCore, ManifestError};
-use crate::world::World;
-use protocol::kinds::Needs;
+use crate::def::{check_slots, Rules};
+use crate::manifest_core::{read_sections, Invalid, ManifestCore, ManifestError};
 use protocol::Size;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -135,44 +132,11 @@ impl SnowdriftParams {
     }
 }
 
-impl Rules for SnowdriftParams {
-    fn def(&self) -> &'static dyn WorldDef {
-        &super::Snowdrift
-    }
-
-    fn build(&self, m: &Manifest, seed: u64) -> Box<dyn World> {
-        Box::new(SnowdriftWorld::new(self.clone(), m.self_experience.clone(), m.slots.len(), seed))
-    }
-
-    fn needs_problem(&self, needs: Needs, kind: &str) -> Option<String> {
-        if needs.situations {
-            return Some(format!(
-                "the defence reads the other's perceived situation, which `snowdrift` does not give: drop \
-                 `defence` from `{kind}`"
-            ));
-        }
-        if needs.positions && !(self.share_positions || self.window == 0) {
-            return Some(format!(
-                "`{kind}` learns from the others' positions, which a {w}×{w} window hides: set \
-                 `snowdrift.share_positions = true` (or `snowdrift.window = 0`)",
-                w = self.window
-            ));
-        }
-        if needs.rewards && !self.share_rewards {
-            return Some(format!("`{kind}` learns from the others' rewards: set `snowdrift.share_rewards = true`"));
-        }
-        None
-    }
-
-    fn describe(&self) -> String {
-        toml::to_string(self).unwrap_or_default()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::manifest::tests::{parse, refusal};
+    use crate::Manifest;
 
     const SNOWDRIFT: &str = r#"
 [world]

@@ -34,7 +34,7 @@
 use super::parts::{Event, Layout, SnowdriftLayout, SnowdriftOther, SnowdriftTruth, SnowdriftView, Truth, View};
 use super::rules::SnowdriftParams;
 use super::{ALL_CLEARED, CLEAR, VERSION};
-use crate::manifest::SelfExperienceParams;
+use crate::manifest_core::SelfExperienceParams;
 use crate::room::Room;
 use crate::{draw, part, World};
 use protocol::{Act, AgentTruth, Cell, Emotion, EpisodeEndReason, Phase, WorldPart};

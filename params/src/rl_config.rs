@@ -9,7 +9,7 @@
 //! set them (`agent = { kind = "dqn", dqn = { learning_rate = 5e-4 } }`) and
 //! each session records the resolved set in its start message.
 
-use crate::kinds::SpecError;
+use crate::SpecError;
 use serde::{Deserialize, Serialize};
 
 /// The deep Q-learner every RL kind shares.
@@ -178,7 +178,7 @@ pub fn rl_params_markdown() -> String {
 impl DqnConfig {
     /// Sets one field by name, e.g. `("learning_rate", "5e-4")`, then
     /// validates.
-    pub fn set(&mut self, name: &str, value: &str) -> Result<(), crate::brain_config::SetError> {
+    pub fn set(&mut self, name: &str, value: &str) -> Result<(), crate::SetError> {
         crate::toml_path::set_field(self, name, value, "agent rl-params")?;
         Ok(self.validate()?)
     }
@@ -244,7 +244,7 @@ mod tests {
         assert!(c.set("gamma", "1.0").is_err());
         assert!(matches!(
             c.set("gama", "0.9"),
-            Err(crate::brain_config::SetError::Path(crate::toml_path::PathError::Unknown { .. }))
+            Err(crate::SetError::Path(crate::toml_path::PathError::Unknown { .. }))
         ));
     }
 
@@ -259,7 +259,7 @@ mod tests {
 
     #[test]
     fn docs_baselines_md_carries_the_parameter_table() {
-        crate::brain_config::docs_carry_table("baselines.md", "rl-params", &rl_params_markdown(), "docs_baselines");
+        crate::docs_carry_table("baselines.md", "rl-params", &rl_params_markdown(), "docs_baselines");
     }
 
     #[test]

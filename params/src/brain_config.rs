@@ -5,7 +5,8 @@
 //! - **[lab]** from the authors' lab's earlier public code (BrainCog);
 //! - **[ours]** the paper is silent; a reasoned default, explained here.
 //!
-//! The structs live in the protocol because manifests set them
+//! The structs live in crate `params`, which the protocol's kinds use,
+//! because manifests set them
 //! (`agent = { kind = "empathic", empathy = 0.95, snn = { decision = { ... } } }`)
 //! and every session records the full resolved set in its start message,
 //! so a recording names every value its brains ran with. The tag of every
@@ -13,6 +14,7 @@
 //! `agent params` prints them and `docs/brain.md` carries the same table
 //! (a test keeps the two equal).
 
+use crate::SetError;
 use serde::{Deserialize, Serialize};
 
 /// The whole brain. Each field's tag and the reason for its default are in
@@ -305,23 +307,6 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("decision.memory_ticks", Tag::Ours, "10: the last drift seen stays the state's target for 10 steps while none is in view, so a 3×3 player is not blind the moment it turns away; with the distress memory it lifts the 3×3 view at 100 % from 4.21 to 5.36 (docs/results/snowdrift-mechanisms.md, 5 seeds); no effect in a full view, nor in rescue"),
 ];
 
-/// Test support (for the tests of every crate that generates a table a
-/// doc carries): asserts that `docs/<file>` holds `table` between the
-/// markers `<!-- <marker>:begin -->` and `<!-- <marker>:end -->`;
-/// `UPDATE_DOCS=1` rewrites it instead.
-#[doc(hidden)]
-pub fn docs_carry_table(file: &str, marker: &str, table: &str, test: &str) {
-    let path = format!("{}/../docs/{file}", env!("CARGO_MANIFEST_DIR"));
-    let doc = std::fs::read_to_string(&path).expect("the doc");
-    let (begin, end) = (format!("<!-- {marker}:begin -->\n"), format!("<!-- {marker}:end -->"));
-    let (a, b) = (doc.find(&begin).expect("begin marker") + begin.len(), doc.find(&end).expect("end marker"));
-    if std::env::var_os("UPDATE_DOCS").is_some() {
-        std::fs::write(&path, format!("{}{table}{}", &doc[..a], &doc[b..])).expect("write");
-        return;
-    }
-    assert_eq!(&doc[a..b], table, "docs/{file} is stale: UPDATE_DOCS=1 cargo test {test}");
-}
-
 /// One parameter, for `agent params` and docs/brain.md.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamDoc {
@@ -370,8 +355,8 @@ impl SnnConfig {
     }
 
     /// Range checks; `Err` names the parameter.
-    pub fn validate(&self) -> Result<(), crate::kinds::SpecError> {
-        use crate::kinds::SpecError;
+    pub fn validate(&self) -> Result<(), crate::SpecError> {
+        use crate::SpecError;
         let bad = |param: &'static str, reason: &str| Err(SpecError { param, reason: reason.to_string() });
         let pos = |v: f32| v.is_finite() && v > 0.0;
         let n = &self.neuron;
@@ -455,7 +440,7 @@ mod tests {
 
     #[test]
     fn docs_brain_md_carries_the_parameter_table() {
-        docs_carry_table("brain.md", "params", &params_markdown(), "docs_brain");
+        crate::docs_carry_table("brain.md", "params", &params_markdown(), "docs_brain");
     }
 
     #[test]
@@ -493,14 +478,4 @@ mod tests {
         assert!(c.set("vta.beta", "2").is_err());
         assert!(c.set("nosection", "1").is_err());
     }
-}
-
-/// A parameter that could not be set: no such name or type, or out of
-/// range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum SetError {
-    #[error(transparent)]
-    Path(#[from] crate::toml_path::PathError),
-    #[error(transparent)]
-    Range(#[from] crate::kinds::SpecError),
 }
