@@ -680,4 +680,32 @@ mod tests {
         // The preference DA / (DA + T) = 10 / 20.
         assert_eq!(high.stat(|l| l.preference()).0, 0.5);
     }
+
+    #[test]
+    fn a_small_in_process_session_reads_into_the_rates_its_episodes_hold() {
+        let dir = std::env::temp_dir().join(format!("analysis-rescue-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/rescue-demo.toml");
+        let mut m = worlds::Manifest::load(&path).expect("manifest");
+        m.world.episodes = 12;
+        let rec = dir.join("r.mcap");
+        let cfg = local_engine::LocalConfig { manifest: m, recording: Some(rec.clone()), results_json: None };
+        local_engine::run(&cfg, None, |_| {}).expect("session");
+        let run = RunData::read(&rec).expect("a rescue recording");
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(run.episodes.len(), 12);
+        assert!(run.gaps.is_empty(), "{:?}", run.gaps);
+        let level = analyse(&run, 10);
+        // Counted here from the last 10 episodes the recording holds.
+        let tail = &run.episodes[2..];
+        let seen = tail.iter().filter(|e| e.opportunity()).count() as f64;
+        let helped = tail.iter().filter(|e| e.opportunity() && e.altruistic()).count() as f64;
+        assert_eq!(level.late.episodes, 10);
+        assert_eq!(level.late.per_opportunity(), (seen > 0.0).then(|| helped / seen));
+        let cost = tail.iter().map(|e| f64::from(e.cost)).sum::<f64>() / 10.0;
+        assert!((level.late_cost.0 - cost).abs() < 1e-9, "{} against {cost}", level.late_cost.0);
+        // One block of 10: its altruistic episodes, and no spread.
+        assert_eq!(level.altruism10, (tail.iter().filter(|e| e.altruistic()).count() as f64, 0.0));
+        assert_eq!(level.kind, "scripted-helper");
+    }
 }

@@ -1,6 +1,7 @@
 //! ARCHITECTURE.md names only what exists: every path it quotes (in
-//! backticks, or as a markdown link) is a file or directory of the
-//! repository, read as written or under a crate named just before it.
+//! backticks) is a file or directory of the repository, read as written or
+//! under one of its directories. Paths outside the repository (`../…`, the
+//! project's shared docs) are not its to check: a fresh clone has none.
 
 use integration_tests::repo;
 
@@ -20,7 +21,8 @@ fn quoted_paths(text: &str) -> Vec<String> {
             && !chunk.contains("::")
             && !chunk.starts_with("empathy")
             && !chunk.starts_with("tcp/")
-            && !chunk.contains('=');
+            && !chunk.contains('=')
+            && !chunk.starts_with("../");
         if looks_like_path {
             out.push(chunk.trim_end_matches('/').to_string());
         }
@@ -38,10 +40,8 @@ fn every_path_architecture_md_names_exists() {
     for p in &paths {
         // As written from the root; else below some directory of the
         // repository (the code map names files by their crate's paragraph:
-        // `server.rs` of `runtime`), or a shared doc beside the repository.
-        let found = root.join(p).exists()
-            || root.join("..").join("shared").join(p.trim_start_matches("../shared/")).exists()
-            || walk_has(&root, p);
+        // `server.rs` of `runtime`).
+        let found = root.join(p).exists() || walk_has(&root, p);
         if !found {
             missing.push(p.clone());
         }
