@@ -257,8 +257,8 @@ impl Link {
             tokio::select! {
                 biased;
                 _ = shutdown.as_mut() => {
-                    let msg = sign(&welcome.secret, &cfg.world, &cfg.agent, AgentBody::Leave, &mut self.buf);
-                    let _ = self.publisher.put(encode(&msg)).await;
+                    // Best effort: the env-server also sees the token go.
+                    let _ = self.send(cfg, welcome, AgentBody::Leave, "publish leave").await;
                     return Ok(Played::Ended(Exit::Interrupted));
                 }
                 s = self.obs.recv_async() => {

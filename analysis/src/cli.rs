@@ -101,6 +101,11 @@ impl Recordings {
         }
         Ok(all)
     }
+
+    /// The recordings, and the page that names these sweeps.
+    fn with_page(&self, page: PageArgs) -> Result<(Vec<PathBuf>, Page)> {
+        Ok((self.gather()?, Page::new(page, &self.sweep)))
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -257,18 +262,15 @@ fn run_report(what: ReportKind) -> Result<()> {
             (report::measures::report(&sweep, late.max(1), &page)?, sweep.len(), "sweeps")
         }
         ReportKind::Deception { inputs, page } => {
-            let recordings = inputs.gather()?;
-            let page = Page::new(page, &inputs.sweep);
+            let (recordings, page) = inputs.with_page(page)?;
             (report::deception::report(&recordings, &page)?, recordings.len(), "recordings")
         }
         ReportKind::Snowdrift { inputs, late, page } => {
-            let recordings = inputs.gather()?;
-            let page = Page::new(page, &inputs.sweep);
+            let (recordings, page) = inputs.with_page(page)?;
             (report::snowdrift::report(&recordings, late.max(1), &page)?, recordings.len(), "recordings")
         }
         ReportKind::Baselines { inputs, late, page } => {
-            let recordings = inputs.gather()?;
-            let page = Page::new(page, &inputs.sweep);
+            let (recordings, page) = inputs.with_page(page)?;
             (report::baselines::report(&recordings, late.max(1), &page)?, recordings.len(), "recordings")
         }
         ReportKind::Mechanisms { variant, late, page } => {
@@ -277,13 +279,11 @@ fn run_report(what: ReportKind) -> Result<()> {
             (report::mechanisms::report(&variants, late.max(1), &page)?, variants.len(), "variants")
         }
         ReportKind::Resonance { inputs, late, page } => {
-            let recordings = inputs.gather()?;
-            let page = Page::new(page, &inputs.sweep);
+            let (recordings, page) = inputs.with_page(page)?;
             (report::resonance::report(&recordings, late.max(1), &page)?, recordings.len(), "recordings")
         }
         ReportKind::Rescue { inputs, late, curves, page } => {
-            let recordings = inputs.gather()?;
-            let page = Page::new(page, &inputs.sweep);
+            let (recordings, page) = inputs.with_page(page)?;
             (report::rescue::report(&recordings, late.max(10), &curves, &page)?, recordings.len(), "recordings")
         }
     };

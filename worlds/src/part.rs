@@ -94,6 +94,36 @@ pub fn schema<T: schemars::JsonSchema>() -> schemars::Schema {
     schemars::schema_for!(T)
 }
 
+/// A world's four part types, named once, so that the JSON and the JSON
+/// Schema of each kind of part come from [`json_of`] and [`schema_of`]
+/// rather than a match written in every world.
+pub trait PartTypes {
+    type Layout: DeserializeOwned + Serialize + schemars::JsonSchema;
+    type View: DeserializeOwned + Serialize + schemars::JsonSchema;
+    type Truth: DeserializeOwned + Serialize + schemars::JsonSchema;
+    type Measures: DeserializeOwned + Serialize + schemars::JsonSchema;
+}
+
+/// A part of `kind` as JSON, decoded as world `P`'s type for that kind.
+pub fn json_of<P: PartTypes>(world: &'static str, version: u8, kind: PartKind, part: &WorldPart) -> serde_json::Value {
+    match kind {
+        PartKind::Layout => json::<P::Layout>(world, version, part),
+        PartKind::View => json::<P::View>(world, version, part),
+        PartKind::Truth => json::<P::Truth>(world, version, part),
+        PartKind::Measures => json::<P::Measures>(world, version, part),
+    }
+}
+
+/// The JSON Schema of world `P`'s part of `kind`.
+pub fn schema_of<P: PartTypes>(kind: PartKind) -> schemars::Schema {
+    match kind {
+        PartKind::Layout => schema::<P::Layout>(),
+        PartKind::View => schema::<P::View>(),
+        PartKind::Truth => schema::<P::Truth>(),
+        PartKind::Measures => schema::<P::Measures>(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

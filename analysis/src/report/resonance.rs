@@ -166,10 +166,6 @@ fn key(s: &Session) -> Key {
     }
 }
 
-fn ratio_pm(sessions: &[&Session], late: usize, f: impl Fn(&ResonanceTotals) -> Option<f64>) -> (f64, f64) {
-    mean_sd(&sessions.iter().filter_map(|s| f(&s.late(late))).collect::<Vec<_>>())
-}
-
 fn pct((m, sd): (f64, f64)) -> String {
     if m.is_nan() {
         "–".to_string()
@@ -184,15 +180,6 @@ struct Row<'a> {
 }
 
 impl Row<'_> {
-    fn pooled(&self, late: usize) -> ResonanceTotals {
-        let all: Vec<ResonanceMetrics> = self
-            .sessions
-            .iter()
-            .flat_map(|s| s.episodes[s.episodes.len().saturating_sub(late)..].iter().cloned())
-            .collect();
-        ResonanceTotals::of(&all)
-    }
-
     fn observer(&self) -> String {
         let s = self.sessions[0];
         match s.level() {
@@ -287,8 +274,9 @@ pub fn report(recordings: &[PathBuf], late: usize, page: &Page) -> Result<PathBu
     let figures = page.figures()?;
     let mut md = page.preamble("resonance", &inputs(&sessions), &what(&sessions, late));
     md.push_str(PAPER_BESIDE_OURS);
-    render_rows(&mut md, rows.values().map(|r| numbers(r, late)), sessions[0].window_ms());
-    render_dose_response(&mut md, &rows, late, &figures)?;
+    let numbered: Vec<(&Row, RowNumbers)> = rows.values().map(|r| (r, numbers(r, late))).collect();
+    render_rows(&mut md, numbered.iter().map(|(_, n)| n), sessions[0].window_ms());
+    render_dose_response(&mut md, &numbered, &figures)?;
     render_raster(&mut md, &sessions, late, &figures)?;
     page.write(md)
 }
@@ -336,7 +324,7 @@ const PAPER_BESIDE_OURS: &str =
      latency falling or hits rising with F_e; a deceiver drawing cries from the undefended observer and \
      none beyond its false-alarm rate from the defended one.\n\n";
 
-fn render_rows(md: &mut String, rows: impl Iterator<Item = RowNumbers>, window_ms: u32) {
+fn render_rows<'a>(md: &mut String, rows: impl Iterator<Item = &'a RowNumbers>, window_ms: u32) {
     let _ = writeln!(md, "## Every observer, world and patient\n");
     let _ = writeln!(
         md,
@@ -368,25 +356,27 @@ fn render_rows(md: &mut String, rows: impl Iterator<Item = RowNumbers>, window_m
 
 /// The dose-response figures: empathic observers of an honest patient,
 /// without the defence, one line per (λ, cost); a random observer flat.
-fn render_dose_response(md: &mut String, rows: &BTreeMap<Key, Row>, late: usize, figs: &Figures) -> Result<()> {
-    let mut curves: BTreeMap<(i64, i64), Vec<&Row>> = BTreeMap::new();
-    for row in rows.values() {
-        if !row.key.deceptive && !row.key.defence && row.key.level_pct >= 0 {
-            curves.entry((row.key.lambda_milli, row.key.cost_milli)).or_default().push(row);
+fn render_dose_response(md: &mut String, rows: &[(&Row, RowNumbers)], figs: &Figures) -> Result<()> {
+    let mut curves: BTreeMap<(i64, i64), Vec<&(&Row, RowNumbers)>> = BTreeMap::new();
+    for row in rows {
+        let k = &row.0.key;
+        if !k.deceptive && !k.defence && k.level_pct >= 0 {
+            curves.entry((k.lambda_milli, k.cost_milli)).or_default().push(row);
         }
     }
-    let random: Vec<&Row> = rows.values().filter(|r| r.key.kind == "random" && !r.key.deceptive).collect();
-    let series = |f: &dyn Fn(&Row) -> Option<f64>| -> Vec<Series> {
+    let random: Vec<&(&Row, RowNumbers)> =
+        rows.iter().filter(|r| r.0.key.kind == "random" && !r.0.key.deceptive).collect();
+    let series = |f: &dyn Fn(&Rates) -> Option<f64>| -> Vec<Series> {
         let mut out: Vec<Series> = curves
             .iter()
             .map(|((lambda, cost), rs)| Series {
                 name: format!("λ {}, cost {}", *lambda as f64 / 1000.0, *cost as f64 / 1000.0),
-                points: rs.iter().filter_map(|r| Some((r.key.level_pct as f64 / 100.0, f(r)?))).collect(),
+                points: rs.iter().filter_map(|(r, n)| Some((r.key.level_pct as f64 / 100.0, f(&n.rates)?))).collect(),
                 markers: true,
             })
             .collect();
-        for r in &random {
-            if let Some(y) = f(r) {
+        for (r, n) in &random {
+            if let Some(y) = f(&n.rates) {
                 out.push(Series {
                     name: format!("random observer, cost {}", r.key.cost_milli as f64 / 1000.0),
                     points: vec![(0.0, y), (1.0, y)],
@@ -396,9 +386,9 @@ fn render_dose_response(md: &mut String, rows: &BTreeMap<Key, Row>, late: usize,
         }
         out
     };
-    let hit = |r: &Row| Some(ratio_pm(&r.sessions, late, ResonanceTotals::hit_rate).0).filter(|v| !v.is_nan());
-    let fa = |r: &Row| Some(ratio_pm(&r.sessions, late, ResonanceTotals::false_alarm_rate).0).filter(|v| !v.is_nan());
-    let lat = |r: &Row| r.pooled(late).mean_latency();
+    let hit = |r: &Rates| Some(r.hit.0).filter(|v| !v.is_nan());
+    let fa = |r: &Rates| Some(r.false_alarm.0).filter(|v| !v.is_nan());
+    let lat = |r: &Rates| r.latency.map(|(_, mean)| mean);
     // (file, title, y axis, lines, y range)
     type Figure<'a> = (&'a str, &'a str, &'a str, Vec<Series>, Option<(f64, f64)>);
     let figures: [Figure; 3] = [

@@ -429,8 +429,9 @@ pub fn view_tables(g: &Groups, late: usize) -> Vec<ViewTable> {
                     }
                 }
             }
-            let full: Vec<(f64, f64)> =
-                LEVELS.iter().filter_map(|l| cell(0, *l).map(|c| (f64::from(*l), c.0))).collect();
+            // Each cell's pooled mean, computed once above.
+            let mean = |w: u8, l: u32| cleared_at.get(&(w, l)).map(|c: &(f64, f64)| c.0);
+            let full: Vec<(f64, f64)> = LEVELS.iter().filter_map(|l| mean(0, *l).map(|m| (f64::from(*l), m))).collect();
             let rise = (full.len() >= 2).then(|| {
                 let (xs, ys): (Vec<f64>, Vec<f64>) = full.iter().copied().unzip();
                 pearson(&xs, &ys)
@@ -439,7 +440,7 @@ pub fn view_tables(g: &Groups, late: usize) -> Vec<ViewTable> {
                 .iter()
                 .filter_map(|w| {
                     let (_, paper) = PAPER.iter().find(|(pw, _)| pw == w)?;
-                    let m: Vec<f64> = LEVELS.iter().map(|l| cell(*w, *l).map(|c| c.0)).collect::<Option<_>>()?;
+                    let m: Vec<f64> = LEVELS.iter().map(|l| mean(*w, *l)).collect::<Option<_>>()?;
                     let means = [m[0], m[1], m[2], m[3], m[4]];
                     let fit = fit(&means, paper, if *w == 0 { 1.5 } else { 2.0 });
                     Some(ViewTarget { window: *w, means, fit })
@@ -449,7 +450,7 @@ pub fn view_tables(g: &Groups, late: usize) -> Vec<ViewTable> {
                 .iter()
                 .filter(|w| **w != 0)
                 .map(|w| {
-                    let diffs = LEVELS.iter().filter_map(|l| Some((*l, cell(*w, *l)?.0 - cell(0, *l)?.0))).collect();
+                    let diffs = LEVELS.iter().filter_map(|l| Some((*l, mean(*w, *l)? - mean(0, *l)?))).collect();
                     (*w, diffs)
                 })
                 .collect();

@@ -140,21 +140,11 @@ impl WorldDef for Rescue {
     }
 
     fn json(&self, kind: PartKind, p: &WorldPart) -> serde_json::Value {
-        match kind {
-            PartKind::Layout => part::json::<parts::Layout>(NAME, VERSION, p),
-            PartKind::View => part::json::<parts::View>(NAME, VERSION, p),
-            PartKind::Truth => part::json::<parts::Truth>(NAME, VERSION, p),
-            PartKind::Measures => part::json::<RescueMetrics>(NAME, VERSION, p),
-        }
+        part::json_of::<Parts>(NAME, VERSION, kind, p)
     }
 
     fn schema(&self, kind: PartKind) -> schemars::Schema {
-        match kind {
-            PartKind::Layout => part::schema::<parts::Layout>(),
-            PartKind::View => part::schema::<parts::View>(),
-            PartKind::Truth => part::schema::<parts::Truth>(),
-            PartKind::Measures => part::schema::<RescueMetrics>(),
-        }
+        part::schema_of::<Parts>(kind)
     }
 
     fn scene(&self) -> Box<dyn Scene> {
@@ -185,6 +175,16 @@ impl WorldDef for Rescue {
     fn reader(&self, _role: &str) -> Box<dyn Reader> {
         Box::<minds::RescueReader>::default()
     }
+}
+
+/// Rescue's part types, for their JSON and schemas.
+struct Parts;
+
+impl part::PartTypes for Parts {
+    type Layout = parts::Layout;
+    type View = parts::View;
+    type Truth = parts::Truth;
+    type Measures = RescueMetrics;
 }
 
 /// How the world's rules answer the runtime: they build its state machine

@@ -187,21 +187,11 @@ impl WorldDef for Resonance {
     }
 
     fn json(&self, kind: PartKind, p: &WorldPart) -> serde_json::Value {
-        match kind {
-            PartKind::Layout => part::json::<parts::Layout>(NAME, VERSION, p),
-            PartKind::View => part::json::<parts::ResonanceView>(NAME, VERSION, p),
-            PartKind::Truth => part::json::<parts::ResonanceTruth>(NAME, VERSION, p),
-            PartKind::Measures => part::json::<ResonanceMetrics>(NAME, VERSION, p),
-        }
+        part::json_of::<Parts>(NAME, VERSION, kind, p)
     }
 
     fn schema(&self, kind: PartKind) -> schemars::Schema {
-        match kind {
-            PartKind::Layout => part::schema::<parts::Layout>(),
-            PartKind::View => part::schema::<parts::ResonanceView>(),
-            PartKind::Truth => part::schema::<parts::ResonanceTruth>(),
-            PartKind::Measures => part::schema::<ResonanceMetrics>(),
-        }
+        part::schema_of::<Parts>(kind)
     }
 
     fn scene(&self) -> Box<dyn Scene> {
@@ -228,6 +218,16 @@ impl WorldDef for Resonance {
     fn reader(&self, role: &str) -> Box<dyn Reader> {
         Box::new(minds::ResonanceReader::new(role))
     }
+}
+
+/// Resonance's part types, for their JSON and schemas.
+struct Parts;
+
+impl part::PartTypes for Parts {
+    type Layout = parts::Layout;
+    type View = parts::ResonanceView;
+    type Truth = parts::ResonanceTruth;
+    type Measures = ResonanceMetrics;
 }
 
 /// How the world's rules answer the runtime: they build its state machine
