@@ -503,6 +503,7 @@ fn print_results(r: &server::ServeReport, rows: usize) {
         ticks = s.ticks,
         secs = timing.wall.as_secs_f64(),
         ticks_per_s = s.ticks_per_s,
+        max_tick_us = s.max_us,
         "session {}: {} ticks in {:.2} s ({:.0} ticks/s; tick latency median {:.0} µs, p99 {:.0} µs)",
         match end {
             EndReason::Completed => "completed",

@@ -226,10 +226,12 @@ fn a_recorder_behind_a_dead_link_holds_the_world_up_for_seconds_not_for_ever() {
     assert_eq!(end.number("episodes"), Some(150.0), "the world finished every episode");
     // The router closes a link that takes nothing for 1 s (our
     // wait_before_close; zenoh's default of 5 s vacated every slot here):
-    // the world waits about that long once and goes on, every agent
-    // keeping its slot.
-    let (secs, _) = session_pace(&w.server);
-    assert!(secs < 30.0, "held up for seconds, not for ever: the session took {secs} s");
+    // the world waits about that long and goes on, every agent keeping its
+    // slot. The longest tick says so; the session's wall time does not (it
+    // doubles on a loaded machine: 20 s here, 43 s on CI).
+    let longest = end.number("max_tick_us").unwrap_or(f64::NAN) / 1e6;
+    eprintln!("dead link: the longest tick took {longest} s");
+    assert!(longest < 10.0, "held up for seconds, not for ever: the longest tick took {longest} s");
     for p in [&w.helper, &w.wanderer] {
         assert!(!p.events().iter().any(|e| e.is("slot_lost")), "{}", p.stderr());
     }
