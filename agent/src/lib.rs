@@ -93,8 +93,14 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
         Some(p) => Some(std::fs::read(p).map_err(|source| AgentError::ReadBrain { path: p.clone(), source })?),
         None => None,
     };
+    let make = |welcome: &Welcome| {
+        brain::for_welcome_or_restored(welcome, checkpoint.as_deref()).map_err(|e| match e {
+            brain::WelcomeBrainError::Build(e) => AgentError::Build(e),
+            brain::WelcomeBrainError::Restore(e) => AgentError::Restore(e),
+        })
+    };
     let mut brain: Option<(AgentSpec, Box<dyn Brain>)> = None;
-    let exit = run_session(&cfg, checkpoint.as_deref(), &mut brain, shutdown).await;
+    let exit = run_session(&cfg, make, &mut brain, shutdown).await;
     if let (Some(path), Some((spec, mind))) = (&cfg.save_brain, &brain) {
         match mind.checkpoint() {
             Some(bytes) => {
@@ -114,9 +120,21 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
     exit
 }
 
+/// Runs the agent with a brain of the caller's (`make` builds it from the
+/// Welcome; a rejoin after a server restart keeps it unless the kind
+/// changed): the same join, signatures, notices and exits as [`run`].
+/// The Python bindings play a Python policy through it.
+pub async fn run_with(
+    cfg: AgentConfig,
+    make: impl FnMut(&Welcome) -> Result<Box<dyn Brain>>,
+    shutdown: impl Future<Output = ()>,
+) -> Result<Exit> {
+    run_session(&cfg, make, &mut None, shutdown).await
+}
+
 async fn run_session(
     cfg: &AgentConfig,
-    checkpoint: Option<&[u8]>,
+    mut make: impl FnMut(&Welcome) -> Result<Box<dyn Brain>>,
     brain: &mut Option<(AgentSpec, Box<dyn Brain>)>,
     shutdown: impl Future<Output = ()>,
 ) -> Result<Exit> {
@@ -134,11 +152,7 @@ async fn run_session(
         // A rejoin after a server restart keeps the brain (and what it
         // learned) unless the kind changed.
         if brain.as_ref().is_none_or(|(spec, _)| spec != &welcome.spec) {
-            let mind = brain::for_welcome_or_restored(&welcome, checkpoint).map_err(|e| match e {
-                brain::WelcomeBrainError::Build(e) => AgentError::Build(e),
-                brain::WelcomeBrainError::Restore(e) => AgentError::Restore(e),
-            })?;
-            *brain = Some((welcome.spec.clone(), mind));
+            *brain = Some((welcome.spec.clone(), make(&welcome)?));
         }
         let Some((_, mind)) = brain.as_mut() else { unreachable!("built above") };
         match link.play(cfg, &welcome, mind.as_mut(), &mut shutdown).await? {

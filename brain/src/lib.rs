@@ -59,6 +59,8 @@ pub enum BuildError {
     CannotPlay { kind: &'static str, role: String, world: &'static str },
     #[error(transparent)]
     CannotRead(#[from] snn::CannotRead),
+    #[error("kind `external` is played from outside the runtime (a Python policy: python -m empathy_runtime agent); no brain here plays it")]
+    External,
 }
 
 /// Rebuilds the brain `spec` asks for, for `role` of `world`, from a
@@ -98,6 +100,7 @@ pub fn build(
         }
         AgentSpec::Baseline { snn } => Box::new(snn::SpikingBrain::new(snn, None, false, world, role, seed)?),
         AgentSpec::Deceptive { deception } => Box::new(deceptive::Deceptive::new(*deception, world.reader(role), seed)),
+        AgentSpec::External {} => return Err(BuildError::External),
         spec if spec.class() == Class::Learner => match rl::RlBrain::new(spec, world.reader(role), seed) {
             Some(b) => Box::new(b),
             None => return Err(cannot()),

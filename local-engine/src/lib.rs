@@ -13,4 +13,6 @@
 
 pub mod session;
 
-pub use session::{run, simulate, simulate_with_brains, LocalConfig, LocalError, LocalReport, SavedBrain, SlotBrain};
+pub use session::{
+    run, simulate, simulate_with_brains, LocalConfig, LocalError, LocalReport, SavedBrain, SlotBrain, Stepper,
+};

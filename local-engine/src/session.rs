@@ -29,6 +29,10 @@ pub enum LocalError {
     Decode(#[from] protocol::DecodeError),
     #[error("an in-process agent did not act at tick {0}")]
     NoAction(u64),
+    #[error("no slot `{slot}` in this manifest (its slots: {slots})")]
+    NoSuchSlot { slot: String, slots: String },
+    #[error("slot {slot} is not waiting for an action at tick {tick} (not an outside slot, or it acted already this tick, or its episode is over)")]
+    NotAwaited { slot: String, tick: u64 },
     #[error("{} exists already: a recording is never overwritten", .0.display())]
     Exists(std::path::PathBuf),
     #[error(transparent)]
@@ -38,7 +42,7 @@ pub enum LocalError {
 }
 
 type Result<T, E = LocalError> = std::result::Result<T, E>;
-use brain::Brain;
+use brain::{Brain, Decision};
 use engine::{Engine, Out, State};
 use protocol::auth::Secret;
 use protocol::keys::Stream;
@@ -97,9 +101,12 @@ pub struct LocalReport {
     pub saved: Vec<SavedBrain>,
 }
 
+/// One slot's player: a brain of this repo, or (`None`) a policy outside
+/// the process's control that answers through [`Stepper::act`].
 struct Member {
+    slot: SlotName,
     agent: AgentId,
-    brain: Box<dyn Brain>,
+    brain: Option<Box<dyn Brain>>,
 }
 
 fn now_ns() -> u64 {
@@ -117,17 +124,20 @@ struct Population {
 
 impl Population {
     /// Every slot joined by an agent named after it, as the launcher names
-    /// its agents, each with the brain its Welcome describes.
-    fn join(m: &Manifest) -> Result<Self> {
+    /// its agents, each with the brain its Welcome describes; the slots in
+    /// `outside` join as kind `external` (as a Python agent joins over
+    /// zenoh) and get no brain.
+    fn join(m: &Manifest, outside: &[SlotName]) -> Result<Self> {
         let mut engine = Engine::new(m.clone(), rand::rngs::OsRng.next_u64());
         let mut members = Vec::new();
         for slot in &m.slots {
             let agent = AgentId::new(slot.name.as_str())
                 .map_err(|source| LocalError::Id { slot: slot.name.to_string(), source })?;
+            let external = outside.contains(&slot.name);
             let join = Join {
                 agent: agent.clone(),
                 slot: Some(slot.name.clone()),
-                spec: None,
+                spec: external.then_some(protocol::AgentSpec::External {}),
                 replace: false,
                 authority: None,
                 software: SOFTWARE_VERSION.to_string(),
@@ -142,6 +152,11 @@ impl Population {
                     return Err(LocalError::Refused { slot: slot.name.to_string(), reason: r.reason, detail: r.detail })
                 }
             };
+            if external {
+                engine.agent_body_in_process(&agent, AgentBody::Ready { telemetry: Vec::new() });
+                members.push(Member { slot: slot.name.clone(), agent, brain: None });
+                continue;
+            }
             // A slot's load_brain is honoured as the agent process does it.
             let checkpoint = match &slot.load_brain {
                 Some(path) => {
@@ -156,7 +171,7 @@ impl Population {
                 brain::WelcomeBrainError::Build(source) => LocalError::Build { slot: slot.name.to_string(), source },
             })?;
             engine.agent_body_in_process(&agent, AgentBody::Ready { telemetry: brain.telemetry_names() });
-            members.push(Member { agent, brain });
+            members.push(Member { slot: slot.name.clone(), agent, brain: Some(brain) });
         }
         if !engine.waiting_for().is_empty() {
             return Err(LocalError::NotReady(engine.waiting_for().join(", ")));
@@ -165,22 +180,26 @@ impl Population {
     }
 
     /// Hands every observation among `outs` to its brain and the answers to
-    /// the engine.
-    fn answer(&mut self, outs: &[Out]) -> Result<()> {
+    /// the engine; those of outside players go to `outside`, in order.
+    fn answer(&mut self, outs: &[Out], outside: &mut Vec<(SlotName, Observation)>) -> Result<()> {
         for o in outs {
             let Stream::Obs(agent) = &o.stream else { continue };
             let obs: Observation = decode(&o.bytes)?;
             let Some(member) = self.members.iter_mut().find(|x| x.agent == *agent) else { continue };
+            let Some(brain) = member.brain.as_mut() else {
+                outside.push((member.slot.clone(), obs));
+                continue;
+            };
             let t = Instant::now();
             self.decisions += 1;
             if obs.done {
-                member.brain.end_episode(&obs);
+                brain.end_episode(&obs);
                 self.brain_time += t.elapsed();
                 continue;
             }
-            let d = member.brain.act(&obs);
+            let d = brain.act(&obs);
             self.telemetry.clear();
-            member.brain.telemetry(&mut self.telemetry);
+            brain.telemetry(&mut self.telemetry);
             self.brain_time += t.elapsed();
             let body = AgentBody::Action(protocol::ActionBody {
                 tick: obs.tick,
@@ -199,23 +218,22 @@ impl Population {
 
 /// Where the engine's messages go: the caller's sink and, once the session
 /// has started, the recording.
-struct Sink<'a, F: FnMut(&Out)> {
+struct Sink<F: FnMut(&Out)> {
     user: F,
     file: Option<SessionFile>,
     keys: HashMap<Stream, String>,
-    world: &'a protocol::WorldId,
 }
 
-impl<F: FnMut(&Out)> Sink<'_, F> {
+impl<F: FnMut(&Out)> Sink<F> {
     /// One batch of the engine's output, stamped with one wall-clock time
     /// (the time it was produced; over zenoh each is stamped on receipt).
-    fn take(&mut self, outs: &[Out]) -> Result<()> {
+    fn take(&mut self, outs: &[Out], world: &protocol::WorldId) -> Result<()> {
         let t = now_ns();
         for o in outs {
             (self.user)(o);
             if let Some(file) = self.file.as_mut() {
                 if !self.keys.contains_key(&o.stream) {
-                    self.keys.insert(o.stream.clone(), o.stream.key(self.world));
+                    self.keys.insert(o.stream.clone(), o.stream.key(world));
                 }
                 let key = self.keys.get(&o.stream).map_or("", String::as_str);
                 file.write(key, Some(&o.stream), &o.bytes, t)?;
@@ -236,58 +254,190 @@ fn drive(
     stop: Option<&AtomicBool>,
     mut progress: impl FnMut(u32),
 ) -> Result<(LocalReport, Vec<SlotBrain>)> {
-    let mut pop = Population::join(m)?;
-    let started = Instant::now();
-    let started_ms = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64);
-    let mut outs = pop.engine.start(started_ms);
-    let file = match recording {
-        Some(path) => Some(SessionFile::open(path, &pop.engine.session_start(), false, EngineKind::Local)?),
-        None => None,
-    };
-    let mut sink = Sink { user: sink, file, keys: HashMap::new(), world: &m.world.id };
-    let mut end = EndReason::Completed;
-    let mut ticks = 0u64;
-    while pop.engine.state() == State::Running {
-        sink.take(&outs)?;
+    let mut st = Stepper::start_with(m, &[], recording, sink)?;
+    while st.running() {
         if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
-            outs = pop.engine.interrupt();
-            end = EndReason::Interrupted;
+            st.interrupt()?;
             break;
         }
-        pop.answer(&outs)?;
-        if !pop.engine.tick_complete() {
-            return Err(LocalError::NoAction(pop.engine.tick()));
-        }
-        outs = pop.engine.advance();
-        ticks += 1;
-        if pop.engine.episode_just_ended() {
-            progress(pop.engine.results().len() as u32);
+        st.advance()?;
+        if st.episode_just_ended() {
+            progress(st.results().len() as u32);
         }
     }
-    sink.take(&outs)?;
-    if end == EndReason::Completed {
-        // The last episode's terminal observations go out with the session's
-        // end; an agent process learns from them before it hears the end.
-        pop.answer(&outs)?;
+    st.finish()
+}
+
+/// A session stepped by its caller, one tick at a time: the slots named
+/// `outside` are played by the caller ([`Stepper::pending`] holds what
+/// they are shown, [`Stepper::act`] takes their decisions), every other
+/// slot by its brain, exactly as [`run`] plays them (it is [`run`] with no
+/// outside slot). The Python bindings drive their learners through it.
+pub struct Stepper<F: FnMut(&Out) = fn(&Out)> {
+    pop: Population,
+    sink: Sink<F>,
+    world: protocol::WorldId,
+    outs: Vec<Out>,
+    pending: Vec<(SlotName, Observation)>,
+    end: EndReason,
+    ticks: u64,
+    started: Instant,
+}
+
+impl<F: FnMut(&Out)> std::fmt::Debug for Stepper<F> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Stepper").field("world", &self.world).field("tick", &self.pop.engine.tick()).finish()
     }
-    let wall = started.elapsed();
-    let recording = match sink.file.take() {
-        Some(f) => Some(f.finish(if end == EndReason::Completed { "session-ended" } else { "interrupted" })?),
-        None => None,
-    };
-    let report = LocalReport {
-        end,
-        results: pop.engine.results().to_vec(),
-        stats: pop.engine.stats().clone(),
-        ticks,
-        wall,
-        brain: pop.brain_time,
-        decisions: pop.decisions,
-        recording,
-        saved: Vec::new(),
-    };
-    let brains = m.slots.iter().zip(pop.members).map(|(s, member)| (s.name.clone(), member.brain)).collect();
-    Ok((report, brains))
+}
+
+impl Stepper {
+    /// Joins every slot (those in `outside` as kind `external`), starts the
+    /// session and plays the brains' first tick; writes `recording` (never
+    /// overwriting a file).
+    pub fn start(m: &Manifest, outside: &[SlotName], recording: Option<&std::path::Path>) -> Result<Self> {
+        Stepper::start_with(m, outside, recording, |_: &Out| {})
+    }
+}
+
+impl<F: FnMut(&Out)> Stepper<F> {
+    /// [`Stepper::start`], also handing every message to `sink`.
+    pub fn start_with(
+        m: &Manifest,
+        outside: &[SlotName],
+        recording: Option<&std::path::Path>,
+        sink: F,
+    ) -> Result<Self> {
+        if let Some(rec) = recording.filter(|r| r.exists()) {
+            return Err(LocalError::Exists(rec.to_path_buf()));
+        }
+        for slot in outside {
+            if !m.slots.iter().any(|s| &s.name == slot) {
+                let slots: Vec<&str> = m.slots.iter().map(|s| s.name.as_str()).collect();
+                return Err(LocalError::NoSuchSlot { slot: slot.to_string(), slots: slots.join(", ") });
+            }
+        }
+        let mut pop = Population::join(m, outside)?;
+        let started = Instant::now();
+        let started_ms = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64);
+        let outs = pop.engine.start(started_ms);
+        let file = match recording {
+            Some(path) => Some(SessionFile::open(path, &pop.engine.session_start(), false, EngineKind::Local)?),
+            None => None,
+        };
+        let sink = Sink { user: sink, file, keys: HashMap::new() };
+        let mut st = Stepper {
+            pop,
+            sink,
+            world: m.world.id.clone(),
+            outs,
+            pending: Vec::new(),
+            end: EndReason::Completed,
+            ticks: 0,
+            started,
+        };
+        st.take()?;
+        Ok(st)
+    }
+
+    /// The current batch of the engine's output to the sink and the
+    /// recording, then to the brains (the outside players' share kept).
+    fn take(&mut self) -> Result<()> {
+        self.sink.take(&self.outs, &self.world)?;
+        self.pending.clear();
+        // After the session's end only a completed one's last terminal
+        // observations are answered: an agent process learns from them
+        // before it hears the end.
+        if self.running() || self.end == EndReason::Completed {
+            self.pop.answer(&self.outs, &mut self.pending)?;
+        }
+        Ok(())
+    }
+
+    /// Whether the session goes on.
+    pub fn running(&self) -> bool {
+        self.pop.engine.state() == State::Running
+    }
+
+    /// What the outside slots were shown at this tick, in the order the
+    /// engine sent it: an episode's terminal observation (`done`) comes
+    /// before the next episode's first.
+    pub fn pending(&self) -> &[(SlotName, Observation)] {
+        &self.pending
+    }
+
+    /// An outside slot's decision for this tick. Its act is checked by the
+    /// world as anyone's (an act it does not allow is recorded as
+    /// `Invalid` and applied as Stay).
+    pub fn act(&mut self, slot: &SlotName, d: Decision) -> Result<()> {
+        let Some((_, obs)) = self.pending.iter().rev().find(|(s, o)| s == slot && !o.done) else {
+            return Err(LocalError::NotAwaited { slot: slot.to_string(), tick: self.pop.engine.tick() });
+        };
+        let tick = obs.tick;
+        let Some(member) = self.pop.members.iter().find(|m| &m.slot == slot && m.brain.is_none()) else {
+            return Err(LocalError::NotAwaited { slot: slot.to_string(), tick });
+        };
+        let body = AgentBody::Action(protocol::ActionBody { tick, act: d.act, shown: d.shown, telemetry: Vec::new() });
+        let agent = member.agent.clone();
+        self.pop.engine.agent_body_in_process(&agent, body);
+        Ok(())
+    }
+
+    /// Ends the tick (every slot awaited must have acted) and plays the
+    /// brains' share of the next one.
+    pub fn advance(&mut self) -> Result<()> {
+        if !self.pop.engine.tick_complete() {
+            return Err(LocalError::NoAction(self.pop.engine.tick()));
+        }
+        self.outs = self.pop.engine.advance();
+        self.ticks += 1;
+        self.take()
+    }
+
+    /// Stops the session early: the recording is closed as `interrupted`.
+    pub fn interrupt(&mut self) -> Result<()> {
+        self.outs = self.pop.engine.interrupt();
+        self.end = EndReason::Interrupted;
+        self.take()
+    }
+
+    /// Whether the tick just played ended an episode.
+    pub fn episode_just_ended(&self) -> bool {
+        self.pop.engine.episode_just_ended()
+    }
+
+    /// Every task episode's measures so far.
+    pub fn results(&self) -> &[WorldPart] {
+        self.pop.engine.results()
+    }
+
+    /// The session's tick counter.
+    pub fn tick(&self) -> u64 {
+        self.pop.engine.tick()
+    }
+
+    /// Closes the recording: the report and every brain slot's brain.
+    pub fn finish(mut self) -> Result<(LocalReport, Vec<SlotBrain>)> {
+        let wall = self.started.elapsed();
+        let end = if self.running() { EndReason::Interrupted } else { self.end.clone() };
+        let recording = match self.sink.file.take() {
+            Some(f) => Some(f.finish(if end == EndReason::Completed { "session-ended" } else { "interrupted" })?),
+            None => None,
+        };
+        let pop = self.pop;
+        let report = LocalReport {
+            end,
+            results: pop.engine.results().to_vec(),
+            stats: pop.engine.stats().clone(),
+            ticks: self.ticks,
+            wall,
+            brain: pop.brain_time,
+            decisions: pop.decisions,
+            recording,
+            saved: Vec::new(),
+        };
+        let brains = pop.members.into_iter().filter_map(|m| Some((m.slot, m.brain?))).collect();
+        Ok((report, brains))
+    }
 }
 
 /// Runs the session `cfg` describes: writes its recording and results, and
@@ -308,8 +458,10 @@ pub fn run(cfg: &LocalConfig, stop: Option<&AtomicBool>, progress: impl FnMut(u3
         let json = serde_json::to_string_pretty(&m.def().measures_json(&report.results)).unwrap_or_default();
         std::fs::write(path, json).map_err(|source| LocalError::Write { path: path.clone(), source })?;
     }
-    for (slot, (name, mind)) in m.slots.iter().zip(&brains) {
-        let Some(path) = &slot.save_brain else { continue };
+    for (name, mind) in &brains {
+        let Some(path) = m.slots.iter().find(|s| &s.name == name).and_then(|s| s.save_brain.as_ref()) else {
+            continue;
+        };
         let written = match mind.checkpoint() {
             Some(bytes) => {
                 protocol::durable::write_atomic(path, &bytes)

@@ -37,6 +37,10 @@ pub enum Class {
     Learner,
     /// One world's own scripted policy, written in that world's module.
     Scripted,
+    /// Played from outside the runtime (a Python policy through
+    /// `empathy_runtime`): no brain of this repo plays it, and every role
+    /// takes it (its acts are checked as anyone's).
+    External,
 }
 
 impl Class {
@@ -47,6 +51,7 @@ impl Class {
             Class::Deceiver => "deceiver",
             Class::Learner => "learner",
             Class::Scripted => "scripted",
+            Class::External => "external",
         }
     }
 }
@@ -431,6 +436,13 @@ kinds! {
             #[serde(default)]
             dqn: DqnConfig => "Set a learner parameter",
         },
+    },
+    External = "external" {
+        about: "Played from outside the runtime: a Python policy (`python -m empathy_runtime agent`, or a \
+                learner slot of `empathy_runtime.parallel_env`); no brain here plays it, so `agent external` \
+                refuses to start",
+        class: External,
+        fields: {},
     },
     Prosocial = "prosocial" {
         about: "A deep Q-learner of the group's mean reward (Peysakhovich & Lerer 2018) (the world must \

@@ -232,6 +232,19 @@ fn spawn_population(cfg: &LaunchConfig, procs: &mut Vec<Proc>) -> Result<()> {
         spawn("recorder".to_string(), Part::Recorder, "recorder", args)?;
     }
     for s in &m.slots {
+        if s.agent.class() == protocol::Class::External {
+            // Its player is a program of the user's (a Python policy): the
+            // world waits for it, up to --start-timeout.
+            tracing::info!(
+                event = "external_slot",
+                slot = %s.name,
+                "slot {} is played from outside: start `python -m empathy_runtime agent --world {world} --slot {} \
+                 --connect {endpoint} --policy MODULE:FUNCTION`",
+                s.name,
+                s.name
+            );
+            continue;
+        }
         let mut args =
             ["--world", &world, "--slot", s.name.as_str(), "--connect", &endpoint].map(String::from).to_vec();
         if let Some(p) = &s.load_brain {

@@ -15,6 +15,7 @@ mod launch;
 mod local_engine;
 mod old_recordings;
 mod outside_clients;
+mod python;
 mod rescue_pipeline;
 mod resonance;
 mod routers;
