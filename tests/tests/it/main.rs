@@ -15,7 +15,6 @@ mod launch;
 mod local_engine;
 mod old_recordings;
 mod outside_clients;
-mod python;
 mod rescue_pipeline;
 mod resonance;
 mod routers;

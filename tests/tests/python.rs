@@ -1,4 +1,5 @@
-//! The Python package (`python/`): built into the tests' venv with maturin
+//! The Python package (`python/`), in a test binary of its own (it loads
+//! both cores): built into the tests' venv with maturin
 //! (`maturin develop`: the workspace's own target directory and profile),
 //! then its pytest suite — the in-process PettingZoo and Gymnasium envs on
 //! every world with their API tests, a Python agent over zenoh recording
@@ -31,7 +32,11 @@ fn python_with_bindings() -> std::path::PathBuf {
         }
         // The cargo target directory is the one these tests were built in.
         let cargo_target = target_dir().parent().expect("target/").to_path_buf();
-        let out = Command::new(venv.join("bin/maturin"))
+        // At the lowest priority: a cold build of the bindings (pyo3, the
+        // crate) beside the tests that time zenoh links starved them on CI.
+        let out = Command::new("nice")
+            .args(["-n", "19"])
+            .arg(venv.join("bin/maturin"))
             .args(["develop", "-q", "--manifest-path"])
             .arg(repo().join("python/Cargo.toml"))
             .env("VIRTUAL_ENV", &venv)
