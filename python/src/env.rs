@@ -80,11 +80,14 @@ impl Env {
     }
 
     fn learner(&mut self, slot: &str) -> PyResult<&mut Learner> {
-        let names: Vec<String> = self.learners.iter().map(|l| l.slot.to_string()).collect();
-        self.learners
-            .iter_mut()
-            .find(|l| l.slot.as_str() == slot)
-            .ok_or_else(|| Usage::new_err(format!("`{slot}` is not a learner slot (learners: {})", names.join(", "))))
+        // The names are gathered only for the error: this runs every step.
+        match self.learners.iter().position(|l| l.slot.as_str() == slot) {
+            Some(i) => Ok(&mut self.learners[i]),
+            None => {
+                let names: Vec<&str> = self.learners.iter().map(|l| l.slot.as_str()).collect();
+                Err(Usage::new_err(format!("`{slot}` is not a learner slot (learners: {})", names.join(", "))))
+            }
+        }
     }
 
     fn recording_path(&self) -> Option<PathBuf> {
