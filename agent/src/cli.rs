@@ -125,6 +125,7 @@ pub fn config(cli: Cli, spec: Option<AgentSpec>) -> Result<AgentConfig, UsageErr
     };
     Ok(AgentConfig {
         world_key,
+        world_key_file: cli.world_key,
         world: cli.world,
         agent,
         slot: cli.slot,

@@ -12,19 +12,21 @@
 //!    with the same brain, or exit with [`Exit::ServerLost`].
 
 pub mod cli;
+mod join;
 pub mod kind_args;
 
 use brain::Brain;
 use protocol::auth::sign;
+use protocol::join_chain::JoinChain;
 use protocol::keys;
 use protocol::net::NetConfig;
 use protocol::{
-    decode, encode, AgentBody, AgentId, AgentSpec, JoinReply, LeaveReason, Notice, NoticeBody, Observation, SlotName,
-    Welcome, WorldId, SOFTWARE_VERSION,
+    decode, encode, AgentBody, AgentId, AgentSpec, LeaveReason, Notice, NoticeBody, Observation, SlotName, Welcome,
+    WorldId,
 };
 use std::future::Future;
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use zenoh::qos::CongestionControl;
 use zenoh::sample::SampleKind;
 
@@ -44,8 +46,13 @@ pub struct AgentConfig {
     pub load_brain: Option<PathBuf>,
     /// Save the brain here when the run ends.
     pub save_brain: Option<PathBuf>,
-    /// The world key, for `replace` (the operator's authority).
+    /// The world key, for `replace` (the operator's authority), as read at
+    /// the start.
     pub world_key: Option<protocol::auth::WorldKey>,
+    /// Where the world key is read again at every join (`None`: this
+    /// user's default for the world), so a restarted env-server's new key
+    /// is the one used.
+    pub world_key_file: Option<PathBuf>,
 }
 
 /// A run that failed (exit 1).
@@ -139,11 +146,12 @@ async fn run_session(
     shutdown: impl Future<Output = ()>,
 ) -> Result<Exit> {
     let mut link = Link::open(cfg).await?;
+    let mut chain = JoinChain::new(|b| rand::RngCore::fill_bytes(&mut rand::rngs::OsRng, b));
     tokio::pin!(shutdown);
     loop {
         let welcome = tokio::select! {
             _ = &mut shutdown => return Ok(Exit::Interrupted),
-            r = join(&link.session, cfg) => match r? {
+            r = join::join(&link.session, cfg, &mut chain) => match r? {
                 Ok(w) => w,
                 Err(exit) => return Ok(exit),
             }
@@ -372,168 +380,6 @@ impl Link {
                 tracing::warn!(event = "slot_lost", slot = %slot, reason = ?reason, "lost slot {slot} ({reason:?}); leaving");
                 Some(Exit::SlotLost(reason))
             }
-        }
-    }
-}
-
-/// How long a join waits for every answer to arrive.
-const JOIN_ANSWER_WAIT: Duration = Duration::from_secs(3);
-
-/// How long a join refused because a live process holds this id's slot
-/// asks again: the old process's token is gone within a second of its end.
-const HOLDER_ALIVE_PATIENCE: Duration = Duration::from_secs(5);
-
-/// A join request of this agent, with the nonce its Welcome's proof must
-/// answer.
-fn join_request(cfg: &AgentConfig) -> (protocol::Join, [u8; 16]) {
-    // A fresh authority for every attempt: each is good for one join.
-    let authority = cfg.world_key.as_ref().map(|k| {
-        let slot = cfg.slot.as_ref().map_or("", |s| s.as_str());
-        let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());
-        protocol::auth::authorize(k, &cfg.world, &cfg.agent, slot, now as u64)
-    });
-    let mut nonce = [0u8; 16];
-    rand::RngCore::fill_bytes(&mut rand::rngs::OsRng, &mut nonce);
-    let request = protocol::Join {
-        agent: cfg.agent.clone(),
-        slot: cfg.slot.clone(),
-        spec: cfg.spec.clone(),
-        replace: cfg.replace,
-        authority,
-        software: SOFTWARE_VERSION.to_string(),
-        nonce,
-    };
-    (request, nonce)
-}
-
-/// Every answer one join request got: a proven Welcome ends the reading;
-/// otherwise the first refusal and the first unreadable reply are kept.
-#[derive(Default)]
-struct Answers {
-    welcome: Option<Welcome>,
-    refusal: Option<protocol::Refusal>,
-    unreadable: Option<String>,
-}
-
-/// Reads the answers to one join. With the world key a Welcome must carry
-/// the env-server's proof for this very join (`nonce`); without it the
-/// first Welcome is taken.
-async fn read_answers(
-    replies: &zenoh::handlers::FifoChannelHandler<zenoh::query::Reply>,
-    key: Option<&protocol::auth::WorldKey>,
-    nonce: &[u8; 16],
-) -> Answers {
-    // Every answer is read before a refusal is acted on: another queryable
-    // may refuse (or welcome) falsely first.
-    let mut answers = Answers::default();
-    while let Ok(reply) = replies.recv_async().await {
-        let Ok(sample) = reply.result() else { continue };
-        let bytes = sample.payload().to_bytes();
-        match decode::<JoinReply>(&bytes) {
-            Ok(JoinReply::Welcome(w)) => {
-                if key.is_none_or(|k| protocol::auth::verify_welcome(k, nonce, &w)) {
-                    answers.welcome = Some(*w);
-                    return answers;
-                }
-                tracing::warn!(event = "forged_welcome", "dropped a Welcome without the env-server's proof");
-            }
-            Ok(JoinReply::Refused(r)) => {
-                answers.refusal.get_or_insert(r);
-            }
-            Err(e) => {
-                let why = match protocol::codec::peek_version(&bytes) {
-                    Some(v) if v != protocol::PROTOCOL_VERSION => {
-                        format!("the env-server speaks protocol v{v}, this agent v{}", protocol::PROTOCOL_VERSION)
-                    }
-                    _ => format!("unreadable reply to the join: {e}"),
-                };
-                answers.unreadable.get_or_insert(why);
-            }
-        }
-    }
-    answers
-}
-
-/// Asks to join until a server answers. `Ok(Err(exit))` ends the run.
-async fn join(session: &zenoh::Session, cfg: &AgentConfig) -> Result<std::result::Result<Welcome, Exit>> {
-    let give_up = Instant::now() + cfg.wait;
-    let mut next_note = Instant::now() + Duration::from_secs(2);
-    // A restart may ask before the server has seen the old process go:
-    // it is refused as `HolderAlive` until then, so it asks again a while.
-    let mut holder_alive_until: Option<Instant> = None;
-    loop {
-        let (request, nonce) = join_request(cfg);
-        // The world key given, or this user's default for the world.
-        let key = cfg
-            .world_key
-            .clone()
-            .or_else(|| protocol::world_key::read(&protocol::world_key::default_path(&cfg.world)).ok());
-        let replies = session
-            .get(keys::join(&cfg.world))
-            .payload(encode(&request))
-            // Long enough for a busy env-server's answer to come after
-            // another queryable's: a Welcome lost to the timeout would
-            // leave the slot held by this very agent (`HolderAlive`). With
-            // nobody there the get ends at once, or paces the retries.
-            .timeout(JOIN_ANSWER_WAIT)
-            .await
-            .map_err(|source| AgentError::Zenoh { what: "send the join request", source })?;
-        let asked = Instant::now();
-        let answers = read_answers(&replies, key.as_ref(), &nonce).await;
-        if let Some(w) = answers.welcome {
-            return Ok(Ok(w));
-        }
-        match (answers.refusal, answers.unreadable) {
-            (Some(r), _)
-                if r.reason == protocol::RefusalReason::HolderAlive
-                    && holder_alive_until.is_none_or(|t| Instant::now() < t) =>
-            {
-                let until = *holder_alive_until.get_or_insert(Instant::now() + HOLDER_ALIVE_PATIENCE);
-                tracing::info!(
-                    event = "holder_alive",
-                    "{}; asking again until {:?} from now",
-                    r.detail,
-                    until - Instant::now()
-                );
-            }
-            (Some(r), _) => {
-                let why = format!("{:?}: {}", r.reason, r.detail);
-                tracing::error!(event = "refused", world = %cfg.world, reason = ?r.reason, "refused by world {}: {why}", cfg.world);
-                return Ok(Err(Exit::Refused(why)));
-            }
-            (None, Some(why)) => {
-                tracing::error!(event = "unreadable_reply", "{why}");
-                return Ok(Err(Exit::Refused(why)));
-            }
-            (None, None) => {}
-        }
-        let now = Instant::now();
-        if now >= give_up {
-            tracing::error!(
-                event = "no_server",
-                world = %cfg.world,
-                "no env-server of world {} answered within {:?} ({})",
-                cfg.world,
-                cfg.wait,
-                cfg.net.describe()
-            );
-            return Ok(Err(Exit::ServerLost));
-        }
-        if now >= next_note {
-            tracing::info!(
-                event = "waiting_for_server",
-                world = %cfg.world,
-                "waiting for the env-server of world {} ({})",
-                cfg.world,
-                cfg.net.describe()
-            );
-            next_note = now + Duration::from_secs(5);
-        }
-        // The query's own timeout paces retries when nobody is there; when
-        // the link is down the get returns at once, so pace it here too.
-        let spent = asked.elapsed();
-        if spent < Duration::from_millis(200) {
-            tokio::time::sleep(Duration::from_millis(200) - spent).await;
         }
     }
 }

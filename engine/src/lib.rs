@@ -84,10 +84,16 @@ struct Holder {
     agent: AgentId,
     spec: AgentSpec,
     secret: Secret,
+    /// The nonce of the join that seated it: a later join whose nonce
+    /// follows it (`protocol::join_chain`) is this very process's.
+    nonce: protocol::join_chain::Nonce,
     /// Names of the values its actions' telemetry carries (from `Ready`).
     telemetry: Vec<String>,
     /// The first tick this holder is waited for; `None` until it is ready.
     ready_at: Option<u64>,
+    /// When it was seated (the shell's clock): the graces of
+    /// [`Engine::expire_unproven`] run from here.
+    seated_unix_ms: u64,
     missed: u32,
 }
 
@@ -133,16 +139,27 @@ pub struct Engine {
 /// is soon useless.
 pub const AUTHORITY_WINDOW_MS: u64 = 30_000;
 
-/// The authorities seen within the window: each is good for one join.
+/// How long a seated holder may go without a liveliness token (ms): its
+/// agent declares one before it asks, so only a join that is no agent's
+/// (a raw request, a process gone before its Welcome) goes without one.
+pub const TOKEN_GRACE_MS: u64 = 5_000;
+
+/// How long a seated holder may take to say `Ready` (ms): building a brain
+/// takes milliseconds here (a large checkpoint is read before the join), so
+/// a holder silent this long never will be, and loses the slot.
+pub const READY_GRACE_MS: u64 = 30_000;
+
+/// The authorities seen within the window: each is good for one join (or
+/// one recorder's proof).
 #[derive(Debug, Default)]
-struct ReplayGuard {
+pub struct ReplayGuard {
     seen: std::collections::VecDeque<(u64, Mac)>,
 }
 
 impl ReplayGuard {
     /// Whether `a` is fresh at `now` and unseen; remembers it if so. Memory
     /// is bounded: entries older than the window go, and at most 4096 stay.
-    fn admit(&mut self, a: &Authority, now: u64) -> bool {
+    pub fn admit(&mut self, a: &Authority, now: u64) -> bool {
         while self.seen.front().is_some_and(|(t, _)| t.saturating_add(2 * AUTHORITY_WINDOW_MS) < now) {
             self.seen.pop_front();
         }
@@ -349,7 +366,7 @@ impl Engine {
             Ok((index, spec))
         });
         match checked {
-            Ok((index, spec)) => self.seat(join, index, spec, secret),
+            Ok((index, spec)) => self.seat(join, index, spec, secret, now_unix_ms),
             Err(refusal) => (JoinReply::Refused(refusal), Vec::new()),
         }
     }
@@ -423,6 +440,12 @@ impl Engine {
                 detail: format!("slot `{}` is held by agent {}; join with replace to take it", slot.name, h.agent),
             });
         }
+        // The process that holds the slot asking again (its Welcome was
+        // lost, or came after its wait): its nonce proves it, no authority
+        // is needed.
+        if h.agent == join.agent && protocol::join_chain::follows(&h.nonce, &join.nonce) {
+            return Ok(());
+        }
         // A live holder (its liveliness token is there: a vanished one has
         // no slot) gives it up only to the operator.
         let slot_name = join.slot.as_ref().map_or("", |s| s.as_str()).to_string();
@@ -461,12 +484,26 @@ impl Engine {
 
     /// Seats the join's agent in slot `index` (vacating its holder) and
     /// writes its Welcome, proven with the world key when there is one.
-    fn seat(&mut self, join: Join, index: usize, spec: AgentSpec, secret: Secret) -> (JoinReply, Vec<Out>) {
+    fn seat(
+        &mut self,
+        join: Join,
+        index: usize,
+        spec: AgentSpec,
+        secret: Secret,
+        now_unix_ms: u64,
+    ) -> (JoinReply, Vec<Out>) {
         let mut out = Vec::new();
         if let Some(h) = &self.slots[index].holder {
             // Replaced by another agent, or a restart of the same one.
             let reason = if h.agent == join.agent { LeaveReason::Restarted } else { LeaveReason::Replaced };
-            out.extend(self.vacate(index, reason));
+            // The same process asking again has no secret of the old join
+            // to check a notice with: only the roster says it.
+            let same_process = h.agent == join.agent && protocol::join_chain::follows(&h.nonce, &join.nonce);
+            let mut lost = self.vacate(index, reason);
+            if same_process {
+                lost.retain(|o| !matches!(o.stream, Stream::Notice(_)));
+            }
+            out.extend(lost);
         }
         self.holders_version += 1;
         let slot = &mut self.slots[index];
@@ -474,8 +511,10 @@ impl Engine {
             agent: join.agent.clone(),
             spec: spec.clone(),
             secret: secret.clone(),
+            nonce: join.nonce,
             telemetry: Vec::new(),
             ready_at: None,
+            seated_unix_ms: now_unix_ms,
             missed: 0,
         });
         let welcome = Welcome {
@@ -566,6 +605,28 @@ impl Engine {
             }
             AgentBody::Leave => self.vacate(index, LeaveReason::Left),
         }
+    }
+
+    /// Vacates every holder that has not proven itself an agent within its
+    /// grace: no liveliness token ([`TOKEN_GRACE_MS`], as `Vanished`), or no
+    /// `Ready` ([`READY_GRACE_MS`], as `Unresponsive`). Without this a join
+    /// that never becomes an agent would hold its slot for good. The shell
+    /// calls it now and then with its clock and the tokens it sees.
+    pub fn expire_unproven(&mut self, now_unix_ms: u64, has_token: impl Fn(&AgentId) -> bool) -> Vec<Out> {
+        let mut out = Vec::new();
+        for i in 0..self.slots.len() {
+            let Some(h) = &self.slots[i].holder else { continue };
+            let held = now_unix_ms.saturating_sub(h.seated_unix_ms);
+            let reason = if !has_token(&h.agent) && held >= TOKEN_GRACE_MS {
+                LeaveReason::Vanished
+            } else if h.ready_at.is_none() && held >= READY_GRACE_MS {
+                LeaveReason::Unresponsive
+            } else {
+                continue;
+            };
+            out.extend(self.vacate(i, reason));
+        }
+        out
     }
 
     /// The agent's liveliness token vanished.

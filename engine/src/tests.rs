@@ -193,6 +193,65 @@ fn a_second_process_under_a_live_agents_id_does_not_take_its_slot() {
 }
 
 #[test]
+fn the_process_holding_a_slot_takes_it_back_when_its_welcome_was_lost() {
+    use protocol::join_chain::JoinChain;
+    let mut e = Engine::new(manifest(1, ""), 1);
+    e.set_world_key(WorldKey([9; 32]));
+    let mut chain = JoinChain::new(|b| b.fill(5));
+    let mut first = join_req("w", Some("wanderer"));
+    first.nonce = chain.next_nonce();
+    let lost = welcome(e.join(first, Secret([1; 32]), 0).0);
+    // Its Welcome never arrived: it asks again with the next link, and
+    // gets the slot back with a new secret, no authority needed.
+    let mut again = join_req("w", Some("wanderer"));
+    again.nonce = chain.next_nonce();
+    let (reply, out) = e.join(again.clone(), Secret([2; 32]), 0);
+    let w = welcome(reply);
+    assert_eq!((w.slot.as_str(), w.secret.0), ("wanderer", [2; 32]));
+    assert_ne!(w.secret, lost.secret);
+    // Told to the roster as a restart; no notice signed with a secret the
+    // process never had.
+    assert_eq!(streams(&out), ["Roster".to_string()]);
+    // A copy of that join (anyone who read it has its nonce) is not the
+    // process: the nonce hashes only to links already used.
+    assert_eq!(refusal(e.join(again, Secret([3; 32]), 0).0), RefusalReason::HolderAlive);
+    let mut guess = join_req("w", Some("wanderer"));
+    guess.nonce = JoinChain::new(|b| b.fill(6)).next_nonce();
+    assert_eq!(refusal(e.join(guess, Secret([3; 32]), 0).0), RefusalReason::HolderAlive);
+    // Another id with a following nonce is still someone else.
+    let mut other = join_req("x", Some("wanderer"));
+    other.nonce = chain.next_nonce();
+    assert_eq!(refusal(e.join(other, Secret([3; 32]), 0).0), RefusalReason::SlotTaken);
+}
+
+#[test]
+fn a_holder_that_never_proves_itself_an_agent_loses_its_slot() {
+    let mut e = Engine::new(manifest(1, ""), 1);
+    // A real agent: token and Ready.
+    let (_h, _) = member(&mut e, "h", "helper", 1);
+    // A raw join, never a token, never a Ready.
+    welcome(e.join(join_req("x", Some("wanderer")), Secret([2; 32]), 1_000).0);
+    let tokens = |a: &AgentId| a.as_str() == "h";
+    assert!(e.expire_unproven(1_000 + TOKEN_GRACE_MS - 1, tokens).is_empty(), "within its grace");
+    let out = e.expire_unproven(1_000 + TOKEN_GRACE_MS, tokens);
+    let left: Vec<RosterEvent> =
+        out.iter().filter(|o| o.stream == Stream::Roster).map(|o| decode(&o.bytes).expect("roster")).collect();
+    assert_eq!(left.len(), 1);
+    assert_eq!((left[0].agent.as_str(), &left[0].change), ("x", &RosterChange::Left(LeaveReason::Vanished)));
+    // The honest wanderer gets the slot; the helper kept its own.
+    let (_w, _) = member(&mut e, "w", "wanderer", 3);
+    assert!(e.waiting_for().is_empty());
+    // A token but no Ready: gone after the Ready grace.
+    let mut e = Engine::new(manifest(1, ""), 1);
+    welcome(e.join(join_req("y", Some("wanderer")), Secret([4; 32]), 0).0);
+    let all = |_: &AgentId| true;
+    assert!(e.expire_unproven(READY_GRACE_MS - 1, all).is_empty());
+    let out = e.expire_unproven(READY_GRACE_MS, all);
+    assert!(out.iter().any(|o| o.stream == Stream::Roster));
+    assert_eq!(e.waiting_for().len(), 2, "both slots free again: {:?}", e.waiting_for());
+}
+
+#[test]
 fn bad_messages_are_counted_and_dropped() {
     let mut e = Engine::new(manifest(1, ""), 1);
     let (h, _) = member(&mut e, "h", "helper", 1);

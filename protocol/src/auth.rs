@@ -144,6 +144,28 @@ pub fn verify_welcome(key: &WorldKey, nonce: &[u8; 16], w: &crate::Welcome) -> b
     welcome_mac(key, nonce, w).verify_truncated_left(&w.proof).is_ok()
 }
 
+/// The env-server's proof of its answer to a join, sent as the reply's
+/// attachment: a tag with the world key over the join's nonce and the
+/// reply's bytes. An agent holding the key believes a refusal (as a
+/// Welcome) only with it, so a peer answering joins falsely cannot make it
+/// quit, and a refusal captured from another join proves nothing.
+pub fn reply_tag(key: &WorldKey, nonce: &[u8; 16], reply: &[u8]) -> Mac {
+    truncated(reply_mac(key, nonce, reply))
+}
+
+fn reply_mac(key: &WorldKey, nonce: &[u8; 16], reply: &[u8]) -> HmacSha3 {
+    let mut mac = keyed(&key.0);
+    mac.update(b"empathy-join-reply\0");
+    mac.update(nonce);
+    mac.update(reply);
+    mac
+}
+
+/// Whether `tag` is [`reply_tag`] of this reply to the join with `nonce`.
+pub fn verify_reply(key: &WorldKey, nonce: &[u8; 16], reply: &[u8], tag: &[u8]) -> bool {
+    tag.len() == 16 && reply_mac(key, nonce, reply).verify_truncated_left(tag).is_ok()
+}
+
 /// The world key: operator authority over one world (taking a live
 /// agent's slot). The env-server makes one at start and writes it to a file
 /// only its user can read (`crate::world_key`); whoever holds the file can
@@ -238,6 +260,17 @@ mod tests {
         let mut msg = sign(&secret, &world, &alice, body(3), &mut buf);
         msg.body = body(4);
         assert!(!verify(&secret, &world, &alice, &msg, &mut buf));
+    }
+
+    #[test]
+    fn a_join_reply_is_proven_for_its_join_and_key_only() {
+        let key = WorldKey([3; 32]);
+        let tag = reply_tag(&key, &[1; 16], b"refused");
+        assert!(verify_reply(&key, &[1; 16], b"refused", &tag));
+        assert!(!verify_reply(&key, &[2; 16], b"refused", &tag), "another join");
+        assert!(!verify_reply(&key, &[1; 16], b"welcome", &tag), "another answer");
+        assert!(!verify_reply(&WorldKey([4; 32]), &[1; 16], b"refused", &tag), "another key");
+        assert!(!verify_reply(&key, &[1; 16], b"refused", &tag[..8]), "a short tag");
     }
 
     #[test]

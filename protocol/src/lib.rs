@@ -14,6 +14,7 @@ pub mod endpoint;
 pub mod exit;
 pub mod grid;
 pub mod ids;
+pub mod join_chain;
 pub mod keys;
 pub mod kinds;
 pub mod limits;

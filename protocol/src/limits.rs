@@ -20,3 +20,13 @@ pub const ACTIONS_PER_AGENT: usize = 32;
 
 /// Joins, queries and liveliness changes queued at once.
 pub const CONTROL_QUEUE: usize = 1024;
+
+/// How often a recorder proves itself to the env-server with the world key
+/// while that server is up (ms). A liveliness token proves nothing (anyone
+/// may declare one under any id), so presence counts only with a proof
+/// this recent: see [`RECORDER_PROOF_FRESH_MS`].
+pub const RECORDER_PROOF_EVERY_MS: u64 = 2_000;
+
+/// How recent a recorder's last proof must be for the env-server to count
+/// it (three missed proofs and it is not there).
+pub const RECORDER_PROOF_FRESH_MS: u64 = 3 * RECORDER_PROOF_EVERY_MS;

@@ -242,6 +242,18 @@ pub async fn shutdown_signal() {
     }
 }
 
+/// A query every queryable on `key` gets, every answer delivered: zenoh's
+/// default target (`BestMatching`) may send it to one queryable only (a
+/// hostile one nearer than the env-server), and its default consolidation
+/// keeps one reply per key (a forged Welcome could shadow the real one).
+/// Each answer is then judged by its proof.
+pub fn ask_all<'a>(
+    session: &'a zenoh::Session,
+    key: String,
+) -> zenoh::session::SessionGetBuilder<'a, 'a, zenoh::handlers::DefaultHandler> {
+    session.get(key).target(zenoh::query::QueryTarget::All).consolidation(zenoh::query::ConsolidationMode::None)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

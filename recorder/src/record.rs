@@ -126,7 +126,9 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
     // world key only the env-server's answer (its tag) is taken.
     let key_path = cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world));
     let key = protocol::world_key::read(&key_path).ok();
-    if let Ok(replies) = session.get(keys::session(&cfg.world)).timeout(Duration::from_millis(500)).await {
+    if let Ok(replies) =
+        protocol::net::ask_all(&session, keys::session(&cfg.world)).timeout(Duration::from_millis(500)).await
+    {
         while let Ok(r) = replies.recv_async().await {
             let Ok(s) = r.result() else { continue };
             let payload = s.payload().to_bytes();
@@ -338,60 +340,94 @@ impl Writer {
     }
 }
 
-/// Each time an env-server of the world appears, proves this recorder to it
-/// with the world key (which that server wrote before it declared itself),
-/// retrying for a few seconds; says so when it cannot.
+/// Proves this recorder to the world's env-server with the world key
+/// (which that server wrote before it declared itself), as soon as one is
+/// up and then every `RECORDER_PROOF_EVERY_MS` while it is: the server
+/// counts a recorder only while its proofs keep coming. Says so when it
+/// cannot prove itself for a few seconds.
 async fn prove_presence(session: zenoh::Session, world: WorldId, id: String, key_path: PathBuf) {
     let Ok(id) = protocol::AgentId::new(id) else { return };
     let Ok(servers) = session.liveliness().declare_subscriber(keys::alive_server(&world)).history(true).await else {
         return;
     };
-    while let Ok(s) = servers.recv_async().await {
-        if s.kind() != SampleKind::Put {
-            continue;
-        }
-        let mut why = String::new();
-        for _ in 0..20 {
-            match protocol::world_key::read(&key_path) {
-                Err(e) => why = e.to_string(),
-                Ok(key) => {
-                    why = "the env-server did not answer".to_string();
-                    let now = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64);
-                    let hello = protocol::RecorderHello {
-                        id: id.clone(),
-                        authority: protocol::auth::authorize(&key, &world, &id, "recorder", now),
-                    };
-                    if let Ok(replies) = session
-                        .get(keys::recorder_hello(&world))
-                        .payload(protocol::encode(&hello))
-                        .timeout(Duration::from_secs(2))
-                        .await
-                    {
-                        while let Ok(r) = replies.recv_async().await {
-                            match r.result().map(|s| decode::<protocol::RecorderWelcome>(&s.payload().to_bytes())) {
-                                Ok(Ok(protocol::RecorderWelcome::Counted)) => {
-                                    tracing::info!(event = "counted", "the env-server counts this recorder");
-                                    why.clear();
-                                }
-                                Ok(Ok(protocol::RecorderWelcome::Refused(r))) => why = r,
-                                _ => {}
-                            }
-                        }
-                    }
-                    if why.is_empty() {
-                        break;
-                    }
+    let every = Duration::from_millis(protocol::limits::RECORDER_PROOF_EVERY_MS);
+    let retry = Duration::from_millis(250);
+    // Per appearance of a server: whether it was told it counts us yet,
+    // and since when the proofs fail.
+    let mut up = false;
+    let mut counted = false;
+    let mut failing_since: Option<Instant> = None;
+    let mut warned = false;
+    loop {
+        let pause = if failing_since.is_some() { retry } else { every };
+        let seen = if up {
+            tokio::select! {
+                s = servers.recv_async() => Some(s),
+                _ = tokio::time::sleep(pause) => None,
+            }
+        } else {
+            Some(servers.recv_async().await)
+        };
+        match seen {
+            Some(Err(_)) => return,
+            Some(Ok(s)) => {
+                up = s.kind() == SampleKind::Put;
+                (counted, failing_since, warned) = (false, None, false);
+                if !up {
+                    continue;
                 }
             }
-            tokio::time::sleep(Duration::from_millis(250)).await;
+            None => {}
         }
-        if !why.is_empty() {
-            tracing::warn!(
-                event = "not_counted",
-                "the env-server does not count this recorder ({why}); a world that requires a recorder will not start on it (give --world-key)"
-            );
+        match prove_once(&session, &world, &id, &key_path).await {
+            Ok(()) => {
+                if !counted {
+                    tracing::info!(event = "counted", "the env-server counts this recorder");
+                }
+                (counted, failing_since) = (true, None);
+            }
+            Err(why) => {
+                let since = *failing_since.get_or_insert_with(Instant::now);
+                if !warned && since.elapsed() >= Duration::from_secs(5) {
+                    warned = true;
+                    tracing::warn!(
+                        event = "not_counted",
+                        "the env-server does not count this recorder ({why}); a world that requires a recorder will not start on it (give --world-key)"
+                    );
+                }
+            }
         }
     }
+}
+
+/// One proof: a hello with a fresh authority made with the world key as
+/// its file holds it now (a restarted env-server has a new one).
+async fn prove_once(
+    session: &zenoh::Session,
+    world: &WorldId,
+    id: &protocol::AgentId,
+    key_path: &std::path::Path,
+) -> std::result::Result<(), String> {
+    let key = protocol::world_key::read(key_path).map_err(|e| e.to_string())?;
+    let now = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64);
+    let hello = protocol::RecorderHello {
+        id: id.clone(),
+        authority: protocol::auth::authorize(&key, world, id, "recorder", now),
+    };
+    let replies = protocol::net::ask_all(session, keys::recorder_hello(world))
+        .payload(protocol::encode(&hello))
+        .timeout(Duration::from_secs(2))
+        .await
+        .map_err(|e| e.to_string())?;
+    let mut why = "the env-server did not answer".to_string();
+    while let Ok(r) = replies.recv_async().await {
+        match r.result().map(|s| decode::<protocol::RecorderWelcome>(&s.payload().to_bytes())) {
+            Ok(Ok(protocol::RecorderWelcome::Counted)) => return Ok(()),
+            Ok(Ok(protocol::RecorderWelcome::Refused(r))) => why = r,
+            _ => {}
+        }
+    }
+    Err(why)
 }
 
 /// What a message on the world's keys is.

@@ -67,7 +67,8 @@ enum Event {
     /// An action that passed the admission check.
     Agent(Admitted),
     BadKey,
-    AgentGone(AgentId),
+    /// An agent's liveliness token appeared (`true`) or went.
+    AgentToken(AgentId, bool),
     /// A recorder proving itself with the world key.
     RecorderHello(Query),
     /// A recorder's liveliness token (its key) appeared or went.
@@ -112,6 +113,9 @@ impl Lanes {
     }
 }
 
+/// How often the holders are checked for a token and a `Ready`.
+const EXPIRY_EVERY: Duration = Duration::from_secs(1);
+
 fn now_unix_ms() -> u64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64)
 }
@@ -125,28 +129,50 @@ impl Drop for KeyFile {
     }
 }
 
-/// The recorders: their liveliness tokens, and the ids that proved they
-/// hold the world key. Only a proven recorder with a live token counts as
-/// the one a world may require: a bare token anyone can declare does not.
+/// The recorders: their liveliness tokens, and when each id last proved
+/// it holds the world key. Only a recorder with a live token and a proof
+/// within `RECORDER_PROOF_FRESH_MS` counts as the one a world may require:
+/// a bare token anyone can declare does not, nor the token of a proven
+/// recorder's id once that recorder stops proving (it was killed, and
+/// someone else declared its key).
 struct Recorders {
     alive: BTreeSet<String>,
-    proven: HashSet<String>,
+    proven: HashMap<String, Instant>,
+    /// Each proof is good once: a replayed hello proves nothing.
+    guard: engine::ReplayGuard,
     key: [u8; 32],
 }
 
 impl Recorders {
     fn present(&self) -> bool {
-        self.alive.iter().any(|k| k.rsplit('/').next().is_some_and(|id| self.proven.contains(id)))
+        let fresh = Duration::from_millis(protocol::limits::RECORDER_PROOF_FRESH_MS);
+        self.alive
+            .iter()
+            .any(|k| k.rsplit('/').next().and_then(|id| self.proven.get(id)).is_some_and(|t| t.elapsed() <= fresh))
     }
 
     fn prove(&mut self, world: protocol::WorldId, hello: RecorderHello) -> RecorderWelcome {
         let key = protocol::auth::WorldKey(self.key);
-        let fresh = hello.authority.unix_ms.abs_diff(now_unix_ms()) <= engine::AUTHORITY_WINDOW_MS;
-        if !fresh || !protocol::auth::verify_authority(&key, &world, &hello.id, "recorder", &hello.authority) {
-            return RecorderWelcome::Refused("its authority is not the world key's, or stale".to_string());
+        if !protocol::auth::verify_authority(&key, &world, &hello.id, "recorder", &hello.authority) {
+            return RecorderWelcome::Refused("its authority is not the world key's".to_string());
         }
-        self.proven.insert(hello.id.to_string());
+        if !self.guard.admit(&hello.authority, now_unix_ms()) {
+            return RecorderWelcome::Refused("its authority is stale, or was used before".to_string());
+        }
+        self.proven.insert(hello.id.to_string(), Instant::now());
         RecorderWelcome::Counted
+    }
+
+    /// A token appeared or went; a gone one's proof goes with it.
+    fn token(&mut self, key: String, alive: bool) {
+        if alive {
+            self.alive.insert(key);
+        } else {
+            if let Some(id) = key.rsplit('/').next() {
+                self.proven.remove(id);
+            }
+            self.alive.remove(&key);
+        }
     }
 }
 
@@ -315,10 +341,8 @@ impl Declarations {
             .declare_subscriber(keys::alive_agents(world))
             .history(true)
             .callback(move |s| {
-                if s.kind() == SampleKind::Delete {
-                    if let Some(Ok(a)) = s.key_expr().as_str().strip_prefix(&prefix).map(AgentId::new) {
-                        i.send(Event::AgentGone(a));
-                    }
+                if let Some(Ok(a)) = s.key_expr().as_str().strip_prefix(&prefix).map(AgentId::new) {
+                    i.send(Event::AgentToken(a, s.kind() == SampleKind::Put));
                 }
             })
             .await
@@ -358,8 +382,11 @@ struct Server {
     pubs: Publishers,
     recorders: Recorders,
     drops: DropLog,
-    /// The agents whose liveliness token is up, so lingering waits for them.
+    /// The agents whose liveliness token is up: a holder without one loses
+    /// its slot (`Engine::expire_unproven`), and lingering waits for them.
     live_agents: HashSet<AgentId>,
+    /// When the holders are next checked for a token and a `Ready`.
+    next_expiry: Instant,
     admission: Arc<Admission>,
     rx: Lanes,
     phase: Phase,
@@ -442,9 +469,15 @@ impl Server {
             // The recorders present, by token (a repeated put or a stray
             // delete cannot make the count wrong), and those that proved
             // themselves.
-            recorders: Recorders { alive: BTreeSet::new(), proven: HashSet::new(), key: key_bytes },
+            recorders: Recorders {
+                alive: BTreeSet::new(),
+                proven: HashMap::new(),
+                guard: engine::ReplayGuard::default(),
+                key: key_bytes,
+            },
             drops: DropLog::default(),
             live_agents: HashSet::new(),
+            next_expiry: Instant::now() + EXPIRY_EVERY,
             admission,
             rx,
             phase: Phase::Waiting,
@@ -474,6 +507,34 @@ impl Server {
         Ok(())
     }
 
+    /// Vacates the holders that have not proven themselves agents (no
+    /// token, or no `Ready`, within the engine's graces), and says so.
+    async fn expire_unproven(&mut self) -> Result<()> {
+        self.next_expiry = Instant::now() + EXPIRY_EVERY;
+        let live = &self.live_agents;
+        let outs = self.engine.expire_unproven(now_unix_ms(), |a| live.contains(a));
+        for o in &outs {
+            if let Stream::Roster = o.stream {
+                if let Ok(ev) = decode::<protocol::RosterEvent>(&o.bytes) {
+                    tracing::warn!(
+                        event = "holder_expired",
+                        agent = %ev.agent,
+                        slot = %ev.slot_name,
+                        reason = ?ev.change,
+                        "slot {} taken from {}: it joined but never proved itself an agent ({:?})",
+                        ev.slot_name,
+                        ev.agent,
+                        ev.change
+                    );
+                }
+            }
+        }
+        self.admission.update(self.engine.holders_version(), || self.engine.holders());
+        self.pubs.publish(outs).await?;
+        self.pubs.sync(&self.engine);
+        Ok(())
+    }
+
     /// [`Phase::Waiting`]: until the population is complete, `shutdown`
     /// resolves, or the start timeout passes (an error).
     async fn wait_for_population<F: Future<Output = ()>>(
@@ -498,6 +559,7 @@ impl Server {
                     return Ok(());
                 }
                 ev = self.rx.next() => self.handle_next(ev).await?,
+                _ = sleep_until(self.next_expiry.into()) => self.expire_unproven().await?,
                 _ = sleep_until(next_note.into()) => {
                     let world = &self.world;
                     tracing::info!(event = "waiting", missing = %missing.join(", "), "world {world} waiting for {}", missing.join(", "));
@@ -564,6 +626,9 @@ impl Server {
                 }
             }
             tick_start = Instant::now();
+            if tick_start >= self.next_expiry {
+                self.expire_unproven().await?;
+            }
             let outs = self.engine.advance();
             self.pubs.publish(outs).await?;
             if self.cfg.verbose && self.engine.episode_just_ended() {
@@ -661,7 +726,10 @@ impl Server {
                 self.engine.note_malformed_key();
                 self.drops.check(self.engine.stats(), "a key that names no agent");
             }
-            Event::AgentGone(agent) => {
+            Event::AgentToken(agent, true) => {
+                self.live_agents.insert(agent);
+            }
+            Event::AgentToken(agent, false) => {
                 self.live_agents.remove(&agent);
                 let outs = self.engine.vanished(&agent);
                 if !outs.is_empty() && self.engine.state() == State::Running {
@@ -669,13 +737,7 @@ impl Server {
                 }
                 self.pubs.publish(outs).await?;
             }
-            Event::Recorder(key, alive) => {
-                if alive {
-                    self.recorders.alive.insert(key);
-                } else {
-                    self.recorders.alive.remove(&key);
-                }
-            }
+            Event::Recorder(key, alive) => self.recorders.token(key, alive),
         }
         Ok(())
     }
@@ -685,6 +747,9 @@ impl Server {
         let too_big = q.payload().is_some_and(|p| p.len() > MAX_JOIN_BYTES);
         // The engine counts the refusals it decides itself.
         let mut engine_counted = too_big;
+        // The join's nonce, which the reply's proof covers (none for a join
+        // that cannot be read: its refusal goes unproven).
+        let mut nonce = None;
         let reply = match q.payload().filter(|_| !too_big).map(|p| decode::<Join>(&p.to_bytes())) {
             None if too_big => {
                 self.engine.note_oversized_join();
@@ -695,6 +760,7 @@ impl Server {
             }
             Some(Ok(join)) => {
                 let agent = join.agent.clone();
+                nonce = Some(join.nonce);
                 let (reply, outs) = self.engine.join(join, fresh_secret(), now_unix_ms());
                 engine_counted = true;
                 // Before the Welcome goes out: the agent's first message
@@ -703,7 +769,6 @@ impl Server {
                 match &reply {
                     JoinReply::Welcome(w) => {
                         tracing::info!(event = "agent_joined", %agent, slot = %w.slot, kind = %w.spec, "agent {agent} joined slot {} as {}", w.slot, w.spec);
-                        self.live_agents.insert(agent);
                     }
                     JoinReply::Refused(r) => {
                         tracing::warn!(event = "join_refused", %agent, reason = ?r.reason, "join refused: {}", r.detail)
@@ -724,7 +789,10 @@ impl Server {
         if matches!(reply, JoinReply::Refused(_)) && !engine_counted {
             self.engine.note_unreadable_join();
         }
-        if let Err(e) = q.reply(q.key_expr().clone(), encode(&reply)).await {
+        let bytes = encode(&reply);
+        let key = protocol::auth::WorldKey(self.pubs.world_key);
+        let tag = nonce.map(|n| protocol::auth::reply_tag(&key, &n, &bytes).to_vec()).unwrap_or_default();
+        if let Err(e) = q.reply(q.key_expr().clone(), bytes).attachment(tag).await {
             tracing::warn!(event = "join_unanswered", "cannot answer a join: {e}");
         }
         Ok(())

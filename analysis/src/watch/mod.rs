@@ -152,7 +152,9 @@ fn live(world: WorldId, net: NetConfig) -> Result<()> {
         let (session, world, started, tx) = (session.clone(), world.clone(), started.clone(), tx.clone());
         rt.spawn(async move {
             while !started.load(Ordering::Relaxed) {
-                if let Ok(replies) = session.get(keys::session(&world)).timeout(Duration::from_millis(500)).await {
+                if let Ok(replies) =
+                    protocol::net::ask_all(&session, keys::session(&world)).timeout(Duration::from_millis(500)).await
+                {
                     while let Ok(r) = replies.recv_async().await {
                         if let Ok(s) = r.result() {
                             let m = (s.key_expr().as_str().to_string(), s.payload().to_bytes().into_owned(), 0);

@@ -19,5 +19,6 @@ mod rescue_pipeline;
 mod resonance;
 mod routers;
 mod snowdrift;
+mod strangers;
 mod tunnel;
 mod watch;
