@@ -274,7 +274,11 @@ impl Link {
         shutdown: &mut std::pin::Pin<&mut F>,
     ) -> Result<Played> {
         let ready = AgentBody::Ready { telemetry: mind.telemetry_names() };
-        self.send(cfg, welcome, ready, "publish ready").await?;
+        self.send(cfg, welcome, ready.clone(), "publish ready").await?;
+        // Its signed messages are what proves it alive (a token anyone can
+        // declare): with nothing to answer for a beat, it says Ready again.
+        let beat = Duration::from_millis(protocol::limits::AGENT_HEARTBEAT_MS);
+        let mut next_beat = tokio::time::Instant::now() + beat;
         loop {
             tokio::select! {
                 biased;
@@ -285,7 +289,9 @@ impl Link {
                 }
                 s = self.obs.recv_async() => {
                     let s = s.map_err(|_| AgentError::Closed("observation"))?;
-                    self.on_observation(cfg, welcome, mind, &s).await?;
+                    if self.on_observation(cfg, welcome, mind, &s).await? {
+                        next_beat = tokio::time::Instant::now() + beat;
+                    }
                 }
                 s = self.notices.recv_async() => {
                     let s = s.map_err(|_| AgentError::Closed("notice"))?;
@@ -306,19 +312,25 @@ impl Link {
                         return Ok(Played::ServerGone);
                     }
                 }
+                // Last: a due beat never delays an answer.
+                _ = tokio::time::sleep_until(next_beat) => {
+                    self.send(cfg, welcome, ready.clone(), "publish ready").await?;
+                    next_beat = tokio::time::Instant::now() + beat;
+                }
             }
         }
     }
 
     /// An observation: checked as the env-server's for this agent, then
     /// answered with the brain's signed action (or the episode ended).
+    /// Whether it sent one.
     async fn on_observation(
         &mut self,
         cfg: &AgentConfig,
         welcome: &Welcome,
         mind: &mut dyn Brain,
         s: &zenoh::sample::Sample,
-    ) -> Result<()> {
+    ) -> Result<bool> {
         let payload = s.payload().to_bytes();
         // The env-server tags what it tells this agent with the agent's
         // secret (the attachment's second half): anything else on this key
@@ -333,18 +345,18 @@ impl Link {
             if total <= 5 || total.is_multiple_of(100) {
                 tracing::warn!(event = "forged_observation", total, "dropped an observation not tagged for this agent");
             }
-            return Ok(());
+            return Ok(false);
         }
         let obs: Observation = match decode(&payload) {
             Ok(o) => o,
             Err(e) => {
                 tracing::warn!(event = "malformed_observation", "dropped a malformed observation: {e}");
-                return Ok(());
+                return Ok(false);
             }
         };
         if obs.done {
             mind.end_episode(&obs);
-            return Ok(());
+            return Ok(false);
         }
         let d = mind.act(&obs);
         self.telemetry.clear();
@@ -355,7 +367,8 @@ impl Link {
             shown: d.shown,
             telemetry: self.telemetry.clone(),
         });
-        self.send(cfg, welcome, body, "publish an action").await
+        self.send(cfg, welcome, body, "publish an action").await?;
+        Ok(true)
     }
 
     /// A notice: the run's end if it is signed for this join.

@@ -94,6 +94,10 @@ struct Holder {
     /// When it was seated (the shell's clock): the graces of
     /// [`Engine::expire_unproven`] run from here.
     seated_unix_ms: u64,
+    /// When a signed message of it last arrived ([`Engine::heard`]), or it
+    /// was seated: a holder silent for `HOLDER_SILENT_MS` gives its slot
+    /// to a new process under its id.
+    heard_unix_ms: u64,
     missed: u32,
 }
 
@@ -446,6 +450,12 @@ impl Engine {
         if h.agent == join.agent && protocol::join_chain::follows(&h.nonce, &join.nonce) {
             return Ok(());
         }
+        // A holder that has said nothing signed for a while is gone, however
+        // its liveliness token looks: a restart under its id takes the slot.
+        let silent = now_unix_ms.saturating_sub(h.heard_unix_ms) >= protocol::limits::HOLDER_SILENT_MS;
+        if h.agent == join.agent && silent {
+            return Ok(());
+        }
         // A live holder (its liveliness token is there: a vanished one has
         // no slot) gives it up only to the operator.
         let slot_name = join.slot.as_ref().map_or("", |s| s.as_str()).to_string();
@@ -515,6 +525,7 @@ impl Engine {
             telemetry: Vec::new(),
             ready_at: None,
             seated_unix_ms: now_unix_ms,
+            heard_unix_ms: now_unix_ms,
             missed: 0,
         });
         let welcome = Welcome {
@@ -538,7 +549,10 @@ impl Engine {
 
     /// Handles the bytes an agent published on its `act` key.
     pub fn agent_msg(&mut self, agent: &AgentId, bytes: &[u8]) -> Vec<Out> {
-        self.agent_msg_checked(agent, bytes, None)
+        match self.genuine(agent, bytes, None) {
+            Some((index, body)) => self.accept(index, body),
+            None => Vec::new(),
+        }
     }
 
     /// [`Engine::agent_msg`] for a message the shell's admission check has
@@ -546,21 +560,33 @@ impl Engine {
     /// not checked again while the slots have not changed hands since; it
     /// is otherwise, so a message admitted for an earlier holder of the id
     /// is judged against the new one).
-    pub fn agent_msg_admitted(&mut self, agent: &AgentId, bytes: &[u8], holders_version: u64) -> Vec<Out> {
-        self.agent_msg_checked(agent, bytes, Some(holders_version))
+    /// `now_unix_ms` (the shell's clock) is when it arrived: a genuine
+    /// message proves its holder alive then ([`Engine::heard`]).
+    pub fn agent_msg_admitted(
+        &mut self,
+        agent: &AgentId,
+        bytes: &[u8],
+        holders_version: u64,
+        now_unix_ms: u64,
+    ) -> Vec<Out> {
+        let Some((index, body)) = self.genuine(agent, bytes, Some(holders_version)) else { return Vec::new() };
+        self.heard(agent, now_unix_ms);
+        self.accept(index, body)
     }
 
-    fn agent_msg_checked(&mut self, agent: &AgentId, bytes: &[u8], admitted_at: Option<u64>) -> Vec<Out> {
+    /// The slot and body of a message its holder signed; `None` (counted)
+    /// for anything else.
+    fn genuine(&mut self, agent: &AgentId, bytes: &[u8], admitted_at: Option<u64>) -> Option<(usize, AgentBody)> {
         let msg: AgentMsg = match protocol::decode(bytes) {
             Ok(m) => m,
             Err(_) => {
                 self.stats.malformed += 1;
-                return Vec::new();
+                return None;
             }
         };
         let Some(index) = self.slot_of(agent) else {
             self.stats.unknown_agent += 1;
-            return Vec::new();
+            return None;
         };
         let genuine = admitted_at == Some(self.holders_version) || {
             let holder = self.slots[index].holder.as_ref();
@@ -568,9 +594,9 @@ impl Engine {
         };
         if !genuine {
             self.stats.unauthorized += 1;
-            return Vec::new();
+            return None;
         }
-        self.accept(index, msg.body)
+        Some((index, msg.body))
     }
 
     /// Handles a message body from the agent holding a slot, with no
@@ -604,6 +630,14 @@ impl Engine {
                 Vec::new()
             }
             AgentBody::Leave => self.vacate(index, LeaveReason::Left),
+        }
+    }
+
+    /// A signed message of `agent` arrived at `now_unix_ms` (the shell calls
+    /// it for every admitted one): its holder is alive.
+    pub fn heard(&mut self, agent: &AgentId, now_unix_ms: u64) {
+        if let Some(h) = self.slots.iter_mut().filter_map(|s| s.holder.as_mut()).find(|h| &h.agent == agent) {
+            h.heard_unix_ms = h.heard_unix_ms.max(now_unix_ms);
         }
     }
 

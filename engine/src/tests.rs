@@ -252,6 +252,27 @@ fn a_holder_that_never_proves_itself_an_agent_loses_its_slot() {
 }
 
 #[test]
+fn a_silent_holder_gives_its_slot_to_a_restart_whatever_its_token_says() {
+    let mut e = Engine::new(manifest(1, ""), 1);
+    let (w, _) = member(&mut e, "w", "wanderer", 1);
+    let v = e.holders_version();
+    // Heard at 1 s (its Ready, say): a second process is refused until the
+    // holder has been silent for HOLDER_SILENT_MS.
+    let beat = w.msg(AgentBody::Ready { telemetry: vec![] });
+    e.agent_msg_admitted(&w.agent, &beat, v, 1_000);
+    let silent = protocol::limits::HOLDER_SILENT_MS;
+    let again = || join_req("w", Some("wanderer"));
+    assert_eq!(refusal(e.join(again(), Secret([2; 32]), 1_000 + silent - 1).0), RefusalReason::HolderAlive);
+    // A message that is not the holder's proves nothing.
+    let forger = Member { agent: id("w"), secret: Secret([9; 32]) };
+    e.agent_msg_admitted(&w.agent, &forger.msg(AgentBody::Ready { telemetry: vec![] }), v + 1, 1_000 + silent);
+    let (reply, out) = e.join(again(), Secret([3; 32]), 1_000 + silent);
+    assert_eq!(welcome(reply).secret, Secret([3; 32]));
+    // The old process, if it lives after all, is told it lost the slot.
+    assert!(out.iter().any(|o| o.stream == Stream::Notice(id("w"))));
+}
+
+#[test]
 fn bad_messages_are_counted_and_dropped() {
     let mut e = Engine::new(manifest(1, ""), 1);
     let (h, _) = member(&mut e, "h", "helper", 1);

@@ -30,3 +30,14 @@ pub const RECORDER_PROOF_EVERY_MS: u64 = 2_000;
 /// How recent a recorder's last proof must be for the env-server to count
 /// it (three missed proofs and it is not there).
 pub const RECORDER_PROOF_FRESH_MS: u64 = 3 * RECORDER_PROOF_EVERY_MS;
+
+/// How often an agent that has nothing else to say repeats its signed
+/// `Ready` (ms): before the start, while the world waits, in a stall. Its
+/// actions prove it alive at every tick; this proves it between them.
+pub const AGENT_HEARTBEAT_MS: u64 = 1_000;
+
+/// How long a holder may be silent (no signed message) before a new
+/// process under its id takes its slot (ms). A liveliness token proves
+/// nothing (anyone can declare one on `alive/agent/<id>`, and keep a dead
+/// agent's slot held with it); a signed message does.
+pub const HOLDER_SILENT_MS: u64 = 3 * AGENT_HEARTBEAT_MS;

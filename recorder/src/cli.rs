@@ -31,7 +31,8 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Cmd {
     /// Record one session of a world (start it before or after the
-    /// env-server: the world waits for a recorder when its manifest says so)
+    /// env-server: the world waits for a recorder when its manifest says
+    /// so), or with --follow every session it runs
     Record {
         /// The world to record
         #[arg(long, default_value = DEFAULT_WORLD)]
@@ -48,9 +49,17 @@ enum Cmd {
         /// Longest time, in seconds, between flushes to disk
         #[arg(long, default_value_t = 1.0, value_name = "SECS")]
         flush_every: f64,
-        /// Give up if no session starts within this many seconds [default: wait]
+        /// Give up if no session starts within this many seconds (with
+        /// --follow: between two sessions) [default: wait]
         #[arg(long, value_name = "SECS")]
         wait: Option<f64>,
+        /// Keep recording: after a session ends or its env-server is lost,
+        /// wait for the world's next session (a restarted env-server's)
+        /// and record it into a new file (--file F: then F-2, F-3, ...).
+        /// The run ends on Ctrl-C, or when --wait passes with no session;
+        /// its exit code is then its last session's
+        #[arg(long)]
+        follow: bool,
         /// The world key, to refuse what the env-server did not send (it
         /// writes the key when it starts) [default: its default path for
         /// the world; without a readable key messages are kept unverified,
@@ -168,6 +177,7 @@ fn record_config(
     flush_every: f64,
     wait: Option<f64>,
     world_key: Option<PathBuf>,
+    follow: bool,
     net: NetArgs,
 ) -> Result<RecordConfig, UsageError> {
     if protocol::AgentId::new(id.clone()).is_err() {
@@ -179,7 +189,7 @@ fn record_config(
     if let Some(f) = file.as_ref().filter(|f| f.exists()) {
         return Err(UsageError::Exists(f.clone()));
     }
-    Ok(RecordConfig { world, net, file, dir, id, flush_every, wait, world_key })
+    Ok(RecordConfig { world, net, file, dir, id, flush_every, wait, world_key, follow })
 }
 
 /// How a recording run's end maps to the exit code.
@@ -203,8 +213,8 @@ pub fn main() -> Code {
     let cli = Cli::parse();
     protocol::log::init("recorder", cli.log.log_format, "info");
     match cli.cmd {
-        Cmd::Record { world, file, dir, id, flush_every, wait, world_key, net } => {
-            let cfg = match record_config(world, file, dir, id, flush_every, wait, world_key, net) {
+        Cmd::Record { world, file, dir, id, flush_every, wait, world_key, follow, net } => {
+            let cfg = match record_config(world, file, dir, id, flush_every, wait, world_key, follow, net) {
                 Ok(c) => c,
                 Err(e) => {
                     tracing::error!(event = "usage", "{e}");

@@ -5,9 +5,11 @@
 //! pushes back through zenoh onto the env-server (which publishes with
 //! blocking congestion control) instead of dropping data.
 //!
-//! Policy: one session per run. The file opens at the session's start and
+//! Policy: one session per run, or with `follow` every session of the
+//! world, each in its own file. A file opens at its session's start and
 //! closes at its end, when the env-server vanishes (marked `server-lost`,
-//! exit 3) or on Ctrl-C (marked `interrupted`). What was published before
+//! exit 3) or on Ctrl-C (marked `interrupted`). Following, the recorder
+//! then waits for the world's next session (a restarted env-server's). What was published before
 //! the start (joins while the world waited) is not recorded: the session
 //! start lists who holds each slot, and the env-server counts messages from
 //! the start on, which is what proves a file complete.
@@ -39,10 +41,13 @@ pub struct RecordConfig {
     /// The world key, to tell the env-server's messages from forgeries
     /// (`None`: the default path, `protocol::world_key`).
     pub world_key: Option<PathBuf>,
+    /// After a session ends or its env-server is lost, record the world's
+    /// next session too, into a new file; `wait` then bounds each gap.
+    pub follow: bool,
 }
 
 /// How recording ended.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RecordEnd {
     SessionEnded,
     ServerLost,
@@ -50,11 +55,14 @@ pub enum RecordEnd {
     NoSession,
 }
 
+/// How a run ended, and its last file (following: the last session's;
+/// `sessions` counts the files written).
 #[derive(Debug)]
 pub struct RecordReport {
     pub end: RecordEnd,
     pub path: Option<PathBuf>,
     pub messages: u64,
+    pub sessions: u32,
 }
 
 enum Event {
@@ -186,13 +194,15 @@ struct Open {
 }
 
 fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
-    let give_up = cfg.wait.map(|w| Instant::now() + w);
+    let mut give_up = cfg.wait.map(|w| Instant::now() + w);
     let mut w = Writer {
         verifier: Verifier::new(cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world))),
         cfg,
         open: None,
         forged: 0,
         unverified: 0,
+        sessions: 0,
+        last: None,
     };
     loop {
         let ev = match rx.recv_timeout(Duration::from_millis(200)) {
@@ -202,8 +212,13 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                     o.flush_if_due(w.cfg.flush_every)?;
                 } else if give_up.is_some_and(|t| Instant::now() >= t) {
                     let world = &w.cfg.world;
+                    // Following, the run's end is its last session's.
+                    if let Some(last) = w.last.take() {
+                        tracing::info!(event = "no_next_session", world = %world, sessions = w.sessions, "no next session of world {world} within the wait; stopping");
+                        return Ok(last);
+                    }
                     tracing::error!(event = "no_session", world = %world, "no session of world {world} started in time");
-                    return Ok(RecordReport { end: RecordEnd::NoSession, path: None, messages: 0 });
+                    return Ok(RecordReport { end: RecordEnd::NoSession, path: None, messages: 0, sessions: 0 });
                 }
                 continue;
             }
@@ -233,14 +248,20 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
                         world = %world,
                         "joined world {world}'s session late; the file will be marked incomplete"
                     );
-                    w.open = Some(start_file(&w.cfg, &start, true)?);
+                    w.open = Some(w.start_file(&start, true)?);
                 }
                 None
             }
             Event::Sample(key, data, t, tag) => w.on_sample(key, data, t, tag)?,
         };
         if let Some(report) = ended {
-            return Ok(report);
+            if !w.cfg.follow || report.end == RecordEnd::Interrupted {
+                return Ok(report);
+            }
+            let world = &w.cfg.world;
+            tracing::info!(event = "following", world = %world, sessions = w.sessions, "waiting for world {world}'s next session");
+            w.last = Some(report);
+            give_up = w.cfg.wait.map(|t| Instant::now() + t);
         }
     }
 }
@@ -266,6 +287,10 @@ struct Writer {
     verifier: Verifier,
     forged: u64,
     unverified: u64,
+    /// Files opened so far (the next one's number, following).
+    sessions: u32,
+    /// Following: how the last session ended, while waiting for the next.
+    last: Option<RecordReport>,
 }
 
 impl Writer {
@@ -275,9 +300,13 @@ impl Writer {
         match self.open.take() {
             Some(o) => {
                 let (path, messages) = self.finish(o, reason)?;
-                Ok(RecordReport { end, path: Some(path), messages })
+                Ok(RecordReport { end, path: Some(path), messages, sessions: self.sessions })
             }
-            None => Ok(RecordReport { end, path: None, messages: 0 }),
+            None => match self.last.take() {
+                // Interrupted between two sessions: the last one's file.
+                Some(last) => Ok(RecordReport { end, ..last }),
+                None => Ok(RecordReport { end, path: None, messages: 0, sessions: self.sessions }),
+            },
         }
     }
 
@@ -317,7 +346,7 @@ impl Writer {
                 }
             }
             if self.open.is_none() {
-                self.open = Some(start_file(&self.cfg, start, false)?);
+                self.open = Some(self.start_file(start, false)?);
             }
         }
         let Some(o) = self.open.as_mut() else { return Ok(None) };
@@ -498,8 +527,38 @@ impl Verifier {
     }
 }
 
-fn start_file(cfg: &RecordConfig, start: &SessionStart, late: bool) -> Result<Open> {
-    let path = cfg.file.clone().unwrap_or_else(|| session_file::default_path(&cfg.dir, start));
+impl Writer {
+    /// Opens the file of the next session: `--file`'s path for the first,
+    /// then the same with `-2`, `-3`, ... before its extension (the first
+    /// free one); without `--file`, the default name, which holds the
+    /// session's start time and id.
+    fn start_file(&mut self, start: &SessionStart, late: bool) -> Result<Open> {
+        self.sessions += 1;
+        self.last = None;
+        let path = match &self.cfg.file {
+            Some(f) => numbered(f, self.sessions),
+            None => session_file::default_path(&self.cfg.dir, start),
+        };
+        open_file(&self.cfg, &path, start, late)
+    }
+}
+
+/// `path` for the first session, then `<stem>-<n>.<ext>` (or the next n
+/// that is free: an earlier run's file is never overwritten).
+fn numbered(path: &std::path::Path, n: u32) -> PathBuf {
+    if n <= 1 {
+        return path.to_path_buf();
+    }
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let ext = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
+    (n..)
+        .map(|k| path.with_file_name(format!("{stem}-{k}{ext}")))
+        .find(|p| !p.exists())
+        .unwrap_or_else(|| path.to_path_buf())
+}
+
+fn open_file(cfg: &RecordConfig, path: &std::path::Path, start: &SessionStart, late: bool) -> Result<Open> {
+    let path = path.to_path_buf();
     let file = SessionFile::open(&path, start, late, EngineKind::Zenoh)?;
     tracing::info!(
         event = "recording",

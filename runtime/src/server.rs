@@ -717,7 +717,7 @@ impl Server {
             Event::Agent(a) => {
                 // Verified on arrival; the engine checks again only if the
                 // slots changed hands since.
-                let outs = self.engine.agent_msg_admitted(&a.agent, &a.bytes, a.holders_version);
+                let outs = self.engine.agent_msg_admitted(&a.agent, &a.bytes, a.holders_version, now_unix_ms());
                 self.drops.check(self.engine.stats(), a.agent.as_str());
                 drop(a); // frees its place in its sender's queue
                 self.pubs.publish(outs).await?;

@@ -17,6 +17,7 @@ mod old_recordings;
 mod outside_clients;
 mod rescue_pipeline;
 mod resonance;
+mod restarts;
 mod routers;
 mod snowdrift;
 mod strangers;

@@ -154,3 +154,45 @@ fn a_false_refusal_before_the_env_server_is_up_does_not_end_an_agent() {
     let _ = router_proc.kill();
     let _ = router_proc.wait();
 }
+
+#[test]
+fn a_token_squatted_on_a_killed_agents_id_does_not_lock_out_its_restart() {
+    let s = Scratch::new("stranger-agent-token");
+    let world = world("agentsquat");
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let manifest = demo_manifest(&s, &world, port, 5, "");
+    let m = manifest.to_str().unwrap_or_default();
+    // No recorder yet: the world waits with both agents seated and ready.
+    let mut server = Proc::spawn(&s, "server", "env-server", &["serve", m]);
+    server.wait_for_event("serving", LONG);
+    let agent =
+        |name: &str| Proc::spawn(&s, name, "agent", &["--world", &world, "--slot", name, "--connect", &endpoint]);
+    let mut helper = agent("helper");
+    let mut wanderer = agent("wanderer");
+    wanderer.wait_for_event("joined", LONG);
+    // A stranger holds the wanderer's token too, then the wanderer dies:
+    // its id stays "alive" for anyone who trusts tokens.
+    let ready = s.path("token");
+    let key = format!("empathy/{world}/alive/agent/wanderer");
+    let mut stranger = spawn_python(&["token", &endpoint, &key, "60", ready.to_str().unwrap_or_default()]);
+    wait_until("the stranger's token", LONG, || ready.exists());
+    wanderer.kill9();
+    // Its restart gets the slot back once the old process has been silent
+    // (no signed message) for HOLDER_SILENT_MS.
+    let mut restarted = agent("wanderer");
+    restarted.wait_for_event("joined", LONG);
+    let rec = s.path("r.mcap");
+    let mut recorder = Proc::spawn(
+        &s,
+        "recorder",
+        "recorder",
+        &["record", "--world", &world, "--connect", &endpoint, "--file", rec.to_str().unwrap_or_default()],
+    );
+    server.succeed(LONG);
+    helper.succeed(LONG);
+    restarted.succeed(LONG);
+    recorder.succeed(LONG);
+    let _ = stranger.kill();
+    let _ = stranger.wait();
+}
