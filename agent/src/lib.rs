@@ -210,6 +210,9 @@ struct Link {
     telemetry: Vec<f32>,
     forged_notices: u64,
     forged_observations: u64,
+    replayed_observations: u64,
+    /// The sequence number of the last genuine observation of this join.
+    last_obs_seq: Option<u64>,
 }
 
 fn zerr(what: &'static str) -> impl FnOnce(zenoh::Error) -> AgentError {
@@ -254,6 +257,8 @@ impl Link {
             telemetry: Vec::new(),
             forged_notices: 0,
             forged_observations: 0,
+            replayed_observations: 0,
+            last_obs_seq: None,
         })
     }
 
@@ -273,6 +278,8 @@ impl Link {
         mind: &mut dyn Brain,
         shutdown: &mut std::pin::Pin<&mut F>,
     ) -> Result<Played> {
+        // A new join, maybe of a new env-server: its numbers start again.
+        self.last_obs_seq = None;
         let ready = AgentBody::Ready { telemetry: mind.telemetry_names() };
         self.send(cfg, welcome, ready.clone(), "publish ready").await?;
         // Its signed messages are what proves it alive (a token anyone can
@@ -333,13 +340,27 @@ impl Link {
     ) -> Result<bool> {
         let payload = s.payload().to_bytes();
         // The env-server tags what it tells this agent with the agent's
-        // secret (the attachment's second half): anything else on this key
-        // is a forgery from another peer.
-        let genuine = s.attachment().map(|a| a.to_bytes()).is_some_and(|att| {
-            att.len() == 32
-                && protocol::auth::verify_publication(&welcome.secret.0, s.key_expr().as_str(), &payload, &att[16..])
+        // secret (the attachment's last tag), over a sequence number that
+        // only grows: anything else on this key is a forgery from another
+        // peer, or a replay of what it said before.
+        let att = s.attachment().map(|a| a.to_bytes().into_owned()).unwrap_or_default();
+        let seq = protocol::auth::read_attachment(&att).and_then(|t| {
+            let tag = t.agent?;
+            protocol::auth::verify_publication(&welcome.secret.0, s.key_expr().as_str(), t.seq, &payload, tag)
+                .then_some(t.seq)
         });
-        if !genuine {
+        if let Some(seq) = seq {
+            if self.last_obs_seq.is_some_and(|last| seq <= last) {
+                self.replayed_observations += 1;
+                let total = self.replayed_observations;
+                if total <= 5 || total.is_multiple_of(100) {
+                    tracing::warn!(event = "replayed_observation", total, "dropped a replayed observation");
+                }
+                return Ok(false);
+            }
+            self.last_obs_seq = Some(seq);
+        }
+        if seq.is_none() {
             self.forged_observations += 1;
             let total = self.forged_observations;
             if total <= 5 || total.is_multiple_of(100) {

@@ -101,28 +101,63 @@ pub fn verify_notice(secret: &Secret, world: &WorldId, agent: &AgentId, n: &crat
     notice_mac(secret, world, agent, n.session, &n.body).verify_truncated_left(&n.mac).is_ok()
 }
 
-/// The tag the env-server attaches to a publication (as its zenoh
-/// attachment): an HMAC with `key` over the key expression and the payload.
-/// With the world key on everything it publishes, anyone holding the key
-/// (the recorder, the operator's tools) can tell its messages from a
-/// forgery; with an agent's secret on that agent's observations and
-/// notices, the agent can.
-pub fn publication_tag(key: &[u8; 32], key_expr: &str, payload: &[u8]) -> Mac {
-    truncated(publication_mac(key, key_expr, payload))
+/// The tag the env-server puts on a publication (in its zenoh attachment,
+/// see [`attachment`]): an HMAC with `key` over the key expression, the
+/// publication's sequence number and the payload. With the world key on
+/// everything it publishes, anyone holding the key (the recorder, the
+/// operator's tools) can tell its messages from a forgery; with an agent's
+/// secret on that agent's observations and notices, the agent can; with
+/// the sequence number under both, a receiver that keeps the last number
+/// per key refuses a replay.
+pub fn publication_tag(key: &[u8; 32], key_expr: &str, seq: u64, payload: &[u8]) -> Mac {
+    truncated(publication_mac(key, key_expr, seq, payload))
 }
 
-fn publication_mac(key: &[u8; 32], key_expr: &str, payload: &[u8]) -> HmacSha3 {
+fn publication_mac(key: &[u8; 32], key_expr: &str, seq: u64, payload: &[u8]) -> HmacSha3 {
     let mut mac = keyed(key);
     mac.update(b"empathy-publication\0");
     mac.update(key_expr.as_bytes());
     mac.update(&[0]);
+    mac.update(&seq.to_le_bytes());
     mac.update(payload);
     mac
 }
 
 /// Whether `tag` is [`publication_tag`] of this publication (constant time).
-pub fn verify_publication(key: &[u8; 32], key_expr: &str, payload: &[u8], tag: &[u8]) -> bool {
-    tag.len() == 16 && publication_mac(key, key_expr, payload).verify_truncated_left(tag).is_ok()
+pub fn verify_publication(key: &[u8; 32], key_expr: &str, seq: u64, payload: &[u8], tag: &[u8]) -> bool {
+    tag.len() == 16 && publication_mac(key, key_expr, seq, payload).verify_truncated_left(tag).is_ok()
+}
+
+/// What the env-server attaches to a publication: its sequence number (8
+/// bytes, little endian; it grows with every publication of the process),
+/// the world key's tag, and on an agent's own keys the tag of its secret.
+pub fn attachment(world_key: &[u8; 32], agent: Option<&[u8; 32]>, key_expr: &str, seq: u64, payload: &[u8]) -> Vec<u8> {
+    let mut att = Vec::with_capacity(40);
+    att.extend_from_slice(&seq.to_le_bytes());
+    att.extend_from_slice(&publication_tag(world_key, key_expr, seq, payload));
+    if let Some(secret) = agent {
+        att.extend_from_slice(&publication_tag(secret, key_expr, seq, payload));
+    }
+    att
+}
+
+/// An attachment read back: the sequence number, the world key's tag and
+/// the agent's, if any. `None` when it has neither shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Tags<'a> {
+    pub seq: u64,
+    pub world: &'a [u8],
+    pub agent: Option<&'a [u8]>,
+}
+
+/// Reads an [`attachment`].
+pub fn read_attachment(att: &[u8]) -> Option<Tags<'_>> {
+    let seq = u64::from_le_bytes(att.get(..8)?.try_into().ok()?);
+    match att.len() {
+        24 => Some(Tags { seq, world: &att[8..24], agent: None }),
+        40 => Some(Tags { seq, world: &att[8..24], agent: Some(&att[24..40]) }),
+        _ => None,
+    }
 }
 
 fn welcome_mac(key: &WorldKey, nonce: &[u8; 16], w: &crate::Welcome) -> HmacSha3 {
@@ -271,6 +306,24 @@ mod tests {
         assert!(!verify_reply(&key, &[1; 16], b"welcome", &tag), "another answer");
         assert!(!verify_reply(&WorldKey([4; 32]), &[1; 16], b"refused", &tag), "another key");
         assert!(!verify_reply(&key, &[1; 16], b"refused", &tag[..8]), "a short tag");
+    }
+
+    #[test]
+    fn a_publication_tag_binds_its_key_number_and_payload() {
+        let (w, a) = ([1; 32], [2; 32]);
+        let att = attachment(&w, Some(&a), "k", 7, b"p");
+        let t = read_attachment(&att).expect("its shape");
+        assert_eq!(t.seq, 7);
+        assert!(verify_publication(&w, "k", 7, b"p", t.world));
+        assert!(verify_publication(&a, "k", 7, b"p", t.agent.expect("the agent's tag")));
+        // The same bytes under another number (a replay renumbered), key or
+        // payload do not check.
+        assert!(!verify_publication(&w, "k", 8, b"p", t.world));
+        assert!(!verify_publication(&w, "j", 7, b"p", t.world));
+        assert!(!verify_publication(&w, "k", 7, b"q", t.world));
+        assert!(!verify_publication(&a, "k", 7, b"p", t.world), "the world tag is not the agent's");
+        assert_eq!(read_attachment(&attachment(&w, None, "k", 7, b"p")).and_then(|t| t.agent), None);
+        assert_eq!(read_attachment(&att[..30]), None);
     }
 
     #[test]

@@ -19,6 +19,7 @@ use protocol::keys::{self, Stream};
 use protocol::net::NetConfig;
 use protocol::{decode, SessionEvent, SessionStart, WorldId};
 use recording::session_file::{self, EngineKind, SessionFile};
+use std::collections::HashMap;
 use std::future::Future;
 use std::path::PathBuf;
 use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError};
@@ -140,14 +141,10 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
         while let Ok(r) = replies.recv_async().await {
             let Ok(s) = r.result() else { continue };
             let payload = s.payload().to_bytes();
+            let att = s.attachment().map(|a| a.to_bytes().into_owned()).unwrap_or_default();
             let genuine = key.as_ref().is_none_or(|k| {
-                s.attachment().is_some_and(|a| {
-                    protocol::auth::verify_publication(
-                        &k.0,
-                        s.key_expr().as_str(),
-                        &payload,
-                        &a.to_bytes()[..16.min(a.len())],
-                    )
+                protocol::auth::read_attachment(&att).is_some_and(|t| {
+                    protocol::auth::verify_publication(&k.0, s.key_expr().as_str(), t.seq, &payload, t.world)
                 })
             });
             if !genuine {
@@ -200,6 +197,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
         cfg,
         open: None,
         forged: 0,
+        replayed: 0,
         unverified: 0,
         sessions: 0,
         last: None,
@@ -286,6 +284,7 @@ struct Writer {
     open: Option<Open>,
     verifier: Verifier,
     forged: u64,
+    replayed: u64,
     unverified: u64,
     /// Files opened so far (the next one's number, following).
     sessions: u32,
@@ -311,7 +310,8 @@ impl Writer {
     }
 
     fn finish(&self, o: Open, reason: &str) -> Result<(PathBuf, u64)> {
-        Ok(o.file.finish_noting(reason, &[("forged", self.forged), ("unverified", self.unverified)])?)
+        let counts = [("forged", self.forged), ("replayed", self.replayed), ("unverified", self.unverified)];
+        Ok(o.file.finish_noting(reason, &counts)?)
     }
 
     /// One message of the world's key space: verified, written to the open
@@ -323,6 +323,15 @@ impl Writer {
             Verdict::Genuine => {}
             Verdict::Unverified => self.unverified += 1,
             Verdict::Agents => return Ok(None),
+            Verdict::Replayed => {
+                // The env-server's, but said before: never written twice.
+                self.replayed += 1;
+                let total = self.replayed;
+                if total <= 5 || total.is_multiple_of(100) {
+                    tracing::warn!(event = "replayed", key = %key, total, "refused a replay of an env-server message");
+                }
+                return Ok(None);
+            }
             Verdict::Forged => {
                 // Not the env-server's: never in the file, never acted on
                 // (a forged session end must not close it).
@@ -465,6 +474,9 @@ enum Verdict {
     Genuine,
     /// Not the env-server's (no tag, a wrong one, an unknown key).
     Forged,
+    /// The env-server's, with a sequence number not above the last one on
+    /// its key: a replay.
+    Replayed,
     /// Kept without a check: the world key could not be read.
     Unverified,
     /// An agent's own `act` message: not the world's, and not recorded.
@@ -483,11 +495,15 @@ struct Verifier {
     path: PathBuf,
     key: Option<[u8; 32]>,
     last_try: Option<Instant>,
+    /// The last sequence number seen per key, under the current key (one
+    /// entry per key the env-server publishes on: only a genuine message
+    /// adds one).
+    last_seq: HashMap<String, u64>,
 }
 
 impl Verifier {
     fn new(path: PathBuf) -> Self {
-        Self { path, key: None, last_try: None }
+        Self { path, key: None, last_try: None, last_seq: HashMap::new() }
     }
 
     fn check(&mut self, key: &str, stream: Option<&Stream>, data: &[u8], tag: Option<&[u8]>) -> Verdict {
@@ -505,25 +521,37 @@ impl Verifier {
             self.last_try = Some(Instant::now());
             self.key = protocol::world_key::read(&self.path).ok().map(|k| k.0);
         }
+        let tags = tag.and_then(protocol::auth::read_attachment);
         let genuine = |k: &[u8; 32]| {
-            tag.is_some_and(|t| t.len() >= 16 && protocol::auth::verify_publication(k, key, data, &t[..16]))
+            tags.filter(|t| protocol::auth::verify_publication(k, key, t.seq, data, t.world)).map(|t| t.seq)
         };
-        let Some(k) = &self.key else { return Verdict::Unverified };
-        if genuine(k) {
-            return Verdict::Genuine;
-        }
+        let Some(k) = self.key else { return Verdict::Unverified };
+        let mut seq = genuine(&k);
         // A restarted env-server has a new key: read it again (once a
         // second at most) before calling a message forged.
-        if self.last_try.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
+        if seq.is_none() && self.last_try.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
             self.last_try = Some(Instant::now());
-            if let Ok(k) = protocol::world_key::read(&self.path) {
-                self.key = Some(k.0);
-                if genuine(&k.0) {
-                    return Verdict::Genuine;
+            if let Ok(fresh) = protocol::world_key::read(&self.path) {
+                if fresh.0 != k {
+                    // Another env-server: its numbers start again.
+                    self.key = Some(fresh.0);
+                    self.last_seq.clear();
+                    seq = genuine(&fresh.0);
                 }
             }
         }
-        Verdict::Forged
+        let Some(seq) = seq else { return Verdict::Forged };
+        match self.last_seq.get_mut(key) {
+            Some(last) if seq <= *last => Verdict::Replayed,
+            Some(last) => {
+                *last = seq;
+                Verdict::Genuine
+            }
+            None => {
+                self.last_seq.insert(key.to_string(), seq);
+                Verdict::Genuine
+            }
+        }
     }
 }
 

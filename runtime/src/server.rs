@@ -188,9 +188,11 @@ struct Publishers {
     session: zenoh::Session,
     world: protocol::WorldId,
     map: HashMap<String, zenoh::pubsub::Publisher<'static>>,
-    /// Tags every publication (its attachment): the world key's tag, then,
-    /// on an agent's own keys, its secret's.
+    /// Tags every publication (its attachment): a sequence number, the
+    /// world key's tag, then, on an agent's own keys, its secret's.
     world_key: [u8; 32],
+    /// The last sequence number given (see `protocol::auth::attachment`).
+    seq: u64,
     secrets: (u64, HashMap<AgentId, Secret>),
     /// Copies of what a live view shows, batched for viewers.
     view: crate::view_feed::ViewFeed,
@@ -205,14 +207,14 @@ impl Publishers {
         }
     }
 
-    fn tag(&self, stream: &Stream, key: &str, payload: &[u8]) -> Vec<u8> {
-        let mut att = protocol::auth::publication_tag(&self.world_key, key, payload).to_vec();
-        if let Stream::Obs(a) | Stream::Notice(a) = stream {
-            if let Some(secret) = self.secrets.1.get(a) {
-                att.extend_from_slice(&protocol::auth::publication_tag(&secret.0, key, payload));
-            }
-        }
-        att
+    /// The publication's attachment, under the next sequence number.
+    fn tag(&mut self, stream: &Stream, key: &str, payload: &[u8]) -> Vec<u8> {
+        self.seq += 1;
+        let secret = match stream {
+            Stream::Obs(a) | Stream::Notice(a) => self.secrets.1.get(a).map(|s| &s.0),
+            _ => None,
+        };
+        protocol::auth::attachment(&self.world_key, secret, key, self.seq, payload)
     }
 
     async fn publish(&mut self, outs: Vec<Out>) -> Result<()> {
@@ -237,7 +239,7 @@ impl Publishers {
                 p.put(o.bytes).attachment(tag).await.map_err(Error::zenoh(format!("publish on {key}")))?;
             }
         }
-        self.view.flush(now, &self.world_key).await
+        self.view.flush(now, &self.world_key, &mut self.seq).await
     }
 }
 
@@ -446,6 +448,7 @@ impl Server {
             world: world.clone(),
             map: HashMap::new(),
             world_key: key_bytes,
+            seq: 0,
             secrets: (u64::MAX, HashMap::new()),
             view: crate::view_feed::ViewFeed::declare(&session, &world).await?,
         };
@@ -708,8 +711,9 @@ impl Server {
                     let bytes = encode(&protocol::SessionEvent::Start(self.engine.session_start()));
                     // Tagged like everything the env-server sends, so a
                     // recorder joining late can tell its answer from another's.
-                    let tag = protocol::auth::publication_tag(&self.pubs.world_key, q.key_expr().as_str(), &bytes);
-                    if let Err(e) = q.reply(q.key_expr().clone(), bytes).attachment(tag.to_vec()).await {
+                    let key = q.key_expr().as_str().to_string();
+                    let tag = self.pubs.tag(&Stream::Session, &key, &bytes);
+                    if let Err(e) = q.reply(q.key_expr().clone(), bytes).attachment(tag).await {
                         tracing::warn!(event = "query_unanswered", "cannot answer a session query: {e}");
                     }
                 }

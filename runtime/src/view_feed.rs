@@ -114,9 +114,10 @@ impl ViewFeed {
         self.batcher.push(stream, key, data, now);
     }
 
-    /// Sends a batch if one is due, tagged with the world key like every
-    /// publication of the env-server.
-    pub async fn flush(&mut self, now: Instant, world_key: &[u8; 32]) -> Result<()> {
+    /// Sends a batch if one is due, tagged with the world key under the
+    /// next of the env-server's sequence numbers (`seq`), like every
+    /// publication of it.
+    pub async fn flush(&mut self, now: Instant, world_key: &[u8; 32], seq: &mut u64) -> Result<()> {
         if !self.listening() {
             self.batcher.clear();
             return Ok(());
@@ -125,7 +126,8 @@ impl ViewFeed {
             return Ok(());
         }
         let bytes = encode(&self.batcher.take(now));
-        let tag = protocol::auth::publication_tag(world_key, &self.key, &bytes).to_vec();
+        *seq += 1;
+        let tag = protocol::auth::attachment(world_key, None, &self.key, *seq, &bytes);
         self.publisher.put(bytes).attachment(tag).await.map_err(Error::zenoh(format!("publish on {}", self.key)))
     }
 }

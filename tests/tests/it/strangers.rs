@@ -196,3 +196,52 @@ fn a_token_squatted_on_a_killed_agents_id_does_not_lock_out_its_restart() {
     let _ = stranger.kill();
     let _ = stranger.wait();
 }
+
+#[test]
+fn replayed_env_server_messages_are_refused_and_counted() {
+    let s = Scratch::new("replay");
+    let world = world("replay");
+    let (router_port, port) = (free_port(), free_port());
+    let router = format!("tcp/127.0.0.1:{router_port}");
+    let manifest = demo_manifest(&s, &world, port, 60, "pace_ms = 10");
+    let m = manifest.to_str().unwrap_or_default();
+    // A router with no access control: anyone connected may publish.
+    let mut router_proc = Proc::spawn(&s, "router", "env-server", &["router", "--listen", &router]);
+    let client = ["--mode", "client", "--connect", &router];
+    let rec = s.path("r.mcap");
+    let mut recorder = Proc::spawn(
+        &s,
+        "recorder",
+        "recorder",
+        &[&["record", "--world", &world, "--file", rec.to_str().unwrap_or_default()][..], &client[..]].concat(),
+    );
+    let mut server = Proc::spawn(&s, "server", "env-server", &[&["serve", m][..], &client[..]].concat());
+    let mut helper =
+        Proc::spawn(&s, "helper", "agent", &[&["--world", &world, "--slot", "helper"][..], &client[..]].concat());
+    let mut wanderer =
+        Proc::spawn(&s, "wanderer", "agent", &[&["--world", &world, "--slot", "wanderer"][..], &client[..]].concat());
+    server.wait_for_event("started", LONG);
+    // Two seconds captured, then replayed over and over while the world runs.
+    let (status, out, err) = run_python("replayer.py", &[&router, &world, "wanderer", "2", "6"], LONG);
+    assert!(status.success(), "{err}");
+    let got: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert!(got["captured"].as_u64().is_some_and(|n| n > 10), "{got}");
+    server.succeed(LONG);
+    helper.succeed(LONG);
+    wanderer.succeed(LONG);
+    recorder.succeed(LONG);
+    // The wanderer did not act on a replayed observation, the recorder kept
+    // none of them, counted them, and the file is complete.
+    assert!(wanderer.events().iter().any(|e| e.is("replayed_observation")), "{}", wanderer.stderr());
+    let r = recording::reader::Recording::read(&rec).expect("recording");
+    let replayed: u64 =
+        r.meta("recording-end").and_then(|m| m.get("replayed")).and_then(|v| v.parse().ok()).unwrap_or(0);
+    assert!(replayed > 10, "the recorder counted the replays: {replayed}");
+    let w = protocol::WorldId::new(world).expect("id");
+    let end = integration_tests::session_end(&r, &w);
+    assert_eq!(end.stats.stale, 0, "no action answered a replayed observation: {:?}", end.stats);
+    let (status, out, _) =
+        integration_tests::run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
+    assert!(status.success(), "{out}");
+    let _ = router_proc.kill9();
+}
