@@ -243,5 +243,5 @@ fn replayed_env_server_messages_are_refused_and_counted() {
     let (status, out, _) =
         integration_tests::run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
     assert!(status.success(), "{out}");
-    let _ = router_proc.kill9();
+    router_proc.kill9();
 }
