@@ -41,3 +41,11 @@ pub const AGENT_HEARTBEAT_MS: u64 = 1_000;
 /// nothing (anyone can declare one on `alive/agent/<id>`, and keep a dead
 /// agent's slot held with it); a signed message does.
 pub const HOLDER_SILENT_MS: u64 = 3 * AGENT_HEARTBEAT_MS;
+
+/// The largest manifest read (bytes). Its text travels in the session
+/// start, which must stay under [`MAX_MESSAGE_BYTES`] with every slot's
+/// description; the largest shipped manifest is a few KiB.
+pub const MAX_MANIFEST_BYTES: usize = 1 << 20;
+
+/// The most slots a world may have: a slot's index is one byte on the wire.
+pub const MAX_SLOTS: usize = 256;

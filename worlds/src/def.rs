@@ -164,9 +164,10 @@ pub trait Rules: std::fmt::Debug + Send + Sync {
 /// role with the manifest's rules.
 pub fn check_slots(def: &dyn WorldDef, rules: &dyn Rules, m: &ManifestCore) -> Result<(), Invalid> {
     let world = def.name();
+    let mut names = std::collections::HashSet::with_capacity(m.slots.len());
     for (i, s) in m.slots.iter().enumerate() {
         let field = format!("slots[{i}]");
-        if m.slots[..i].iter().any(|o| o.name == s.name) {
+        if !names.insert(&s.name) {
             return Err(Invalid::new(format!("{field}.name"), format!("slot name `{}` is used twice", s.name)));
         }
         let Some(role) = def.role(s.role.as_str()) else {

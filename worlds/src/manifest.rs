@@ -39,22 +39,44 @@ impl std::ops::DerefMut for Manifest {
     }
 }
 
+/// Why a manifest over `limit` bytes is refused.
+fn too_big(limit: usize) -> String {
+    format!(
+        "the manifest is over {} KiB, the most a session start can carry (protocol::limits::MAX_MANIFEST_BYTES)",
+        limit >> 10
+    )
+}
+
 impl Manifest {
     /// Reads, parses and validates the manifest at `path`.
     pub fn load(path: &Path) -> Result<Manifest, ManifestError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ManifestError {
+        let fail = |reason: String| ManifestError {
             file: path.display().to_string(),
             field: String::new(),
-            reason: format!("cannot read the manifest: {e}"),
+            reason,
             line: None,
             column: None,
-        })?;
+        };
+        // Read at most one byte past the limit: a huge file is refused
+        // without being held in memory.
+        let limit = protocol::limits::MAX_MANIFEST_BYTES;
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|f| std::io::Read::read_to_end(&mut std::io::Read::take(f, limit as u64 + 1), &mut bytes))
+            .map_err(|e| fail(format!("cannot read the manifest: {e}")))?;
+        if bytes.len() > limit {
+            return Err(fail(too_big(limit)));
+        }
+        let text = String::from_utf8(bytes).map_err(|e| fail(format!("cannot read the manifest: not UTF-8 ({e})")))?;
         Self::parse(&text, path)
     }
 
     /// Parses and validates manifest `text`; `path` names it in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Manifest, ManifestError> {
         let file = path.display().to_string();
+        if text.len() > protocol::limits::MAX_MANIFEST_BYTES {
+            return Err(Invalid::new("", too_big(protocol::limits::MAX_MANIFEST_BYTES)).in_file(&file));
+        }
         let table: toml::Table = text.parse().map_err(|e| toml_error(&file, text, &e))?;
         let raw: RawManifest = toml::from_str(text).map_err(|e| toml_error(&file, text, &e))?;
         let Some(def) = crate::find(raw.world.scenario.as_str()) else {
@@ -77,6 +99,14 @@ impl Manifest {
                 }
             };
             return Err(Invalid::new(other.as_str(), reason).in_file(&file));
+        }
+        if raw.slots.len() > protocol::limits::MAX_SLOTS {
+            let reason = format!(
+                "{} slots; a world has at most {} (a slot's index is one byte on the wire)",
+                raw.slots.len(),
+                protocol::limits::MAX_SLOTS
+            );
+            return Err(Invalid::new("slots", reason).in_file(&file));
         }
         let slots = raw
             .slots

@@ -164,3 +164,30 @@ fn every_help_explains_every_flag() {
         }
     }
 }
+
+#[test]
+fn oversized_manifests_are_refused_up_front() {
+    let s = Scratch::new("big-manifest");
+    let demo = std::fs::read_to_string(repo().join("scenarios/rescue-demo.toml")).expect("demo");
+    // Over the size a session start can carry (a padded comment), and more
+    // slots than a slot index can name: both refused before anything runs,
+    // naming the limit.
+    let padded = s.path("padded.toml");
+    std::fs::write(&padded, format!("{demo}\n# {}\n", "x".repeat(protocol::limits::MAX_MANIFEST_BYTES)))
+        .expect("write");
+    let many = s.path("many.toml");
+    let extra: String = (0..protocol::limits::MAX_SLOTS + 1)
+        .map(|i| format!("\n[[slots]]\nname = \"w{i}\"\nrole = \"wanderer\"\nagent = {{ kind = \"wanderer\" }}\n"))
+        .collect();
+    std::fs::write(&many, format!("{demo}{extra}")).expect("write");
+    for (path, field, why) in [(&padded, "", "MAX_MANIFEST_BYTES"), (&many, "slots", "at most 256")] {
+        let p = path.to_str().unwrap_or_default();
+        for cmd in ["check", "serve"] {
+            let (status, _, err) = run(&s, cmd, "env-server", &[cmd, p], T);
+            assert_eq!(code(status), Some(Code::Usage), "{p} {cmd}: {err}");
+            let refusal = event(&err, "usage").expect("a usage event");
+            assert_eq!(refusal.field("field").unwrap_or_default(), field, "{err}");
+            assert!(refusal.field("message").unwrap_or_default().contains(why), "{err}");
+        }
+    }
+}
