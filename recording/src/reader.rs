@@ -21,6 +21,19 @@ pub enum ParseError {
     ChunkTooBig(u64),
     #[error("the chunks claim {claimed} bytes uncompressed, more than {most} for a file of this size")]
     TooMuch { claimed: u64, most: u64 },
+    #[error("the file is damaged (its checksums do not match: {0}); it is not read")]
+    Damaged(mcap::McapError),
+}
+
+/// Whether a read error is a checksum's: damage, not a cut.
+fn is_checksum(e: &mcap::McapError) -> bool {
+    matches!(
+        e,
+        mcap::McapError::BadChunkCrc { .. }
+            | mcap::McapError::BadDataCrc { .. }
+            | mcap::McapError::BadAttachmentCrc { .. }
+            | mcap::McapError::BadSummaryCrc { .. }
+    )
 }
 
 /// How many times its size a file may decompress to (ours: 5 to 10).
@@ -36,8 +49,13 @@ struct Records<'a> {
 
 impl<'a> Records<'a> {
     fn new(buf: &'a [u8]) -> Self {
+        // Every chunk's checksum is checked before any of its messages is
+        // taken, and the data section's at its end: a flipped bit is a
+        // damaged file, never a message that reads differently.
         let options = mcap::sans_io::LinearReaderOptions::default()
             .with_skip_end_magic(true)
+            .with_prevalidate_chunk_crcs(true)
+            .with_validate_data_section_crc(true)
             .with_record_length_limit(MAX_CHUNK_BYTES as usize);
         Self { buf, reader: mcap::sans_io::LinearReader::new_with_options(options) }
     }
@@ -116,6 +134,7 @@ impl Recording {
                 Ok(r) => r,
                 // Nothing readable at all is not a cut recording but no
                 // recording (wrong magic, another format, an empty file).
+                Err(e) if is_checksum(&e) => return Err(ParseError::Damaged(e)),
                 Err(e) if !read_any => return Err(ParseError::Mcap(e)),
                 Err(e) => {
                     rec.truncated = Some(e.to_string());

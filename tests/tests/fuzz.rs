@@ -339,3 +339,42 @@ fn recordings_are_read_or_refused_never_crash() {
         }
     });
 }
+
+#[test]
+fn a_flipped_bit_in_a_recording_is_refused_or_changes_nothing_it_reads() {
+    let dir = std::env::temp_dir().join(format!("flip-recordings-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let m = one_manifest_per_world().into_iter().next().expect("a manifest");
+    let path = dir.join("flip.mcap");
+    let cfg = local_engine::LocalConfig { manifest: m, recording: Some(path.clone()), results_json: None };
+    local_engine::run(&cfg, None, |_| {}).expect("session");
+    let bytes = std::fs::read(&path).expect("recording");
+    let _ = std::fs::remove_dir_all(&dir);
+    let whole = recording::reader::Recording::parse(&bytes).expect("reads");
+    let content = |r: &recording::reader::Recording| {
+        let msgs: Vec<(String, u64, Vec<u8>)> =
+            r.messages.iter().map(|m| (m.topic.to_string(), m.log_time_ns, m.data.to_vec())).collect();
+        (msgs, r.metadata.clone())
+    };
+    let reference = content(&whole);
+    // 201 single-bit flips spread over the file (the count an outside
+    // reviewer tried): each is refused as damaged, read as a cut file
+    // (which `summary` reports incomplete), or reads exactly as written
+    // (a flip in what is not read: the summary section, padding).
+    let (mut refused, mut cut, mut same) = (0, 0, 0);
+    for k in 0..201u64 {
+        let at = (8 + k * (bytes.len() as u64 - 16) / 201) as usize;
+        let mut b = bytes.clone();
+        b[at] ^= 1 << (k % 8);
+        match recording::reader::Recording::parse(&b) {
+            Err(_) => refused += 1,
+            Ok(r) if r.truncated.is_some() => cut += 1,
+            Ok(r) => {
+                assert!(content(&r) == reference, "a flip at byte {at} changed what the file reads as, unnoticed");
+                same += 1;
+            }
+        }
+    }
+    eprintln!("201 flips: {refused} refused, {cut} read as cut, {same} read as written");
+    assert!(refused > 100, "most flips land in checksummed chunks: {refused}");
+}
