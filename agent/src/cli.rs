@@ -88,6 +88,12 @@ pub enum UsageError {
     Wait(f64),
     #[error("--load-brain {0}: no such file")]
     NoBrainFile(PathBuf),
+    #[error("--load-brain {0}: {1}")]
+    ReadBrain(PathBuf, std::io::Error),
+    #[error("--load-brain {0}: {1} (checked before joining, so no slot is taken for a brain that cannot be read)")]
+    BadBrainFile(PathBuf, brain::RestoreError),
+    #[error("--save-brain {0}: cannot be written ({1}); checked before the session, so what it learns is not lost at its end")]
+    SaveBrain(PathBuf, std::io::Error),
     #[error(transparent)]
     Kind(#[from] KindArgError),
     #[error("--save-brain / --load-brain: kind {0} cannot save or load a brain (only empathic and baseline can)")]
@@ -110,6 +116,15 @@ pub fn config(cli: Cli, spec: Option<AgentSpec>) -> Result<AgentConfig, UsageErr
     }
     if let Some(p) = cli.load_brain.as_ref().filter(|p| !p.is_file()) {
         return Err(UsageError::NoBrainFile(p.clone()));
+    }
+    if let Some(p) = &cli.load_brain {
+        // The framing and checksum (the kind it fits is known only from
+        // the Welcome): a damaged file is refused before any join.
+        let bytes = std::fs::read(p).map_err(|e| UsageError::ReadBrain(p.clone(), e))?;
+        brain::check_checkpoint(&bytes).map_err(|e| UsageError::BadBrainFile(p.clone(), e))?;
+    }
+    if let Some(p) = &cli.save_brain {
+        protocol::durable::check_writable_file(p).map_err(|e| UsageError::SaveBrain(p.clone(), e))?;
     }
     if let Some(s) = &spec {
         if (cli.save_brain.is_some() || cli.load_brain.is_some()) && !s.saves_brain() {

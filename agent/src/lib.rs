@@ -64,8 +64,11 @@ pub enum AgentError {
     Restore(#[from] brain::RestoreError),
     #[error("no brain for this slot: {0}")]
     Build(#[from] brain::BuildError),
-    #[error("--save-brain {path}: {source}")]
-    SaveBrain { path: PathBuf, source: std::io::Error },
+    #[error("--save-brain {path}: {source}; {}", match kept {
+        Some(k) => format!("what it learned is kept in {}", k.display()),
+        None => "and no fallback file could be written either: what it learned is lost".to_string(),
+    })]
+    SaveBrain { path: PathBuf, source: std::io::Error, kept: Option<PathBuf> },
     #[error("{0}")]
     Open(#[source] protocol::net::NetError),
     #[error("{what}: {source}")]
@@ -111,9 +114,13 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
     if let (Some(path), Some((spec, mind))) = (&cfg.save_brain, &brain) {
         match mind.checkpoint() {
             Some(bytes) => {
-                // Temp file, fsync, rename: a failed save keeps the old brain.
-                protocol::durable::write_atomic(path, &bytes)
-                    .map_err(|source| AgentError::SaveBrain { path: path.clone(), source })?;
+                // Temp file, fsync, rename: a failed save keeps the old
+                // brain there; the new one goes to a fallback file, named.
+                if let Err(source) = protocol::durable::write_atomic(path, &bytes) {
+                    let fallback = protocol::durable::fallback_path(path);
+                    let kept = protocol::durable::write_atomic(&fallback, &bytes).ok().map(|()| fallback);
+                    return Err(AgentError::SaveBrain { path: path.clone(), source, kept });
+                }
                 tracing::info!(event = "brain_saved", path = %path.display(), "saved its brain to {}", path.display());
             }
             None => tracing::warn!(

@@ -26,6 +26,8 @@ pub enum RestoreError {
     NotACheckpoint,
     #[error("truncated checkpoint")]
     Truncated,
+    #[error("the checkpoint is damaged (its checksum does not match)")]
+    Damaged,
     #[error("checkpoint format {found}, this build reads {reads}")]
     Format { found: u16, reads: u16 },
     #[error("malformed checkpoint: {0}")]
@@ -61,6 +63,12 @@ pub enum BuildError {
     CannotRead(#[from] snn::CannotRead),
     #[error("kind `external` is played from outside the runtime (a Python policy: python -m empathy_runtime agent); no brain here plays it")]
     External,
+}
+
+/// Whether `bytes` are a whole, undamaged checkpoint of this build's
+/// format (whether it fits a slot is known only with its spec).
+pub fn check_checkpoint(bytes: &[u8]) -> Result<(), RestoreError> {
+    snn::checkpoint::decode(bytes).map(|_| ())
 }
 
 /// Rebuilds the brain `spec` asks for, for `role` of `world`, from a

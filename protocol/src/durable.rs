@@ -42,6 +42,24 @@ pub fn check_writable(dir: &Path) -> std::io::Result<()> {
     r
 }
 
+/// Whether a file can be written at `path` (its directory made if
+/// missing), without touching `path` itself: for outputs written only at
+/// the end of a run, checked at its start.
+pub fn check_writable_file(path: &Path) -> std::io::Result<()> {
+    if path.is_dir() {
+        return Err(std::io::Error::other("it is a directory"));
+    }
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    check_writable(dir)
+}
+
+/// Where a file that cannot be written at `path` goes instead: the system
+/// temporary directory, under a name with the original's and the pid.
+pub fn fallback_path(path: &Path) -> std::path::PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "unnamed".into());
+    std::env::temp_dir().join(format!("unsaved-{}-{name}", std::process::id()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -70,7 +70,7 @@ pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
     }
     check_listenable(&m.network.endpoint)
         .map_err(|e| Error::manifest(&file, "network.endpoint", format!("{file}: `network.endpoint`: {e}")))?;
-    check_brains_to_load(m)?;
+    check_brain_files(m)?;
     // Last, as it is the one check that changes something.
     if let Some(rec) = &cfg.recording {
         if rec.exists() {
@@ -85,10 +85,21 @@ pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
     Ok(())
 }
 
-/// Every slot's `load_brain` is a file (refused up front, naming the field).
-pub fn check_brains_to_load(m: &Manifest) -> Result<()> {
+/// Every slot's `load_brain` is a file, and every `save_brain` can be
+/// written (its directory made if missing): refused up front, naming the
+/// field, so a session never runs to its end only to lose what it learned.
+pub fn check_brain_files(m: &Manifest) -> Result<()> {
     let file = m.path.display().to_string();
     for (i, s) in m.slots.iter().enumerate() {
+        if let Some(p) = &s.save_brain {
+            protocol::durable::check_writable_file(p).map_err(|e| {
+                Error::manifest(
+                    &file,
+                    format!("slots[{i}].save_brain"),
+                    format!("{file}: `slots[{i}].save_brain`: cannot write {}: {e}", p.display()),
+                )
+            })?;
+        }
         if let Some(p) = s.load_brain.as_ref().filter(|p| !p.is_file()) {
             return Err(Error::manifest(
                 &file,

@@ -217,6 +217,19 @@ fn a_checkpoint_restores_what_was_learned() {
     assert!(restore(&cfg, Some(0.95), false, &bytes).is_err(), "without the defence");
     assert!(restore(&cfg, Some(0.95), true, &bytes[..bytes.len() - 3]).is_err(), "truncated");
     assert!(restore(&cfg, Some(0.95), true, b"not a brain").is_err());
+    // One flipped bit anywhere past the header is refused as damage, never
+    // loaded as other weights.
+    eprintln!("checkpoint: {} bytes", bytes.len());
+    for at in (10..bytes.len()).step_by(bytes.len() / 50) {
+        let mut flipped = bytes.clone();
+        flipped[at] ^= 0x10;
+        let e = super::checkpoint::decode(&flipped).expect_err("a flipped bit");
+        assert!(matches!(e, crate::RestoreError::Damaged), "byte {at}: {e}");
+    }
+    // A format-1 file (no checksum) is still read.
+    let mut v1 = bytes[..bytes.len() - 16].to_vec();
+    v1[8..10].copy_from_slice(&1u16.to_le_bytes());
+    assert_eq!(super::checkpoint::decode(&v1).ok(), super::checkpoint::decode(&bytes).ok(), "format 1");
     let e = SpikingBrain::restore(&cfg, Some(0.95), true, &Snowdrift, "player", 99, &bytes)
         .map(|_| ())
         .expect_err("other world");

@@ -313,6 +313,7 @@ async fn main_impl(cli: Cli) -> Result<Code> {
 /// `check`: the manifest as it resolved, its world's section included.
 fn check(manifest: PathBuf) -> Result<Code> {
     let m = load(&manifest)?;
+    runtime::launch::check_brain_files(&m)?;
     println!(
         "{}: world {} ({}), seed {}, {} episodes, endpoint {}",
         manifest.display(),
@@ -442,7 +443,7 @@ async fn launch(a: LaunchArgs) -> Result<Code> {
 /// `simulate`: one session in this process, recorded like a launch.
 async fn simulate(a: SimulateArgs) -> Result<Code> {
     let m = load(&a.manifest)?;
-    launch::check_brains_to_load(&m)?;
+    launch::check_brain_files(&m)?;
     let recording = a.outputs.recording(&m);
     if let Some(rec) = &recording {
         if rec.exists() {

@@ -191,3 +191,40 @@ fn oversized_manifests_are_refused_up_front() {
         }
     }
 }
+
+#[test]
+fn brain_files_that_cannot_work_are_refused_before_any_session() {
+    let s = Scratch::new("brain-files");
+    // A save path on a file system nobody can write (procfs), and a damaged
+    // checkpoint to load: both refused at once, before a join.
+    let damaged = s.path("damaged.brain");
+    std::fs::write(&damaged, b"EMPBRAIN\x02\x00not a brain at all, and too short for its checksum").expect("write");
+    let d = damaged.to_str().unwrap_or_default();
+    let cases: [(&[&str], &str); 2] = [
+        (
+            &["--slot", "helper", "--save-brain", "/proc/empathy/helper.brain", "empathic", "--empathy", "0.9"],
+            "--save-brain",
+        ),
+        (&["--slot", "helper", "--load-brain", d, "empathic", "--empathy", "0.9"], "--load-brain"),
+    ];
+    for (args, needle) in cases {
+        let (status, _, err) = run(&s, "agent", "agent", args, T);
+        assert_eq!(code(status), Some(Code::Usage), "{args:?}: {err}");
+        let refusal = event(&err, "usage").and_then(|e| e.field("message")).unwrap_or_default();
+        assert!(refusal.contains(needle), "{args:?}: {err}");
+    }
+    // The same in a manifest, for check and simulate.
+    let train = std::fs::read_to_string(repo().join("scenarios/deception-train.toml")).expect("manifest");
+    let m = s.path("save.toml");
+    let text = train.replacen("save_brain = \"helper.brain\"", "save_brain = \"/proc/empathy/helper.brain\"", 1);
+    assert_ne!(text, train, "the training manifest saves the helper's brain");
+    std::fs::write(&m, text).expect("write");
+    for cmd in ["check", "simulate"] {
+        let (status, _, err) = run(&s, cmd, "env-server", &[cmd, m.to_str().unwrap_or_default()], T);
+        assert_eq!(code(status), Some(Code::Usage), "{cmd}: {err}");
+        assert!(
+            event(&err, "usage").and_then(|e| e.field("field")).is_some_and(|f| f.ends_with("save_brain")),
+            "{err}"
+        );
+    }
+}
