@@ -43,9 +43,11 @@ pub struct Cli {
     /// Save what the brain learned to this file when the run ends
     #[arg(long, value_name = "FILE")]
     pub save_brain: Option<PathBuf>,
-    /// The world key, needed by --replace (the env-server writes it at
-    /// start, readable by its user only; copy it to act from another host)
-    /// [default: the env-server's default path for the world]
+    /// The world key: read again at every join to check that a Welcome or
+    /// a refusal is the env-server's, and needed by --replace (the
+    /// env-server writes it at start, readable by its user only; copy it to
+    /// act from another host) [default: the env-server's default path for
+    /// the world]
     #[arg(long, value_name = "FILE")]
     pub world_key: Option<PathBuf>,
     #[command(flatten)]
@@ -170,19 +172,19 @@ pub fn main() -> Code {
     let matches = command().get_matches();
     match matches.subcommand() {
         Some(("kinds", _)) => {
-            print!("{}", worlds::tables::kinds_markdown());
+            protocol::out!("{}", worlds::tables::kinds_markdown());
             return Code::Done;
         }
         Some(("worlds", _)) => {
-            print!("{}", worlds::tables::worlds_markdown());
+            protocol::out!("{}", worlds::tables::worlds_markdown());
             return Code::Done;
         }
         Some(("params", _)) => {
-            print!("{}", params::brain_config::params_markdown());
+            protocol::out!("{}", params::brain_config::params_markdown());
             return Code::Done;
         }
         Some(("rl-params", _)) => {
-            print!("{}", params::rl_config::rl_params_markdown());
+            protocol::out!("{}", params::rl_config::rl_params_markdown());
             return Code::Done;
         }
         _ => {}

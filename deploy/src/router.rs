@@ -17,7 +17,7 @@ use std::future::Future;
 pub async fn run(net: NetConfig, shutdown: impl Future<Output = ()>) -> Result<()> {
     let session = net.open().await?;
     let zid = session.zid();
-    println!("zenoh router {zid}: {}", net.describe());
+    protocol::outln!("zenoh router {zid}: {}", net.describe());
     shutdown.await;
     session.close().await.map_err(Error::zenoh("close the router"))?;
     Ok(())

@@ -151,7 +151,7 @@ pub async fn run(cfg: TunnelConfig, shutdown: impl Future<Output = ()>) -> Resul
         Side::Dial { to, server_name } => format!("tcp on {here} -> TLS {to} (as {})", server_name.to_str()),
     };
     tracing::info!(event = "tunnel_ready", listen = %here, "tunnel: {what}");
-    println!("tunnel: {what}");
+    protocol::outln!("tunnel: {what}");
     let permits = Arc::new(Semaphore::new(MAX_LINKS));
     let pending = Arc::new(Pending::default());
     tokio::pin!(shutdown);

@@ -137,3 +137,29 @@ where
         }
     }
 }
+
+/// Writes to stdout as `print!` does, but when the reader has gone (`|
+/// head -1`) ends the process quietly, with exit 0: the output was taken
+/// as far as it was wanted. `print!` panics there (exit 101).
+pub fn write_out(args: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args).and_then(|()| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+    }
+}
+
+/// `println!` for the binaries' output (see [`write_out`]).
+#[macro_export]
+macro_rules! outln {
+    () => { $crate::log::write_out(format_args!("\n")) };
+    ($($arg:tt)*) => { $crate::log::write_out(format_args!("{}\n", format_args!($($arg)*))) };
+}
+
+/// `print!` for the binaries' output (see [`write_out`]).
+#[macro_export]
+macro_rules! out {
+    ($($arg:tt)*) => { $crate::log::write_out(format_args!($($arg)*)) };
+}

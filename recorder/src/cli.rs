@@ -256,7 +256,7 @@ fn summary(file: &std::path::Path, json: bool, rows: usize) -> Result<bool> {
     let (_, s) = crate::summary::read(file)?;
     if json {
         // Plain numbers and strings: serialising them cannot fail.
-        println!("{}", serde_json::to_string_pretty(&s.measures_json()).unwrap_or_default());
+        protocol::outln!("{}", serde_json::to_string_pretty(&s.measures_json()).unwrap_or_default());
         for g in &s.gaps {
             tracing::warn!(event = "incomplete", "incomplete: {g}");
         }
@@ -264,8 +264,8 @@ fn summary(file: &std::path::Path, json: bool, rows: usize) -> Result<bool> {
             tracing::warn!(event = "mismatch", "mismatch: {m}");
         }
     } else {
-        println!("recording: {}", file.display());
-        print!("{}", s.render(rows));
+        protocol::outln!("recording: {}", file.display());
+        protocol::out!("{}", s.render(rows));
     }
     Ok(s.is_complete())
 }
@@ -283,7 +283,7 @@ fn diff(left: &std::path::Path, right: &std::path::Path) -> Result<bool> {
         }
     }
     let d = recording::diff::diff(&a, &b);
-    print!("{}", d.render(&left.display().to_string(), &right.display().to_string()));
+    protocol::out!("{}", d.render(&left.display().to_string(), &right.display().to_string()));
     Ok(d.is_same())
 }
 

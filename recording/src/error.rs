@@ -9,8 +9,9 @@ pub enum Error {
     #[error("cannot {what} {}: {source}", path.display())]
     Io { what: &'static str, path: PathBuf, source: std::io::Error },
     /// The MCAP layer refused while writing (or reading a file it
-    /// could open).
-    #[error("{}: {source}", path.display())]
+    /// could open). A full disk is said as such (mcap words it as an I/O
+    /// error of a compression stream).
+    #[error("{}: {}", path.display(), describe_mcap(source))]
     Mcap { path: PathBuf, source: mcap::McapError },
     /// The bytes are not a recording (wrong magic, another format, a
     /// message on a channel never declared).
@@ -22,3 +23,14 @@ pub enum Error {
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// The mcap error, with the I/O error under it named when it is the disk's.
+fn describe_mcap(e: &mcap::McapError) -> String {
+    if let mcap::McapError::Io(io) = e {
+        if io.kind() == std::io::ErrorKind::StorageFull {
+            return format!("the disk is full ({io}): the recording ends at its last flush");
+        }
+        return format!("{e}: {io}");
+    }
+    e.to_string()
+}

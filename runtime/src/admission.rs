@@ -48,6 +48,9 @@ pub struct Admission {
     unknown_agent: AtomicU64,
     unauthorized: AtomicU64,
     overflow: AtomicU64,
+    /// Joins, queries and liveliness changes dropped: the control queue was
+    /// full (a join flood). Not actions, so not in the stats' `overflow`.
+    control_overflow: AtomicU64,
 }
 
 impl Admission {
@@ -60,6 +63,7 @@ impl Admission {
             unknown_agent: AtomicU64::new(0),
             unauthorized: AtomicU64::new(0),
             overflow: AtomicU64::new(0),
+            control_overflow: AtomicU64::new(0),
         })
     }
 
@@ -117,9 +121,19 @@ impl Admission {
         self.oversized.fetch_add(1, Ordering::Relaxed);
     }
 
-    /// A full queue dropped something.
+    /// A full queue of actions dropped one.
     pub fn note_overflow(&self) {
         self.overflow.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// The full control queue dropped a join, a query or a liveliness change.
+    pub fn note_control_overflow(&self) {
+        self.control_overflow.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// The control queue's drops so far (a running total).
+    pub fn control_overflow(&self) -> u64 {
+        self.control_overflow.load(Ordering::Relaxed)
     }
 
     /// What was refused since the last call, for the engine's stats.

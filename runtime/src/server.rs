@@ -89,9 +89,14 @@ struct Inbox {
 
 impl Inbox {
     fn send(&self, ev: Event) {
-        let lane = if matches!(ev, Event::Agent(_)) { &self.actions } else { &self.control };
+        let action = matches!(ev, Event::Agent(_));
+        let lane = if action { &self.actions } else { &self.control };
         if lane.try_send(ev).is_err() {
-            self.admission.note_overflow();
+            if action {
+                self.admission.note_overflow();
+            } else {
+                self.admission.note_control_overflow();
+            }
         }
     }
 }
@@ -389,6 +394,8 @@ struct Server {
     live_agents: HashSet<AgentId>,
     /// When the holders are next checked for a token and a `Ready`.
     next_expiry: Instant,
+    /// The control queue's drops already logged.
+    control_drops_said: u64,
     admission: Arc<Admission>,
     rx: Lanes,
     phase: Phase,
@@ -481,6 +488,7 @@ impl Server {
             drops: DropLog::default(),
             live_agents: HashSet::new(),
             next_expiry: Instant::now() + EXPIRY_EVERY,
+            control_drops_said: 0,
             admission,
             rx,
             phase: Phase::Waiting,
@@ -510,10 +518,25 @@ impl Server {
         Ok(())
     }
 
+    /// Says when joins or queries were dropped by the full control queue
+    /// (a join flood): the first few times, then every 100th.
+    fn note_control_drops(&mut self) {
+        let total = self.admission.control_overflow();
+        if total > self.control_drops_said && (total <= 5 || total / 100 > self.control_drops_said / 100) {
+            tracing::warn!(
+                event = "dropped_joins",
+                total,
+                "dropped joins or queries: the control queue was full (a flood of joins?)"
+            );
+        }
+        self.control_drops_said = total;
+    }
+
     /// Vacates the holders that have not proven themselves agents (no
     /// token, or no `Ready`, within the engine's graces), and says so.
     async fn expire_unproven(&mut self) -> Result<()> {
         self.next_expiry = Instant::now() + EXPIRY_EVERY;
+        self.note_control_drops();
         let live = &self.live_agents;
         let outs = self.engine.expire_unproven(now_unix_ms(), |a| live.contains(a));
         for o in &outs {
@@ -741,7 +764,14 @@ impl Server {
                 }
                 self.pubs.publish(outs).await?;
             }
-            Event::Recorder(key, alive) => self.recorders.token(key, alive),
+            Event::Recorder(key, alive) => {
+                if !alive && self.phase == Phase::Ticking && self.recorders.alive.contains(&key) {
+                    // Its file ends there (a killed recorder, a full disk):
+                    // the world goes on, and says so.
+                    tracing::warn!(event = "recorder_gone", key = %key, "a recorder went away mid-session ({key}); what follows is not in its file");
+                }
+                self.recorders.token(key, alive)
+            }
         }
         Ok(())
     }

@@ -109,10 +109,10 @@ pub(super) async fn engines(a: EnginesArgs) -> Result<Code> {
         worlds: vec![(a.rescue, a.rescue_episodes.max(1)), (a.snowdrift, a.snowdrift_episodes.max(1))],
     };
     launch::check_binaries(&cfg.bin_dir)?;
-    print!("{}", bench::engines::TABLE_HEAD);
-    let same = bench::engines::run(&cfg, |r| println!("{}", r.table_row())).await?;
+    protocol::out!("{}", bench::engines::TABLE_HEAD);
+    let same = bench::engines::run(&cfg, |r| protocol::outln!("{}", r.table_row())).await?;
     for (world, same) in same {
-        println!("{}", bench::engines::verdict(&world, same));
+        protocol::outln!("{}", bench::engines::verdict(&world, same));
     }
     Ok(Code::Done)
 }
@@ -121,7 +121,7 @@ pub(super) async fn bench(a: BenchArgs) -> Result<Code> {
     let cfg = a.config()?;
     let recorder = cfg.recorder;
     let r = bench::zenoh::run(cfg).await?;
-    print!("{}", r.render(recorder));
+    protocol::out!("{}", r.render(recorder));
     Ok(Code::Done)
 }
 
@@ -142,23 +142,23 @@ pub(super) async fn scale(a: ScaleArgs) -> Result<Code> {
         recorder: a.recorder,
     };
     let (window, recorder) = (a.window, a.recorder);
-    print!("{}", bench::zenoh::SCALE_HEAD);
-    let (raw, _) = bench::zenoh::scale(cfg, |r| println!("{}", r.table_row())).await?;
-    println!("{}", bench::zenoh::scale_footer(window, recorder, &raw));
+    protocol::out!("{}", bench::zenoh::SCALE_HEAD);
+    let (raw, _) = bench::zenoh::scale(cfg, |r| protocol::outln!("{}", r.table_row())).await?;
+    protocol::outln!("{}", bench::zenoh::scale_footer(window, recorder, &raw));
     Ok(Code::Done)
 }
 
 pub(super) async fn routers(a: BenchArgs) -> Result<Code> {
     let cfg = a.config()?;
-    println!(
+    protocol::outln!(
         "rescue, greedy helper and wanderer, {} episodes{}; raw: a 28-byte message and its echo between the same two sides",
         cfg.episodes,
         if cfg.recorder { ", with a recorder on the far side" } else { "" }
     );
-    print!("{}", bench::routers::HEAD);
+    protocol::out!("{}", bench::routers::HEAD);
     for t in bench::routers::Topology::ALL {
         let r = bench::routers::measure(&cfg, t).await?;
-        println!("{}", bench::routers::row(t, &r));
+        protocol::outln!("{}", bench::routers::row(t, &r));
     }
     Ok(Code::Done)
 }
@@ -179,12 +179,13 @@ pub(super) async fn watch(a: WatchArgs) -> Result<Code> {
         window: 0,
         recorder: false,
     };
-    println!(
+    protocol::outln!(
         "snowdrift, {} random players, full view, {} ticks a run; `recorder watch` in a pseudo-terminal of its own",
-        a.agents, cfg.ticks
+        a.agents,
+        cfg.ticks
     );
-    print!("{}", bench::zenoh::WATCH_HEAD);
-    let pairs = bench::zenoh::watch_cost(cfg, a.agents, a.pairs, |i, p| println!("{}", p.table_row(i))).await?;
-    println!("{}", bench::zenoh::watch_footer(&pairs));
+    protocol::out!("{}", bench::zenoh::WATCH_HEAD);
+    let pairs = bench::zenoh::watch_cost(cfg, a.agents, a.pairs, |i, p| protocol::outln!("{}", p.table_row(i))).await?;
+    protocol::outln!("{}", bench::zenoh::watch_footer(&pairs));
     Ok(Code::Done)
 }

@@ -128,7 +128,7 @@ pub(super) async fn router(a: RouterArgs) -> Result<Code> {
 pub(super) fn acl(a: AclArgs) -> Result<Code> {
     let m = load(&a.manifest)?;
     for f in deploy::acl::write(&a.out, &deploy::acl::agents(&m).map_err(lift)?).map_err(lift)? {
-        println!("wrote {}", f.display());
+        protocol::outln!("wrote {}", f.display());
     }
     Ok(Code::Done)
 }
@@ -139,10 +139,10 @@ pub(super) async fn tunnel(t: TunnelCmd) -> Result<Code> {
         TunnelCmd::Certs { out, days, names } => {
             let issued = deploy::tls::issue(&out, &names, days).map_err(lift)?;
             if issued.new_ca {
-                println!("a new authority: {}", out.join(deploy::tls::CA_CERT).display());
+                protocol::outln!("a new authority: {}", out.join(deploy::tls::CA_CERT).display());
             }
             for f in &issued.files {
-                println!("wrote {}", f.display());
+                protocol::outln!("wrote {}", f.display());
             }
             return Ok(Code::Done);
         }

@@ -314,7 +314,7 @@ async fn main_impl(cli: Cli) -> Result<Code> {
 fn check(manifest: PathBuf) -> Result<Code> {
     let m = load(&manifest)?;
     runtime::launch::check_brain_files(&m)?;
-    println!(
+    protocol::outln!(
         "{}: world {} ({}), seed {}, {} episodes, endpoint {}",
         manifest.display(),
         m.world.id,
@@ -324,13 +324,13 @@ fn check(manifest: PathBuf) -> Result<Code> {
         m.network.endpoint
     );
     for s in &m.slots {
-        println!("  slot {} ({}): {}", s.name, s.role, s.agent);
+        protocol::outln!("  slot {} ({}): {}", s.name, s.role, s.agent);
     }
     // The world's own section as it resolved, defaults included,
     // under its name (so its own tables read as `[world.table]`).
     let rules: toml::Table = toml::from_str(&m.rules.describe()).unwrap_or_default();
     let section = toml::Table::from_iter([(m.world.scenario.to_string(), toml::Value::Table(rules))]);
-    print!("\n{}", toml::to_string(&section).unwrap_or_default());
+    protocol::out!("\n{}", toml::to_string(&section).unwrap_or_default());
     Ok(Code::Done)
 }
 
@@ -477,7 +477,7 @@ async fn simulate(a: SimulateArgs) -> Result<Code> {
         }
     };
     let report = joined.map_err(|e| Error::Worker("the session's thread", e.to_string()))??;
-    println!("{}", m.def().table(&report.results, a.table_rows).trim_end());
+    protocol::outln!("{}", m.def().table(&report.results, a.table_rows).trim_end());
     for line in runtime::sweep::in_process::facts(&report) {
         tracing::info!(event = "session_fact", "{line}");
     }
@@ -496,7 +496,7 @@ async fn simulate(a: SimulateArgs) -> Result<Code> {
 fn print_results(r: &server::ServeReport, rows: usize) {
     let (stats, timing, end) = (&r.stats, &r.timing, &r.end);
     let s = timing.summary();
-    println!("{}", r.world.table(&r.results, rows).trim_end());
+    protocol::outln!("{}", r.world.table(&r.results, rows).trim_end());
     tracing::info!(
         event = "session_end",
         end = ?end,
