@@ -556,30 +556,31 @@ impl Verifier {
 }
 
 impl Writer {
-    /// Opens the file of the next session: `--file`'s path for the first,
-    /// then the same with `-2`, `-3`, ... before its extension (the first
-    /// free one); without `--file`, the default name, which holds the
-    /// session's start time and id.
+    /// Opens the file of the next session: `--file`'s path, else the
+    /// default name (the session's start time and id); if that is taken
+    /// (an earlier session's file when following, or this session's from
+    /// before a restart of this recorder), the same with `-2`, `-3`, ...
+    /// before its extension.
     fn start_file(&mut self, start: &SessionStart, late: bool) -> Result<Open> {
         self.sessions += 1;
         self.last = None;
-        let path = match &self.cfg.file {
-            Some(f) => numbered(f, self.sessions),
+        let wanted = match &self.cfg.file {
+            Some(f) => f.clone(),
             None => session_file::default_path(&self.cfg.dir, start),
         };
-        open_file(&self.cfg, &path, start, late)
+        open_file(&self.cfg, &free_path(&wanted), start, late)
     }
 }
 
-/// `path` for the first session, then `<stem>-<n>.<ext>` (or the next n
-/// that is free: an earlier run's file is never overwritten).
-fn numbered(path: &std::path::Path, n: u32) -> PathBuf {
-    if n <= 1 {
+/// `path` if nothing is there, else `<stem>-<n>.<ext>` for the first free
+/// n from 2: a file is never overwritten.
+fn free_path(path: &std::path::Path) -> PathBuf {
+    if !path.exists() {
         return path.to_path_buf();
     }
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let ext = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
-    (n..)
+    (2u32..)
         .map(|k| path.with_file_name(format!("{stem}-{k}{ext}")))
         .find(|p| !p.exists())
         .unwrap_or_else(|| path.to_path_buf())

@@ -5,6 +5,7 @@
 //! Every wait has a timeout; every child is killed when its handle drops.
 
 pub mod proxy;
+pub mod soak;
 
 use std::io::Read;
 use std::net::TcpListener;
@@ -17,8 +18,11 @@ use std::time::{Duration, Instant};
 /// The target directory the test binary runs from (`target/<profile>`).
 pub fn target_dir() -> PathBuf {
     let exe = std::env::current_exe().expect("current exe");
-    // target/<profile>/deps/it-<hash>
-    exe.parent().and_then(Path::parent).map(PathBuf::from).expect("the test binary lives in target/<profile>/deps")
+    // target/<profile>/deps/it-<hash> for a test, target/<profile>/soak
+    // for the soak binary.
+    let dir = exe.parent().expect("the binary lives in a directory");
+    let dir = if dir.file_name().is_some_and(|n| n == "deps") { dir.parent().unwrap_or(dir) } else { dir };
+    dir.to_path_buf()
 }
 
 /// A workspace binary, built by `cargo test --workspace`.

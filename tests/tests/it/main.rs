@@ -20,6 +20,7 @@ mod resonance;
 mod restarts;
 mod routers;
 mod snowdrift;
+mod soak;
 mod strangers;
 mod tunnel;
 mod watch;
