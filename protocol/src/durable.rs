@@ -53,6 +53,26 @@ pub fn check_writable_file(path: &Path) -> std::io::Result<()> {
     check_writable(dir)
 }
 
+/// Whether a file could be written at `path`, making nothing that is not
+/// there: the nearest directory above it that exists must take a file (a
+/// probe made and removed). For a static check (`env-server check`).
+pub fn check_could_write(path: &Path) -> std::io::Result<()> {
+    if path.is_dir() {
+        return Err(std::io::Error::other("it is a directory"));
+    }
+    let mut dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    while !dir.exists() {
+        dir = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+    }
+    if !dir.is_dir() {
+        return Err(std::io::Error::other(format!("{} is not a directory", dir.display())));
+    }
+    check_writable(dir)
+}
+
 /// Where a file that cannot be written at `path` goes instead: the system
 /// temporary directory, under a name with the original's and the pid.
 pub fn fallback_path(path: &Path) -> std::path::PathBuf {

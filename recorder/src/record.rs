@@ -495,6 +495,8 @@ struct Verifier {
     path: PathBuf,
     key: Option<[u8; 32]>,
     last_try: Option<Instant>,
+    /// The key file's modification time when it was last read.
+    key_mtime: Option<SystemTime>,
     /// The last sequence number seen per key, under the current key (one
     /// entry per key the env-server publishes on: only a genuine message
     /// adds one).
@@ -503,7 +505,7 @@ struct Verifier {
 
 impl Verifier {
     fn new(path: PathBuf) -> Self {
-        Self { path, key: None, last_try: None, last_seq: HashMap::new() }
+        Self { path, key: None, last_try: None, key_mtime: None, last_seq: HashMap::new() }
     }
 
     fn check(&mut self, key: &str, stream: Option<&Stream>, data: &[u8], tag: Option<&[u8]>) -> Verdict {
@@ -519,6 +521,7 @@ impl Verifier {
         // so from its first message on everything is checked.
         if self.key.is_none() {
             self.last_try = Some(Instant::now());
+            self.key_mtime = std::fs::metadata(&self.path).and_then(|m| m.modified()).ok();
             self.key = protocol::world_key::read(&self.path).ok().map(|k| k.0);
         }
         let tags = tag.and_then(protocol::auth::read_attachment);
@@ -527,10 +530,15 @@ impl Verifier {
         };
         let Some(k) = self.key else { return Verdict::Unverified };
         let mut seq = genuine(&k);
-        // A restarted env-server has a new key: read it again (once a
-        // second at most) before calling a message forged.
-        if seq.is_none() && self.last_try.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
+        // A restarted env-server has a new key: read it again before
+        // calling a message forged, whenever the file changed since it was
+        // last read (a stat; a flood of forgeries costs no more), and once
+        // a second besides. A throttle alone could refuse a short new
+        // session's every message, its start included, as forged.
+        let changed = std::fs::metadata(&self.path).and_then(|m| m.modified()).ok() != self.key_mtime;
+        if seq.is_none() && (changed || self.last_try.is_none_or(|t| t.elapsed() >= Duration::from_secs(1))) {
             self.last_try = Some(Instant::now());
+            self.key_mtime = std::fs::metadata(&self.path).and_then(|m| m.modified()).ok();
             if let Ok(fresh) = protocol::world_key::read(&self.path) {
                 if fresh.0 != k {
                     // Another env-server: its numbers start again.

@@ -89,17 +89,9 @@ pub fn preflight(cfg: &LaunchConfig) -> Result<()> {
 /// written (its directory made if missing): refused up front, naming the
 /// field, so a session never runs to its end only to lose what it learned.
 pub fn check_brain_files(m: &Manifest) -> Result<()> {
+    check_brains_to_save(m, protocol::durable::check_writable_file)?;
     let file = m.path.display().to_string();
     for (i, s) in m.slots.iter().enumerate() {
-        if let Some(p) = &s.save_brain {
-            protocol::durable::check_writable_file(p).map_err(|e| {
-                Error::manifest(
-                    &file,
-                    format!("slots[{i}].save_brain"),
-                    format!("{file}: `slots[{i}].save_brain`: cannot write {}: {e}", p.display()),
-                )
-            })?;
-        }
         if let Some(p) = s.load_brain.as_ref().filter(|p| !p.is_file()) {
             return Err(Error::manifest(
                 &file,
@@ -109,6 +101,24 @@ pub fn check_brain_files(m: &Manifest) -> Result<()> {
                     p.display()
                 ),
             ));
+        }
+    }
+    Ok(())
+}
+
+/// Every slot's `save_brain` can be written, as `check` (one of
+/// `protocol::durable`'s) judges it.
+pub fn check_brains_to_save(m: &Manifest, check: impl Fn(&Path) -> std::io::Result<()>) -> Result<()> {
+    let file = m.path.display().to_string();
+    for (i, s) in m.slots.iter().enumerate() {
+        if let Some(p) = &s.save_brain {
+            check(p).map_err(|e| {
+                Error::manifest(
+                    &file,
+                    format!("slots[{i}].save_brain"),
+                    format!("{file}: `slots[{i}].save_brain`: cannot write {}: {e}", p.display()),
+                )
+            })?;
         }
     }
     Ok(())

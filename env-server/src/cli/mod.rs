@@ -313,7 +313,9 @@ async fn main_impl(cli: Cli) -> Result<Code> {
 /// `check`: the manifest as it resolved, its world's section included.
 fn check(manifest: PathBuf) -> Result<Code> {
     let m = load(&manifest)?;
-    runtime::launch::check_brain_files(&m)?;
+    // Whether the brains can be saved; a brain to load may not be trained
+    // yet (launch and simulate check that it is there).
+    runtime::launch::check_brains_to_save(&m, protocol::durable::check_could_write)?;
     protocol::outln!(
         "{}: world {} ({}), seed {}, {} episodes, endpoint {}",
         manifest.display(),
