@@ -152,6 +152,13 @@ fn snow_manifest(s: &Scratch, world: &str, port: u16) -> PathBuf {
     path
 }
 
+// Where each process is in the soak's list (the agents follow them).
+const ROUTER_B: usize = 1;
+const RESCUE_SERVER: usize = 2;
+const RESCUE_RECORDER: usize = 3;
+const SNOW_SERVER: usize = 4;
+const SNOW_RECORDER: usize = 5;
+
 /// Runs the soak; the scratch directory keeps every log and recording.
 pub fn run(cfg: &SoakConfig, s: &Scratch) -> Report {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(cfg.seed);
@@ -176,12 +183,17 @@ pub fn run(cfg: &SoakConfig, s: &Scratch) -> Report {
         starts: 0,
     };
     let rescue_client = ["--world", &rescue_w, "--connect", &rescue_ep];
+    // The rescue world's slots, as its manifest names them.
+    let rescue_slots: Vec<String> = worlds::Manifest::load(&rescue_m)
+        .expect("the demo manifest")
+        .slots
+        .iter()
+        .map(|x| x.name.to_string())
+        .collect();
     let mut parts = vec![
         part("router-a", "snow", "env-server", strs(&["router", "--listen", &ra])),
         part("router-b", "snow", "env-server", strs(&["router", "--listen", &rb, "--connect", &proxy.endpoint()])),
         part("rescue/server", "rescue", "env-server", strs(&["serve", rescue_m.to_str().unwrap_or_default()])),
-        part("rescue/helper", "rescue", "agent", strs(&[&rescue_client[..], &["--slot", "helper"]].concat())),
-        part("rescue/wanderer", "rescue", "agent", strs(&[&rescue_client[..], &["--slot", "wanderer"]].concat())),
         part(
             "rescue/recorder",
             "rescue",
@@ -215,6 +227,10 @@ pub fn run(cfg: &SoakConfig, s: &Scratch) -> Report {
             ]),
         ),
     ];
+    for slot in &rescue_slots {
+        let args = strs(&[&rescue_client[..], &["--slot", slot]].concat());
+        parts.push(part(&format!("rescue/{slot}"), "rescue", "agent", args));
+    }
     for i in 1..=8 {
         let router = if i <= 4 { &ra } else { &rb };
         let slot = format!("p{i}");
@@ -254,21 +270,21 @@ pub fn run(cfg: &SoakConfig, s: &Scratch) -> Report {
                 parts[i].start(s);
                 (format!("kill -9 {} and restart after {:?}", parts[i].role, pause), parts[i].world, 10)
             } else if pick < 70 {
-                let i = if rng.gen_bool(0.5) { 5 } else { 7 };
+                let i = if rng.gen_bool(0.5) { RESCUE_RECORDER } else { SNOW_RECORDER };
                 parts[i].kill9();
                 std::thread::sleep(pause);
                 parts[i].start(s);
                 (format!("kill -9 {} and restart after {:?}", parts[i].role, pause), parts[i].world, 10)
             } else if pick < 82 {
-                let i = if rng.gen_bool(0.5) { 2 } else { 6 };
+                let i = if rng.gen_bool(0.5) { RESCUE_SERVER } else { SNOW_SERVER };
                 parts[i].kill9();
                 std::thread::sleep(pause);
                 parts[i].start(s);
                 (format!("kill -9 {} and restart after {:?}", parts[i].role, pause), parts[i].world, 20)
             } else if pick < 91 {
-                parts[1].kill9();
+                parts[ROUTER_B].kill9();
                 std::thread::sleep(pause);
-                parts[1].start(s);
+                parts[ROUTER_B].start(s);
                 (format!("kill -9 router-b and restart after {pause:?}"), "snow", 20)
             } else {
                 let cut = Duration::from_millis(rng.gen_range(2000..6000));
@@ -285,7 +301,7 @@ pub fn run(cfg: &SoakConfig, s: &Scratch) -> Report {
     }
     // The end: the servers first (their sessions end, the recorders close
     // their files), then everyone else.
-    for i in [2usize, 6] {
+    for i in [RESCUE_SERVER, SNOW_SERVER] {
         parts[i].stop();
     }
     std::thread::sleep(Duration::from_secs(8));
@@ -296,7 +312,8 @@ pub fn run(cfg: &SoakConfig, s: &Scratch) -> Report {
     for p in parts.iter_mut() {
         p.kill9();
     }
-    check_recordings(&mut report, "rescue", &rescue_w, &rescue_dir, &["helper", "wanderer"]);
+    let rescue_slots: Vec<&str> = rescue_slots.iter().map(String::as_str).collect();
+    check_recordings(&mut report, "rescue", &rescue_w, &rescue_dir, &rescue_slots);
     let players: Vec<String> = (1..=8).map(|i| format!("p{i}")).collect();
     let players: Vec<&str> = players.iter().map(String::as_str).collect();
     check_recordings(&mut report, "snow", &snow_w, &snow_dir, &players);
