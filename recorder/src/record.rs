@@ -535,10 +535,11 @@ impl Verifier {
         // last read (a stat; a flood of forgeries costs no more), and once
         // a second besides. A throttle alone could refuse a short new
         // session's every message, its start included, as forged.
-        let changed = std::fs::metadata(&self.path).and_then(|m| m.modified()).ok() != self.key_mtime;
+        let mtime = if seq.is_none() { std::fs::metadata(&self.path).and_then(|m| m.modified()).ok() } else { None };
+        let changed = mtime != self.key_mtime;
         if seq.is_none() && (changed || self.last_try.is_none_or(|t| t.elapsed() >= Duration::from_secs(1))) {
             self.last_try = Some(Instant::now());
-            self.key_mtime = std::fs::metadata(&self.path).and_then(|m| m.modified()).ok();
+            self.key_mtime = mtime;
             if let Ok(fresh) = protocol::world_key::read(&self.path) {
                 if fresh.0 != k {
                     // Another env-server: its numbers start again.

@@ -261,31 +261,25 @@ pub fn run(cfg: &SoakConfig, s: &Scratch) -> Report {
             let pick = rng.gen_range(0..100u32);
             let from_ns = now_ns();
             let pause = Duration::from_millis(rng.gen_range(500..3000));
+            let agents: Vec<usize> = (0..parts.len()).filter(|&i| parts[i].bin == "agent").collect();
+            // kill -9 part `i`, start it again after `pause`: what it was,
+            // its world, and how long after the restart its window lasts.
+            let mut restart = |i: usize, after_s: u64| {
+                parts[i].kill9();
+                std::thread::sleep(pause);
+                parts[i].start(s);
+                (format!("kill -9 {} and restart after {:?}", parts[i].role, pause), parts[i].world, after_s)
+            };
             let (what, world, extra) = if pick < 55 {
                 // An agent.
-                let agents: Vec<usize> = (0..parts.len()).filter(|&i| parts[i].bin == "agent").collect();
                 let i = agents[rng.gen_range(0..agents.len())];
-                parts[i].kill9();
-                std::thread::sleep(pause);
-                parts[i].start(s);
-                (format!("kill -9 {} and restart after {:?}", parts[i].role, pause), parts[i].world, 10)
+                restart(i, 10)
             } else if pick < 70 {
-                let i = if rng.gen_bool(0.5) { RESCUE_RECORDER } else { SNOW_RECORDER };
-                parts[i].kill9();
-                std::thread::sleep(pause);
-                parts[i].start(s);
-                (format!("kill -9 {} and restart after {:?}", parts[i].role, pause), parts[i].world, 10)
+                restart(if rng.gen_bool(0.5) { RESCUE_RECORDER } else { SNOW_RECORDER }, 10)
             } else if pick < 82 {
-                let i = if rng.gen_bool(0.5) { RESCUE_SERVER } else { SNOW_SERVER };
-                parts[i].kill9();
-                std::thread::sleep(pause);
-                parts[i].start(s);
-                (format!("kill -9 {} and restart after {:?}", parts[i].role, pause), parts[i].world, 20)
+                restart(if rng.gen_bool(0.5) { RESCUE_SERVER } else { SNOW_SERVER }, 20)
             } else if pick < 91 {
-                parts[ROUTER_B].kill9();
-                std::thread::sleep(pause);
-                parts[ROUTER_B].start(s);
-                (format!("kill -9 router-b and restart after {pause:?}"), "snow", 20)
+                restart(ROUTER_B, 20)
             } else {
                 let cut = Duration::from_millis(rng.gen_range(2000..6000));
                 proxy.cut();
