@@ -11,8 +11,10 @@
 //! Architecture invariant: no zenoh and no tokio here (`cargo tree -p
 //! local-engine`); the env-server links brains only through this crate.
 
+pub mod estimate;
 pub mod session;
 
+pub use estimate::{recording_size, SizeEstimate};
 pub use session::{
     run, simulate, simulate_with_brains, LocalConfig, LocalError, LocalReport, SavedBrain, SlotBrain, Stepper,
 };

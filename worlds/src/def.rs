@@ -157,6 +157,10 @@ pub trait Rules: std::fmt::Debug + Send + Sync {
 
     /// The rules as TOML, every field with its value (`env-server check`).
     fn describe(&self) -> String;
+
+    /// Ticks after which a task episode ends whatever happens (its
+    /// `step_limit`): the bound on a session's length.
+    fn step_limit(&self) -> u32;
 }
 
 /// The shared checks of a world's slots, once: exactly the roles the world

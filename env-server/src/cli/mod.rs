@@ -67,8 +67,10 @@ enum Cmd {
     /// nothing; see deploy/README.md
     Acl(deployment::AclArgs),
     /// Validate a manifest and print what it describes (its world, its
-    /// slots, and the world's own section with every default filled in);
-    /// start nothing
+    /// slots, and the world's own section with every default filled in),
+    /// and the size its recording will have (a second of the session played
+    /// in-process, writing nothing that stays; a warning past 1 GB); start
+    /// nothing
     Check {
         /// The scenario manifest (TOML)
         manifest: PathBuf,
@@ -333,8 +335,43 @@ fn check(manifest: PathBuf) -> Result<Code> {
     let rules: toml::Table = toml::from_str(&m.rules.describe()).unwrap_or_default();
     let section = toml::Table::from_iter([(m.world.scenario.to_string(), toml::Value::Table(rules))]);
     protocol::out!("\n{}", toml::to_string(&section).unwrap_or_default());
+    recording_size(&m);
     Ok(Code::Done)
 }
+
+/// What `check` says of the recording's size: measured on a second's
+/// sample of the session (`local_engine::recording_size`), and a warning past [`LARGE_RECORDING_BYTES`]. A
+/// manifest whose sample cannot run in-process (a brain that is not there
+/// yet) is not refused for it: serve and launch say why.
+fn recording_size(m: &worlds::Manifest) {
+    use local_engine::estimate::human_bytes;
+    match local_engine::recording_size(m, std::time::Duration::from_secs(1)) {
+        Ok(e) => {
+            let expected = match (e.expected_bytes, e.episode_ticks) {
+                (Some(b), Some(t)) => format!("about {} at the sample's {t:.0} ticks an episode, ", human_bytes(b)),
+                _ => String::new(),
+            };
+            protocol::outln!(
+                "# recording: about {} a tick (sampled {} task ticks); {expected}{} with every episode to its step limit",
+                human_bytes(e.bytes_per_tick),
+                e.sampled_ticks,
+                human_bytes(e.max_bytes)
+            );
+            if e.expected_bytes.unwrap_or(e.max_bytes) > LARGE_RECORDING_BYTES {
+                tracing::warn!(
+                    event = "large_recording",
+                    "the recording may take {}: fewer episodes or players, or a smaller grid, make it smaller",
+                    human_bytes(e.expected_bytes.unwrap_or(e.max_bytes))
+                );
+            }
+        }
+        Err(e) => protocol::outln!("# recording: size not estimated ({e})"),
+    }
+}
+
+/// Past this a recording's expected size is worth a warning [ours: 1 GB,
+/// several minutes of `recorder report` here].
+const LARGE_RECORDING_BYTES: f64 = 1e9;
 
 /// `serve`: one world over zenoh, and its results table.
 async fn serve(a: ServeArgs) -> Result<Code> {

@@ -228,3 +228,21 @@ fn brain_files_that_cannot_work_are_refused_before_any_session() {
         );
     }
 }
+
+/// `check` states the size a recording will have, and warns when it is
+/// large: the demo's world is small; ten million of its episodes are not.
+#[test]
+fn check_states_the_recordings_size_and_warns_past_a_gigabyte() {
+    let s = Scratch::new("recording-size");
+    let demo = broken(&s, "demo", "episodes = 20", "episodes = 20");
+    let (status, out, err) = run(&s, "check-demo", "env-server", &["check", &demo], T);
+    assert!(status.success(), "{err}");
+    let line = out.lines().find(|l| l.starts_with("# recording: about ")).unwrap_or_else(|| panic!("no size in {out}"));
+    assert!(line.contains(" kB "), "the demo records kilobytes: {line}");
+    assert!(!err.contains("large_recording") && !err.contains("may take"), "{err}");
+    let huge = broken(&s, "huge", "episodes = 20", "episodes = 10000000");
+    let (status, out, err) = run(&s, "check-huge", "env-server", &["check", &huge], T);
+    assert!(status.success(), "a large recording is a warning, not a refusal: {err}");
+    assert!(out.contains("# recording: about "), "{out}");
+    assert!(err.contains("the recording may take") && err.contains(" GB"), "{err}");
+}

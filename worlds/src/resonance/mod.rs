@@ -258,4 +258,8 @@ impl Rules for ResonanceParams {
     fn describe(&self) -> String {
         toml::to_string(self).unwrap_or_default()
     }
+
+    fn step_limit(&self) -> u32 {
+        self.step_limit
+    }
 }

@@ -211,4 +211,8 @@ impl Rules for SnowdriftParams {
     fn describe(&self) -> String {
         toml::to_string(self).unwrap_or_default()
     }
+
+    fn step_limit(&self) -> u32 {
+        self.step_limit
+    }
 }
