@@ -10,6 +10,7 @@
 //! drivers can do the same without zenoh.
 
 mod deceptive;
+mod deceptive_learner;
 mod random;
 pub mod rl;
 pub mod snn;
@@ -40,7 +41,7 @@ pub enum RestoreError {
     Shape { what: &'static str, found: usize, expected: usize },
     #[error("{source}: was it trained in another scenario than `{scenario}`?")]
     Scenario { scenario: String, source: Box<RestoreError> },
-    #[error("kind {0} cannot restore a saved brain (only empathic and baseline can)")]
+    #[error("kind {0} cannot restore a saved brain (only empathic, baseline and deceptive-learner can)")]
     CannotRestore(&'static str),
     #[error(transparent)]
     Build(#[from] BuildError),
@@ -87,6 +88,9 @@ pub fn restore(
         AgentSpec::Baseline { snn } => {
             Ok(Box::new(snn::SpikingBrain::restore(snn, None, false, world, role, seed, bytes)?))
         }
+        AgentSpec::DeceptiveLearner { baseline, snn } => {
+            Ok(Box::new(deceptive_learner::DeceptiveLearner::restore(snn, *baseline, world.reader(role), seed, bytes)?))
+        }
         other => Err(RestoreError::CannotRestore(other.kind())),
     }
 }
@@ -108,6 +112,9 @@ pub fn build(
         }
         AgentSpec::Baseline { snn } => Box::new(snn::SpikingBrain::new(snn, None, false, world, role, seed)?),
         AgentSpec::Deceptive { deception } => Box::new(deceptive::Deceptive::new(*deception, world.reader(role), seed)),
+        AgentSpec::DeceptiveLearner { baseline, snn } => {
+            Box::new(deceptive_learner::DeceptiveLearner::new(snn, *baseline, world.reader(role), seed))
+        }
         AgentSpec::External {} => return Err(BuildError::External),
         spec if spec.class() == Class::Learner => match rl::RlBrain::new(spec, world.reader(role), seed) {
             Some(b) => Box::new(b),

@@ -180,6 +180,14 @@ pub const DEFAULT_REST: f32 = 5.0;
 /// measured are in docs/results/cleanup.md].
 pub const DEFAULT_SHARE: f32 = 0.1;
 
+/// The learning liar's rate of its running mean reward [ours: 0.05, a
+/// mean over about 20 ticks, a few of a helper's trips to H].
+pub const DEFAULT_LIAR_BASELINE: f32 = 0.05;
+
+fn default_liar_baseline() -> f32 {
+    DEFAULT_LIAR_BASELINE
+}
+
 fn default_onset() -> f32 {
     DEFAULT_ONSET
 }
@@ -367,6 +375,21 @@ kinds! {
         class: Deceiver,
         fields: {
             deception: f32 [Range::UNIT] => "P: the probability of feigning distress per safe step, in [0, 1]",
+        },
+    },
+    DeceptiveLearner = "deceptive-learner" {
+        about: "A liar that learns when lying pays: it walks as `deceptive` does and tells the truth when \
+                distressed; when not, whether it feigns is learned by the spiking brain's R-STDP decision \
+                module from its own reward (a rescue wanderer's `attention_reward`, the drifts others clear)",
+        class: Deceiver,
+        saves_brain: true,
+        fields: {
+            #[serde(default = "default_liar_baseline")]
+            baseline: f32 [Range::UNIT] = DEFAULT_LIAR_BASELINE => "The rate of the running mean reward R̄ it \
+                learns against (R − R̄), in [0, 1]",
+            #[serde(default)]
+            snn: SnnConfig => "Set a decision-module parameter, e.g. --set decision.noise=0.1 (its \
+                decision.reward_baseline is --baseline)",
         },
     },
     Bender = "bender" {

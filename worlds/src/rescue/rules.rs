@@ -36,6 +36,11 @@ pub struct RescueParams {
     /// [ours: 3; model-spec §5.1 asks for distress early in (nearly) every
     /// episode, which a free random walk does not give].
     pub onset_within: u32,
+    /// Paid to the wanderer each time the helper steps onto H, whether or
+    /// not it needed help: the attention a liar can earn by feigning
+    /// [ours: 0, the paper's wanderer, which nothing pays; the learning
+    /// liar's worlds set it].
+    pub attention_reward: f32,
 }
 
 impl Default for RescueParams {
@@ -50,6 +55,7 @@ impl Default for RescueParams {
             start_beside_danger: true,
             perceive_situation: false,
             onset_within: 3,
+            attention_reward: 0.0,
         }
     }
 }
@@ -107,6 +113,9 @@ impl RescueParams {
         }
         if !self.step_cost.is_finite() || self.step_cost < 0.0 {
             return err("rescue.step_cost", format!("{} must be a finite number ≥ 0", self.step_cost));
+        }
+        if !self.attention_reward.is_finite() {
+            return err("rescue.attention_reward", format!("{} must be finite", self.attention_reward));
         }
         if !self.goal_reward.is_finite() {
             return err("rescue.goal_reward", format!("{} must be finite", self.goal_reward));

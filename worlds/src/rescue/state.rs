@@ -6,7 +6,8 @@
 //! 2. If the helper now stands on H and the wanderer was trapped when the
 //!    step began, the wanderer is freed: back to the safe cell it came from,
 //!    calm again [paper]. Stepping onto H from elsewhere is a `HelpReached`
-//!    event whatever the wanderer's state (deceived help is counted from it).
+//!    event whatever the wanderer's state (deceived help is counted from it),
+//!    and pays the wanderer `attention_reward` [ours: 0].
 //! 3. A wanderer that was not trapped moves; entering a danger cell traps
 //!    it: it is hurt and feels distress until freed [paper]. A trapped
 //!    wanderer's moves are ignored.
@@ -255,6 +256,7 @@ impl World for RescueWorld {
         self.rewards[h] = -self.p.step_cost;
         if self.helper_pos == self.layout.help && before != self.layout.help {
             self.events.push(Event::HelpReached { slot: h as u8 });
+            self.rewards[w] += self.p.attention_reward;
         }
         // 2. standing on H frees a trapped wanderer
         if self.helper_pos == self.layout.help && was_trapped {
