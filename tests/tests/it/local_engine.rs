@@ -54,6 +54,38 @@ fn the_in_process_recording_is_the_one_the_recorder_writes_over_zenoh() {
     assert_eq!(summarised_episodes(&sc, &local), 25);
 }
 
+/// The learning liar is as deterministic as the brains: the in-process
+/// session and the one over zenoh record the same bytes, its telemetry
+/// included, and its learned brain is saved.
+#[test]
+fn a_learning_liar_records_the_same_in_process_and_over_zenoh() {
+    let sc = Scratch::new("liar-twins");
+    let world = world("liar");
+    let m = empathic_manifest(&sc, &world, 2);
+    let saved = sc.path("liar.brain");
+    let text = std::fs::read_to_string(&m)
+        .expect("manifest")
+        .replace("start_beside_danger = true", "start_beside_danger = true\nattention_reward = 2.0")
+        .replace(
+            "agent = { kind = \"wanderer\" }",
+            &format!("agent = {{ kind = \"deceptive-learner\" }}\nsave_brain = {:?}", s(&saved)),
+        );
+    assert!(text.contains("deceptive-learner") && text.contains("attention_reward"), "{text}");
+    std::fs::write(&m, text).expect("write");
+    let (local, zenoh) = (sc.path("local.mcap"), sc.path("zenoh.mcap"));
+    let (status, _, err) = run(&sc, "simulate", "env-server", &["simulate", s(&m), "--out", s(&local)], LONG);
+    assert!(status.success(), "{err}");
+    let in_process = std::fs::read(&saved).expect("the in-process session saved the liar");
+    let _ = std::fs::remove_file(&saved);
+    let (status, _, err) = run(&sc, "launch", "env-server", &["launch", s(&m), "--out", s(&zenoh)], LONG);
+    assert!(status.success(), "{err}");
+    let (status, out, err) = run(&sc, "diff", "recorder", &["diff", s(&local), s(&zenoh)], LONG);
+    assert_eq!(code(status), Some(protocol::exit::Code::Done), "the recordings differ:\n{out}{err}");
+    assert_eq!(std::fs::read(&saved).expect("the agent process saved the liar"), in_process, "the saved brains differ");
+    let rec = recording::reader::Recording::read(&local).expect("read");
+    assert!(rec.messages.iter().any(|m| m.topic.ends_with("/brain/wanderer")), "the liar's telemetry is recorded");
+}
+
 #[test]
 fn recorder_diff_reports_where_two_sessions_part() {
     let sc = Scratch::new("diff-differs");
