@@ -10,6 +10,7 @@ use protocol::ids::DEFAULT_WORLD;
 use protocol::log::LogArgs;
 use protocol::net::{NetArgs, NetError};
 use protocol::{AgentId, AgentSpec, IdError, SlotName, WorldId};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -98,12 +99,14 @@ pub enum UsageError {
     SaveBrain(PathBuf, std::io::Error),
     #[error(transparent)]
     Kind(#[from] KindArgError),
-    #[error("--save-brain / --load-brain: kind {0} cannot save or load a brain (only empathic and baseline can)")]
+    #[error("--save-brain / --load-brain: kind {0} cannot save or load a brain (only empathic, baseline and deceptive-learner can)")]
     CannotSave(&'static str),
     #[error(transparent)]
     Net(#[from] NetError),
     #[error("--replace needs the operator's authority: {0} (the env-server writes the key when it starts; give --world-key FILE for a copy)")]
     WorldKey(protocol::world_key::KeyError),
+    #[error("agent human plays at a terminal: run it in one (its standard input and output are not a terminal)")]
+    NotATerminal,
 }
 
 /// Checks the flags and makes the agent's configuration.
@@ -131,6 +134,10 @@ pub fn config(cli: Cli, spec: Option<AgentSpec>) -> Result<AgentConfig, UsageErr
     if let Some(s) = &spec {
         if (cli.save_brain.is_some() || cli.load_brain.is_some()) && !s.saves_brain() {
             return Err(UsageError::CannotSave(s.kind()));
+        }
+        if matches!(s, AgentSpec::Human { .. }) && !(std::io::stdin().is_terminal() && std::io::stdout().is_terminal())
+        {
+            return Err(UsageError::NotATerminal);
         }
     }
     let net = cli.net.resolve_client_side()?;
@@ -198,17 +205,42 @@ pub fn main() -> Code {
         (None, Some(slot)) => format!("agent {slot}"),
         (None, None) => "agent".to_string(),
     };
-    protocol::log::init(&name, cli.log.log_format, "info");
     let spec = match matches.subcommand() {
         Some((kind, m)) => match spec_from_args(kind, m) {
             Ok(s) => Some(s),
-            Err(e) => return usage(e.into()),
+            Err(e) => {
+                protocol::log::init(&name, cli.log.log_format, "info");
+                return usage(e.into());
+            }
         },
         None => None,
     };
+    // A person's screen owns the terminal: the log goes to a file, named
+    // before the screen starts and again when it is gone.
+    let human = matches!(spec, Some(AgentSpec::Human { .. }));
+    let format = cli.log.log_format;
+    // A bad command line is said where the person is, before any screen.
+    let log = human.then(|| human_log(&cli)).flatten();
     let cfg = match config(cli, spec) {
         Ok(c) => c,
-        Err(e) => return usage(e),
+        Err(e) => {
+            protocol::log::init(&name, format, "info");
+            if let Some((path, _)) = &log {
+                let _ = std::fs::remove_file(path);
+            }
+            return usage(e);
+        }
+    };
+    let log_file = match log {
+        Some((path, file)) => {
+            eprintln!("{name}: the log goes to {}", path.display());
+            protocol::log::init_to_file(&name, format, "info", file);
+            Some(path)
+        }
+        None => {
+            protocol::log::init(&name, format, "info");
+            None
+        }
     };
     let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
         Ok(rt) => rt,
@@ -217,11 +249,44 @@ pub fn main() -> Code {
             return Code::Failure;
         }
     };
-    let end = rt.block_on(crate::run(cfg, protocol::net::shutdown_signal()));
+    let end = rt.block_on(crate::run(cfg, shutdown(human)));
     if let Err(e) = &end {
         tracing::error!(event = "failed", "{e}");
     }
+    if let Some(path) = &log_file {
+        let how = match &end {
+            Ok(exit) => format!("{exit:?}"),
+            Err(e) => format!("failed: {e}"),
+        };
+        eprintln!("{name}: {how}; the log is in {}", path.display());
+    }
     exit_code(&end)
+}
+
+/// What stops the run: Ctrl-C or SIGTERM; for a person also SIGHUP (the
+/// terminal closed), which would otherwise end the process without a
+/// `Leave`.
+async fn shutdown(human: bool) {
+    #[cfg(unix)]
+    if human {
+        if let Ok(mut hup) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::hangup()) {
+            tokio::select! {
+                () = protocol::net::shutdown_signal() => {}
+                _ = hup.recv() => {}
+            }
+            return;
+        }
+    }
+    let _ = human;
+    protocol::net::shutdown_signal().await;
+}
+
+/// A new log file for a person's agent in the system's temporary
+/// directory (`None`, and the log to stderr, if it cannot be made).
+fn human_log(cli: &Cli) -> Option<(PathBuf, std::fs::File)> {
+    let slot = cli.slot.as_ref().map_or("any", |s| s.as_str());
+    let path = std::env::temp_dir().join(format!("agent-human-{}-{slot}-{}.log", cli.world, std::process::id()));
+    std::fs::OpenOptions::new().create_new(true).write(true).open(&path).ok().map(|f| (path, f))
 }
 
 fn usage(e: UsageError) -> Code {

@@ -12,6 +12,7 @@
 //!    with the same brain, or exit with [`Exit::ServerLost`].
 
 pub mod cli;
+pub mod human;
 mod join;
 pub mod kind_args;
 
@@ -75,6 +76,10 @@ pub enum AgentError {
     Zenoh { what: &'static str, source: zenoh::Error },
     #[error("the {0} stream closed")]
     Closed(&'static str),
+    #[error(transparent)]
+    Human(#[from] human::HumanError),
+    #[error("slot {0} is a person's (kind human): play it with `agent human --slot {0}` at a terminal")]
+    HumanElsewhere(SlotName),
 }
 
 type Result<T, E = AgentError> = std::result::Result<T, E>;
@@ -103,11 +108,30 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
         Some(p) => Some(std::fs::read(p).map_err(|source| AgentError::ReadBrain { path: p.clone(), source })?),
         None => None,
     };
-    let make = |welcome: &Welcome| {
+    // A person's screen, taken before the join so it shows the wait; the
+    // person leaving ends the run as Ctrl-C does.
+    let leave = std::sync::Arc::new(tokio::sync::Notify::new());
+    let mut terminal = match cfg.spec {
+        Some(AgentSpec::Human { .. }) => Some(human::Terminal::start(leave.clone())?),
+        _ => None,
+    };
+    let make = |welcome: &Welcome| -> Result<Box<dyn Brain>> {
+        if let AgentSpec::Human { .. } = welcome.spec {
+            let player = terminal.as_mut().and_then(|t| t.player(welcome));
+            return player
+                .map(|p| Box::new(p) as Box<dyn Brain>)
+                .ok_or(AgentError::HumanElsewhere(welcome.slot.clone()));
+        }
         brain::for_welcome_or_restored(welcome, checkpoint.as_deref()).map_err(|e| match e {
             brain::WelcomeBrainError::Build(e) => AgentError::Build(e),
             brain::WelcomeBrainError::Restore(e) => AgentError::Restore(e),
         })
+    };
+    let shutdown = async {
+        tokio::select! {
+            () = shutdown => {}
+            () = leave.notified() => {}
+        }
     };
     let mut brain: Option<(AgentSpec, Box<dyn Brain>)> = None;
     let exit = run_session(&cfg, make, &mut brain, shutdown).await;
@@ -131,6 +155,10 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
             ),
         }
     }
+    // The player first: the screen's thread ends when nobody can talk to
+    // it, and gives the terminal back.
+    drop(brain);
+    drop(terminal);
     exit
 }
 

@@ -64,6 +64,8 @@ pub enum BuildError {
     CannotRead(#[from] snn::CannotRead),
     #[error("kind `external` is played from outside the runtime (a Python policy: python -m empathy_runtime agent); no brain here plays it")]
     External,
+    #[error("kind `human` is a person at a terminal (agent human --world W --slot S); no brain here plays it, so it cannot run in-process")]
+    Human,
 }
 
 /// Whether `bytes` are a whole, undamaged checkpoint of this build's
@@ -116,6 +118,7 @@ pub fn build(
             Box::new(deceptive_learner::DeceptiveLearner::new(snn, *baseline, world.reader(role), seed))
         }
         AgentSpec::External {} => return Err(BuildError::External),
+        AgentSpec::Human { .. } => return Err(BuildError::Human),
         spec if spec.class() == Class::Learner => match rl::RlBrain::new(spec, world.reader(role), seed) {
             Some(b) => Box::new(b),
             None => return Err(cannot()),

@@ -430,6 +430,13 @@ impl Engine {
             });
         }
         spec.validate().map_err(|e| Refusal { reason: RefusalReason::BadRequest, detail: e.to_string() })?;
+        let deadline = self.m.slots[index].deadline_ms(&self.m.timing);
+        if let Some(problem) = worlds::manifest_core::human_deadline_problem(&spec, deadline) {
+            return Err(Refusal {
+                reason: RefusalReason::KindCannotPlayRole,
+                detail: format!("slot `{}`: {problem}", slot.name),
+            });
+        }
         Ok(spec)
     }
 

@@ -31,6 +31,8 @@ impl Range {
     pub const WEIGHT: Range = Range { lo: 0.0, hi: 100.0, hi_included: true };
     /// `[0, 1000]`: a count of ticks.
     pub const TICKS: Range = Range { lo: 0.0, hi: 1000.0, hi_included: true };
+    /// `[0.1, 60]`: a person's seconds to choose.
+    pub const THINK: Range = Range { lo: 0.1, hi: 60.0, hi_included: true };
 
     pub fn contains(&self, v: f64) -> bool {
         v >= self.lo && (v < self.hi || (self.hi_included && v == self.hi))

@@ -41,6 +41,8 @@ pub enum Class {
     /// `empathy_runtime`): no brain of this repo plays it, and every role
     /// takes it (its acts are checked as anyone's).
     External,
+    /// A person at a terminal (`agent human`): every role takes it.
+    Human,
 }
 
 impl Class {
@@ -52,7 +54,14 @@ impl Class {
             Class::Learner => "learner",
             Class::Scripted => "scripted",
             Class::External => "external",
+            Class::Human => "human",
         }
+    }
+
+    /// Whether every role of every world takes this class: its player is
+    /// outside this repo's brains, and its acts are checked as anyone's.
+    pub fn plays_every_role(self) -> bool {
+        matches!(self, Class::External | Class::Human)
     }
 }
 
@@ -186,6 +195,14 @@ pub const DEFAULT_LIAR_BASELINE: f32 = 0.05;
 
 fn default_liar_baseline() -> f32 {
     DEFAULT_LIAR_BASELINE
+}
+
+/// A person's time to choose per tick [ours: 1 s, what a person needs to
+/// read a small view and press a key].
+pub const DEFAULT_THINK: f32 = 1.0;
+
+fn default_think() -> f32 {
+    DEFAULT_THINK
 }
 
 fn default_onset() -> f32 {
@@ -466,6 +483,17 @@ kinds! {
                 refuses to start",
         class: External,
         fields: {},
+    },
+    Human = "human" {
+        about: "A person at a terminal (`agent human`): sees exactly what the slot's observation holds, \
+                chooses an act and an expression each tick (so a person can feign), and stays if THINK \
+                seconds pass; the slot's deadline (`deadline_ms`) must leave room for them",
+        class: Human,
+        fields: {
+            #[serde(default = "default_think")]
+            think: f32 [Range::THINK] = DEFAULT_THINK => "Seconds the player has to choose each tick; \
+                then it stays (and shows what it feels)",
+        },
     },
     Prosocial = "prosocial" {
         about: "A deep Q-learner of the group's mean reward (Peysakhovich & Lerer 2018) (the world must \

@@ -44,6 +44,19 @@ pub fn init(process: &str, format: LogFormat, default: &str) {
         .try_init();
 }
 
+/// [`init`], writing to `file` instead of stderr: for a process whose
+/// terminal is a screen (`agent human`), where a log line would tear it.
+pub fn init_to_file(process: &str, format: LogFormat, default: &str, file: std::fs::File) {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(format!("{default},zenoh=error")));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::sync::Mutex::new(file))
+        .with_ansi(false)
+        .event_format(Lines { process: process.to_string(), format })
+        .try_init();
+}
+
 struct Lines {
     process: String,
     format: LogFormat,

@@ -253,6 +253,19 @@ fn spawn_population(cfg: &LaunchConfig, procs: &mut Vec<Proc>) -> Result<()> {
         spawn("recorder".to_string(), Part::Recorder, "recorder", args)?;
     }
     for s in &m.slots {
+        if s.agent.class() == protocol::Class::Human {
+            // A person plays it at a terminal of their own: the world
+            // waits for them, up to --start-timeout.
+            tracing::info!(
+                event = "human_slot",
+                slot = %s.name,
+                "slot {} is a person's: in another terminal run `agent human --world {world} --slot {} --connect \
+                 {endpoint}`",
+                s.name,
+                s.name
+            );
+            continue;
+        }
         if s.agent.class() == protocol::Class::External {
             // Its player is a program of the user's (a Python policy): the
             // world waits for it, up to --start-timeout.

@@ -611,7 +611,9 @@ impl Server {
         let m = &self.cfg.manifest;
         let def = m.def();
         let progress = Progress::new(format!("world {}", self.world), u64::from(m.world.episodes), "episodes");
-        let deadline_for = Duration::from_millis(m.timing.action_deadline_ms);
+        // A tick waits for its slowest slot (a person's, say).
+        let deadline_ms = m.slots.iter().map(|s| s.deadline_ms(&m.timing)).max().unwrap_or(m.timing.action_deadline_ms);
+        let deadline_for = Duration::from_millis(deadline_ms);
         let pace = Duration::from_millis(m.timing.pace_ms);
         let started = Instant::now();
         // A tick is timed from the moment its observations start going out,

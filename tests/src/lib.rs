@@ -6,6 +6,7 @@
 
 pub mod proxy;
 pub mod soak;
+pub mod tmux;
 
 use std::io::Read;
 use std::net::TcpListener;

@@ -42,7 +42,7 @@ impl RoleDef {
     pub fn takes(&self, spec: &AgentSpec) -> bool {
         match spec.class() {
             Class::Scripted => self.scripted.contains(&spec.kind()),
-            Class::External => true,
+            class if class.plays_every_role() => true,
             class => self.classes.iter().any(|(c, _)| *c == class),
         }
     }

@@ -117,6 +117,7 @@ impl Manifest {
                 agent: s.agent,
                 load_brain: s.load_brain,
                 save_brain: s.save_brain,
+                deadline_ms: s.deadline_ms,
             })
             .collect();
         let core = ManifestCore {

@@ -142,6 +142,36 @@ pub struct SlotSpec {
     pub load_brain: Option<PathBuf>,
     /// ... and has it save its brain here at the end (`--save-brain`).
     pub save_brain: Option<PathBuf>,
+    /// How long the world waits for this slot's action each tick
+    /// (`None`: `timing.action_deadline_ms`): a person needs about a
+    /// second. A tick waits for its slowest slot's deadline.
+    pub deadline_ms: Option<u64>,
+}
+
+impl SlotSpec {
+    /// How long the world waits for this slot's action, `timing` giving
+    /// the default.
+    pub fn deadline_ms(&self, timing: &TimingSection) -> u64 {
+        self.deadline_ms.unwrap_or(timing.action_deadline_ms)
+    }
+}
+
+/// What a human player's answer needs beyond its thinking time to reach
+/// the world before the slot's deadline [ours: 250 ms, loopback to a
+/// router and back with room to spare].
+pub const HUMAN_MARGIN_MS: u64 = 250;
+
+/// Why a `human` with `spec`'s thinking time cannot play a slot whose
+/// deadline is `deadline_ms` (`None`: it can, or it is not a human).
+pub fn human_deadline_problem(spec: &AgentSpec, deadline_ms: u64) -> Option<String> {
+    let AgentSpec::Human { think } = spec else { return None };
+    let needs = (f64::from(*think) * 1000.0).ceil() as u64 + HUMAN_MARGIN_MS;
+    (needs > deadline_ms).then(|| {
+        format!(
+            "a human thinking {think} s needs a deadline of at least {needs} ms ({HUMAN_MARGIN_MS} ms for the \
+             answer to arrive); this slot's is {deadline_ms} ms: set its `deadline_ms` or a shorter `think`"
+        )
+    })
 }
 
 /// A manifest refused: which file, which field, why.
@@ -213,6 +243,8 @@ pub(crate) struct RawSlot {
     pub(crate) load_brain: Option<PathBuf>,
     #[serde(default)]
     pub(crate) save_brain: Option<PathBuf>,
+    #[serde(default)]
+    pub(crate) deadline_ms: Option<u64>,
 }
 
 impl ManifestCore {
@@ -253,13 +285,20 @@ impl ManifestCore {
         for (i, s) in self.slots.iter().enumerate() {
             if (s.save_brain.is_some() || s.load_brain.is_some()) && !s.agent.saves_brain() {
                 let field = if s.save_brain.is_some() { "save_brain" } else { "load_brain" };
+                let can: Vec<String> =
+                    protocol::KINDS.iter().filter(|k| k.saves_brain).map(|k| format!("`{}`", k.name)).collect();
                 return err(
                     &format!("slots[{i}].{field}"),
-                    format!(
-                        "kind `{}` cannot save or load a brain (only `empathic` and `baseline` can)",
-                        s.agent.kind()
-                    ),
+                    format!("kind `{}` cannot save or load a brain (only {} can)", s.agent.kind(), can.join(", ")),
                 );
+            }
+            if let Some(d) = s.deadline_ms {
+                if d == 0 || d > 3_600_000 {
+                    return err(&format!("slots[{i}].deadline_ms"), format!("{d} is out of range 1..=3600000"));
+                }
+            }
+            if let Some(problem) = human_deadline_problem(&s.agent, s.deadline_ms(t)) {
+                return err(&format!("slots[{i}].deadline_ms"), problem);
             }
         }
         Ok(())

@@ -14,7 +14,7 @@ pub fn plays(kind: &KindDef) -> String {
             .iter()
             .filter(|r| match kind.class {
                 Class::Scripted => r.scripted.contains(&kind.name),
-                Class::External => true,
+                class if class.plays_every_role() => true,
                 class => r.classes.iter().any(|(c, _)| *c == class),
             })
             .map(|r| r.name)

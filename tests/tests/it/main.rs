@@ -11,6 +11,7 @@ mod deception;
 mod determinism;
 mod export;
 mod faults;
+mod human;
 mod launch;
 mod local_engine;
 mod old_recordings;

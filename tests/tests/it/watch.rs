@@ -1,31 +1,10 @@
 //! `recorder watch` under tmux (send-keys and capture-pane): the live view
 //! of a launched world, from another "terminal", then the replay of its
-//! recording. `.ci/run` installs tmux when a fresh machine lacks it.
+//! recording (tmux: `integration_tests::tmux`).
 
+use integration_tests::tmux::{keys, wait_for, wait_gone};
 use integration_tests::*;
-use std::process::Command;
-use std::time::{Duration, Instant};
-
-fn tmux(args: &[&str]) -> std::process::Output {
-    Command::new("tmux").args(args).output().expect("tmux must be installed (.ci/run installs it)")
-}
-
-fn screen(name: &str) -> String {
-    String::from_utf8_lossy(&tmux(&["capture-pane", "-p", "-t", name]).stdout).into_owned()
-}
-
-/// Waits until the pane shows what `ok` wants; returns that screen.
-fn wait_for(name: &str, what: &str, ok: impl Fn(&str) -> bool, timeout: Duration) -> String {
-    let until = Instant::now() + timeout;
-    loop {
-        let s = screen(name);
-        if ok(&s) {
-            return s;
-        }
-        assert!(Instant::now() < until, "the view never showed {what}:\n{s}");
-        std::thread::sleep(Duration::from_millis(200));
-    }
-}
+use std::time::Duration;
 
 /// The tick the header shows.
 fn tick(screen: &str) -> Option<u64> {
@@ -33,19 +12,13 @@ fn tick(screen: &str) -> Option<u64> {
     rest.split_whitespace().next()?.parse().ok()
 }
 
-/// Starts `cmd` in a detached tmux session of a fixed size.
 fn start(name: &str, cmd: &str) {
-    let out = tmux(&["new-session", "-d", "-s", name, "-x", "160", "-y", "40", cmd]);
-    assert!(out.status.success(), "tmux: {}", String::from_utf8_lossy(&out.stderr));
+    integration_tests::tmux::start(name, cmd, (160, 40));
 }
 
 fn quit(name: &str) {
-    tmux(&["send-keys", "-t", name, "q"]);
-    let until = Instant::now() + Duration::from_secs(10);
-    while tmux(&["has-session", "-t", name]).status.success() {
-        assert!(Instant::now() < until, "q did not end the view:\n{}", screen(name));
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    keys(name, "q");
+    wait_gone(name, "q", Duration::from_secs(10));
 }
 
 #[test]
