@@ -110,3 +110,13 @@ fn a_terminal_too_small_for_the_player_says_so() {
     keys(&name, "q");
     wait_gone(&name, "q", Duration::from_secs(10));
 }
+
+/// Without a terminal there is nobody to play: refused before any join.
+#[test]
+fn a_person_without_a_terminal_is_refused_up_front() {
+    let s = Scratch::new("human-no-tty");
+    let (status, _, err) =
+        run(&s, "no-tty", "agent", &["--world", &world("notty"), "--slot", "x", "human"], Duration::from_secs(20));
+    assert_eq!(code(status), Some(protocol::exit::Code::Usage), "{err}");
+    assert!(err.contains("\"event\":\"usage\"") && err.contains("terminal"), "{err}");
+}
