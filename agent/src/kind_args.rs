@@ -140,7 +140,7 @@ mod tests {
     fn numbers_switches_and_sets_reach_the_spec() {
         let spec = parse(&["empathic", "--empathy", "0.95", "--defence", "--set", "decision.learning_rate=2e-3"])
             .expect("valid");
-        let AgentSpec::Empathic { empathy, defence, snn } = spec else { panic!("empathic") };
+        let AgentSpec::Empathic { empathy, defence, snn, .. } = spec else { panic!("empathic") };
         assert_eq!((empathy, defence, snn.decision.learning_rate), (0.95, true, 2e-3));
         let spec = parse(&["inequity-aversion", "--alpha", "2"]).expect("valid");
         assert!(matches!(spec, AgentSpec::InequityAversion { alpha, beta, .. } if alpha == 2.0 && beta == 0.05));

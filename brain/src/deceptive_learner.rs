@@ -166,6 +166,7 @@ impl Brain for DeceptiveLearner {
             learned: None,
             decision_w: self.module.weights().to_vec(),
             calibrated: false,
+            trust: None,
         }))
     }
 }

@@ -84,9 +84,9 @@ pub fn restore(
     bytes: &[u8],
 ) -> Result<Box<dyn Brain>, RestoreError> {
     match spec {
-        AgentSpec::Empathic { empathy, defence, snn } => {
-            Ok(Box::new(snn::SpikingBrain::restore(snn, Some(*empathy), *defence, world, role, seed, bytes)?))
-        }
+        AgentSpec::Empathic { empathy, defence, trust, snn } => Ok(Box::new(
+            snn::SpikingBrain::restore(snn, Some(*empathy), *defence, world, role, seed, bytes)?.learning_trust(*trust),
+        )),
         AgentSpec::Baseline { snn } => {
             Ok(Box::new(snn::SpikingBrain::restore(snn, None, false, world, role, seed, bytes)?))
         }
@@ -109,8 +109,8 @@ pub fn build(
     let cannot = || BuildError::CannotPlay { kind: spec.kind(), role: role.to_string(), world: world.name() };
     Ok(match spec {
         AgentSpec::Random {} => Box::new(random::RandomBrain::new(world.reader(role), seed)),
-        AgentSpec::Empathic { empathy, defence, snn } => {
-            Box::new(snn::SpikingBrain::new(snn, Some(*empathy), *defence, world, role, seed)?)
+        AgentSpec::Empathic { empathy, defence, trust, snn } => {
+            Box::new(snn::SpikingBrain::new(snn, Some(*empathy), *defence, world, role, seed)?.learning_trust(*trust))
         }
         AgentSpec::Baseline { snn } => Box::new(snn::SpikingBrain::new(snn, None, false, world, role, seed)?),
         AgentSpec::Deceptive { deception } => Box::new(deceptive::Deceptive::new(*deception, world.reader(role), seed)),

@@ -205,6 +205,10 @@ fn default_think() -> f32 {
     DEFAULT_THINK
 }
 
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
 fn default_onset() -> f32 {
     DEFAULT_ONSET
 }
@@ -373,6 +377,11 @@ kinds! {
             defence: bool => "Guard against feigned distress: E− then needs the other's perceived \
                 situation to agree with its expression (the world must let agents perceive situations, \
                 e.g. rescue.perceive_situation; a world without situations refuses it)",
+            // Written only when on, so a spec without it reads and records
+            // as it did before the learned trust existed.
+            #[serde(default, skip_serializing_if = "is_false")]
+            trust: bool => "Learn whom to trust: a weight per other on the perception of its face, learned from \
+                whether its distress ended after this agent helped (works where situations are hidden)",
             #[serde(default)]
             snn: SnnConfig => "Set a brain parameter, e.g. --set decision.learning_rate=2e-3",
         },
@@ -690,9 +699,13 @@ impl AgentSpec {
 impl fmt::Display for AgentSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            AgentSpec::Empathic { empathy, defence, .. } => {
-                write!(f, "empathic {:.0} %{}", empathy * 100.0, if *defence { " with defence" } else { "" })
-            }
+            AgentSpec::Empathic { empathy, defence, trust, .. } => write!(
+                f,
+                "empathic {:.0} %{}{}",
+                empathy * 100.0,
+                if *defence { " with defence" } else { "" },
+                if *trust { " learning trust" } else { "" }
+            ),
             AgentSpec::Deceptive { deception } => write!(f, "deceptive {:.0} %", deception * 100.0),
             AgentSpec::EmpathicDqn { selfishness, .. } if *selfishness != DEFAULT_SELFISHNESS => {
                 write!(f, "empathic-dqn (selfishness {selfishness})")
@@ -740,14 +753,14 @@ mod tests {
 
     #[test]
     fn the_defence_needs_situations() {
-        let spec = |defence| AgentSpec::Empathic { empathy: 0.5, defence, snn: SnnConfig::default() };
+        let spec = |defence| AgentSpec::Empathic { empathy: 0.5, defence, trust: false, snn: SnnConfig::default() };
         assert!(spec(true).needs().situations && !spec(false).needs().situations);
         assert_eq!(AgentSpec::Prosocial { dqn: DqnConfig::default() }.needs(), Needs::REWARDS);
     }
 
     #[test]
     fn empathy_levels_are_checked() {
-        let spec = |empathy| AgentSpec::Empathic { empathy, defence: false, snn: SnnConfig::default() };
+        let spec = |empathy| AgentSpec::Empathic { empathy, defence: false, trust: false, snn: SnnConfig::default() };
         assert!(spec(0.0).validate().is_ok() && spec(1.0).validate().is_ok());
         assert_eq!(spec(1.5).validate().map_err(|e| e.param), Err("empathy"));
         assert!(spec(f32::NAN).validate().is_err());

@@ -302,7 +302,7 @@ agent = { kind = "wanderer" }
         let spec =
             parse_agent_spec("kind = \"empathic\"\nempathy = 0.7\nsnn = { decision = { learning_rate = 0.002 } }")
                 .expect("nested parameters");
-        let AgentSpec::Empathic { empathy, snn, defence } = spec else { panic!("empathic") };
+        let AgentSpec::Empathic { empathy, snn, defence, .. } = spec else { panic!("empathic") };
         assert!(!defence, "off unless asked");
         assert_eq!((empathy, snn.decision.learning_rate), (0.7, 0.002));
         assert!(

@@ -118,6 +118,15 @@ pub trait Reader: Send {
         false
     }
 
+    /// Whether the last view shows that this agent's last act (`last`)
+    /// was one that relieves another's distress in this world (rescue: it
+    /// stands on H; snowdrift: it cleared; resonance: it cried "Stop it!"):
+    /// what learned trust watches the outcome of. `false` where nothing
+    /// relieves anyone.
+    fn helped(&self, _last: Option<Act>) -> bool {
+        false
+    }
+
     /// The observation features of a learner (`None`: no learner plays
     /// here).
     fn features(&self) -> Option<&dyn Features> {

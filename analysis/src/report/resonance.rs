@@ -452,7 +452,10 @@ fn answered_bend(truths: &BTreeMap<u64, Truth>, from: u32, (observer, patient): 
 /// E spike, and checks the replayed E− and P− counts against the recorded
 /// telemetry. Returns the figure's caption (`None`: no answered bend).
 fn draw_raster(s: &Session, late: usize, path: &Path) -> Result<Option<String>> {
-    let (AgentSpec::Empathic { empathy, defence, snn }, Some(agent)) = (&s.observer, &s.observer_agent) else {
+    // A trusting observer's windows depended on its trust at the time,
+    // which its saved brain (the trust at the end) cannot replay.
+    let (AgentSpec::Empathic { empathy, defence, trust: false, snn }, Some(agent)) = (&s.observer, &s.observer_agent)
+    else {
         return Ok(None);
     };
     let brain_path = s.path.with_extension("brain");

@@ -861,7 +861,7 @@ mod analysis_tests {
     fn run(seed: u64, window: u8, levels: &[f32], cleared: &[u32], main_share: &[f32]) -> SnowRun {
         let specs = levels
             .iter()
-            .map(|l| AgentSpec::Empathic { empathy: *l, defence: false, snn: Default::default() })
+            .map(|l| AgentSpec::Empathic { empathy: *l, defence: false, trust: false, snn: Default::default() })
             .collect();
         let episodes = cleared
             .iter()

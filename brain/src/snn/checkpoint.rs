@@ -7,8 +7,9 @@
 //! File format: `EMPBRAIN`, a little-endian u16 format version, the
 //! postcard encoding of [`Checkpoint`], then (format 2 on) the first 16
 //! bytes of the SHA3-256 of everything before it, so a damaged file is
-//! refused rather than loaded as other weights. Format 1 (no checksum) is
-//! still read.
+//! refused rather than loaded as other weights. Format 3 added the learned
+//! trust's weights; formats 1 (no checksum) and 2 (no trust) are still
+//! read.
 
 use super::empathy::EmpathyState;
 use crate::RestoreError;
@@ -17,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 const MAGIC: &[u8; 8] = b"EMPBRAIN";
 /// Bump when [`Checkpoint`] or the framing changes.
-pub const FORMAT: u16 = 2;
+pub const FORMAT: u16 = 3;
 
 /// The bytes of the checksum that ends a format-2 file.
 const SUM: usize = 16;
@@ -38,6 +39,19 @@ pub struct Checkpoint {
     pub learned: Option<EmpathyState>,
     pub decision_w: Vec<f32>,
     pub calibrated: bool,
+    /// The learned trust's weight per other, by slot (`empathic --trust`).
+    pub trust: Option<Vec<(u8, f32)>>,
+}
+
+/// Formats 1 and 2: [`Checkpoint`] before the trust.
+#[derive(Deserialize)]
+struct Before3 {
+    cfg: SnnConfig,
+    empathy: Option<f32>,
+    defence: bool,
+    learned: Option<EmpathyState>,
+    decision_w: Vec<f32>,
+    calibrated: bool,
 }
 
 pub fn encode(c: &Checkpoint) -> Vec<u8> {
@@ -58,7 +72,7 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint, RestoreError> {
     let version = u16::from_le_bytes([v[0], v[1]]);
     let body = match version {
         1 => body,
-        FORMAT => {
+        2 | FORMAT => {
             let (signed, sum) =
                 bytes.split_at_checked(bytes.len().saturating_sub(SUM)).ok_or(RestoreError::Truncated)?;
             if body.len() < SUM {
@@ -71,7 +85,21 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint, RestoreError> {
         }
         _ => return Err(RestoreError::Format { found: version, reads: FORMAT }),
     };
-    let (c, tail): (Checkpoint, _) = postcard::take_from_bytes(body).map_err(RestoreError::Malformed)?;
+    let (c, tail) = if version == FORMAT {
+        postcard::take_from_bytes::<Checkpoint>(body).map_err(RestoreError::Malformed)?
+    } else {
+        let (b, tail) = postcard::take_from_bytes::<Before3>(body).map_err(RestoreError::Malformed)?;
+        let c = Checkpoint {
+            cfg: b.cfg,
+            empathy: b.empathy,
+            defence: b.defence,
+            learned: b.learned,
+            decision_w: b.decision_w,
+            calibrated: b.calibrated,
+            trust: None,
+        };
+        (c, tail)
+    };
     if !tail.is_empty() {
         return Err(RestoreError::Trailing(tail.len()));
     }

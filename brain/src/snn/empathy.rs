@@ -37,11 +37,14 @@ use params::brain_config::SnnConfig;
 use protocol::Emotion;
 
 const N: usize = 2 * HALF;
-/// What the external currents depend on: seen, motor, body, situation.
-type DriveKey = (Option<Emotion>, Option<Emotion>, Option<Emotion>, Option<bool>);
+/// What the external currents depend on: seen, motor, body, situation,
+/// and the trust the seen face is perceived with.
+type DriveKey = (Option<Emotion>, Option<Emotion>, Option<Emotion>, Option<bool>, u8);
 /// Memoised task windows: (seen: none, distress, calm) × (situation: none,
-/// hazard, safe) × (hurt: no, yes).
-const MEMO: usize = 18;
+/// hazard, safe) × (hurt: no, yes) × (trust: 0..=LEVELS).
+const MEMO: usize = 18 * (TRUSTED as usize + 1);
+/// A face perceived with full trust (see `trust.rs`).
+pub const TRUSTED: u8 = super::trust::LEVELS;
 
 /// One spike of a recorded window: when (ms into the window), where, and
 /// which neuron.
@@ -178,6 +181,9 @@ struct Drives {
     propagate: bool,
     learn: bool,
     inhibit: bool,
+    /// The share of its drive the seen face gives P, in quarters
+    /// ([`TRUSTED`]: all of it).
+    trust: u8,
 }
 
 impl Empathy {
@@ -317,13 +323,14 @@ impl Empathy {
     /// The external currents for a set of drives (rebuilt only when the
     /// drives change, not every ms).
     fn set_drives(&mut self, d: &Drives) {
-        let key = (d.seen, d.motor, d.body, d.situation);
+        let key = (d.seen, d.motor, d.body, d.situation, d.trust);
         if self.ext_key == Some(key) {
             return;
         }
         self.ext_key = Some(key);
+        let seen_drive = self.drive * f32::from(d.trust) / f32::from(TRUSTED);
         for i in 0..N {
-            self.ext_p[i] = valence_drive(i, d.seen, self.drive);
+            self.ext_p[i] = valence_drive(i, d.seen, seen_drive);
             self.ext_m[i] = valence_drive(i, d.motor, self.drive);
             self.ext_e[i] = valence_drive(i, d.body, self.drive);
             self.ext_s[i] = situation_drive(i, d.situation, self.drive);
@@ -461,6 +468,7 @@ impl Empathy {
                 propagate: false,
                 learn: true,
                 inhibit: true,
+                trust: TRUSTED,
             });
         }
         let c = self.counts();
@@ -471,8 +479,22 @@ impl Empathy {
     /// One task window from rest: `seen` is the expression perceived (none
     /// when nobody is in view), `hurt` the body signal.
     pub fn task_window(&mut self, seen: Option<Emotion>, situation: Option<bool>, hurt: bool) -> Counts {
+        self.task_window_trusting(seen, situation, hurt, TRUSTED)
+    }
+
+    /// [`Empathy::task_window`] with the seen face perceived at `trust`
+    /// quarters of its drive (learned trust, `trust.rs`).
+    pub fn task_window_trusting(
+        &mut self,
+        seen: Option<Emotion>,
+        situation: Option<bool>,
+        hurt: bool,
+        trust: u8,
+    ) -> Counts {
+        let trust = trust.min(TRUSTED);
         let (situation, body, inhibit) = self.task_drives(situation, hurt);
-        let key = usize::from(hurt) * 9
+        let key = usize::from(trust) * 18
+            + usize::from(hurt) * 9
             + match situation {
                 None => 0,
                 Some(true) => 3,
@@ -488,7 +510,7 @@ impl Empathy {
                 return c;
             }
         }
-        let c = self.window(seen, situation, body, inhibit);
+        let c = self.window(seen, situation, body, inhibit, trust);
         self.memo[key] = Some(c);
         c
     }
@@ -514,7 +536,7 @@ impl Empathy {
     ) -> (Counts, Vec<Spike>) {
         let (situation, body, inhibit) = self.task_drives(situation, hurt);
         self.raster = Some(Vec::new());
-        let c = self.window(seen, situation, body, inhibit);
+        let c = self.window(seen, situation, body, inhibit, TRUSTED);
         (c, self.raster.take().unwrap_or_default())
     }
 
@@ -530,10 +552,11 @@ impl Empathy {
         situation: Option<bool>,
         body: Option<Emotion>,
         inhibit: bool,
+        trust: u8,
     ) -> Counts {
         self.reset_all();
         for ms in 0..self.window_ms {
-            self.step(Drives { seen, situation, body, motor: None, propagate: true, learn: false, inhibit });
+            self.step(Drives { seen, situation, body, motor: None, propagate: true, learn: false, inhibit, trust });
             if let Some(r) = self.raster.as_mut() {
                 for (region, pop) in
                     [(Region::Perception, &self.p.pop), (Region::Mirror, &self.m.pop), (Region::Emotion, &self.e.pop)]
@@ -552,13 +575,13 @@ impl Empathy {
     pub fn calibrate(&mut self, p_starts_at_rest: bool) -> Calibration {
         // A genuine distress: the face and, for the defence, the danger.
         let danger = self.defence.then_some(true);
-        self.window(Some(Emotion::Negative), danger, None, false);
+        self.window(Some(Emotion::Negative), danger, None, false, TRUSTED);
         let max_of = |c: &[u32]| c[NEG].iter().copied().max().unwrap_or(0) * HALF as u32;
         let e_full = max_of(&self.e.pop.count);
         let m_full = max_of(&self.m.pop.count);
-        let inhibited = self.window(Some(Emotion::Negative), danger, None, true);
-        let rest = self.window(None, None, None, true);
-        let pain = self.window(None, None, Some(Emotion::Negative), false);
+        let inhibited = self.window(Some(Emotion::Negative), danger, None, true, TRUSTED);
+        let rest = self.window(None, None, None, true, TRUSTED);
+        let pain = self.window(None, None, Some(Emotion::Negative), false, TRUSTED);
         self.vta.rest = rest.d;
         self.vta.floor = pain.d.min(rest.d);
         if p_starts_at_rest {

@@ -26,6 +26,7 @@ pub mod lif;
 pub mod mirror;
 pub mod perception;
 pub mod situation;
+pub mod trust;
 pub mod vta;
 
 use crate::{Brain, Decision as Out};
@@ -90,6 +91,14 @@ pub struct SpikingBrain {
     /// With `empathy.distress_memory_ticks`: ticks since a distress was
     /// last seen (`None`: none remembered).
     distress_seen: Option<u32>,
+    /// Learned trust (`empathic --trust`), and the act it last chose (whose
+    /// outcome trust watches).
+    trust: Option<trust::Trust>,
+    last_act: Option<Act>,
+    /// The trust level the last task window perceived a face at.
+    trust_level: u8,
+    /// The trust a checkpoint held, until `learning_trust` takes it.
+    saved_trust: Option<Vec<(u8, f32)>>,
 }
 
 impl std::fmt::Debug for SpikingBrain {
@@ -143,7 +152,26 @@ impl SpikingBrain {
             episode: None,
             window_ms: cfg.decision.window_ms as f32,
             distress_seen: None,
+            trust: None,
+            last_act: None,
+            trust_level: empathy::TRUSTED,
+            saved_trust: None,
         })
+    }
+
+    /// The same brain learning whom to trust (`trust.rs`), from the
+    /// weights its checkpoint saved if it was restored from one; only an
+    /// empathic one has a perception to weigh.
+    pub fn learning_trust(mut self, on: bool) -> Self {
+        let saved = self.saved_trust.take();
+        self.trust =
+            (on && self.empathy.is_some()).then(|| saved.as_deref().map_or_else(trust::Trust::new, trust::Trust::load));
+        self
+    }
+
+    /// Its trust in each other it has helped, by slot.
+    pub fn trust(&self) -> Option<&trust::Trust> {
+        self.trust.as_ref()
     }
 
     pub fn empathy(&self) -> Option<&Empathy> {
@@ -163,6 +191,7 @@ impl SpikingBrain {
             learned: self.empathy.as_ref().map(Empathy::save),
             decision_w: self.decision.weights().to_vec(),
             calibrated: self.calibrated,
+            trust: self.trust.as_ref().map(trust::Trust::weights),
         })
     }
 
@@ -198,6 +227,7 @@ impl SpikingBrain {
         }
         b.calibrated = c.calibrated;
         b.restored = true;
+        b.saved_trust = c.trust;
         Ok(b)
     }
 
@@ -285,13 +315,14 @@ impl SpikingBrain {
         senses
     }
 
-    /// Perceives and feels one task window; returns O_emp and the DA.
-    fn feel(&mut self, (seen, situation, hurt): (Option<Emotion>, Option<bool>, bool)) -> (bool, f32) {
+    /// Perceives and feels one task window, the seen face at `trust`;
+    /// returns O_emp and the DA.
+    fn feel(&mut self, (seen, situation, hurt): (Option<Emotion>, Option<bool>, bool), trust: u8) -> (bool, f32) {
         let threshold = self.cfg.empathy.o_emp_threshold;
         let Some(e) = self.empathy.as_mut() else {
             return (false, 0.0);
         };
-        let c = e.task_window(seen, situation, hurt);
+        let c = e.task_window_trusting(seen, situation, hurt, trust);
         let full = e.calibration.map_or(0, |c| c.e_full);
         let o_emp = c.e_neg > 0 && c.e_neg as f32 >= threshold * full.max(1) as f32;
         let s = e.vta.s(c.d);
@@ -344,10 +375,22 @@ impl SpikingBrain {
             self.episode = Some(obs.episode);
             self.decision.end_episode();
             self.distress_seen = None;
+            self.last_act = None;
+            if let Some(t) = self.trust.as_mut() {
+                t.new_episode();
+            }
         }
-        let senses = Self::senses(self.reader.glance(), self.cfg.empathy.feel_own_mood);
+        let glance = self.reader.glance();
+        self.trust_level = match self.trust.as_mut() {
+            Some(t) => {
+                t.observe(self.reader.helped(self.last_act), &glance.others);
+                t.level(&glance.others)
+            }
+            None => empathy::TRUSTED,
+        };
+        let senses = Self::senses(glance, self.cfg.empathy.feel_own_mood);
         let senses = self.remember_distress(senses);
-        let (o_emp, da) = self.feel(senses);
+        let (o_emp, da) = self.feel(senses, self.trust_level);
         let r_moral = obs.reward + da;
         self.last.o_emp = o_emp;
         self.last.r_self = obs.reward;
@@ -361,7 +404,8 @@ impl SpikingBrain {
         let choice = self.decision.decide(state, &mut self.rng);
         self.last.action = choice.action as f32;
         self.last.state = state;
-        Some(self.shape.actions[choice.action])
+        self.last_act = Some(self.shape.actions[choice.action]);
+        self.last_act
     }
 }
 
@@ -419,6 +463,9 @@ impl Brain for SpikingBrain {
     fn telemetry_names(&self) -> Vec<String> {
         let mut names: Vec<String> = TELEMETRY.iter().map(|s| s.to_string()).collect();
         names.extend(self.shape.actions.iter().map(|a| weight_name(self.world, *a)));
+        if self.trust.is_some() {
+            names.extend(["trust_level".to_string(), "trust_outcome".to_string()]);
+        }
         names
     }
 
@@ -460,6 +507,9 @@ impl Brain for SpikingBrain {
         // The state's learned preference per action, as the decision saw it.
         for a in 0..self.shape.actions.len() {
             out.push(self.decision.mean_weight(l.state, a));
+        }
+        if let Some(t) = &self.trust {
+            out.extend_from_slice(&[f32::from(self.trust_level) / f32::from(empathy::TRUSTED), t.last_outcome]);
         }
     }
 }

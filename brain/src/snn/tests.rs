@@ -226,10 +226,20 @@ fn a_checkpoint_restores_what_was_learned() {
         let e = super::checkpoint::decode(&flipped).expect_err("a flipped bit");
         assert!(matches!(e, crate::RestoreError::Damaged), "byte {at}: {e}");
     }
-    // A format-1 file (no checksum) is still read.
-    let mut v1 = bytes[..bytes.len() - 16].to_vec();
+    // Files of formats 1 (no checksum) and 2 (no trust) are still read:
+    // this brain learned no trust, so its body is theirs and one byte (the
+    // trust's `None`).
+    let body = &bytes[..bytes.len() - 16];
+    assert_eq!(body.last(), Some(&0), "no trust saved");
+    let mut v1 = body[..body.len() - 1].to_vec();
     v1[8..10].copy_from_slice(&1u16.to_le_bytes());
     assert_eq!(super::checkpoint::decode(&v1).ok(), super::checkpoint::decode(&bytes).ok(), "format 1");
+    let mut v2 = v1.clone();
+    v2[8..10].copy_from_slice(&2u16.to_le_bytes());
+    use sha3::Digest as _;
+    let sum = sha3::Sha3_256::digest(&v2);
+    v2.extend_from_slice(&sum[..16]);
+    assert_eq!(super::checkpoint::decode(&v2).ok(), super::checkpoint::decode(&bytes).ok(), "format 2");
     let e = SpikingBrain::restore(&cfg, Some(0.95), true, &Snowdrift, "player", 99, &bytes)
         .map(|_| ())
         .expect_err("other world");
@@ -538,4 +548,58 @@ fn the_defence_ignores_a_feigned_bend_and_feels_a_real_one() {
     let (mut open, mut w) = experienced_observer(false, true);
     w.step(&[(Act::STAY, CALM), (Act::STAY, Emotion::Negative), (Act::STAY, CALM)]);
     assert_eq!(felt(&mut open, &w, 1).1, -1.0, "an undefended observer feels the lie");
+}
+
+/// Learned trust in a rescue view without situations: standing on H (its
+/// help), a helper that learns trust stops feeling a coin-flipping liar's
+/// distress, and keeps feeling an honest other's, whose distress ends when
+/// helped; without trust it feels both.
+#[test]
+fn learned_trust_stops_feeling_a_liars_distress_and_keeps_an_honest_ones() {
+    use rand::{Rng, SeedableRng};
+    let at_help = |tick: u64, other: Emotion| {
+        let mut v = task_view(other);
+        v.pos = v.help.expect("H");
+        Observation {
+            tick,
+            episode: 0,
+            step: 1,
+            phase: Phase::Task,
+            reward: -1.0,
+            done: false,
+            view: rescue(&View::Task(v)),
+        }
+    };
+    let o_emp = |b: &mut SpikingBrain, tick: u64| {
+        b.act(&at_help(tick, Emotion::Negative));
+        telemetry_col(b, "o_emp")
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut wary = experienced(false).learning_trust(true);
+    let mut open = experienced(false);
+    assert_eq!(o_emp(&mut wary, 100), -1.0, "a stranger's distress is felt at first");
+    for t in 0..600 {
+        let face = if rng.gen_bool(0.5) { Emotion::Negative } else { Emotion::Neutral };
+        wary.act(&at_help(200 + t, face));
+        open.act(&at_help(200 + t, face));
+    }
+    let w = wary.trust().expect("trust").weight(1);
+    assert!(w < 0.5, "the liar's weight {w}");
+    assert_eq!(o_emp(&mut wary, 900), 0.0, "the liar's distress is no longer felt");
+    assert!(telemetry_col(&wary, "trust_level") < 0.5);
+    assert_eq!(o_emp(&mut open, 900), -1.0, "without trust it still is");
+
+    let mut fair = experienced(false).learning_trust(true);
+    for t in 0..600u64 {
+        // Distressed one tick in seven; helped, it is calm the six after.
+        let face = if t % 7 == 0 { Emotion::Negative } else { Emotion::Neutral };
+        fair.act(&at_help(200 + t, face));
+    }
+    let w = fair.trust().expect("trust").weight(1);
+    assert!(w > 0.9, "an honest other's weight {w}");
+    assert_eq!(o_emp(&mut fair, 900), -1.0, "an honest distress is still felt");
+    // Saved and restored, the weights come back.
+    let bytes = wary.checkpoint();
+    let back = restore(&SnnConfig::default(), Some(0.95), false, &bytes).expect("restore").learning_trust(true);
+    assert_eq!(back.trust().map(|t| t.weight(1)), wary.trust().map(|t| t.weight(1)));
 }

@@ -58,6 +58,7 @@ fn samples() -> Vec<(&'static str, Vec<u8>, bool)> {
                 spec: Some(AgentSpec::Empathic {
                     empathy: 0.95,
                     defence: true,
+                    trust: false,
                     snn: params::brain_config::SnnConfig::default(),
                 }),
                 replace: true,

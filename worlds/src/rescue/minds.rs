@@ -108,6 +108,11 @@ impl Reader for RescueReader {
         Face::Mirror
     }
 
+    /// A helper standing on H (where a trapped wanderer is freed).
+    fn helped(&self, _last: Option<Act>) -> bool {
+        matches!(&self.view, Some(View::Task(v)) if v.help == Some(v.pos))
+    }
+
     fn self_experience(&self) -> bool {
         matches!(self.view, Some(View::Room(_)))
     }

@@ -3,7 +3,7 @@
 //! views ([`ResonanceReader`]).
 
 use super::parts::ResonanceView;
-use super::{ARM, BENDER, NAME, OBSERVER, VERSION, VOICE};
+use super::{ARM, BENDER, NAME, OBSERVER, VERSION, VOCALIZE, VOICE};
 use crate::mind::{Brain, Decision, Face, Glance, Reader, SnnShape};
 use crate::part;
 use params::brain_config::DecisionConfig;
@@ -73,6 +73,11 @@ impl Reader for ResonanceReader {
 
     fn glance(&self) -> &Glance {
         &self.glance
+    }
+
+    /// It cried "Stop it!" (which ends a bend).
+    fn helped(&self, last: Option<Act>) -> bool {
+        last == Some(VOCALIZE)
     }
 
     fn acts(&self) -> &'static [Act] {

@@ -128,6 +128,11 @@ impl Reader for SnowdriftReader {
         &self.glance
     }
 
+    /// It cleared (which gladdens the others).
+    fn helped(&self, last: Option<Act>) -> bool {
+        last == Some(super::CLEAR)
+    }
+
     fn acts(&self) -> &'static [Act] {
         match self.view {
             Some(View::Task(_)) => &ACTS,
