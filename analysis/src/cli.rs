@@ -161,6 +161,20 @@ enum ReportKind {
         #[command(flatten)]
         page: PageArgs,
     },
+    /// The arms race: a learning liar (deceptive-learner) against empathic
+    /// agents undefended, with the situation defence, learning trust, or
+    /// both, in any world, beside honest controls
+    #[command(
+        mut_arg("name", |a| a.required(false).default_value("deception-learning")),
+        mut_arg("title", |a| a.required(false).default_value("Deceivers that learn, and helpers that learn whom to trust")),
+        mut_arg("command", |a| a.required(false).default_value("bash scripts/reproduce-deception-learning.sh"))
+    )]
+    DeceptionLearning {
+        #[command(flatten)]
+        inputs: Recordings,
+        #[command(flatten)]
+        page: PageArgs,
+    },
     /// The snowdrift results (paper Fig. 12a, 14, the observability
     /// table): drifts cleared against empathy and view, the mixed-empathy
     /// matrix, any other mix
@@ -264,6 +278,10 @@ fn run_report(what: ReportKind) -> Result<()> {
         ReportKind::Deception { inputs, page } => {
             let (recordings, page) = inputs.with_page(page)?;
             (report::deception::report(&recordings, &page)?, recordings.len(), "recordings")
+        }
+        ReportKind::DeceptionLearning { inputs, page } => {
+            let (recordings, page) = inputs.with_page(page)?;
+            (report::deception_learning::report(&recordings, &page)?, recordings.len(), "recordings")
         }
         ReportKind::Snowdrift { inputs, late, page } => {
             let (recordings, page) = inputs.with_page(page)?;

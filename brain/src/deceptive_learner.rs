@@ -42,6 +42,8 @@ pub struct DeceptiveLearner {
 
 #[derive(Debug, Clone, Copy, Default)]
 struct Last {
+    /// It chose this tick (it was not distressed, in the task).
+    deciding: bool,
     feigning: bool,
     state: usize,
     reward: f32,
@@ -133,7 +135,8 @@ impl Brain for DeceptiveLearner {
         let step = moves[self.rng.gen_range(0..moves.len())];
         let distressed = felt == Emotion::Negative;
         self.last.feigning = false;
-        if obs.phase == Phase::Task && !distressed {
+        self.last.deciding = obs.phase == Phase::Task && !distressed;
+        if self.last.deciding {
             let state = self.state();
             self.last.state = state;
             self.last.feigning = self.module.decide(state, &mut self.rng).action == FEIGN;
@@ -150,12 +153,19 @@ impl Brain for DeceptiveLearner {
     }
 
     fn telemetry_names(&self) -> Vec<String> {
-        ["feigning", "state", "feign_preference", "reward"].iter().map(|s| s.to_string()).collect()
+        ["deciding", "feigning", "state", "feign_preference", "reward"].iter().map(|s| s.to_string()).collect()
     }
 
     fn telemetry(&self, out: &mut Vec<f32>) {
         let l = &self.last;
-        out.extend_from_slice(&[f32::from(u8::from(l.feigning)), l.state as f32, self.preference(l.state), l.reward]);
+        let flag = |b: bool| f32::from(u8::from(b));
+        out.extend_from_slice(&[
+            flag(l.deciding),
+            flag(l.feigning),
+            l.state as f32,
+            self.preference(l.state),
+            l.reward,
+        ]);
     }
 
     fn checkpoint(&self) -> Option<Vec<u8>> {

@@ -6,6 +6,7 @@
 //! - [`plot`]: the few chart shapes we draw;
 //! - [`rescue`]: the rescue results (model-spec §6: Fig. 5, 9, 10, 11);
 //! - [`deception`]: the deception table (model-spec §5.2);
+//! - [`deception_learning`]: a learning liar against the defences, any world;
 //! - [`snowdrift`]: the snowdrift tables (model-spec §5.3).
 //! - [`baselines`]: the RL baselines beside the spiking brain (Fig. 12b);
 //! - [`mechanisms`]: the snowdrift model's variants, each beside the paper;
@@ -15,6 +16,7 @@
 
 pub mod baselines;
 pub mod deception;
+pub mod deception_learning;
 pub mod measures;
 pub mod mechanisms;
 pub mod page;

@@ -8,6 +8,7 @@ mod bad_input;
 mod by_hand;
 mod cleanup;
 mod deception;
+mod deception_learning;
 mod determinism;
 mod export;
 mod faults;
