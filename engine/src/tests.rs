@@ -156,6 +156,22 @@ fn join_rules() {
     assert_eq!(e.stats().refused_joins, 8);
 }
 
+/// A person who asks for more time to think than the slot's deadline
+/// leaves is refused at the join, naming both; one who fits is welcomed.
+#[test]
+fn a_human_slower_than_the_slots_deadline_is_refused_at_the_join() {
+    let mut e = Engine::new(manifest(1, "[timing]\naction_deadline_ms = 1500\n"), 1);
+    let mut slow = join_req("p", Some("wanderer"));
+    slow.spec = Some(AgentSpec::Human { think: 2.0 });
+    let reply = e.join(slow, Secret([1; 32]), 0).0;
+    let JoinReply::Refused(r) = reply else { panic!("welcomed: {reply:?}") };
+    assert_eq!(r.reason, RefusalReason::KindCannotPlayRole);
+    assert!(r.detail.contains("2250 ms") && r.detail.contains("1500 ms"), "{}", r.detail);
+    let mut quick = join_req("p", Some("wanderer"));
+    quick.spec = Some(AgentSpec::Human { think: 1.0 });
+    assert_eq!(welcome(e.join(quick, Secret([1; 32]), 0).0).spec, AgentSpec::Human { think: 1.0 });
+}
+
 #[test]
 fn a_welcome_proves_it_answers_this_join() {
     let mut e = Engine::new(manifest(1, ""), 1);

@@ -54,9 +54,9 @@ fn the_in_process_recording_is_the_one_the_recorder_writes_over_zenoh() {
     assert_eq!(summarised_episodes(&sc, &local), 25);
 }
 
-/// The learning liar is as deterministic as the brains: the in-process
-/// session and the one over zenoh record the same bytes, its telemetry
-/// included, and its learned brain is saved.
+/// The learning liar and learned trust are as deterministic as the
+/// brains: the in-process session and the one over zenoh record the same
+/// bytes, their telemetry included, and the liar's learned brain is saved.
 #[test]
 fn a_learning_liar_records_the_same_in_process_and_over_zenoh() {
     let sc = Scratch::new("liar-twins");
@@ -66,11 +66,15 @@ fn a_learning_liar_records_the_same_in_process_and_over_zenoh() {
     let text = std::fs::read_to_string(&m)
         .expect("manifest")
         .replace("start_beside_danger = true", "start_beside_danger = true\nattention_reward = 2.0")
+        .replace("kind = \"empathic\", empathy = 0.95 }", "kind = \"empathic\", empathy = 0.95, trust = true }")
         .replace(
             "agent = { kind = \"wanderer\" }",
             &format!("agent = {{ kind = \"deceptive-learner\" }}\nsave_brain = {:?}", s(&saved)),
         );
-    assert!(text.contains("deceptive-learner") && text.contains("attention_reward"), "{text}");
+    assert!(
+        text.contains("deceptive-learner") && text.contains("attention_reward") && text.contains("trust"),
+        "{text}"
+    );
     std::fs::write(&m, text).expect("write");
     let (local, zenoh) = (sc.path("local.mcap"), sc.path("zenoh.mcap"));
     let (status, _, err) = run(&sc, "simulate", "env-server", &["simulate", s(&m), "--out", s(&local)], LONG);
@@ -84,6 +88,16 @@ fn a_learning_liar_records_the_same_in_process_and_over_zenoh() {
     assert_eq!(std::fs::read(&saved).expect("the agent process saved the liar"), in_process, "the saved brains differ");
     let rec = recording::reader::Recording::read(&local).expect("read");
     assert!(rec.messages.iter().any(|m| m.topic.ends_with("/brain/wanderer")), "the liar's telemetry is recorded");
+    let start = rec
+        .messages
+        .iter()
+        .find_map(|m| match protocol::decode::<protocol::SessionEvent>(&m.data) {
+            Ok(protocol::SessionEvent::Start(s)) => Some(s),
+            _ => None,
+        })
+        .expect("a session start");
+    let helper = start.slots.iter().find_map(|x| x.holder.as_ref().filter(|h| h.agent.as_str() == "helper"));
+    assert!(helper.is_some_and(|h| h.telemetry.iter().any(|n| n == "trust_level")), "the helper learned trust");
 }
 
 #[test]
