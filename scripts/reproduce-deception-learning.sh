@@ -24,7 +24,8 @@ sweep() {
     local out=$1
     shift
     rm -rf "$out"
-    "$bin/env-server" sweep "$@" --engine local --jobs "$jobs" --out "$out"
+    # A short world id: a run's name (its varied values) is appended.
+    "$bin/env-server" sweep "$@" --set 'world.id="dl"' --engine local --jobs "$jobs" --out "$out"
 }
 
 # Rescue: the helper (F_e 95 %) learns from the first episode; the
