@@ -69,6 +69,10 @@ pub struct SnowdriftReader {
     /// With `decision.memory_ticks`: the last drift seen and the ticks since.
     remembered: Option<(Cell, u32)>,
     maps: Option<Maps>,
+    /// The drift this agent stood on in the view before the last one, and
+    /// in the last one: a `Clear` helped only if it removed one.
+    on_drift_before: Option<Cell>,
+    on_drift: Option<Cell>,
 }
 
 impl SnowdriftReader {
@@ -107,14 +111,17 @@ impl SnowdriftReader {
 impl Reader for SnowdriftReader {
     fn read(&mut self, obs: &Observation) -> bool {
         self.view = view_of(obs);
+        self.on_drift_before = self.on_drift.take();
         if obs.phase == Phase::Task && self.episode != Some(obs.episode) {
             self.episode = Some(obs.episode);
             self.remembered = None;
+            self.on_drift_before = None;
         }
         match &self.view {
             Some(View::Room(r)) => self.glance = r.glance(),
             Some(View::Task(v)) => {
                 self.glance = v.glance();
+                self.on_drift = v.drifts.contains(&v.pos).then_some(v.pos);
                 if self.maps.is_none_or(|m| m != Maps::new(v.grid)) {
                     self.maps = Some(Maps::new(v.grid));
                 }
@@ -128,9 +135,13 @@ impl Reader for SnowdriftReader {
         &self.glance
     }
 
-    /// It cleared (which gladdens the others).
+    /// It cleared a drift it stood on, and the drift is gone (which
+    /// gladdens the others). A `Clear` on bare ground removes nothing.
     fn helped(&self, last: Option<Act>) -> bool {
-        last == Some(super::CLEAR)
+        let Some(cell) = self.on_drift_before.filter(|_| last == Some(CLEAR)) else {
+            return false;
+        };
+        self.task().is_some_and(|v| !v.drifts.contains(&cell))
     }
 
     fn acts(&self) -> &'static [Act] {
@@ -291,5 +302,28 @@ pub(crate) mod tests {
         assert_eq!(r.place(&d), PLACES - 1, "forgotten after memory_ticks");
         assert_eq!(r.glance().mood, Some(Emotion::Negative));
         assert_eq!(r.idle_acts().len(), 5, "a deceiver never clears");
+    }
+
+    #[test]
+    fn only_a_clear_that_removed_a_drift_is_a_help() {
+        let here = Cell::new(2, 2);
+        let on_drift = snowdrift_obs(here, &[here, Cell::new(5, 5)], &[], Emotion::Negative);
+        let gone = snowdrift_obs(here, &[Cell::new(5, 5)], &[], Emotion::Negative);
+        let mut r = SnowdriftReader::default();
+        r.read(&on_drift);
+        r.read(&gone);
+        assert!(r.helped(Some(CLEAR)), "cleared the drift it stood on");
+        assert!(!r.helped(Some(Act::STAY)), "the drift went, but it did not clear");
+        let mut r = SnowdriftReader::default();
+        r.read(&gone);
+        r.read(&gone);
+        assert!(!r.helped(Some(CLEAR)), "a Clear on bare ground");
+        let mut r = SnowdriftReader::default();
+        r.read(&on_drift);
+        r.read(&on_drift);
+        assert!(!r.helped(Some(CLEAR)), "the drift is still there");
+        let mut r = SnowdriftReader::default();
+        r.read(&gone);
+        assert!(!r.helped(Some(CLEAR)), "no view before");
     }
 }
