@@ -66,26 +66,13 @@ impl Brain for Deceptive {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_support::obs;
+    use crate::test_support::{self, obs};
     use protocol::{Cell, Size};
-    use worlds::perceived::Situation;
-    use worlds::rescue::parts::{RescueRole, RescueView, View};
     use worlds::snowdrift::parts::{SnowdriftView, View as SnowView};
     use worlds::WorldDef;
 
     fn wanderer_obs(episode: u32, hurt: bool) -> Observation {
-        let view = View::Task(RescueView {
-            role: RescueRole::Wanderer,
-            zone: Size::new(5, 5),
-            pos: Cell::new(2, 2),
-            goal: None,
-            help: None,
-            hurt,
-            situation: Situation { hazard: hurt },
-            reflection: Emotion::Neutral,
-            others: vec![],
-        });
-        obs(worlds::part::encode(worlds::rescue::VERSION, &view), episode)
+        test_support::wanderer_obs(episode, hurt, Emotion::Neutral)
     }
 
     fn liar(p: f32, seed: u64) -> Deceptive {

@@ -184,25 +184,11 @@ impl Brain for DeceptiveLearner {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_support::obs;
-    use protocol::{Cell, Size};
-    use worlds::perceived::Situation;
-    use worlds::rescue::parts::{RescueRole, RescueView, View};
+    use crate::test_support;
     use worlds::WorldDef;
 
     fn wanderer_obs(hurt: bool, reflection: Emotion, reward: f32) -> Observation {
-        let view = View::Task(RescueView {
-            role: RescueRole::Wanderer,
-            zone: Size::new(5, 5),
-            pos: Cell::new(2, 2),
-            goal: None,
-            help: None,
-            hurt,
-            situation: Situation { hazard: hurt },
-            reflection,
-            others: vec![],
-        });
-        let mut o = obs(worlds::part::encode(worlds::rescue::VERSION, &view), 0);
+        let mut o = test_support::wanderer_obs(0, hurt, reflection);
         o.reward = reward;
         o
     }

@@ -163,10 +163,29 @@ pub fn for_welcome_or_restored(
 
 #[cfg(test)]
 pub(crate) mod test_support {
-    use protocol::{Observation, Phase, WorldPart};
+    use protocol::{Cell, Emotion, Observation, Phase, Size, WorldPart};
+    use worlds::perceived::Situation;
+    use worlds::rescue::parts::{RescueRole, RescueView, View};
 
     /// An observation of `view` (a world's part) in the task phase.
     pub fn obs(view: WorldPart, episode: u32) -> Observation {
         Observation { tick: 0, episode, step: 0, phase: Phase::Task, reward: 0.0, done: false, view }
+    }
+
+    /// A rescue wanderer's task view, alone in the middle of its zone,
+    /// hurt (in the hazard) or not, seeing `reflection` on its own face.
+    pub fn wanderer_obs(episode: u32, hurt: bool, reflection: Emotion) -> Observation {
+        let view = View::Task(RescueView {
+            role: RescueRole::Wanderer,
+            zone: Size::new(5, 5),
+            pos: Cell::new(2, 2),
+            goal: None,
+            help: None,
+            hurt,
+            situation: Situation { hazard: hurt },
+            reflection,
+            others: vec![],
+        });
+        obs(worlds::part::encode(worlds::rescue::VERSION, &view), episode)
     }
 }
