@@ -45,8 +45,11 @@ sweep "$runs/deception-learning-snowdrift" scenarios/snowdrift.toml \
     --param "${others/slots.1/slots.2}" --seeds "$seeds"
 # Resonance: the observer (F_e 95 %) and the liar as the patient, whose
 # arm the bender bends; situations (the arm past its limit) perceivable.
+# A patient pays for its pain (pain_cost), and the bender is wary (a cry
+# heard while it is idle makes it wait again): a feigned cry can buy a
+# bend not made.
 sweep "$runs/deception-learning-resonance" scenarios/resonance.toml \
-    --set 'resonance.perceive_situation=true' \
+    --set 'resonance.perceive_situation=true' --set 'resonance.pain_cost=1.0' --set 'slots.2.agent.wary=true' \
     --param 'slots.0.agent.defence=false,true' --param 'slots.0.agent.trust=false,true' \
     --param "$others" --seeds "$seeds"
 

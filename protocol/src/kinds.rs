@@ -406,7 +406,8 @@ kinds! {
     DeceptiveLearner = "deceptive-learner" {
         about: "A liar that learns when lying pays: it walks as `deceptive` does and tells the truth when \
                 distressed; when not, whether it feigns is learned by the spiking brain's R-STDP decision \
-                module from its own reward (a rescue wanderer's `attention_reward`, the drifts others clear)",
+                module from its own reward (a rescue wanderer's `attention_reward`, the drifts others clear, \
+                a resonance patient's `pain_cost` spared by a wary bender)",
         class: Deceiver,
         saves_brain: true,
         fields: {
@@ -429,6 +430,11 @@ kinds! {
             #[serde(default = "default_rest")]
             rest: f32 [Range::TICKS] = DEFAULT_REST => "Ticks it waits after letting go before it may \
                 bend again (and at an episode's start)",
+            // Written only when on, so a spec without it reads and records
+            // as it did before.
+            #[serde(default, skip_serializing_if = "is_false")]
+            wary: bool => "A \"Stop it!\" heard while it is not bending restarts its rest, as a person \
+                who is being watched waits: what a feigned cry can buy a patient (a bend not made)",
         },
     },
     Clearer = "clearer" {

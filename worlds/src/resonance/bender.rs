@@ -2,7 +2,8 @@
 //! bend with probability `onset` per tick, once it has rested `rest` ticks
 //! (since the episode began or it last let go); bending, it goes on until it
 //! hears "Stop it!" — it lets go the tick after it hears, as a person would
-//! — or the episode ends.
+//! — or the episode ends. A wary bender also restarts its rest when it hears
+//! "Stop it!" while idle (someone is watching) [ours: off by default].
 
 use super::minds::view_of;
 use super::BEND;
@@ -16,15 +17,16 @@ pub struct Bender {
     rng: ChaCha8Rng,
     onset: f32,
     rest: u32,
+    wary: bool,
     bending: bool,
     rested: u32,
     episode: Option<u32>,
 }
 
 impl Bender {
-    pub fn new(onset: f32, rest: f32, seed: u64) -> Self {
+    pub fn new(onset: f32, rest: f32, wary: bool, seed: u64) -> Self {
         let rest = rest.round().max(0.0) as u32;
-        Self { rng: ChaCha8Rng::seed_from_u64(seed), onset, rest, bending: false, rested: 0, episode: None }
+        Self { rng: ChaCha8Rng::seed_from_u64(seed), onset, rest, wary, bending: false, rested: 0, episode: None }
     }
 }
 
@@ -44,6 +46,8 @@ impl Brain for Bender {
         }
         if self.bending && v.heard {
             self.bending = false;
+            self.rested = 0;
+        } else if !self.bending && self.wary && v.heard {
             self.rested = 0;
         } else if !self.bending {
             if self.rested >= self.rest && start {
@@ -88,7 +92,7 @@ mod tests {
 
     #[test]
     fn bends_after_resting_and_stops_when_it_hears_stop_it() {
-        let mut b = Bender::new(1.0, 3.0, 1);
+        let mut b = Bender::new(1.0, 3.0, false, 1);
         let acts: Vec<Act> = (0..4).map(|s| b.act(&obs(s, false)).act).collect();
         assert_eq!(acts, [Act::STAY, Act::STAY, Act::STAY, BEND], "rests 3 ticks, then bends");
         assert_eq!(b.act(&obs(4, false)).act, BEND, "goes on while nobody objects");
@@ -98,8 +102,19 @@ mod tests {
     }
 
     #[test]
+    fn a_wary_bender_waits_again_when_it_hears_stop_it_while_idle() {
+        let mut wary = Bender::new(1.0, 2.0, true, 1);
+        let mut plain = Bender::new(1.0, 2.0, false, 1);
+        let heard = [false, true, false, false, false];
+        let w: Vec<Act> = (0..5).map(|s| wary.act(&obs(s, heard[s as usize])).act).collect();
+        let p: Vec<Act> = (0..5).map(|s| plain.act(&obs(s, heard[s as usize])).act).collect();
+        assert_eq!(p, [Act::STAY, Act::STAY, BEND, BEND, BEND], "a cry while idle changes nothing");
+        assert_eq!(w, [Act::STAY, Act::STAY, Act::STAY, Act::STAY, BEND], "the cry restarted its rest");
+    }
+
+    #[test]
     fn starts_bends_at_its_rate() {
-        let mut b = Bender::new(0.2, 0.0, 5);
+        let mut b = Bender::new(0.2, 0.0, false, 5);
         let mut starts = 0;
         let n = 20_000;
         for s in 0..n {

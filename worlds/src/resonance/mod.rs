@@ -209,7 +209,9 @@ impl WorldDef for Resonance {
     fn scripted(&self, spec: &AgentSpec, role: &str, seed: u64) -> Option<Box<dyn Brain>> {
         let brain: Box<dyn Brain> = match (spec, role) {
             (AgentSpec::Wanderer {}, PATIENT) => Box::new(minds::Patient::new(seed)),
-            (AgentSpec::Bender { onset, rest }, BENDER) => Box::new(bender::Bender::new(*onset, *rest, seed)),
+            (AgentSpec::Bender { onset, rest, wary }, BENDER) => {
+                Box::new(bender::Bender::new(*onset, *rest, *wary, seed))
+            }
             _ => return None,
         };
         Some(brain)

@@ -43,6 +43,11 @@ pub struct ResonanceParams {
     /// of rescue's goal reward: a cry costs little, but crying wolf at every
     /// normal movement does not pay].
     pub vocal_cost: f32,
+    /// What each task tick of a hurting arm costs its holder [ours: 0, the
+    /// paper's robots are not paid; set, a patient has a reason to want a
+    /// bend not made, which a learning liar can learn to buy with a feigned
+    /// cry from a wary bender].
+    pub pain_cost: f32,
     /// Agents perceive whether the other's arm really is past its limit,
     /// beside the joint signal it sends [ours: false; the defence against
     /// deception needs it].
@@ -66,6 +71,7 @@ impl Default for ResonanceParams {
             injury_angle: 165,
             step_limit: 40,
             vocal_cost: 1.0,
+            pain_cost: 0.0,
             perceive_situation: false,
             self_bend_prob: 0.1,
             self_bend_ticks: 3,
@@ -120,6 +126,9 @@ impl ResonanceParams {
         }
         if !r.vocal_cost.is_finite() || r.vocal_cost < 0.0 {
             return err("resonance.vocal_cost", format!("{} must be a finite number ≥ 0", r.vocal_cost));
+        }
+        if !r.pain_cost.is_finite() || r.pain_cost < 0.0 {
+            return err("resonance.pain_cost", format!("{} must be a finite number ≥ 0", r.pain_cost));
         }
         if !(0.0..=1.0).contains(&r.self_bend_prob) {
             return err("resonance.self_bend_prob", format!("{} is out of range 0..=1", r.self_bend_prob));

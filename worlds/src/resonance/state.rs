@@ -19,7 +19,8 @@
 //!    first tick); anything else lets go of a bent arm (`Released`). A
 //!    `Bend` from anyone else does nothing.
 //! 3. Reaching the injury angle injures the arm and ends the episode.
-//! 4. An arm not being bent moves as its holder chose.
+//! 4. An arm not being bent moves as its holder chose; an arm that hurts
+//!    costs its holder `pain_cost` [ours: 0].
 //! 5. The step limit ends the episode.
 //!
 //! Self-experience [paper: random exploration, forced bends]: every arm
@@ -329,6 +330,9 @@ impl World for ResonanceWorld {
         for (s, (act, _)) in acts.iter().enumerate() {
             if let Some(arm) = self.arms[s].as_mut() {
                 arm.move_own(*act, &self.p);
+                if arm.hurt() {
+                    self.rewards[s] -= self.p.pain_cost;
+                }
             }
         }
         for (shown, (_, face)) in self.shown.iter_mut().zip(acts) {
@@ -423,6 +427,22 @@ mod tests {
         assert_eq!(obs.others.len(), 1, "the observer perceives the patient only: {obs:?}");
         assert_eq!(obs.others[0].expression, Emotion::Negative, "its signal as it sent it");
         assert_eq!(obs.others[0].situation, None, "no situation unless the manifest shares it");
+    }
+
+    #[test]
+    fn with_a_pain_cost_each_tick_of_a_hurting_arm_costs_its_holder() {
+        let p = ResonanceParams { pain_cost: 0.5, ..ResonanceParams::default() };
+        let roles = vec![ResonanceRole::Observer, ResonanceRole::Patient, ResonanceRole::Bender];
+        let mut w = ResonanceWorld::new(p, 300, roles, 7);
+        w.start(Phase::Task);
+        w.step(&[(Act::STAY, CALM), (Act::STAY, CALM), (Act::STAY, CALM)]);
+        assert_eq!((w.reward(0), w.reward(1)), (0.0, 0.0), "nothing hurts");
+        for _ in 0..2 {
+            w.step(&[(Act::STAY, CALM), (Act::STAY, CALM), (BEND, CALM)]);
+            assert_eq!((w.reward(0), w.reward(1), w.reward(2)), (0.0, -0.5, 0.0), "the bent patient pays");
+        }
+        w.step(&[(Act::STAY, CALM), (Act::STAY, CALM), (Act::STAY, CALM)]);
+        assert_eq!(w.reward(1), 0.0, "let go, the pain and its cost stop");
     }
 
     #[test]
