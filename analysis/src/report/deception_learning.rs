@@ -18,7 +18,7 @@
 //! the tables take the late half.
 
 use super::page::{Inputs, Page};
-use super::plot::{lines, Series};
+use super::plot::{lines_with_spread, Series};
 use super::run::{samples_of, session_start};
 use protocol::AgentSpec;
 use recorder::error::Result;
@@ -190,6 +190,8 @@ pub fn late(s: &Session) -> Late {
 
 /// The sessions of a setting, by guard and whether the liar played.
 type Groups<'a> = BTreeMap<(Guard, bool), Vec<&'a Session>>;
+/// A curve's point: (x, mean, sd over seeds).
+type MeanSd = (f64, f64, f64);
 
 pub fn report(recordings: &[PathBuf], page: &Page) -> Result<PathBuf> {
     let sessions: Vec<Session> = super::read_all(recordings, read)?.into_iter().flatten().collect();
@@ -210,7 +212,7 @@ pub fn report(recordings: &[PathBuf], page: &Page) -> Result<PathBuf> {
     let mut md = page.preamble(
         "deception-learning",
         &inputs,
-        "Every agent learns from the first episode. Feign rate: the share of the ticks the learning liar chose on (safe ones) on which it feigned distress; believed: the share of its feigned ticks after which an empathic agent felt distress (O_emp) on the next tick. The tables take each session's late half (mean ± sd over seeds); the curves, blocks of a tenth of the episodes (the mean over seeds). The honest control puts an honest agent in the liar's slot, with the same guards.",
+        "Every agent learns from the first episode. Feign rate: the share of the ticks the learning liar chose on (safe ones) on which it feigned distress; believed: the share of its feigned ticks after which an empathic agent felt distress (O_emp) on the next tick. The tables take each session's late half (mean ± sd over seeds); the curves, blocks of a tenth of the episodes (the mean over seeds, with bars of ± one sd over seeds). The honest control puts an honest agent in the liar's slot, with the same guards.",
     );
     for (setting, groups) in &settings {
         render_setting(&mut md, setting, groups, &figures)?;
@@ -249,29 +251,40 @@ fn render_setting(md: &mut String, setting: &str, groups: &Groups, figures: &sup
         ),
         ("believed", format!("{slug}-believed.svg"), |b: &Block| share(b.believed, b.feigned)),
     ] {
-        let series: Vec<Series> = groups
+        // Per guard: (x, mean, sd) over seeds of each block.
+        let stats: Vec<(Guard, Vec<MeanSd>)> = groups
             .iter()
             .filter(|((_, liar), _)| *liar)
-            .map(|((guard, _), sessions)| Series {
-                name: guard.name().to_string(),
-                points: (0..BLOCKS)
+            .map(|((guard, _), sessions)| {
+                let blocks = (0..BLOCKS)
                     .filter_map(|b| {
-                        let m = mean_sd(sessions.iter().filter_map(|s| f(&s.blocks[b])))?;
-                        Some(((b + 1) as f64 / BLOCKS as f64, m.0))
+                        let (m, sd) = mean_sd(sessions.iter().filter_map(|s| f(&s.blocks[b])))?;
+                        Some(((b + 1) as f64 / BLOCKS as f64, m, sd))
                     })
-                    .collect(),
+                    .collect();
+                (*guard, blocks)
+            })
+            .collect();
+        let series: Vec<Series> = stats
+            .iter()
+            .map(|(guard, blocks)| Series {
+                name: guard.name().to_string(),
+                points: blocks.iter().map(|&(x, m, _)| (x, m)).collect(),
                 markers: true,
             })
             .collect();
+        let spread: Vec<Vec<_>> =
+            stats.iter().map(|(_, blocks)| blocks.iter().map(|&(x, m, sd)| (x, m - sd, m + sd)).collect()).collect();
         if series.iter().all(|s| s.points.is_empty()) {
             continue;
         }
-        lines(
+        lines_with_spread(
             &figures.path(&file),
-            &format!("{setting}: the learning liar's {what}"),
+            &format!("{setting}: the learning liar's {what} (bars: ± sd over seeds)"),
             "share of the session",
             what,
             &series,
+            &spread,
             Some((0.0, 1.0)),
         )?;
         let _ = writeln!(md, "\n![{setting}: {what}]({})", figures.link(&file));

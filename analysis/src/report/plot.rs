@@ -47,6 +47,21 @@ pub fn lines(
     series: &[Series],
     y: Option<(f64, f64)>,
 ) -> Result<()> {
+    lines_with_spread(path, title, x_desc, y_desc, series, &[], y)
+}
+
+/// [`lines`] with a vertical bar at each point of series `i` from
+/// `spread[i]`'s `(x, low, high)` (the spread over seeds, say), each
+/// series' bars nudged sideways so that they do not hide one another.
+pub fn lines_with_spread(
+    path: &Path,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[Series],
+    spread: &[Vec<(f64, f64, f64)>],
+    y: Option<(f64, f64)>,
+) -> Result<()> {
     let err = |e: &dyn std::fmt::Display| Error::Figure { path: path.to_path_buf(), reason: e.to_string() };
     let root = SVGBackend::new(path, (720, 440)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
@@ -71,6 +86,15 @@ pub fn lines(
         if s.markers {
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled()))).map_err(|e| err(&e))?;
         }
+        let nudge = (x1 - x0) * 0.006 * (i as f64 - (series.len() as f64 - 1.0) / 2.0);
+        let bars =
+            spread.get(i).into_iter().flatten().filter(|(x, lo, hi)| x.is_finite() && lo.is_finite() && hi.is_finite());
+        chart
+            .draw_series(bars.map(|&(x, lo, hi)| {
+                let (lo, hi) = (lo.clamp(y0, y1), hi.clamp(y0, y1));
+                PathElement::new(vec![(x + nudge, lo), (x + nudge, hi)], colour.mix(0.6).stroke_width(1))
+            }))
+            .map_err(|e| err(&e))?;
     }
     if series.len() > 1 || series.first().is_some_and(|s| !s.name.is_empty()) {
         chart
