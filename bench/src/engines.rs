@@ -37,10 +37,14 @@ pub struct EngineRow {
     pub decisions: Option<u64>,
     /// Median tick latency (zenoh rows only).
     pub median_tick_us: Option<f64>,
+    /// CPU time of this process over the run, every thread's (in-process
+    /// rows only: the recording's writer runs on a thread of its own, so
+    /// wall time alone would hide what it costs).
+    pub cpu_seconds: Option<f64>,
 }
 
 /// The markdown table's head (`bench-engines` prints a row per measure).
-pub const TABLE_HEAD: &str = "| world | engine | ticks | ticks/s | µs/tick | brains µs/tick | µs/decision | engine ÷ brains | tick latency median |\n|---|---|---|---|---|---|---|---|---|\n";
+pub const TABLE_HEAD: &str = "| world | engine | ticks | ticks/s | µs/tick | CPU µs/tick | brains µs/tick | µs/decision | engine ÷ brains | tick latency median |\n|---|---|---|---|---|---|---|---|---|---|\n";
 
 /// Whether a world's zenoh recording matched its in-process one, in a line.
 pub fn verdict(world: &str, same: bool) -> String {
@@ -56,12 +60,13 @@ impl EngineRow {
         let brains = self.brain_us_per_tick();
         let opt = |v: Option<f64>, unit: &str| v.map_or("–".to_string(), |v| format!("{v:.1}{unit}"));
         format!(
-            "| {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {:.0} | {:.1} | {} | {} | {} | {} | {} |",
             self.world,
             self.engine,
             self.ticks,
             self.ticks_per_s(),
             self.us_per_tick(),
+            opt(self.cpu_seconds.map(|c| c * 1e6 / self.ticks.max(1) as f64), ""),
             opt(brains, ""),
             opt(self.brain_seconds.zip(self.decisions).map(|(b, n)| b * 1e6 / n.max(1) as f64), ""),
             opt(brains.map(|b| self.us_per_tick() / b), "×"),
@@ -110,7 +115,9 @@ fn manifest(path: &Path, label: &str, episodes: u32, dir: &Path) -> Result<Manif
 fn local_row(label: &str, m: &Manifest, recording: Option<PathBuf>) -> Result<EngineRow> {
     let engine = if recording.is_some() { "in-process, recorded" } else { "in-process, no recording" };
     let cfg = LocalConfig { manifest: m.clone(), recording, results_json: None };
+    let cpu = crate::zenoh::cpu_seconds("self");
     let r = local_engine::run(&cfg, None, |_| {})?;
+    let cpu_seconds = cpu.zip(crate::zenoh::cpu_seconds("self")).map(|(a, b)| b - a);
     Ok(EngineRow {
         world: label.to_string(),
         engine,
@@ -119,6 +126,7 @@ fn local_row(label: &str, m: &Manifest, recording: Option<PathBuf>) -> Result<En
         brain_seconds: Some(r.brain.as_secs_f64()),
         decisions: Some(r.decisions),
         median_tick_us: None,
+        cpu_seconds,
     })
 }
 
@@ -148,6 +156,7 @@ async fn zenoh_row(label: &str, m: &Manifest, bin_dir: &Path, file: &Path) -> Re
         brain_seconds: None,
         decisions: None,
         median_tick_us: Some(s.median_us),
+        cpu_seconds: None,
     })
 }
 

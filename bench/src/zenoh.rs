@@ -516,7 +516,7 @@ pub struct WatchPair {
 /// CPU seconds (user + system) process `pid` has used so far, from /proc
 /// (Linux; `None` elsewhere or once it is gone), counted in USER_HZ = 100
 /// ticks a second, which Linux fixes for /proc.
-fn cpu_seconds(pid: &str) -> Option<f64> {
+pub(crate) fn cpu_seconds(pid: &str) -> Option<f64> {
     let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
     // Fields after the command name (which may hold spaces, in parentheses).
     let rest = &stat[stat.rfind(')')? + 2..];

@@ -12,6 +12,7 @@
 //! local-engine`); the env-server links brains only through this crate.
 
 pub mod estimate;
+pub mod file_thread;
 pub mod session;
 
 pub use estimate::{recording_size, SizeEstimate};

@@ -39,9 +39,12 @@ pub enum LocalError {
     Recording(#[from] recording::error::Error),
     #[error("cannot write {}: {source}", path.display())]
     Write { path: std::path::PathBuf, source: std::io::Error },
+    #[error("the recording's writing thread stopped without saying why (it panicked)")]
+    WriterGone,
 }
 
 type Result<T, E = LocalError> = std::result::Result<T, E>;
+use crate::file_thread::FileThread;
 use brain::{Brain, Decision};
 use engine::{Engine, Out, State};
 use protocol::auth::Secret;
@@ -51,7 +54,6 @@ use protocol::{
 };
 use rand::RngCore;
 use recording::session_file::{EngineKind, SessionFile};
-use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
@@ -217,29 +219,29 @@ impl Population {
 }
 
 /// Where the engine's messages go: the caller's sink and, once the session
-/// has started, the recording.
+/// has started, the recording (on its own thread).
 struct Sink<F: FnMut(&Out)> {
     user: F,
-    file: Option<SessionFile>,
-    keys: HashMap<Stream, String>,
+    file: Option<FileThread>,
 }
 
 impl<F: FnMut(&Out)> Sink<F> {
-    /// One batch of the engine's output, stamped with one wall-clock time
-    /// (the time it was produced; over zenoh each is stamped on receipt).
-    fn take(&mut self, outs: &[Out], world: &protocol::WorldId) -> Result<()> {
-        let t = now_ns();
+    /// One batch of the engine's output to the caller's sink; returns the
+    /// wall-clock time it is recorded with (the time it was produced; over
+    /// zenoh each is stamped on receipt).
+    fn show(&mut self, outs: &[Out]) -> u64 {
         for o in outs {
             (self.user)(o);
-            if let Some(file) = self.file.as_mut() {
-                if !self.keys.contains_key(&o.stream) {
-                    self.keys.insert(o.stream.clone(), o.stream.key(world));
-                }
-                let key = self.keys.get(&o.stream).map_or("", String::as_str);
-                file.write(key, Some(&o.stream), &o.bytes, t)?;
-            }
         }
-        Ok(())
+        now_ns()
+    }
+
+    /// The batch to the recording, once the brains have read it.
+    fn record(&mut self, outs: Vec<Out>, log_time_ns: u64) -> Result<()> {
+        match self.file.as_mut() {
+            Some(file) => file.send(outs, log_time_ns),
+            None => Ok(()),
+        }
     }
 }
 
@@ -321,10 +323,13 @@ impl<F: FnMut(&Out)> Stepper<F> {
         let started_ms = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64);
         let outs = pop.engine.start(started_ms);
         let file = match recording {
-            Some(path) => Some(SessionFile::open(path, &pop.engine.session_start(), false, EngineKind::Local)?),
+            Some(path) => {
+                let file = SessionFile::open(path, &pop.engine.session_start(), false, EngineKind::Local)?;
+                Some(FileThread::spawn(file, m.world.id.clone())?)
+            }
             None => None,
         };
-        let sink = Sink { user: sink, file, keys: HashMap::new() };
+        let sink = Sink { user: sink, file };
         let mut st = Stepper {
             pop,
             sink,
@@ -342,15 +347,18 @@ impl<F: FnMut(&Out)> Stepper<F> {
     /// The current batch of the engine's output to the sink and the
     /// recording, then to the brains (the outside players' share kept).
     fn take(&mut self) -> Result<()> {
-        self.sink.take(&self.outs, &self.world)?;
+        let t = self.sink.show(&self.outs);
         self.pending.clear();
         // After the session's end only a completed one's last terminal
         // observations are answered: an agent process learns from them
         // before it hears the end.
-        if self.running() || self.end == EndReason::Completed {
-            self.pop.answer(&self.outs, &mut self.pending)?;
-        }
-        Ok(())
+        let answered = match self.running() || self.end == EndReason::Completed {
+            true => self.pop.answer(&self.outs, &mut self.pending),
+            false => Ok(()),
+        };
+        // Recorded even when a brain's answer failed, as before it was read.
+        self.sink.record(std::mem::take(&mut self.outs), t)?;
+        answered
     }
 
     /// Whether the session goes on.
