@@ -4,9 +4,11 @@
 //! - [`zenoh`]: round trips and ticks over zenoh, against the raw round
 //!   trip measured in the same run; scale (many player processes);
 //! - [`engines`]: the in-process engine beside its zenoh twin;
+//! - [`floor`]: the machine's floor, a raw TCP ping-pong of our own;
 //! - [`routers`]: one world through router topologies (star, chain,
 //!   tunnelled links).
 
 pub mod engines;
+pub mod floor;
 pub mod routers;
 pub mod zenoh;

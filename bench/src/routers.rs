@@ -109,7 +109,7 @@ pub async fn measure(cfg: &BenchConfig, t: Topology) -> Result<BenchResult> {
         }
     };
     let measured = async {
-        let raw = raw_via(&cfg.bin_dir, near.clone(), &far, cfg.pings).await?;
+        let raw = raw_via(&cfg.bin_dir, near.clone(), &far, cfg.pings).await?.0;
         let world = world_via(cfg, near, &far).await?;
         Ok(BenchResult { raw, ..world })
     }

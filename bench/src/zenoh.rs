@@ -109,22 +109,24 @@ pub async fn pong(endpoint: &str, client: bool) -> Result<()> {
 }
 
 async fn raw_round_trip(cfg: &BenchConfig) -> Result<Quantiles> {
-    raw(&cfg.bin_dir, cfg.port, cfg.pings).await
+    Ok(raw(&cfg.bin_dir, cfg.port, cfg.pings).await?.0)
 }
 
-async fn raw(bin_dir: &Path, port: u16, pings: usize) -> Result<Quantiles> {
+async fn raw(bin_dir: &Path, port: u16, pings: usize) -> Result<(Quantiles, Option<f64>)> {
     let endpoint = format!("tcp/127.0.0.1:{port}");
     raw_via(bin_dir, net(Some(&endpoint), None)?, &Far { endpoint, client: false }, pings).await
 }
 
 /// The raw round trip between this process (`near`) and a pong process
-/// reaching it as `far` says.
+/// reaching it as `far` says; also the CPU time the pong process spent per
+/// timed round trip, in µs (one wake, one receive and one send: what an
+/// agent process spends on a tick's messages), `None` off Linux.
 pub(crate) async fn raw_via(
     bin_dir: &Path,
     near: protocol::net::NetConfig,
     far: &Far,
     pings: usize,
-) -> Result<Quantiles> {
+) -> Result<(Quantiles, Option<f64>)> {
     let session = near.open().await?;
     let publisher = session
         .declare_publisher(PING)
@@ -156,7 +158,12 @@ pub(crate) async fn raw_via(
     }
     let payload = vec![1u8; 28];
     let mut rtts = Vec::with_capacity(pings);
+    let pong_cpu = || child.id().and_then(|pid| cpu_seconds(&pid.to_string()));
+    let mut cpu_start = None;
     for i in 0..pings + pings / 10 {
+        if i == pings / 10 {
+            cpu_start = pong_cpu();
+        }
         let t = Instant::now();
         publisher.put(payload.clone()).await.map_err(Error::zenoh("the raw round trip"))?;
         tokio::time::timeout(Duration::from_secs(5), sub.recv_async())
@@ -167,10 +174,11 @@ pub(crate) async fn raw_via(
             rtts.push(t.elapsed()); // the first tenth warms up
         }
     }
+    let cpu_per_trip = cpu_start.zip(pong_cpu()).map(|(a, b)| (b - a) * 1e6 / rtts.len().max(1) as f64);
     publisher.put(vec![0xff]).await.map_err(Error::zenoh("the raw round trip"))?;
     let _ = tokio::time::timeout(Duration::from_secs(5), child.wait()).await;
     session.close().await.map_err(Error::zenoh("the raw round trip"))?;
-    Ok(quantiles(rtts))
+    Ok((quantiles(rtts), cpu_per_trip))
 }
 
 fn bench_manifest(cfg: &BenchConfig, dir: &Path) -> Result<Manifest> {
@@ -256,6 +264,8 @@ pub(crate) fn spawn_population_via(
 /// What one bench run measured.
 #[derive(Debug, Clone, Copy)]
 pub struct BenchResult {
+    /// The machine's floor: a raw TCP ping-pong between two processes.
+    pub tcp: Option<Quantiles>,
     pub raw: Quantiles,
     pub ticks: u64,
     pub ticks_per_s: f64,
@@ -265,11 +275,27 @@ pub struct BenchResult {
 impl BenchResult {
     /// The markdown table `env-server bench` prints.
     pub fn render(&self, recorder: bool) -> String {
+        let floor = self.tcp.map_or(String::new(), |t| {
+            format!(
+                "| raw TCP round trip (the floor), process <-> process, 28 B | {:.1} µs | {:.1} µs |\n",
+                t.median_us, t.p99_us
+            )
+        });
+        let over_floor = self.tcp.map_or(String::new(), |t| {
+            format!(
+                "tick latency / TCP floor: {:.2}× (median), {:.2}× (p99); zenoh round trip / TCP floor: {:.2}× (median)\n",
+                self.tick.median_us / t.median_us,
+                self.tick.p99_us / t.p99_us,
+                self.raw.median_us / t.median_us
+            )
+        });
         format!(
             "| what | median | p99 |\n|---|---|---|\n\
+             {floor}\
              | raw zenoh round trip, peer <-> peer, 28 B | {:.1} µs | {:.1} µs |\n\
              | lockstep tick, rescue, 2 agents{} | {:.1} µs | {:.1} µs |\n\
-             ticks: {} at {:.0} ticks/s; tick latency / raw round trip: {:.2}× (median), {:.2}× (p99)\n",
+             ticks: {} at {:.0} ticks/s; tick latency / raw round trip: {:.2}× (median), {:.2}× (p99)\n\
+             {over_floor}",
             self.raw.median_us,
             self.raw.p99_us,
             if recorder { " + recorder" } else { "" },
@@ -284,10 +310,15 @@ impl BenchResult {
 }
 
 pub async fn run(cfg: BenchConfig) -> Result<BenchResult> {
+    let (bin_dir, pings) = (cfg.bin_dir.clone(), cfg.pings);
+    let tcp = tokio::task::spawn_blocking(move || crate::floor::tcp_round_trips(&bin_dir, pings))
+        .await
+        .map_err(|e| Error::Worker("the TCP floor", e.to_string()))??;
+    let tcp = Some(quantiles(tcp));
     let raw = raw_round_trip(&cfg).await?;
     let endpoint = format!("tcp/127.0.0.1:{}", cfg.port);
     let tick = world_via(&cfg, net(Some(&endpoint), None)?, &Far { endpoint, client: false }).await?;
-    Ok(BenchResult { raw, ..tick })
+    Ok(BenchResult { tcp, raw, ..tick })
 }
 
 /// The two-agent world served here (`near`), its agents (and recorder)
@@ -315,6 +346,7 @@ pub(crate) async fn world_via(cfg: &BenchConfig, near: protocol::net::NetConfig,
     let _ = std::fs::remove_dir_all(&dir);
     let s = report.timing.summary();
     Ok(BenchResult {
+        tcp: None,
         raw: Quantiles { median_us: 0.0, p99_us: 0.0 },
         ticks: s.ticks,
         ticks_per_s: s.ticks_per_s,
@@ -362,6 +394,10 @@ pub struct ScaleRow {
     pub tick: Quantiles,
     /// CPU seconds the env-server used in the run (`None` off Linux).
     pub server_cpu_s: Option<f64>,
+    /// The machine's ceiling for this many players, in ticks/s: its cores
+    /// over the players' CPU for one bare zenoh round trip each (the pong
+    /// process's, measured in the same run).
+    pub ceiling: Option<f64>,
 }
 
 impl ScaleRow {
@@ -372,19 +408,21 @@ impl ScaleRow {
 }
 
 /// The head of `bench-scale`'s markdown table.
-pub const SCALE_HEAD: &str = "| players | grid | drifts | ticks | ticks/s | tick median | tick p99 | median per player |\n|---|---|---|---|---|---|---|---|\n";
+pub const SCALE_HEAD: &str = "| players | grid | drifts | ticks | ticks/s | ceiling ticks/s | of the ceiling | tick median | tick p99 | median per player |\n|---|---|---|---|---|---|---|---|---|---|\n";
 
 impl ScaleRow {
     /// Its row of [`SCALE_HEAD`]'s table.
     pub fn table_row(&self) -> String {
         format!(
-            "| {} | {}×{} | {} | {} | {:.0} | {:.0} µs | {:.0} µs | {:.1} µs |",
+            "| {} | {}×{} | {} | {} | {:.0} | {} | {} | {:.0} µs | {:.0} µs | {:.1} µs |",
             self.agents,
             self.side,
             self.side,
             self.drifts,
             self.ticks,
             self.ticks_per_s,
+            self.ceiling.map_or("–".to_string(), |c| format!("{c:.0}")),
+            self.ceiling.map_or("–".to_string(), |c| format!("{:.0} %", 100.0 * self.ticks_per_s / c)),
             self.tick.median_us,
             self.tick.p99_us,
             self.tick.median_us / self.agents as f64
@@ -392,7 +430,9 @@ impl ScaleRow {
     }
 }
 
-/// The line under `bench-scale`'s table: the view and the raw round trip.
+/// The line under `bench-scale`'s table: the view and the raw round trip
+/// (the ceiling column: the machine's cores over N × the CPU one bare
+/// zenoh round trip cost the pong process in that run).
 pub fn scale_footer(window: u8, recorder: bool, raw: &Quantiles) -> String {
     let view = if window == 0 { "full view".to_string() } else { format!("{0}×{0} view", window) };
     format!(
@@ -485,18 +525,22 @@ async fn scale_run(cfg: &ScaleConfig, n: usize, dir: &Path, watch: bool) -> Resu
         ticks_per_s: s.ticks_per_s,
         tick: Quantiles { median_us: s.median_us, p99_us: s.p99_us },
         server_cpu_s,
+        ceiling: None,
     };
     Ok((row, view_cpu_s))
 }
 
 /// Runs one world per size in `cfg.agents`, after one raw round trip.
 pub async fn scale(cfg: ScaleConfig, mut each: impl FnMut(&ScaleRow)) -> Result<(Quantiles, Vec<ScaleRow>)> {
-    let raw = raw(&cfg.bin_dir, cfg.port, cfg.pings).await?;
+    let (raw, pong_cpu_us) = raw(&cfg.bin_dir, cfg.port, cfg.pings).await?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    let ceiling = |n: usize| pong_cpu_us.filter(|c| *c > 0.0).map(|c| cores * 1e6 / (n as f64 * c));
     let dir = std::env::temp_dir().join(format!("empathy-bench-scale-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
     let mut rows = Vec::new();
     for &n in &cfg.agents {
-        let (row, _) = scale_run(&cfg, n, &dir, false).await?;
+        let (mut row, _) = scale_run(&cfg, n, &dir, false).await?;
+        row.ceiling = ceiling(n);
         each(&row);
         rows.push(row);
     }

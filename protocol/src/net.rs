@@ -80,6 +80,8 @@ pub enum NetError {
     ClientListens,
     #[error("--zenoh-config {path}: {reason}")]
     BadConfigFile { path: String, reason: String },
+    #[error("{}: {reason}", ZENOH_SET_ENV)]
+    BadZenohSet { reason: String },
     #[error("cannot open the zenoh session ({endpoints}): {source}")]
     Open { endpoints: String, source: zenoh::Error },
     #[error("the zenoh configuration ({endpoints}): {source}")]
@@ -140,6 +142,21 @@ fn check_endpoint(flag: &'static str, ep: &str) -> Result<(), NetError> {
     parsed.resolve().map(drop).map_err(bad)
 }
 
+/// The environment variable that sets zenoh configuration paths in every
+/// process that reads it: `path=json5;path=json5`, e.g.
+/// `transport/unicast/lowlatency=true;transport/unicast/qos/enabled=false`.
+/// For measuring zenoh's settings (docs/benchmarks.md), not for use.
+pub const ZENOH_SET_ENV: &str = "EMPATHY_ZENOH_SET";
+
+/// [`ZENOH_SET_ENV`]'s pairs.
+fn zenoh_settings(set: &str) -> Result<Vec<(&str, &str)>, String> {
+    set.split(';')
+        .map(str::trim)
+        .filter(|p| !p.is_empty())
+        .map(|p| p.split_once('=').map(|(k, v)| (k.trim(), v.trim())).ok_or_else(|| format!("`{p}` is not path=value")))
+        .collect()
+}
+
 fn json_list(items: &[String]) -> String {
     let quoted: Vec<String> = items.iter().map(|s| format!("{s:?}")).collect();
     format!("[{}]", quoted.join(","))
@@ -198,6 +215,13 @@ impl NetConfig {
             // order and come back after a router restarts.
             c.insert_json5("connect/timeout_ms", "-1").map_err(bad)?;
             c.insert_json5("connect/exit_on_failure", "false").map_err(bad)?;
+        }
+        // zenoh settings under measurement (docs/benchmarks.md): every
+        // process of a world must carry the same, as child processes do.
+        if let Ok(set) = std::env::var(ZENOH_SET_ENV) {
+            for (path, value) in zenoh_settings(&set).map_err(|reason| NetError::BadZenohSet { reason })? {
+                c.insert_json5(path, value).map_err(bad)?;
+            }
         }
         Ok(c)
     }
@@ -315,5 +339,17 @@ mod tests {
         let eps = z.get_json("connect/endpoints").expect("json");
         assert!(eps.contains("127.0.0.1:7460"), "{eps}");
         assert_eq!(z.get_json("scouting/multicast/enabled").expect("json"), "false");
+    }
+
+    #[test]
+    fn zenoh_settings_under_measurement_read_as_pairs_and_refuse_the_rest() {
+        let set = "transport/unicast/lowlatency=true; transport/unicast/qos/enabled = false;";
+        assert_eq!(
+            zenoh_settings(set).expect("pairs"),
+            [("transport/unicast/lowlatency", "true"), ("transport/unicast/qos/enabled", "false")]
+        );
+        assert_eq!(zenoh_settings("").expect("none"), []);
+        let e = zenoh_settings("transport/unicast/lowlatency").expect_err("no value");
+        assert!(e.contains("path=value"), "{e}");
     }
 }

@@ -108,6 +108,9 @@ enum Cmd {
         #[arg(long)]
         client: bool,
     },
+    /// The echo side of `bench`'s TCP floor (started by `bench`)
+    #[command(hide = true)]
+    BenchTcpPong { addr: String },
 }
 
 #[derive(Debug, Args)]
@@ -302,6 +305,10 @@ async fn main_impl(cli: Cli) -> Result<Code> {
         Cmd::BenchEngines(a) => benchmarks::engines(a).await,
         Cmd::BenchPong { endpoint, client } => {
             bench::zenoh::pong(&endpoint, client).await?;
+            Ok(Code::Done)
+        }
+        Cmd::BenchTcpPong { addr } => {
+            bench::floor::pong(&addr)?;
             Ok(Code::Done)
         }
         Cmd::Bench(a) => benchmarks::bench(a).await,
