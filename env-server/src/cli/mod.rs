@@ -45,8 +45,21 @@ enum Cmd {
     /// Run many sessions of a base manifest — varied along parameters and
     /// seeds, several at once, in-process (checked against zenoh twins) or
     /// each over zenoh — and write every recording, its manifest and
-    /// sweep.json to one directory (read them with `recorder report`)
+    /// sweep.json to one directory (read them with `recorder report`);
+    /// with --plan-only, write the plan for sweep-shard and stop
     Sweep(SweepArgs),
+    /// Run one shard of a planned sweep (`sweep … --plan-only`): the runs
+    /// whose index in the plan is K−1 modulo N, skipping those complete and
+    /// redoing those a killed job cut short, with their zenoh twins; for a
+    /// cluster's scheduler (deploy/slurm/, deploy/submitit/)
+    SweepShard(ShardArgs),
+    /// Merge a sharded sweep's accounts into the sweep-done.json a
+    /// one-machine sweep writes, once every run is complete (naming those
+    /// that are not)
+    SweepMerge {
+        /// The sweep's directory (its sweep.json)
+        dir: PathBuf,
+    },
     /// Run a zenoh router (zenoh's own, embedded): for worlds across
     /// machines, one per host or site, linked to each other with --connect,
     /// every other process a client of its nearest (`--mode client
@@ -148,6 +161,31 @@ struct SweepArgs {
     /// The directory for manifests, recordings, logs and sweep.json
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Where the binaries are [default: next to this one]
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
+    /// Write the plan (sweep.json and every run's manifest) and print one
+    /// line per run (index, name, seed, manifest), in the fixed order the
+    /// shards split; run nothing. Plan into a directory every node sees,
+    /// by a path that is the same on each (e.g. an absolute one)
+    #[arg(long)]
+    plan_only: bool,
+}
+
+#[derive(Debug, Args)]
+struct ShardArgs {
+    /// The planned sweep's directory
+    dir: PathBuf,
+    /// This shard, K/N (e.g. a Slurm array task's $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)
+    #[arg(long, value_name = "K/N")]
+    shard: runtime::sweep::shard::Shard,
+    /// Sessions run at once [default: the number of cores]
+    #[arg(long, short)]
+    jobs: Option<usize>,
+    /// Of this shard's runs, how many are re-run over zenoh and compared
+    /// (in-process plans); 0 skips the proof, which sweep-done.json says
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    check: usize,
     /// Where the binaries are [default: next to this one]
     #[arg(long, value_name = "DIR")]
     bin_dir: Option<PathBuf>,
@@ -302,6 +340,8 @@ async fn main_impl(cli: Cli) -> Result<Code> {
         Cmd::Serve(a) => serve(a).await,
         Cmd::Simulate(a) => simulate(a).await,
         Cmd::Sweep(a) => sweep(a).await,
+        Cmd::SweepShard(a) => sweep_shard(a).await,
+        Cmd::SweepMerge { dir } => sweep_merge(&dir),
         Cmd::BenchEngines(a) => benchmarks::engines(a).await,
         Cmd::BenchPong { endpoint, client } => {
             bench::zenoh::pong(&endpoint, client).await?;
@@ -446,6 +486,22 @@ async fn sweep(a: SweepArgs) -> Result<Code> {
         launch::check_binaries(&cfg.bin_dir)?;
     }
     let runs = runtime::sweep::plan(&cfg)?;
+    if a.plan_only {
+        runtime::sweep::write_index(&cfg, &runs)?;
+        for (i, r) in runs.iter().enumerate() {
+            protocol::outln!("{i}\t{}\t{}\t{}", r.name, r.seed, r.manifest.display());
+        }
+        tracing::info!(
+            event = "sweep_planned",
+            runs = runs.len(),
+            "sweep: {} runs planned in {}; run them with `env-server sweep-shard {} --shard K/N`, then `env-server sweep-merge {}`",
+            runs.len(),
+            cfg.out.display(),
+            cfg.out.display(),
+            cfg.out.display()
+        );
+        return Ok(Code::Done);
+    }
     tracing::info!(
         event = "sweep_planned",
         runs = runs.len(),
@@ -459,6 +515,63 @@ async fn sweep(a: SweepArgs) -> Result<Code> {
         cfg.out.display()
     );
     let done = runtime::sweep::run(&cfg, &runs, shutdown_signal()).await?;
+    Ok(if !done.failed.is_empty() {
+        Code::Failure
+    } else if !done.ok() {
+        Code::Different
+    } else {
+        Code::Done
+    })
+}
+
+/// `sweep-shard`: one shard of a planned sweep.
+async fn sweep_shard(a: ShardArgs) -> Result<Code> {
+    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
+    if jobs == 0 || jobs > 64 {
+        return Err(Error::usage(format!("--jobs {jobs}: must be 1..=64")));
+    }
+    let plan = runtime::sweep::shard::read_plan(&a.dir)?;
+    let params = plan
+        .params
+        .iter()
+        .map(|(path, values)| runtime::sweep::Param { path: path.clone(), values: values.clone() })
+        .collect();
+    let cfg = runtime::sweep::SweepConfig {
+        base: plan.base.clone(),
+        params,
+        sets: Vec::new(),
+        seeds: plan.seeds.clone(),
+        jobs,
+        out: a.dir.clone(),
+        bin_dir: bin_dir(a.bin_dir)?,
+        engine: plan.engine,
+        check: a.check,
+    };
+    launch::check_binaries(&cfg.bin_dir)?;
+    let (todo, complete) = runtime::sweep::shard::to_do(&a.dir, &plan, a.shard)?;
+    tracing::info!(
+        event = "shard_planned",
+        runs = todo.len(),
+        "sweep: shard {} of {}: {} runs to do, {} complete already",
+        a.shard,
+        a.dir.display(),
+        todo.len(),
+        complete
+    );
+    let done = runtime::sweep::shard::run(&cfg, a.shard, shutdown_signal()).await?;
+    Ok(if !done.failed.is_empty() {
+        Code::Failure
+    } else if !done.ok() {
+        Code::Different
+    } else {
+        Code::Done
+    })
+}
+
+/// `sweep-merge`: the shards' accounts into sweep-done.json.
+fn sweep_merge(dir: &std::path::Path) -> Result<Code> {
+    let done = runtime::sweep::shard::merge(dir)?;
+    protocol::outln!("{}", done.describe());
     Ok(if !done.failed.is_empty() {
         Code::Failure
     } else if !done.ok() {

@@ -8,7 +8,9 @@
 //! - [`in_process`]: each run is one in-process session on a worker thread,
 //!   `--jobs` at once (`--engine local`, the default for speed);
 //! - [`twins`]: a local sweep re-runs a sample of its sessions over zenoh
-//!   and diffs the two recordings; a mismatch fails the sweep.
+//!   and diffs the two recordings; a mismatch fails the sweep;
+//! - [`shard`]: a plan written without running it, run a shard at a time
+//!   (on a cluster's nodes, by its scheduler), resumably, and merged.
 //!
 //! The directory holds `sweep.json` (the plan) and, at the end,
 //! `sweep-done.json` ([`Done`]: wall time, engine, failures, and every twin
@@ -19,6 +21,7 @@ pub mod in_process;
 pub mod over_zenoh;
 pub mod param;
 pub mod plan;
+pub mod shard;
 pub mod twins;
 
 pub use param::{parse_param, Param};
@@ -61,10 +64,8 @@ struct Index<'a> {
     runs: &'a [Run],
 }
 
-/// Runs every planned run with the configured engine; writes `sweep.json`
-/// first and `sweep-done.json` at the end. `shutdown` stops the sweep:
-/// running sessions are ended as interrupted, their recordings closed.
-pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output = ()>) -> Result<Done> {
+/// Writes the plan, `sweep.json` (before any run starts).
+pub fn write_index(cfg: &SweepConfig, runs: &[Run]) -> Result<()> {
     let index = Index {
         base: cfg.base.display().to_string(),
         engine: cfg.engine,
@@ -75,7 +76,23 @@ pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output =
     // Plain data: serialising it cannot fail.
     let index_path = cfg.out.join(recording::sweep_dir::INDEX);
     std::fs::write(&index_path, serde_json::to_string_pretty(&index).unwrap_or_default())
-        .map_err(Error::io("write", &index_path))?;
+        .map_err(Error::io("write", &index_path))
+}
+
+/// Runs every planned run with the configured engine; writes `sweep.json`
+/// first and `sweep-done.json` at the end. `shutdown` stops the sweep:
+/// running sessions are ended as interrupted, their recordings closed.
+pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output = ()>) -> Result<Done> {
+    write_index(cfg, runs)?;
+    let done = execute(cfg, runs, shutdown).await?;
+    let done_path = cfg.out.join(recording::sweep_dir::DONE);
+    std::fs::write(&done_path, serde_json::to_string_pretty(&done).unwrap_or_default())
+        .map_err(Error::io("write", &done_path))?;
+    Ok(done)
+}
+
+/// Runs `runs` with the configured engine (a whole sweep's, or a shard's).
+pub async fn execute(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output = ()>) -> Result<Done> {
     let done = match cfg.engine {
         Engine::Zenoh => over_zenoh::run(cfg, runs, shutdown).await?,
         Engine::Local => {
@@ -101,8 +118,5 @@ pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output =
             done
         }
     };
-    let done_path = cfg.out.join(recording::sweep_dir::DONE);
-    std::fs::write(&done_path, serde_json::to_string_pretty(&done).unwrap_or_default())
-        .map_err(Error::io("write", &done_path))?;
     Ok(done)
 }

@@ -5,12 +5,12 @@
 use super::SweepConfig;
 use crate::error::{Error, Result};
 use params::toml_path::{self, Missing};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use worlds::Manifest;
 
 /// One generated run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Run {
     pub name: String,
     pub manifest: PathBuf,

@@ -21,6 +21,7 @@ mod rescue_pipeline;
 mod resonance;
 mod restarts;
 mod routers;
+mod shards;
 mod snowdrift;
 mod soak;
 mod strangers;
