@@ -41,6 +41,15 @@ pub struct Done {
     pub failed: Vec<String>,
     #[serde(default)]
     pub checked: Vec<Check>,
+    /// A sharded sweep's number of shards (`seconds` is then their summed
+    /// time, not a wall time); 0 for a sweep run whole. Written only when
+    /// sharded, so a whole sweep's file reads as before.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub shards: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 fn over_zenoh() -> EngineKind {
@@ -77,6 +86,12 @@ impl Done {
             EngineKind::Zenoh => "over zenoh",
             EngineKind::Local => "in-process",
         };
+        if self.shards > 0 {
+            return format!(
+                "{:.0} s of the shards' summed time {engine} ({} runs in {} shards, up to {} at once in each){checks}",
+                self.seconds, self.runs, self.shards, self.jobs
+            );
+        }
         format!("{:.0} s of wall time {engine} ({} runs, {} at once){checks}", self.seconds, self.runs, self.jobs)
     }
 }

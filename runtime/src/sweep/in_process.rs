@@ -88,7 +88,7 @@ pub fn run(cfg: &SweepConfig, runs: &[Run], stop: &AtomicBool) -> Result<Done> {
         checked.len(),
         cfg.out.display()
     );
-    Ok(Done { seconds: secs, runs: runs.len(), jobs: cfg.jobs, engine: Engine::Local, failed, checked })
+    Ok(Done { seconds: secs, runs: runs.len(), jobs: cfg.jobs, engine: Engine::Local, failed, checked, shards: 0 })
 }
 
 /// One session: its recording, results and brains, and a log of what it

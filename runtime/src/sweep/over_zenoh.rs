@@ -117,5 +117,13 @@ pub async fn run(cfg: &SweepConfig, runs: &[Run], shutdown: impl Future<Output =
         failed.len(),
         cfg.out.display()
     );
-    Ok(Done { seconds: secs, runs: runs.len(), jobs: cfg.jobs, engine: Engine::Zenoh, failed, checked: Vec::new() })
+    Ok(Done {
+        seconds: secs,
+        runs: runs.len(),
+        jobs: cfg.jobs,
+        engine: Engine::Zenoh,
+        failed,
+        checked: Vec::new(),
+        shards: 0,
+    })
 }

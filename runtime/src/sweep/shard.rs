@@ -209,6 +209,7 @@ pub fn merge(dir: &Path) -> Result<Done> {
         engine: plan.engine,
         failed: Vec::new(),
         checked: Vec::new(),
+        shards: accounts.len(),
     };
     for (_, d) in accounts {
         done.seconds += d.seconds;
