@@ -114,14 +114,22 @@ fn clear(dir: &Path, r: &Run) -> Result<()> {
     Ok(())
 }
 
+/// The shard's account of an earlier attempt, if any.
+fn earlier(dir: &Path, shard: Shard) -> Option<Done> {
+    std::fs::read_to_string(shard.done_path(dir)).ok().and_then(|t| serde_json::from_str(&t).ok())
+}
+
 /// The runs of `shard` still to do, their leftovers cleared; and how many
-/// of its runs were complete already.
+/// of its runs were complete already. A run an earlier attempt of the
+/// shard counted as failed is redone whatever its files say (over zenoh
+/// a failed launch leaves a log of its own, not a `FAILED` one).
 pub fn to_do(dir: &Path, plan: &Plan, shard: Shard) -> Result<(Vec<Run>, usize)> {
+    let failed = earlier(dir, shard).map(|d| d.failed).unwrap_or_default();
     let mine: Vec<&Run> = plan.runs.iter().enumerate().filter(|(i, _)| shard.has(*i)).map(|(_, r)| r).collect();
     let mut todo = Vec::new();
     let mut done = 0;
     for r in mine {
-        if complete(r) {
+        if complete(r) && !failed.contains(&r.name) {
             done += 1;
         } else {
             clear(dir, r)?;
@@ -142,9 +150,9 @@ pub async fn run(cfg: &SweepConfig, shard: Shard, shutdown: impl Future<Output =
     std::fs::create_dir_all(&logs).map_err(Error::io("create", &logs))?;
     let (todo, _) = to_do(dir, &plan, shard)?;
     let path = shard.done_path(dir);
-    let earlier: Option<Done> = std::fs::read_to_string(&path).ok().and_then(|t| serde_json::from_str(&t).ok());
+    let before = earlier(dir, shard);
     let now = super::execute(cfg, &todo, shutdown).await?;
-    let done = match earlier {
+    let done = match before {
         None => now,
         Some(mut e) => {
             let redone: Vec<&str> = todo.iter().map(|r| r.name.as_str()).collect();
@@ -244,5 +252,60 @@ mod tests {
         }
         assert!(Shard { k: 1, n: 1 }.has(7));
         assert_eq!(s.done_path(Path::new("d")), Path::new("d/shards/2-of-3.json"));
+    }
+
+    /// Complete runs are skipped; a cut one, a `FAILED` one and one an
+    /// earlier attempt counted as failed are cleared and redone.
+    #[test]
+    fn a_shard_redoes_what_is_cut_or_failed_and_nothing_else() {
+        let dir = std::env::temp_dir().join(format!("shard-to-do-{}-{:x}", std::process::id(), rand_suffix()));
+        std::fs::create_dir_all(dir.join("logs")).expect("dir");
+        let run = |name: &str| Run {
+            name: name.to_string(),
+            manifest: dir.join("manifests").join(format!("{name}.toml")),
+            recording: dir.join(format!("{name}.mcap")),
+            results: dir.join(format!("{name}.json")),
+            log: dir.join("logs").join(format!("{name}.log")),
+            seed: 1,
+            values: Vec::new(),
+        };
+        let names = ["done", "cut", "failed", "failed-before"];
+        let runs: Vec<Run> = names.iter().map(|n| run(n)).collect();
+        for r in &runs {
+            std::fs::write(&r.recording, b"mcap").expect("write");
+            if r.name != "cut" {
+                std::fs::write(&r.results, b"[]").expect("write");
+                std::fs::write(&r.log, if r.name == "failed" { "FAILED: no\n" } else { "ok\n" }).expect("write");
+            }
+        }
+        let shard = Shard { k: 1, n: 1 };
+        std::fs::create_dir_all(dir.join(SHARDS)).expect("dir");
+        let account = Done {
+            seconds: 1.0,
+            runs: 4,
+            jobs: 1,
+            engine: super::super::Engine::Zenoh,
+            failed: vec!["failed-before".to_string()],
+            checked: Vec::new(),
+            shards: 0,
+        };
+        std::fs::write(shard.done_path(&dir), serde_json::to_string(&account).expect("json")).expect("write");
+        let plan = Plan {
+            base: PathBuf::from("base.toml"),
+            engine: super::super::Engine::Zenoh,
+            params: Vec::new(),
+            seeds: vec![1],
+            runs: runs.clone(),
+        };
+        let (todo, complete) = to_do(&dir, &plan, shard).expect("to do");
+        let todo: Vec<&str> = todo.iter().map(|r| r.name.as_str()).collect();
+        assert_eq!((todo, complete), (vec!["cut", "failed", "failed-before"], 1));
+        assert!(runs[0].recording.exists(), "a complete run is left alone");
+        assert!(runs[1..].iter().all(|r| !r.recording.exists() && !r.log.exists()), "the others are cleared");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    fn rand_suffix() -> u64 {
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
     }
 }
