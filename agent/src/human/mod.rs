@@ -57,7 +57,16 @@ pub struct Terminal {
     to: Sender<ToScreen>,
     from: Option<Receiver<FromScreen>>,
     thread: Option<std::thread::JoinHandle<()>>,
+    /// Disconnected when the screen's thread has ended.
+    ended: Receiver<()>,
 }
+
+/// How long the agent waits, when it leaves, for the screen to give the
+/// terminal back [ours]. A terminal that has been closed can keep
+/// crossterm's read of it busy for ever (seen: a killed tmux session left
+/// the thread spinning inside `event::poll`); the agent then leaves
+/// without it rather than hang.
+const SCREEN_GRACE: Duration = Duration::from_secs(1);
 
 impl Terminal {
     /// Takes over the terminal (its alternate screen); `leave` is notified
@@ -69,8 +78,12 @@ impl Terminal {
         let term = ratatui::try_init().map_err(HumanError::Terminal)?;
         let (to, inbox) = channel();
         let (outbox, from) = channel();
-        let thread = std::thread::spawn(move || screen_loop(term, inbox, outbox, leave));
-        Ok(Terminal { to, from: Some(from), thread: Some(thread) })
+        let (alive, ended) = channel::<()>();
+        let thread = std::thread::spawn(move || {
+            screen_loop(term, inbox, outbox, leave);
+            drop(alive);
+        });
+        Ok(Terminal { to, from: Some(from), thread: Some(thread), ended })
     }
 
     /// The brain for the Welcome's slot (once: the choices come back to
@@ -102,8 +115,16 @@ impl Drop for Terminal {
         // terminal back.
         let (to, _) = channel();
         drop(std::mem::replace(&mut self.to, to));
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
+        let Some(t) = self.thread.take() else { return };
+        match self.ended.recv_timeout(SCREEN_GRACE) {
+            Err(RecvTimeoutError::Timeout) => {
+                // Left to the process's exit; the terminal is gone anyway.
+                tracing::warn!(event = "screen_stuck", "the terminal did not answer; leaving without it");
+                ratatui::restore();
+            }
+            _ => {
+                let _ = t.join();
+            }
         }
     }
 }

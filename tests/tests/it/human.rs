@@ -58,6 +58,14 @@ fn a_person_plays_a_slot_from_a_terminal_and_a_closed_terminal_is_a_leave() {
     // The terminal closes: the agent leaves, and the world goes on.
     tmux(&["kill-session", "-t", &player]);
     wait_gone(&player, "closing the terminal", Duration::from_secs(10));
+    // And its process is gone too: a closed terminal once left it joining
+    // its screen's thread for ever, spinning in crossterm's read.
+    let needle = format!("--world {world} --slot wanderer");
+    let t = std::time::Instant::now();
+    while !processes_mentioning(&needle).is_empty() && t.elapsed() < Duration::from_secs(15) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert_eq!(processes_mentioning(&needle), Vec::<String>::new(), "the player's agent outlived its terminal");
     launch.succeed(Duration::from_secs(120));
 
     let r = recording::reader::Recording::read(&rec).expect("the recording");
