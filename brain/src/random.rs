@@ -38,25 +38,10 @@ impl Brain for RandomBrain {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_support::obs;
-    use protocol::{Cell, Size};
-    use worlds::perceived::Situation;
-    use worlds::rescue::parts::{RescueRole, RescueView, View};
 
     #[test]
     fn seeded_runs_repeat_and_use_every_move() {
-        let view = View::Task(RescueView {
-            role: RescueRole::Wanderer,
-            zone: Size::new(5, 5),
-            pos: Cell::new(2, 2),
-            goal: None,
-            help: None,
-            hurt: false,
-            situation: Situation::default(),
-            reflection: Emotion::Neutral,
-            others: vec![],
-        });
-        let o = obs(worlds::part::encode(worlds::rescue::VERSION, &view), 0);
+        let o = crate::test_support::wanderer_obs(0, false, Emotion::Neutral);
         let run = |seed| {
             let mut b = RandomBrain::new(worlds::WorldDef::reader(&worlds::rescue::Rescue, "wanderer"), seed);
             (0..200).map(|_| b.act(&o).act).collect::<Vec<_>>()

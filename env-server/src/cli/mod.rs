@@ -515,13 +515,19 @@ async fn sweep(a: SweepArgs) -> Result<Code> {
         cfg.out.display()
     );
     let done = runtime::sweep::run(&cfg, &runs, shutdown_signal()).await?;
-    Ok(if !done.failed.is_empty() {
+    Ok(sweep_code(&done))
+}
+
+/// A sweep's (or a shard's) exit code: a failed run, then a twin that
+/// did not match.
+fn sweep_code(done: &runtime::sweep::Done) -> Code {
+    if !done.failed.is_empty() {
         Code::Failure
     } else if !done.ok() {
         Code::Different
     } else {
         Code::Done
-    })
+    }
 }
 
 /// `sweep-shard`: one shard of a planned sweep.
@@ -559,26 +565,14 @@ async fn sweep_shard(a: ShardArgs) -> Result<Code> {
         complete
     );
     let done = runtime::sweep::shard::run(&cfg, a.shard, shutdown_signal()).await?;
-    Ok(if !done.failed.is_empty() {
-        Code::Failure
-    } else if !done.ok() {
-        Code::Different
-    } else {
-        Code::Done
-    })
+    Ok(sweep_code(&done))
 }
 
 /// `sweep-merge`: the shards' accounts into sweep-done.json.
 fn sweep_merge(dir: &std::path::Path) -> Result<Code> {
     let done = runtime::sweep::shard::merge(dir)?;
     protocol::outln!("{}", done.describe());
-    Ok(if !done.failed.is_empty() {
-        Code::Failure
-    } else if !done.ok() {
-        Code::Different
-    } else {
-        Code::Done
-    })
+    Ok(sweep_code(&done))
 }
 
 /// `launch`: the whole population as child processes.
