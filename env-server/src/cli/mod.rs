@@ -554,16 +554,6 @@ async fn sweep_shard(a: ShardArgs) -> Result<Code> {
         check: a.check,
     };
     launch::check_binaries(&cfg.bin_dir)?;
-    let (todo, complete) = runtime::sweep::shard::to_do(&a.dir, &plan, a.shard)?;
-    tracing::info!(
-        event = "shard_planned",
-        runs = todo.len(),
-        "sweep: shard {} of {}: {} runs to do, {} complete already",
-        a.shard,
-        a.dir.display(),
-        todo.len(),
-        complete
-    );
     let done = runtime::sweep::shard::run(&cfg, a.shard, shutdown_signal()).await?;
     Ok(sweep_code(&done))
 }

@@ -148,7 +148,14 @@ pub async fn run(cfg: &SweepConfig, shard: Shard, shutdown: impl Future<Output =
     let plan = read_plan(dir)?;
     let logs = dir.join("logs");
     std::fs::create_dir_all(&logs).map_err(Error::io("create", &logs))?;
-    let (todo, _) = to_do(dir, &plan, shard)?;
+    let (todo, complete) = to_do(dir, &plan, shard)?;
+    tracing::info!(
+        event = "shard_planned",
+        runs = todo.len(),
+        "sweep: shard {shard} of {}: {} runs to do, {complete} complete already",
+        dir.display(),
+        todo.len()
+    );
     let path = shard.done_path(dir);
     let before = earlier(dir, shard);
     let now = super::execute(cfg, &todo, shutdown).await?;
