@@ -23,6 +23,8 @@ pub enum ParseError {
     TooMuch { claimed: u64, most: u64 },
     #[error("the file is damaged (its checksums do not match: {0}); it is not read")]
     Damaged(mcap::McapError),
+    #[error(transparent)]
+    Unreadable(#[from] crate::upgrade::Unreadable),
 }
 
 /// Whether a read error is a checksum's: damage, not a cut.
@@ -125,6 +127,7 @@ impl Recording {
         let mut records = Records::new(bytes);
         let mut saw_end = false;
         let mut read_any = false;
+        let mut channels_say: Option<u8> = None;
         // Payloads go back to back into one buffer; messages get their
         // slices of it once it is complete.
         let mut arena: Vec<u8> = Vec::with_capacity(bytes.len().saturating_mul(4));
@@ -144,6 +147,10 @@ impl Recording {
             read_any = true;
             match r {
                 mcap::records::Record::Channel(c) => {
+                    // Every channel says which protocol its writer spoke.
+                    if let Some(v) = c.metadata.get("protocol").and_then(|v| v.parse::<u8>().ok()) {
+                        channels_say = Some(channels_say.map_or(v, |w: u8| w.max(v)));
+                    }
                     topics.insert(c.id, Arc::from(c.topic.as_str()));
                 }
                 mcap::records::Record::Message { header, data } => {
@@ -172,7 +179,7 @@ impl Recording {
         if !saw_end && rec.truncated.is_none() {
             rec.truncated = Some("the file ends before its data-end record".to_string());
         }
-        crate::upgrade::upgrade(&mut rec);
+        crate::upgrade::upgrade(&mut rec, channels_say)?;
         Ok(rec)
     }
 }

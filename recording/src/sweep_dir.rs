@@ -6,6 +6,7 @@
 use crate::error::{Error, Result};
 use crate::session_file::EngineKind;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 /// The plan, written before any run starts.
@@ -25,6 +26,11 @@ pub struct Check {
     /// What differed (the diff's account), or why the twin could not run.
     pub differences: Vec<String>,
     pub seconds: f64,
+    /// The twin held only the session's first N task episodes, run again
+    /// in-process and over zenoh and compared (`None`: the whole session,
+    /// against the sweep's own recording).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episodes: Option<u32>,
 }
 
 /// `sweep-done.json`.
@@ -69,17 +75,32 @@ impl Done {
     }
 
     /// One line for a results page: wall time, engine, and the checks.
+    /// What the twins held, when not their whole session.
+    fn twins_held(&self) -> String {
+        let capped: BTreeSet<u32> = self.checked.iter().filter_map(|c| c.episodes).collect();
+        match capped.iter().map(u32::to_string).collect::<Vec<_>>().join(" or ") {
+            n if n.is_empty() => String::new(),
+            n => format!(" (their first {n} task episodes, in both engines)"),
+        }
+    }
+
     pub fn describe(&self) -> String {
         let checks = match (self.engine, self.checked.len(), self.checked.iter().filter(|c| c.matched).count()) {
             (EngineKind::Zenoh, _, _) => String::new(),
             (EngineKind::Local, 0, _) => "; no session was checked over zenoh".to_string(),
             (EngineKind::Local, n, m) if n == m => format!(
-                "; {n} of its {} sessions re-run over zenoh, and {} its in-process twin byte for byte",
+                "; {n} of its {} sessions re-run over zenoh{}, and {} its in-process twin byte for byte",
                 self.runs,
+                self.twins_held(),
                 if n == 1 { "it matched" } else { "each matched" }
             ),
             (EngineKind::Local, n, m) => {
-                format!("; {n} of its {} sessions re-run over zenoh: {} did NOT match", self.runs, n - m)
+                format!(
+                    "; {n} of its {} sessions re-run over zenoh{}: {} did NOT match",
+                    self.runs,
+                    self.twins_held(),
+                    n - m
+                )
             }
         };
         let engine = match self.engine {
@@ -157,11 +178,20 @@ mod tests {
             matched: true,
             differences: vec![],
             seconds: 1.0,
+            episodes: None,
         });
         assert!(new.ok());
         assert!(
             new.describe()
                 .ends_with("1 of its 21 sessions re-run over zenoh, and it matched its in-process twin byte for byte"),
+            "{}",
+            new.describe()
+        );
+        new.checked[0].episodes = Some(40);
+        assert!(
+            new.describe().ends_with(
+                "1 of its 21 sessions re-run over zenoh (their first 40 task episodes, in both engines), and it matched its in-process twin byte for byte"
+            ),
             "{}",
             new.describe()
         );

@@ -158,6 +158,13 @@ struct SweepArgs {
     /// sweep-done.json and every page drawn from it then say so)
     #[arg(long, default_value_t = 1, value_name = "N")]
     check: usize,
+    /// Twins hold only the first N task episodes of their session, run
+    /// again in-process and over zenoh and compared: a long session's twin
+    /// is otherwise most of a sweep's wall time (a zenoh tick costs 35-40
+    /// in-process ones) [default: the whole session, compared with the
+    /// sweep's own recording]
+    #[arg(long, value_name = "N", env = "EMPATHY_CHECK_EPISODES", value_parser = clap::value_parser!(u32).range(1..))]
+    check_episodes: Option<u32>,
     /// The directory for manifests, recordings, logs and sweep.json
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
@@ -186,6 +193,13 @@ struct ShardArgs {
     /// (in-process plans); 0 skips the proof, which sweep-done.json says
     #[arg(long, default_value_t = 1, value_name = "N")]
     check: usize,
+    /// Twins hold only the first N task episodes of their session, run
+    /// again in-process and over zenoh and compared: a long session's twin
+    /// is otherwise most of a sweep's wall time (a zenoh tick costs 35-40
+    /// in-process ones) [default: the whole session, compared with the
+    /// sweep's own recording]
+    #[arg(long, value_name = "N", env = "EMPATHY_CHECK_EPISODES", value_parser = clap::value_parser!(u32).range(1..))]
+    check_episodes: Option<u32>,
     /// Where the binaries are [default: next to this one]
     #[arg(long, value_name = "DIR")]
     bin_dir: Option<PathBuf>,
@@ -481,6 +495,7 @@ async fn sweep(a: SweepArgs) -> Result<Code> {
         bin_dir: bin_dir(a.bin_dir)?,
         engine: a.engine,
         check: a.check,
+        check_episodes: a.check_episodes,
     };
     if cfg.engine == runtime::sweep::Engine::Local {
         launch::check_binaries(&cfg.bin_dir)?;
@@ -552,6 +567,7 @@ async fn sweep_shard(a: ShardArgs) -> Result<Code> {
         bin_dir: bin_dir(a.bin_dir)?,
         engine: plan.engine,
         check: a.check,
+        check_episodes: a.check_episodes,
     };
     launch::check_binaries(&cfg.bin_dir)?;
     let done = runtime::sweep::shard::run(&cfg, a.shard, shutdown_signal()).await?;

@@ -385,12 +385,7 @@ pub enum WorldEvent {
 
 /// One protocol-8 message: its version byte, then postcard.
 pub fn decode<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Option<T> {
-    let (&v, body) = bytes.split_first()?;
-    if v != VERSION {
-        return None;
-    }
-    let (value, rest) = postcard::take_from_bytes(body).ok()?;
-    rest.is_empty().then_some(value)
+    super::decode(VERSION, bytes)
 }
 
 // ---- what each becomes ----------------------------------------------------------
@@ -480,8 +475,7 @@ pub fn upgrade(cx: &Context, stream: Option<&Stream>, bytes: &[u8]) -> Option<Ve
         Stream::Truth => truth(cx, decode(bytes)?),
         // The same layout as today's: the bytes under today's version.
         Stream::Roster | Stream::Shown(_) | Stream::Brain(_) | Stream::Notice(_) | Stream::Act(_) => {
-            let (&v, body) = bytes.split_first()?;
-            (v == VERSION).then(|| [&[protocol::PROTOCOL_VERSION][..], body].concat())
+            super::same_bytes(VERSION, protocol::PROTOCOL_VERSION, bytes)
         }
         Stream::Join => None,
     }

@@ -53,6 +53,9 @@ pub struct SweepConfig {
     pub engine: Engine,
     /// Local sweeps: how many sessions are re-run over zenoh and diffed.
     pub check: usize,
+    /// Twins of only the first N task episodes of their session (`None`:
+    /// the whole session), see [`twins`].
+    pub check_episodes: Option<u32>,
 }
 
 #[derive(Debug, Serialize)]

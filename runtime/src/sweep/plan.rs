@@ -192,6 +192,7 @@ mod tests {
             bin_dir: PathBuf::new(),
             engine: super::super::Engine::Local,
             check: 1,
+            check_episodes: None,
         };
         let runs = plan(&cfg).expect("plan");
         assert_eq!(runs.len(), 2);

@@ -7,10 +7,19 @@
 //! Both runs of a session write the slot's `save_brain` path; the twin's
 //! run moves the local file aside first and puts it back after, keeping the
 //! twin's copy beside it (`<path>.zenoh`) only when the two differ.
+//!
+//! With `--check-episodes N` a twin holds only the first N task episodes
+//! of its session: that manifest (`twins/<run>.capped.toml`, its brains
+//! saved beside it) runs in-process again and over zenoh, and those two
+//! recordings are compared. A zenoh tick costs 35-40 in-process ones, so a
+//! whole long session's twin is most of a sweep's wall time; the engines'
+//! agreement on a session's first episodes is the same proof, on fewer
+//! ticks.
 
 use super::over_zenoh::launch_command;
 use super::{Check, Run, SweepConfig};
 use crate::error::{Error, Result};
+use params::toml_path::{self, Missing};
 use progress::Progress;
 use recording::reader::Recording;
 use std::collections::BTreeSet;
@@ -66,6 +75,7 @@ pub fn check_all(
                     matched: false,
                     differences: vec![format!("the twin could not run: {e:#}")],
                     seconds: 0.0,
+                    episodes: None,
                 })
             }
             _ => Check {
@@ -74,6 +84,7 @@ pub fn check_all(
                 matched: false,
                 differences: vec!["the in-process session failed, so there is nothing to compare".to_string()],
                 seconds: 0.0,
+                episodes: None,
             },
         };
         progress.println(format!(
@@ -91,9 +102,15 @@ pub fn check_all(
 /// One twin: launch, wait, compare.
 fn check_one(cfg: &SweepConfig, run: &Run, stop: &AtomicBool) -> Result<Check> {
     let started = Instant::now();
-    let m = Manifest::load(&run.manifest)?;
     let dir = cfg.out.join("twins");
     std::fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
+    let whole = Manifest::load(&run.manifest)?;
+    let capped = cfg.check_episodes.filter(|&n| n < whole.world.episodes);
+    let (manifest, local) = match capped {
+        None => (run.manifest.clone(), run.recording.clone()),
+        Some(n) => capped_local(run, &whole, n, &dir, stop)?,
+    };
+    let m = Manifest::load(&manifest)?;
     let twin = dir.join(format!("{}.mcap", run.name));
     let results = dir.join(format!("{}.json", run.name));
     let log = cfg.out.join("logs").join(format!("{}.zenoh.log", run.name));
@@ -109,7 +126,7 @@ fn check_one(cfg: &SweepConfig, run: &Run, stop: &AtomicBool) -> Result<Check> {
     for (p, _) in brains.iter().filter(|(_, saved)| *saved) {
         std::fs::rename(p, with_suffix(p, ".local")).map_err(Error::io("move aside", p))?;
     }
-    let outcome = launch_and_wait(cfg, run, &twin, &results, &log, stop);
+    let outcome = launch_and_wait(cfg, run, &manifest, &twin, &results, &log, stop);
     let mut differences = Vec::new();
     for (p, local_saved) in &brains {
         let (local, zenoh) = (with_suffix(p, ".local"), with_suffix(p, ".zenoh"));
@@ -140,10 +157,10 @@ fn check_one(cfg: &SweepConfig, run: &Run, stop: &AtomicBool) -> Result<Check> {
     match outcome {
         Err(e) => differences.insert(0, format!("{e}; see {}", log.display())),
         Ok(()) => {
-            let (a, b) = (Recording::read(&run.recording)?, Recording::read(&twin)?);
+            let (a, b) = (Recording::read(&local)?, Recording::read(&twin)?);
             let d = recording::diff::diff(&a, &b);
             if !d.is_same() {
-                let account = d.render(&run.recording.display().to_string(), &twin.display().to_string());
+                let account = d.render(&local.display().to_string(), &twin.display().to_string());
                 differences.splice(0..0, account.lines().map(str::to_string));
             }
         }
@@ -154,12 +171,49 @@ fn check_one(cfg: &SweepConfig, run: &Run, stop: &AtomicBool) -> Result<Check> {
         matched: differences.is_empty(),
         differences,
         seconds: started.elapsed().as_secs_f64(),
+        episodes: capped,
     })
+}
+
+/// The first `n` task episodes of `run` (manifest `whole`) as a manifest of
+/// their own beside the twin, its brains saved there too (not over the
+/// sweep's), and that session run in-process: its manifest and recording.
+fn capped_local(run: &Run, whole: &Manifest, n: u32, dir: &Path, stop: &AtomicBool) -> Result<(PathBuf, PathBuf)> {
+    let text = std::fs::read_to_string(&run.manifest).map_err(Error::io("read", &run.manifest))?;
+    let mut doc: toml::Value =
+        toml::from_str(&text).map_err(|e| Error::usage(format!("{}: {}", run.manifest.display(), e.message())))?;
+    toml_path::set(&mut doc, "world.episodes", toml::Value::Integer(i64::from(n)), Missing::Create)?;
+    for (i, slot) in whole.slots.iter().enumerate() {
+        if slot.save_brain.is_some() {
+            let to = dir.join(format!("{}.slot{i}.brain", run.name));
+            let to = toml::Value::String(to.display().to_string());
+            toml_path::set(&mut doc, &format!("slots.{i}.save_brain"), to, Missing::Create)?;
+        }
+    }
+    let body = toml::to_string(&doc).map_err(|e| Error::usage(format!("run {}: {e}", run.name)))?;
+    let path = dir.join(format!("{}.capped.toml", run.name));
+    let text =
+        format!("# the first {n} task episodes of {}: the session its twins hold\n{body}", run.manifest.display());
+    let m =
+        Manifest::parse(&text, &path).map_err(|e| Error::Run { run: run.name.clone(), source: Box::new(e.into()) })?;
+    std::fs::write(&path, &text).map_err(Error::io("write", &path))?;
+    let local = dir.join(format!("{}.local.mcap", run.name));
+    let cfg = local_engine::LocalConfig {
+        manifest: m,
+        recording: Some(local.clone()),
+        results_json: Some(dir.join(format!("{}.local.json", run.name))),
+    };
+    let report = local_engine::run(&cfg, Some(stop), |_| {})?;
+    if report.end != protocol::EndReason::Completed {
+        return Err(Error::Interrupted(format!("the in-process run of the first {n} episodes of {}", run.name)));
+    }
+    Ok((path, local))
 }
 
 fn launch_and_wait(
     cfg: &SweepConfig,
     run: &Run,
+    manifest: &Path,
     twin: &Path,
     results: &Path,
     log: &Path,
@@ -168,7 +222,7 @@ fn launch_and_wait(
     if twin.exists() {
         std::fs::remove_file(twin).map_err(Error::io("remove", twin))?;
     }
-    let mut child = launch_command(&cfg.bin_dir, &run.manifest, twin, results, log)?
+    let mut child = launch_command(&cfg.bin_dir, manifest, twin, results, log)?
         .spawn()
         .map_err(|e| Error::Twin { run: run.name.clone(), how: format!("cannot start: {e}") })?;
     loop {

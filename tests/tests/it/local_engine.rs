@@ -199,6 +199,51 @@ fn a_local_sweep_checks_a_session_over_zenoh_brains_included() {
     assert!(leftovers.is_empty(), "the twin's brains were compared and removed: {leftovers:?}");
 }
 
+/// `--check-episodes`: the twin holds the session's first episodes only,
+/// run again in-process and over zenoh, brains saved beside the twin and
+/// not over the sweep's.
+#[test]
+fn a_twin_of_the_first_episodes_runs_them_in_both_engines() {
+    let sc = Scratch::new("capped-twin");
+    let out = sc.path("sweep");
+    let base = repo().join("scenarios/deception-train.toml");
+    let (status, _, err) = run(
+        &sc,
+        "sweep",
+        "env-server",
+        &[
+            "sweep",
+            s(&base),
+            "--set",
+            "world.episodes=40",
+            "--set",
+            "self_experience.steps=30",
+            "--set",
+            "slots.0.save_brain=\"{out}/{run}.brain\"",
+            "--check-episodes",
+            "6",
+            "--out",
+            s(&out),
+        ],
+        LONG,
+    );
+    assert!(status.success(), "{err}");
+    let done = Done::read(&out).expect("sweep-done.json");
+    let check = &done.checked[0];
+    assert!(check.matched, "{:?}", check.differences);
+    assert_eq!(check.episodes, Some(6));
+    assert!(done.describe().contains("(their first 6 task episodes, in both engines)"), "{}", done.describe());
+    let twins = out.join("twins");
+    let capped = std::fs::read_to_string(twins.join("seed1.capped.toml")).expect("the capped manifest");
+    assert!(capped.contains("episodes = 6"), "{capped}");
+    for rec in [twins.join("seed1.local.mcap"), check.twin.clone()] {
+        assert_eq!(summarised_episodes(&sc, &rec), 6, "{}", rec.display());
+    }
+    assert_eq!(summarised_episodes(&sc, &out.join("seed1.mcap")), 40, "the sweep's own session is whole");
+    assert!(out.join("seed1.brain").is_file() && twins.join("seed1.slot0.brain").is_file());
+    assert!(!twins.join("seed1.slot0.brain.zenoh").exists(), "the two engines saved the same brain");
+}
+
 #[test]
 fn a_local_sweep_without_checks_says_so() {
     let sc = Scratch::new("check0");

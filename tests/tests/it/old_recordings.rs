@@ -1,25 +1,33 @@
-//! Recordings written by protocol 8 (the binaries of commit 68db229, before
-//! the table of worlds), read by today's `recorder`, which upgrades them on
-//! read: every command reads them, and prints what the old build printed
-//! of them (`tests/fixtures/protocol-8/README.md` says how each was made
-//! and what was kept of the old build's output). The files are never
-//! rewritten.
+//! Recordings written by every protocol this build reads (6, 7 and 8, each
+//! by the last commit of its version), read by today's `recorder`, which
+//! upgrades them on read: every command reads them, and prints what the old
+//! build printed of them (`tests/fixtures/protocol-N/README.md` says how
+//! each was made and what was kept of the old build's output). The files
+//! are never rewritten.
 
 use integration_tests::*;
 use std::path::Path;
 use std::time::Duration;
 
+/// Protocol 8's recordings (the binaries of commit 68db229, before the table
+/// of worlds).
 const FIXTURES: &str = "tests/fixtures/protocol-8";
-const FILES: [&str; 5] = ["rescue", "rescue-zenoh", "snowdrift", "resonance", "baselines"];
+/// Each protocol's recordings: its directory and files (resonance came with
+/// protocol 8).
+const VERSIONS: [(u8, &str, &[&str]); 3] = [
+    (6, "tests/fixtures/protocol-6", &["rescue", "rescue-zenoh", "snowdrift", "baselines"]),
+    (7, "tests/fixtures/protocol-7", &["rescue", "rescue-zenoh", "snowdrift", "baselines"]),
+    (8, FIXTURES, &["rescue", "rescue-zenoh", "snowdrift", "resonance", "baselines"]),
+];
 const T: Duration = Duration::from_secs(60);
 
 /// The fixtures, copied into the scratch directory at the same relative
 /// path (the old build's outputs name the files by it).
-fn fixtures(s: &Scratch) -> std::path::PathBuf {
-    let to = s.path(FIXTURES);
+fn fixtures(s: &Scratch, fixtures: &str) -> std::path::PathBuf {
+    let to = s.path(fixtures);
     std::fs::create_dir_all(to.join("reports")).expect("dir");
     for sub in ["", "reports"] {
-        for e in std::fs::read_dir(repo().join(FIXTURES).join(sub)).expect("fixtures").flatten() {
+        for e in std::fs::read_dir(repo().join(fixtures).join(sub)).expect("fixtures").flatten() {
             if e.path().is_file() {
                 std::fs::copy(e.path(), to.join(sub).join(e.file_name())).expect("copy");
             }
@@ -35,13 +43,29 @@ fn recorder(s: &Scratch, name: &str, args: &[&str]) -> String {
 }
 
 #[test]
+fn every_recorder_command_reads_protocol_6_as_the_old_build_did() {
+    reads_as_the_old_build_did(VERSIONS[0]);
+}
+
+#[test]
+fn every_recorder_command_reads_protocol_7_as_the_old_build_did() {
+    reads_as_the_old_build_did(VERSIONS[1]);
+}
+
+#[test]
 fn every_recorder_command_reads_protocol_8_as_the_old_build_did() {
-    let s = Scratch::new("old-recordings");
-    let dir = fixtures(&s);
+    reads_as_the_old_build_did(VERSIONS[2]);
+}
+
+fn reads_as_the_old_build_did((version, fixture_dir, files): (u8, &str, &[&str])) {
+    let s = Scratch::new(&format!("old-recordings-{version}"));
+    let dir = fixtures(&s, fixture_dir);
     let before: Vec<Vec<u8>> =
-        FILES.iter().map(|f| std::fs::read(dir.join(format!("{f}.mcap"))).expect("fixture")).collect();
-    for f in FILES {
-        let file = format!("{FIXTURES}/{f}.mcap");
+        files.iter().map(|f| std::fs::read(dir.join(format!("{f}.mcap"))).expect("fixture")).collect();
+    for &f in files {
+        let file = format!("{fixture_dir}/{f}.mcap");
+        let rec = recording::reader::Recording::read(&repo().join(&file)).expect("readable");
+        assert_eq!(rec.upgraded_from, Some(version), "{file}: upgraded from its own version");
         // summary: the same table, the same checks, complete.
         let summary = recorder(&s, &format!("{f}-summary"), &["summary", &file, "--rows", "50"]);
         let expected = std::fs::read_to_string(dir.join(format!("{f}.summary.txt"))).expect("old summary");
@@ -54,24 +78,13 @@ fn every_recorder_command_reads_protocol_8_as_the_old_build_did() {
             &format!("{f}-export"),
             &["export", &file, "--format", "csv", "--out", out.to_str().unwrap_or("")],
         );
-        let old = s.path(&format!("{f}-old-export"));
-        std::fs::create_dir_all(&old).expect("dir");
-        for table in ["steps", "episodes"] {
-            std::fs::copy(dir.join(format!("{f}.{table}.csv")), old.join(format!("{table}.csv"))).expect("copy");
+        // `recorder export` came with protocol 8: older builds printed no
+        // table to compare with.
+        if version < 8 {
+            assert!(out.join("steps.csv").exists() && out.join("episodes.csv").exists(), "{f}: exported");
+        } else {
+            compare_exports(&s, &dir, f, &out);
         }
-        // Protocol 8 gave resonance's bender, who has no arm, the cell (0, 0).
-        let compare = std::process::Command::new("python3")
-            .arg(repo().join("scripts/compare-exports.py"))
-            .args([&old, &out])
-            .args(["--allow", "x,y"])
-            .output()
-            .expect("python3");
-        let said = String::from_utf8_lossy(&compare.stdout);
-        assert!(
-            compare.status.success(),
-            "{f}: the exports differ: {said}{}",
-            String::from_utf8_lossy(&compare.stderr)
-        );
         // dump: every message decodes.
         let dump = recorder(&s, &format!("{f}-dump"), &["dump", &file]);
         assert!(dump.lines().count() > 50 && !dump.contains("undecodable"), "{f}: a message did not read");
@@ -88,17 +101,20 @@ fn every_recorder_command_reads_protocol_8_as_the_old_build_did() {
     }
     // reports: the pages the old build drew from the same files, their
     // tables and figures.
-    for (report, files) in [
+    for (report, inputs) in [
         ("rescue", &["rescue", "rescue-zenoh"][..]),
         ("deception", &["rescue"][..]),
         ("snowdrift", &["snowdrift"][..]),
         ("baselines", &["baselines"][..]),
         ("resonance", &["resonance"][..]),
     ] {
+        if !inputs.iter().all(|f| files.contains(f)) {
+            continue;
+        }
         let out = s.path(&format!("pages-{report}"));
         let command = format!("recorder report {report}");
         let mut args = vec!["report", report, "--out", out.to_str().unwrap_or(""), "--command", &command];
-        let paths: Vec<String> = files.iter().map(|f| format!("{FIXTURES}/{f}.mcap")).collect();
+        let paths: Vec<String> = inputs.iter().map(|f| format!("{fixture_dir}/{f}.mcap")).collect();
         args.extend(paths.iter().map(String::as_str));
         recorder(&s, &format!("report-{report}"), &args);
         let page = std::fs::read_to_string(out.join(format!("{report}.md"))).expect("a page");
@@ -110,8 +126,27 @@ fn every_recorder_command_reads_protocol_8_as_the_old_build_did() {
         assert_eq!(body(&page), body(&old), "recorder report {report}");
     }
     let after: Vec<Vec<u8>> =
-        FILES.iter().map(|f| std::fs::read(dir.join(format!("{f}.mcap"))).expect("fixture")).collect();
+        files.iter().map(|f| std::fs::read(dir.join(format!("{f}.mcap"))).expect("fixture")).collect();
     assert!(before == after, "a recording was rewritten");
+}
+
+/// Today's export of fixture `f` (in `out`) against the old build's.
+fn compare_exports(s: &Scratch, dir: &Path, f: &str, out: &Path) {
+    let old = s.path(&format!("{f}-old-export"));
+    std::fs::create_dir_all(&old).expect("dir");
+    for table in ["steps", "episodes"] {
+        std::fs::copy(dir.join(format!("{f}.{table}.csv")), old.join(format!("{table}.csv"))).expect("copy");
+    }
+    // Protocol 8 gave resonance's bender, who has no arm, the cell (0, 0).
+    let compare = std::process::Command::new("python3")
+        .arg(repo().join("scripts/compare-exports.py"))
+        .arg(&old)
+        .arg(out)
+        .args(["--allow", "x,y"])
+        .output()
+        .expect("python3");
+    let said = String::from_utf8_lossy(&compare.stdout);
+    assert!(compare.status.success(), "{f}: the exports differ: {said}{}", String::from_utf8_lossy(&compare.stderr));
 }
 
 #[test]
@@ -142,4 +177,69 @@ fn a_protocol_8_file_is_upgraded_but_a_damaged_one_is_still_refused_by_name() {
     let (status, _, err) = run(&scratch, "summary", "recorder", &["summary", bad.to_str().unwrap_or("")], T);
     assert!(!status.success() && err.contains("bad.mcap"), "{err}");
     assert!(Path::new(&path).exists());
+}
+
+/// A recording of `protocol`, as a writer of that protocol declares it:
+/// every channel's metadata and the session's say so.
+fn declared(path: &Path, protocol: u8) {
+    let file = std::io::BufWriter::new(std::fs::File::create(path).expect("create"));
+    let mut w = mcap::Writer::new(file).expect("writer");
+    let schema = w.add_schema("protocol::SessionEvent", "postcard", b"").expect("schema");
+    let meta: std::collections::BTreeMap<String, String> = [("protocol".to_string(), protocol.to_string())].into();
+    let channel = w.add_channel(schema, "empathy/w/session", "postcard", &meta).expect("channel");
+    let header = mcap::records::MessageHeader { channel_id: channel, sequence: 0, log_time: 1, publish_time: 1 };
+    w.write_to_known_channel(&header, &[protocol, 0, 1]).expect("message");
+    let session = [("protocol", protocol.to_string()), ("world", "w".to_string())];
+    w.write_metadata(&mcap::records::Metadata {
+        name: "session".into(),
+        metadata: session.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
+    })
+    .expect("metadata");
+    w.finish().expect("finish");
+}
+
+#[test]
+fn a_recording_of_a_protocol_this_build_does_not_read_is_refused_by_number() {
+    let s = Scratch::new("old-unreadable");
+    let newest = protocol::PROTOCOL_VERSION;
+    for (protocol, says) in [
+        (newest + 1, format!("written by protocol v{}, this build reads up to v{newest}", newest + 1)),
+        (5, format!("written by protocol v5, older than any this build reads (v6 to v{newest})")),
+    ] {
+        let file = s.path(&format!("p{protocol}.mcap"));
+        declared(&file, protocol);
+        for command in ["summary", "dump"] {
+            let (status, _, err) =
+                run(&s, &format!("{command}-{protocol}"), "recorder", &[command, file.to_str().unwrap_or("")], T);
+            assert_eq!(status.code(), Some(1), "recorder {command} of protocol {protocol}: {err}");
+            assert!(err.contains(&says) && err.contains(&format!("p{protocol}.mcap")), "{err}");
+        }
+    }
+}
+
+/// The same session recorded by protocols 6, 7 and 8 (each fixture's
+/// sweep ran the same manifest and seed): `recorder diff` across versions
+/// compares what the upgrade gives, and finds only what really differs —
+/// the manifests' text (each sweep's own port and paths) and, from
+/// protocol 6, the signed notices protocol 7 introduced.
+#[test]
+fn recorder_diff_across_versions_finds_only_what_changed() {
+    let s = Scratch::new("old-across");
+    for f in ["rescue", "snowdrift", "baselines"] {
+        for (old, may_differ) in [(6, &["session", "notice"][..]), (7, &["session"][..])] {
+            let a = repo().join(format!("tests/fixtures/protocol-{old}/{f}.mcap"));
+            let b = repo().join(format!("{FIXTURES}/{f}.mcap"));
+            let (a, b) = (a.to_str().unwrap_or(""), b.to_str().unwrap_or(""));
+            let (status, out, err) = run(&s, &format!("diff-{old}-{f}"), "recorder", &["diff", a, b], T);
+            assert_eq!(status.code(), Some(7), "they differ in their manifests: {out}{err}");
+            let channels: Vec<&str> = out.lines().skip(1).filter(|l| !l.starts_with(' ')).collect();
+            assert!(channels.iter().any(|l| l.contains("/session: ")), "{out}");
+            for l in channels {
+                let stream = l.split(':').next().unwrap_or("");
+                let allowed = may_differ.iter().any(|k| stream.contains(&format!("/{k}")))
+                    || l.starts_with("metadata session: field `manifest");
+                assert!(allowed, "protocol {old} against 8, {f}: {l}\n{out}");
+            }
+        }
+    }
 }
