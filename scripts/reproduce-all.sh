@@ -173,4 +173,6 @@ for page in rescue rescue-seeds6-10 rescue-sensitivity rescue-threshold deceptio
     sed -i "2a $note\n" "docs/results/$page.md"
     printf '  %-22s %s\n' "$page" "$(mmss "$own")"
 done
+echo "reproduce-all: where the time went, per sweep (scripts/sweep-times.py $runs):"
+python3 scripts/sweep-times.py "$runs" || true
 echo "reproduce-all: every page regenerated in $(mmss "$elapsed")"
