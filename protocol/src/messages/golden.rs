@@ -1,7 +1,10 @@
 //! Golden bytes: one sample of every message type, encoded, pinned in
 //! `golden.txt`. A change in any encoding fails here; if the change is
-//! meant, bump `PROTOCOL_VERSION` and regenerate with
-//! `UPDATE_GOLDEN=1 cargo test -p protocol golden`. A world's own parts
+//! meant, bump `PROTOCOL_VERSION`, regenerate with
+//! `UPDATE_GOLDEN=1 cargo test -p protocol golden`, and give
+//! `recording::upgrade` a step from the old version (its `golden.txt`
+//! keeps every version's lines; a test there fails until it has the new
+//! one's), so the recordings of the old one stay readable. A world's own parts
 //! are opaque bytes here; each world pins its own (`worlds/src/<world>/`).
 
 use super::*;

@@ -5,21 +5,34 @@
 //! itself is never rewritten; the recording says which version it was
 //! upgraded from ([`Recording::upgraded_from`]).
 //!
+//! - [`v3`]: protocol 3 → 4 (the brain's empathic dopamine gained a gate,
+//!   off);
+//! - [`v4`]: protocol 4 → 5 (the VTA gained the felt threshold, 0 for the
+//!   paper's D these brains ran);
+//! - [`v5`]: protocol 5 → 6 (an agent's spec, a Rust enum, becomes the
+//!   TOML text of its kind and parameters);
 //! - [`v6`]: protocol 6 → 7 (the session end's refused joins);
 //! - [`v7`]: protocol 7 → 8 (an agent's truth gained its arm);
 //! - [`v8`]: protocol 8 → 9, the last before the table of worlds (commit
 //!   68db229): its worlds' views, layouts, measures, truths and events were
 //!   variants of shared enums; they become the worlds' own parts.
 //!
-//! Protocols 1 to 5 are not read: their agent specs were a Rust enum, not
-//! the TOML text every later one carries, and no archive of them is known
-//! beyond this project's first four days. A file of theirs, or of a newer
-//! protocol than this build's, is refused by name ([`Unreadable`]).
+//! Protocols 1 and 2 (the project's first day, before the snowdrift world's
+//! layouts and the self-experience phase took their recorded form) are not
+//! read. A file of theirs, or of a newer protocol than this build's, is
+//! refused by name ([`Unreadable`]).
+//!
+//! `golden.txt` holds each protocol's golden messages as its last commit
+//! pinned them; a test holds every step to turning one protocol's into the
+//! next one's, byte for byte.
 //!
 //! A message an old build could not have written (it does not decode with
 //! the old types) is left as it is, so today's reader reports it as
 //! undecodable, as it would any damaged message.
 
+pub mod v3;
+pub mod v4;
+pub mod v5;
 pub mod v6;
 pub mod v7;
 pub mod v8;
@@ -30,7 +43,7 @@ use protocol::keys::{self, Stream};
 use serde::Serialize;
 
 /// The oldest protocol this build reads.
-pub const OLDEST: u8 = v6::VERSION;
+pub const OLDEST: u8 = v3::VERSION;
 
 /// A recording written by a protocol this build does not read.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -60,6 +73,15 @@ pub fn upgrade(rec: &mut Recording, channels_say: Option<u8>) -> Result<(), Unre
     }
     let Some(world) = rec.world() else { return Ok(()) };
     // One step per protocol, each from its frozen types to the next's bytes.
+    if from <= v3::VERSION {
+        each(rec, &world, v3::upgrade);
+    }
+    if from <= v4::VERSION {
+        each(rec, &world, v4::upgrade);
+    }
+    if from <= v5::VERSION {
+        each(rec, &world, v5::upgrade);
+    }
     if from <= v6::VERSION {
         each(rec, &world, v6::upgrade);
     }
@@ -151,14 +173,127 @@ mod tests {
                 newest + 1
             )
         );
-        let err = upgrade(&mut declaring("5", 5), None).expect_err("older");
-        assert!(err.to_string().starts_with("written by protocol v5, older than any this build reads (v6 to"), "{err}");
+        let err = upgrade(&mut declaring("2", 2), None).expect_err("older");
+        assert!(err.to_string().starts_with("written by protocol v2, older than any this build reads (v3 to"), "{err}");
         // The channels' word wins over the session's.
-        assert!(upgrade(&mut declaring("5", 5), Some(newest)).is_ok());
+        assert!(upgrade(&mut declaring("2", 2), Some(newest)).is_ok());
         // An undeclared file whose first byte is damage is read as it is.
         let mut rec = declaring("x", 0xee);
         assert!(upgrade(&mut rec, None).is_ok());
         assert_eq!((rec.upgraded_from, &rec.messages[0].data[..]), (None, &[0xee, 1][..]));
+    }
+
+    /// The stream a golden message travels on.
+    fn stream_of(name: &str) -> Stream {
+        let agent = || protocol::AgentId::new("helper").expect("id");
+        match name.split('_').next() {
+            Some("session") => Stream::Session,
+            Some("roster") => Stream::Roster,
+            Some("episode") => Stream::Episode,
+            Some("truth") => Stream::Truth,
+            Some("observation") => Stream::Obs(agent()),
+            Some("applied") => Stream::Shown(protocol::SlotName::new("helper").expect("slot")),
+            Some("brain") => Stream::Brain(agent()),
+            _ => unreachable!("a golden message of golden.txt: {name}"),
+        }
+    }
+
+    fn hex(s: &str) -> Vec<u8> {
+        (0..s.len()).step_by(2).map(|i| u8::from_str_radix(&s[i..i + 2], 16).expect("hex")).collect()
+    }
+
+    #[test]
+    fn every_step_turns_each_protocols_golden_bytes_into_the_next_ones() {
+        let golden: Vec<(&str, &str, Vec<u8>)> = include_str!("golden.txt")
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+            .map(|l| {
+                let f: Vec<&str> = l.split_whitespace().collect();
+                (f[0], f[1], hex(f[2]))
+            })
+            .collect();
+        let at = |v: &str, name: &str| golden.iter().find(|g| g.0 == v && g.1 == name).map(|g| g.2.clone());
+        type Step = fn(Option<&Stream>, &[u8]) -> Option<Vec<u8>>;
+        let steps: [(&str, &str, Step); 7] = [
+            ("3", "4", v3::upgrade),
+            ("4", "5-early", v4::upgrade),
+            ("5-early", "6", v5::upgrade),
+            ("5", "6", v5::upgrade),
+            ("6", "7", v6::upgrade),
+            ("7-early", "8", v7::upgrade),
+            ("7", "8", v7::upgrade),
+        ];
+        let mut compared = 0;
+        for (from, to, step) in steps {
+            for (_, name, old) in golden.iter().filter(|g| g.0 == from && g.1 != "join_empathic") {
+                let new = at(to, name).expect("the same message in the next protocol");
+                let got = step(Some(&stream_of(name)), old).expect("upgraded");
+                assert_eq!(got, new, "protocol {from} → {to}: {name}");
+                compared += 1;
+            }
+        }
+        assert_eq!(compared, 84, "every golden message of every step");
+
+        // An empathic spec with every brain parameter, from each protocol
+        // up to today's: the values each brain ran with, the parameters
+        // added since at what that brain did without them.
+        fn spec<S: serde::de::DeserializeOwned>(join: &[u8]) -> S {
+            // A join: the agent's id, the slot asked for, `replace`, the spec, ...
+            let (head, _rest): ((String, Option<String>, bool, S), _) =
+                postcard::take_from_bytes(&join[1..]).expect("a join");
+            head.3
+        }
+        let join = |v: &str| at(v, "join_empathic").expect("join_empathic");
+        let up = |s: v5::AgentSpec| s.upgraded().expect("today's spec");
+        let early = |s: v5::AgentSpec<v5::SnnConfig<v5::EarlyEmpathyConfig>>| {
+            up(s.map(|snn| snn.map(v5::EmpathyConfig::from, |v| v)))
+        };
+        let from_4 = |s: v5::AgentSpec<v5::SnnConfig<v5::EarlyEmpathyConfig, v4::VtaConfig>>| {
+            early(s.map(|snn| snn.map(|e| e, v5::VtaConfig::from)))
+        };
+        let from_3 = |s: v5::AgentSpec<v5::SnnConfig<v3::EmpathyConfig, v4::VtaConfig>>| {
+            from_4(s.map(|snn| snn.map(v5::EarlyEmpathyConfig::from, |v| v)))
+        };
+        let today_6: protocol::AgentSpec = spec(&join("6"));
+        let snn_of = |s: &protocol::AgentSpec| match s {
+            protocol::AgentSpec::Empathic { empathy, defence, snn, .. } => (*empathy, *defence, snn.clone()),
+            other => panic!("an empathic spec: {other:?}"),
+        };
+        let (e6, d6, snn6) = snn_of(&today_6);
+        assert_eq!(snn_of(&up(spec(&join("5")))), (e6, d6, snn6.clone()), "protocol 5 reads as 6 wrote it");
+        // Early protocol 5's defaults: no memory of a distress nor (a default
+        // then) of the last drift seen.
+        let mut no_memory = snn6.clone();
+        no_memory.empathy.distress_memory_ticks = 0;
+        no_memory.decision.memory_ticks = 0;
+        assert_eq!(snn_of(&early(spec(&join("5-early")))), (e6, d6, no_memory.clone()), "early 5");
+        // Protocol 4's: and no felt threshold.
+        let mut four = no_memory;
+        four.vta.felt_threshold = 0.0;
+        assert_eq!(snn_of(&from_4(spec(&join("4")))), (e6, d6, four.clone()), "protocol 4");
+        assert_eq!(snn_of(&from_3(spec(&join("3")))), (e6, d6, four), "protocol 3: the gate off, as 4's default");
+    }
+
+    /// This build's golden messages are the ones `golden.txt` holds for its
+    /// protocol: new bytes under the same version would leave every
+    /// recording of the old bytes unreadable (it happened in protocols 2, 5
+    /// and 7), so they need a bump and a step here.
+    #[test]
+    fn todays_golden_bytes_are_the_ones_recorded_for_todays_protocol() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../protocol/src/messages/golden.txt");
+        let today = std::fs::read_to_string(path).expect("protocol's golden messages");
+        let version = protocol::PROTOCOL_VERSION.to_string();
+        let kept: Vec<&str> = include_str!("golden.txt")
+            .lines()
+            .filter_map(|l| l.strip_prefix(&version).and_then(|l| l.strip_prefix(' ')))
+            .collect();
+        assert!(!kept.is_empty(), "golden.txt holds protocol {version}'s messages");
+        let today: Vec<&str> = today.lines().filter(|l| !l.trim().is_empty()).collect();
+        assert_eq!(
+            today, kept,
+            "protocol/src/messages/golden.txt changed under protocol {version}: bump PROTOCOL_VERSION, add an upgrade \
+             step from {version}, and add the new protocol's lines to recording/src/upgrade/golden.txt"
+        );
     }
 
     #[test]

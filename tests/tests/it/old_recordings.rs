@@ -1,5 +1,5 @@
-//! Recordings written by every protocol this build reads (6, 7 and 8, each
-//! by the last commit of its version), read by today's `recorder`, which
+//! Recordings written by every protocol this build reads (3 to 8, each by
+//! the last commit of its version), read by today's `recorder`, which
 //! upgrades them on read: every command reads them, and prints what the old
 //! build printed of them (`tests/fixtures/protocol-N/README.md` says how
 //! each was made and what was kept of the old build's output). The files
@@ -14,7 +14,10 @@ use std::time::Duration;
 const FIXTURES: &str = "tests/fixtures/protocol-8";
 /// Each protocol's recordings: its directory and files (resonance came with
 /// protocol 8).
-const VERSIONS: [(u8, &str, &[&str]); 3] = [
+const VERSIONS: [(u8, &str, &[&str]); 6] = [
+    (3, "tests/fixtures/protocol-3", &["rescue", "rescue-zenoh", "snowdrift", "baselines"]),
+    (4, "tests/fixtures/protocol-4", &["rescue", "rescue-zenoh", "snowdrift", "baselines"]),
+    (5, "tests/fixtures/protocol-5", &["rescue", "rescue-zenoh", "snowdrift", "baselines"]),
     (6, "tests/fixtures/protocol-6", &["rescue", "rescue-zenoh", "snowdrift", "baselines"]),
     (7, "tests/fixtures/protocol-7", &["rescue", "rescue-zenoh", "snowdrift", "baselines"]),
     (8, FIXTURES, &["rescue", "rescue-zenoh", "snowdrift", "resonance", "baselines"]),
@@ -43,18 +46,33 @@ fn recorder(s: &Scratch, name: &str, args: &[&str]) -> String {
 }
 
 #[test]
-fn every_recorder_command_reads_protocol_6_as_the_old_build_did() {
+fn every_recorder_command_reads_protocol_3_as_the_old_build_did() {
     reads_as_the_old_build_did(VERSIONS[0]);
 }
 
 #[test]
-fn every_recorder_command_reads_protocol_7_as_the_old_build_did() {
+fn every_recorder_command_reads_protocol_4_as_the_old_build_did() {
     reads_as_the_old_build_did(VERSIONS[1]);
 }
 
 #[test]
-fn every_recorder_command_reads_protocol_8_as_the_old_build_did() {
+fn every_recorder_command_reads_protocol_5_as_the_old_build_did() {
     reads_as_the_old_build_did(VERSIONS[2]);
+}
+
+#[test]
+fn every_recorder_command_reads_protocol_6_as_the_old_build_did() {
+    reads_as_the_old_build_did(VERSIONS[3]);
+}
+
+#[test]
+fn every_recorder_command_reads_protocol_7_as_the_old_build_did() {
+    reads_as_the_old_build_did(VERSIONS[4]);
+}
+
+#[test]
+fn every_recorder_command_reads_protocol_8_as_the_old_build_did() {
+    reads_as_the_old_build_did(VERSIONS[5]);
 }
 
 fn reads_as_the_old_build_did((version, fixture_dir, files): (u8, &str, &[&str])) {
@@ -119,10 +137,15 @@ fn reads_as_the_old_build_did((version, fixture_dir, files): (u8, &str, &[&str])
         recorder(&s, &format!("report-{report}"), &args);
         let page = std::fs::read_to_string(out.join(format!("{report}.md"))).expect("a page");
         let old = std::fs::read_to_string(dir.join(format!("reports/{report}.md"))).expect("the old page");
-        // From the first section on: every table and figure link the old
-        // build drew (the reports' shared opening was reworded since).
-        let body = |p: &str| p.find("\n## ").map(|i| p[i..].to_string()).unwrap_or_default();
-        assert!(!body(&old).is_empty(), "the old page has sections");
+        // Every table row and figure link the old build drew (its prose and
+        // headings were reworded since: the opening, the rescue preference's
+        // wording, the baselines' section titles; and a spread of zero is no
+        // longer printed, `0.00` where protocol 5 printed `0.00 ± 0.00`).
+        let body = |p: &str| {
+            let kept = p.lines().filter(|l| l.starts_with('|') || l.starts_with("!["));
+            kept.map(|l| l.replace(" ± 0.00 |", " |").replace(" ± 0.00 (", " (")).collect::<Vec<_>>().join("\n")
+        };
+        assert!(body(&old).lines().count() > 3, "the old page has tables");
         assert_eq!(body(&page), body(&old), "recorder report {report}");
     }
     let after: Vec<Vec<u8>> =
@@ -204,7 +227,7 @@ fn a_recording_of_a_protocol_this_build_does_not_read_is_refused_by_number() {
     let newest = protocol::PROTOCOL_VERSION;
     for (protocol, says) in [
         (newest + 1, format!("written by protocol v{}, this build reads up to v{newest}", newest + 1)),
-        (5, format!("written by protocol v5, older than any this build reads (v6 to v{newest})")),
+        (2, format!("written by protocol v2, older than any this build reads (v3 to v{newest})")),
     ] {
         let file = s.path(&format!("p{protocol}.mcap"));
         declared(&file, protocol);
@@ -217,16 +240,27 @@ fn a_recording_of_a_protocol_this_build_does_not_read_is_refused_by_number() {
     }
 }
 
-/// The same session recorded by protocols 6, 7 and 8 (each fixture's
-/// sweep ran the same manifest and seed): `recorder diff` across versions
-/// compares what the upgrade gives, and finds only what really differs —
-/// the manifests' text (each sweep's own port and paths) and, from
-/// protocol 6, the signed notices protocol 7 introduced.
+/// The same session recorded by protocols 3 to 8 (each fixture's sweep ran
+/// the same manifest and seed): `recorder diff` across versions compares
+/// what the upgrade gives, and finds only what really differs — the
+/// manifests' text (each sweep's own port and paths), before protocol 7
+/// the signed notices it introduced, and before protocol 6 the specs'
+/// brain parameters added since (the roster's and the session's).
 #[test]
 fn recorder_diff_across_versions_finds_only_what_changed() {
     let s = Scratch::new("old-across");
-    for f in ["rescue", "snowdrift", "baselines"] {
-        for (old, may_differ) in [(6, &["session", "notice"][..]), (7, &["session"][..])] {
+    for (old, may_differ) in [
+        (3, &["session", "notice", "roster"][..]),
+        (4, &["session", "notice", "roster"][..]),
+        (5, &["session", "notice", "roster"][..]),
+        (6, &["session", "notice"][..]),
+        (7, &["session"][..]),
+    ] {
+        // Before protocol 5 the spiking brain had no felt threshold and the
+        // deep Q-learners learned differently: the same players played
+        // otherwise, and the diff says so on every channel they touch.
+        let files: &[&str] = if old < 5 { &["rescue"] } else { &["rescue", "snowdrift", "baselines"] };
+        for &f in files {
             let a = repo().join(format!("tests/fixtures/protocol-{old}/{f}.mcap"));
             let b = repo().join(format!("{FIXTURES}/{f}.mcap"));
             let (a, b) = (a.to_str().unwrap_or(""), b.to_str().unwrap_or(""));
