@@ -804,12 +804,13 @@ mod tests {
     #[test]
     fn the_table_is_the_only_list_of_kinds() {
         // Files allowed to enumerate, and why.
-        const ALLOWED: [&str; 5] = [
+        const ALLOWED: [&str; 6] = [
             "protocol/src/messages/golden.rs",  // a test module: a sample of every message
             "protocol/src/kinds.rs",            // the table itself
             "brain/src/lib.rs",                 // `build`: one arm per variant, exhaustive by the compiler
             "brain/src/rl/mod.rs",              // the RL module dispatching its own four kinds
             "analysis/src/report/baselines.rs", // the paper's Fig. 12b numbers, keyed by method
+            "recording/src/upgrade/v5.rs",      // protocols 3-5's frozen enum of kinds, read into this table
         ];
         fn rust_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
             for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
