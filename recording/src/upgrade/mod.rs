@@ -72,32 +72,38 @@ pub fn upgrade(rec: &mut Recording, channels_say: Option<u8>) -> Result<(), Unre
         return Ok(());
     }
     let Some(world) = rec.world() else { return Ok(()) };
+    // Each message's stream is worked out once, for every step.
+    let streams: Vec<Option<Stream>> = rec.messages.iter().map(|m| keys::parse(&world, &m.topic)).collect();
     // One step per protocol, each from its frozen types to the next's bytes.
-    if from <= v3::VERSION {
-        each(rec, &world, v3::upgrade);
-    }
-    if from <= v4::VERSION {
-        each(rec, &world, v4::upgrade);
-    }
-    if from <= v5::VERSION {
-        each(rec, &world, v5::upgrade);
-    }
-    if from <= v6::VERSION {
-        each(rec, &world, v6::upgrade);
-    }
-    if from <= v7::VERSION {
-        each(rec, &world, v7::upgrade);
+    for (version, step) in STEPS {
+        if from <= version {
+            each(rec, &streams, step);
+        }
     }
     let cx = v8::Context::of(rec, &world);
-    each(rec, &world, |stream, data| v8::upgrade(&cx, stream, data));
+    each(rec, &streams, |stream, data| v8::upgrade(&cx, stream, data));
     rec.upgraded_from = Some(from);
     Ok(())
 }
 
-/// Replaces every message `upgrade` returns new bytes for.
-fn each(rec: &mut Recording, world: &protocol::WorldId, upgrade: impl Fn(Option<&Stream>, &[u8]) -> Option<Vec<u8>>) {
-    for m in &mut rec.messages {
-        let stream = keys::parse(world, &m.topic);
+/// One protocol's step: its message (and stream) to the next protocol's
+/// bytes, `None` to leave it.
+type Step = fn(Option<&Stream>, &[u8]) -> Option<Vec<u8>>;
+
+/// The steps before protocol 8's, each with the protocol it reads, oldest
+/// first.
+const STEPS: [(u8, Step); 5] = [
+    (v3::VERSION, v3::upgrade),
+    (v4::VERSION, v4::upgrade),
+    (v5::VERSION, v5::upgrade),
+    (v6::VERSION, v6::upgrade),
+    (v7::VERSION, v7::upgrade),
+];
+
+/// Replaces every message `upgrade` returns new bytes for (`streams`: each
+/// message's stream, in order).
+fn each(rec: &mut Recording, streams: &[Option<Stream>], upgrade: impl Fn(Option<&Stream>, &[u8]) -> Option<Vec<u8>>) {
+    for (m, stream) in rec.messages.iter_mut().zip(streams) {
         if let Some(new) = upgrade(stream.as_ref(), &m.data) {
             m.data = Bytes::from(new);
         }
@@ -213,7 +219,6 @@ mod tests {
             })
             .collect();
         let at = |v: &str, name: &str| golden.iter().find(|g| g.0 == v && g.1 == name).map(|g| g.2.clone());
-        type Step = fn(Option<&Stream>, &[u8]) -> Option<Vec<u8>>;
         let steps: [(&str, &str, Step); 7] = [
             ("3", "4", v3::upgrade),
             ("4", "5-early", v4::upgrade),
