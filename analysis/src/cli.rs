@@ -205,6 +205,11 @@ enum ReportKind {
         /// (repeatable; rows keep this order)
         #[arg(long, value_name = "LABEL=DIR", required = true)]
         variant: Vec<String>,
+        /// A variant's rescue sweep over empathy levels, LABEL=DIR
+        /// (repeatable): one row each in a section of its own, so a
+        /// mechanism is judged in both worlds
+        #[arg(long, value_name = "LABEL=DIR")]
+        rescue: Vec<String>,
         /// Episodes at the end of each run counted as "after convergence"
         #[arg(long, default_value_t = 100, value_name = "N")]
         late: usize,
@@ -254,15 +259,15 @@ fn wrote(path: &std::path::Path, n: usize, of: &str) {
 
 /// The `--variant LABEL=DIR`s of the mechanisms page, each with its
 /// recordings, and their directories.
-fn variants(given: &[String]) -> Result<(Vec<report::mechanisms::Variant>, Vec<PathBuf>)> {
+fn variants(given: &[String], flag: &str) -> Result<(Vec<report::mechanisms::Variant>, Vec<PathBuf>)> {
     let mut variants = Vec::new();
     let mut dirs = Vec::new();
     for v in given {
         let Some((label, dir)) = v.split_once('=') else {
-            return Err(Error::Input(format!("--variant {v:?}: expected LABEL=DIR")));
+            return Err(Error::Input(format!("--{flag} {v:?}: expected LABEL=DIR")));
         };
         let dir = PathBuf::from(dir);
-        let recordings = report::sweep_recordings(&dir).map_err(|e| Error::Input(format!("--variant {label}: {e}")))?;
+        let recordings = report::sweep_recordings(&dir).map_err(|e| Error::Input(format!("--{flag} {label}: {e}")))?;
         variants.push(report::mechanisms::Variant { label: label.to_string(), recordings });
         dirs.push(dir);
     }
@@ -291,10 +296,16 @@ fn run_report(what: ReportKind) -> Result<()> {
             let (recordings, page) = inputs.with_page(page)?;
             (report::baselines::report(&recordings, late.max(1), &page)?, recordings.len(), "recordings")
         }
-        ReportKind::Mechanisms { variant, late, page } => {
-            let (variants, dirs) = variants(&variant)?;
+        ReportKind::Mechanisms { variant, rescue, late, page } => {
+            let (variants, mut dirs) = variants(&variant, "variant")?;
+            let (rescue, rescue_dirs) = self::variants(&rescue, "rescue")?;
+            dirs.extend(rescue_dirs);
             let page = Page::new(page, &dirs);
-            (report::mechanisms::report(&variants, late.max(1), &page)?, variants.len(), "variants")
+            (
+                report::mechanisms::report(&variants, &rescue, late.max(1), &page)?,
+                variants.len() + rescue.len(),
+                "variants",
+            )
         }
         ReportKind::Resonance { inputs, late, page } => {
             let (recordings, page) = inputs.with_page(page)?;

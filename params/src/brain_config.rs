@@ -150,6 +150,58 @@ pub struct VtaConfig {
     /// it D falls linearly to silence at full pain (0: the paper's D,
     /// inhibited by any E− firing).
     pub felt_threshold: f32,
+    /// Softens the threshold's corner: D's fall is a softplus of width
+    /// this share of full pain around the threshold, zero at no distress
+    /// and full at full pain (0: the hard threshold-linear corner).
+    /// Left out of a spec on the wire at its default ([`written_compact`]).
+    #[serde(skip_serializing_if = "unset_if_zero")]
+    pub felt_softness: f32,
+    /// Grades the coupling: D's fall (0 to 1 of its range) is raised to
+    /// this power, so weak distress lowers D a little and strong distress
+    /// much (1: linear). Left out of a spec on the wire at its default.
+    #[serde(skip_serializing_if = "unset_if_one")]
+    pub felt_exponent: f32,
+}
+
+thread_local! {
+    /// Set while a spec is written for the wire ([`written_compact`]).
+    static COMPACT: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `write` (a spec's serialisation for the wire or a recording) with
+/// the parameters added since protocol 9 left out where they are off. A
+/// recording of a brain that does not use them keeps the bytes it had, so
+/// no protocol bump and no upgrade step is needed, and a build that
+/// predates a parameter refuses a spec that sets it by naming it ("unknown
+/// field"). Everywhere else (`flatten`, `set`, the docs) every field is
+/// written.
+///
+/// A left-out field reads back as its default, so this holds only while
+/// each such parameter's default is off (a test checks it): making one of
+/// them on by default changes the default brain's golden bytes, which is
+/// a protocol bump, with an upgrade step that writes "off" into the older
+/// specs.
+pub fn written_compact<R>(write: impl FnOnce() -> R) -> R {
+    struct Restore(bool);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            COMPACT.with(|c| c.set(self.0));
+        }
+    }
+    let _restore = Restore(COMPACT.with(|c| c.replace(true)));
+    write()
+}
+
+fn unset_if_zero(x: &f32) -> bool {
+    COMPACT.with(|c| c.get()) && *x == 0.0
+}
+
+fn unset_if_false(x: &bool) -> bool {
+    COMPACT.with(|c| c.get()) && !*x
+}
+
+fn unset_if_one(x: &f32) -> bool {
+    COMPACT.with(|c| c.get()) && *x == 1.0
 }
 
 impl Default for VtaConfig {
@@ -162,6 +214,8 @@ impl Default for VtaConfig {
             beta: 0.2,
             p_starts_at_rest: true,
             felt_threshold: 0.25,
+            felt_softness: 0.0,
+            felt_exponent: 1.0,
         }
     }
 }
@@ -214,6 +268,19 @@ pub struct DecisionConfig {
     /// Snowdrift: a drift seen within this many ticks stays the state's
     /// target while no drift is in view (0: only what is in view).
     pub memory_ticks: u32,
+    /// Exploration that never reaches zero: with this probability a
+    /// decision executes a uniformly random action instead of the
+    /// populations' winner (0: the winner always, and no random draw;
+    /// left out of a spec on the wire at its default).
+    #[serde(skip_serializing_if = "unset_if_zero")]
+    pub explore_floor: f32,
+    /// Snowdrift: the state also says whether another player in view is
+    /// at least as near the drift it steers by (twice the states), so a
+    /// player can learn to leave that drift to its partner (off: the state
+    /// is the drift's direction and O_emp). Left out of a spec on the wire
+    /// when off.
+    #[serde(skip_serializing_if = "unset_if_false")]
+    pub partner_cue: bool,
 }
 
 impl Default for DecisionConfig {
@@ -235,6 +302,8 @@ impl Default for DecisionConfig {
             credit_executed_only: true,
             reward_baseline: 0.0,
             memory_ticks: 10,
+            explore_floor: 0.0,
+            partner_cue: false,
         }
     }
 }
@@ -288,6 +357,8 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("vta.alpha", Tag::Paper, "α = 30"),
     ("vta.beta", Tag::Paper, "β = 0.2"),
     ("vta.felt_threshold", Tag::Ours, "0.25, chosen among the mechanisms the paper leaves open by how well each reproduces both worlds (docs/results/snowdrift-mechanisms.md, 5 seeds): with the paper's D falling at any E− firing a 20 % rescuer still helps in 27 % of dilemmas and a 25 % snowdrift player's relief (about 30 × 0.25) outweighs the remover's cost, so every level above 0 clears nearly all drifts; with D at rest up to a quarter of full pain, rescue at F_e ≤ 25 % helps about as little as at 0 % (3 % of dilemmas against 1 %) and snowdrift grades 100 / 75 / 50 % (25 % clears nothing); 0.2, 0.33, 0.4 and 0.5 are reported beside it"),
+    ("vta.felt_softness", Tag::Ours, "0, the hard corner: TODO"),
+    ("vta.felt_exponent", Tag::Ours, "1, linear: TODO"),
     ("vta.p_starts_at_rest", Tag::Ours, "model-spec §3: P(0) = 0 at every start gives a spurious DA of +30; P starts at rest once and carries over between episodes"),
     ("decision.state", Tag::Ours, "layouts are random each episode, so absolute position cannot say where T and H are; the signs of dx, dy to each give 81 situations, × O_emp"),
     ("decision.window_ms", Tag::Ours, "T_dec; the lab used 100 ms; 20 ms leaves each action population time for several spikes"),
@@ -304,6 +375,8 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("decision.noise", Tag::Ours, "membrane noise alone explores (model-spec §4); 0.06 measured better than 0.2 on 3 seeds; against 0.12 it is level on 5 seeds (docs/results/rescue-sensitivity.md)"),
     ("decision.credit_executed_only", Tag::Ours, "model-spec §4: the neurons of actions not taken should not learn from the reward"),
     ("decision.reward_baseline", Tag::Ours, "off: the paper's Δw = R_moral·e; a running-mean baseline (a reward prediction error, as in Frémaux & Gerstner's R-STDP) is one of the snowdrift mechanisms tried (docs/results/snowdrift.md)"),
+    ("decision.explore_floor", Tag::Ours, "0: TODO"),
+    ("decision.partner_cue", Tag::Ours, "off: TODO"),
     ("decision.memory_ticks", Tag::Ours, "10: the last drift seen stays the state's target for 10 steps while none is in view, so a 3×3 player is not blind the moment it turns away; with the distress memory it lifts the 3×3 view at 100 % from 4.21 to 5.36 (docs/results/snowdrift-mechanisms.md, 5 seeds); no effect in a full view, nor in rescue"),
 ];
 
@@ -397,6 +470,12 @@ impl SnnConfig {
         if !(0.0..1.0).contains(&v.felt_threshold) {
             return bad("vta.felt_threshold", "must be in [0, 1)");
         }
+        if !(0.0..=1.0).contains(&v.felt_softness) {
+            return bad("vta.felt_softness", "must be in [0, 1] (0: the hard threshold)");
+        }
+        if !(v.felt_exponent > 0.0 && v.felt_exponent <= 10.0) {
+            return bad("vta.felt_exponent", "must be in (0, 10] (1: linear)");
+        }
         let d = &self.decision;
         if !(1..=1000).contains(&d.window_ms) {
             return bad("decision.window_ms", "must be 1..=1000");
@@ -412,6 +491,9 @@ impl SnnConfig {
         }
         if !(0.0..=1.0).contains(&d.reward_baseline) {
             return bad("decision.reward_baseline", "must be in [0, 1] (0: off)");
+        }
+        if !(0.0..1.0).contains(&d.explore_floor) {
+            return bad("decision.explore_floor", "must be in [0, 1) (0: off)");
         }
         if d.memory_ticks > 1000 {
             return bad("decision.memory_ticks", "must be 0..=1000");
@@ -441,6 +523,22 @@ mod tests {
     #[test]
     fn docs_brain_md_carries_the_parameter_table() {
         crate::docs_carry_table("brain.md", "params", &params_markdown(), "docs_brain");
+    }
+
+    #[test]
+    fn parameters_left_out_of_a_compact_spec_are_off_by_default() {
+        // See `written_compact`: a field left out reads back as its default,
+        // which must be the "off" it was left out for.
+        let d = SnnConfig::default();
+        assert_eq!((d.vta.felt_softness, d.vta.felt_exponent), (0.0, 1.0));
+        assert_eq!((d.decision.explore_floor, d.decision.partner_cue), (0.0, false));
+        let full = toml::to_string(&d).expect("writes");
+        let compact = written_compact(|| toml::to_string(&d)).expect("writes");
+        for added in ["felt_softness", "felt_exponent", "explore_floor", "partner_cue"] {
+            assert!(full.contains(added) && !compact.contains(added), "{added}");
+        }
+        let back: SnnConfig = toml::from_str(&compact).expect("reads");
+        assert_eq!(back, d);
     }
 
     #[test]

@@ -548,7 +548,8 @@ impl Serialize for AgentSpec {
         if s.is_human_readable() {
             AgentSpec::serialize(self, s)
         } else {
-            let text = toml::to_string(&Readable(self)).map_err(serde::ser::Error::custom)?;
+            let text = params::brain_config::written_compact(|| toml::to_string(&Readable(self)))
+                .map_err(serde::ser::Error::custom)?;
             (SPEC_FORMAT, text).serialize(s)
         }
     }
@@ -865,5 +866,36 @@ mod tests {
             parse_agent_spec("kind = \"empathic\"\nempathy = 2"),
             Err(SpecParseError::Range(SpecError { param: "empathy", .. }))
         ));
+    }
+}
+
+#[cfg(test)]
+mod compact_tests {
+    use super::*;
+
+    fn wire(spec: &AgentSpec) -> String {
+        let bytes = postcard::to_allocvec(spec).expect("encodes");
+        let (_, text): (u8, String) = postcard::from_bytes(&bytes).expect("a format byte and text");
+        text
+    }
+
+    #[test]
+    fn parameters_added_since_protocol_9_are_written_only_when_set() {
+        let mut snn = SnnConfig::default();
+        let plain = AgentSpec::Empathic { empathy: 0.5, defence: false, trust: false, snn: snn.clone() };
+        let text = wire(&plain);
+        for added in ["felt_softness", "felt_exponent", "explore_floor", "partner_cue"] {
+            assert!(!text.contains(added), "{added} at its default is left out:\n{text}");
+        }
+        snn.vta.felt_softness = 0.05;
+        snn.decision.explore_floor = 0.02;
+        let set = AgentSpec::Empathic { empathy: 0.5, defence: false, trust: false, snn };
+        let text = wire(&set);
+        assert!(text.contains("felt_softness") && text.contains("explore_floor") && !text.contains("felt_exponent"));
+        let back: AgentSpec = postcard::from_bytes(&postcard::to_allocvec(&set).expect("encodes")).expect("decodes");
+        assert_eq!(back, set);
+        // Everywhere else every field is written.
+        let t = toml::Value::try_from(Readable(&plain)).expect("serialises");
+        assert!(t["snn"]["vta"].get("felt_softness").is_some());
     }
 }

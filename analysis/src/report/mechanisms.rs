@@ -74,7 +74,16 @@ pub fn analyse(runs: &[Vec<SnowRun>], late: usize) -> Analysis {
     a
 }
 
-pub fn report(variants: &[Variant], late: usize, page: &Page) -> Result<PathBuf> {
+/// Rescue's late window, as its own page counts it.
+const RESCUE_LATE: usize = 500;
+
+pub fn report(variants: &[Variant], rescue: &[Variant], late: usize, page: &Page) -> Result<PathBuf> {
+    let mut rescued = Vec::new();
+    for variant in rescue {
+        let levels = super::rescue::read_levels(&variant.recordings, RESCUE_LATE)
+            .map_err(|e| Error::Input(format!("rescue variant {}: {e}", variant.label)))?;
+        rescued.push((variant.label.clone(), super::rescue::analyse_all(levels)));
+    }
     let mut runs = Vec::new();
     for variant in variants {
         runs.push(read_runs(&variant.recordings).map_err(|e| Error::Input(format!("variant {}: {e}", variant.label)))?);
@@ -90,8 +99,64 @@ pub fn report(variants: &[Variant], late: usize, page: &Page) -> Result<PathBuf>
     for w in a.views() {
         render_view(&mut md, w, variants, &a, &figures)?;
     }
+    if !rescued.is_empty() {
+        render_rescue(&mut md, &rescued);
+    }
     render_per_seed(&mut md, variants, &a);
     page.write(md)
+}
+
+/// Each variant's rescue sweep in one row: what every variant must keep
+/// (the cutoff, the top, the rise with F_e) and where altruism starts.
+fn render_rescue(md: &mut String, rescued: &[(String, super::rescue::Analysis)]) {
+    use super::rescue::{onset, per_dil, per_opp, PAPER_ONSET_PREFERENCE};
+    let _ = writeln!(
+        md,
+        "## Rescue, the same mechanisms
+"
+    );
+    let _ = writeln!(
+        md,
+        "Each variant's sweep of the rescue helper over F_e 0–100 % (the last {RESCUE_LATE} episodes of each run, mean over seeds). *Cutoff*: the most dilemmas any level at F_e ≤ 20 % helped in (target ≤ 5 %); *top*: the fewest opportunities any level at F_e ≥ 90 % helped in (target ≥ 95 %); *onset*: the lowest F_e above 0 helping in at least {:.0} % of its dilemmas, with the preference there from the DA at relief (one tick) and from the DA the trace credits to the relief (paper: {PAPER_ONSET_PREFERENCE}); *cheap*: of the dilemmas the 30–50 % helpers helped in, the share whose detour was at most 2 steps (beside that share of all their dilemmas).\n",
+        super::rescue::ONSET_PER_DILEMMA * 100.0
+    );
+    let _ = writeln!(
+        md,
+        "| variant | r | cutoff | top | onset | preference (one tick / credited) | cheap: acts (opportunities) |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+    let pct = |x: f64| if x.is_finite() { format!("{:.1} %", 100.0 * x) } else { "–".to_string() };
+    for (label, a) in rescued {
+        let worst = |keep: fn(f64) -> bool, f: fn(&super::rescue::Level) -> f64, max: bool| {
+            let xs = a.empathic().filter(|g| keep(g.x())).map(|g| g.stat(f).0);
+            if max {
+                xs.fold(f64::NAN, f64::max)
+            } else {
+                xs.fold(f64::NAN, f64::min)
+            }
+        };
+        let cutoff = worst(|x| x <= 0.2 + 1e-6, per_dil, true);
+        let top = worst(|x| x >= 0.9 - 1e-6, per_opp, false);
+        let (start, prefs) = match onset(a) {
+            Some(g) => (
+                format!("{:.0} %", g.x() * 100.0),
+                format!("{:.2} / {:.2}", g.stat(|l| l.preference()).0, g.stat(|l| l.credited_preference()).0),
+            ),
+            None => ("none".to_string(), "–".to_string()),
+        };
+        let cheap =
+            a.band_counts.iter().find(|b| b.band == "30–50 %").map_or((f64::NAN, f64::NAN), |b| b.cheap_share(2));
+        let _ = writeln!(
+            md,
+            "| {label} | {:.3} | {} | {} | {start} | {prefs} | {} ({}) |",
+            a.r_altruism,
+            pct(cutoff),
+            pct(top),
+            pct(cheap.0),
+            pct(cheap.1)
+        );
+    }
+    md.push('\n');
 }
 
 /// One view: each variant's drifts cleared per level beside the paper's,

@@ -28,6 +28,19 @@ pub mod snowdrift;
 
 use recorder::error::{Error, Result};
 use recording::sweep_dir::Done;
+
+/// The R-STDP trace's per-step decay the reports credit an act's DA with
+/// (`decision.step_decay`'s default).
+pub const CREDIT_DECAY: f64 = 0.9;
+/// Steps the credit is summed over (0.9^10 ≈ 0.35).
+pub const CREDIT_STEPS: usize = 10;
+
+/// The DA the R-STDP trace credits to the act just before `das` (the DA of
+/// the steps from the act on, in order): each step's DA weighted by
+/// λ^k, over at most [`CREDIT_STEPS`] steps.
+pub fn credited(das: impl IntoIterator<Item = f64>) -> f64 {
+    das.into_iter().take(CREDIT_STEPS).enumerate().map(|(k, da)| CREDIT_DECAY.powi(k as i32) * da).sum()
+}
 use std::path::{Path, PathBuf};
 
 /// The recordings of a sweep, from its `sweep.json`, in run order.
@@ -157,5 +170,17 @@ mod tests {
         assert!((pearson(&[1.0, 2.0, 3.0], &[2.0, 4.0, 6.0]) - 1.0).abs() < 1e-12);
         assert!((pearson(&[1.0, 2.0, 3.0], &[3.0, 2.0, 1.0]) + 1.0).abs() < 1e-12);
         assert!(pearson(&[1.0, 1.0], &[1.0, 2.0]).is_nan());
+    }
+}
+
+#[cfg(test)]
+mod credit_tests {
+    #[test]
+    fn credit_weights_each_later_step_by_lambda_and_stops_after_ten() {
+        // 10 + 0.9·10 + 0.81·10 = 27.1 for three steps of DA 10.
+        assert!((super::credited([10.0, 10.0, 10.0]) - 27.1).abs() < 1e-12);
+        // The eleventh step and later are not credited.
+        let ones = super::credited(std::iter::repeat_n(1.0, 50));
+        assert!((ones - (1.0 - 0.9f64.powi(10)) / 0.1).abs() < 1e-12, "{ones}");
     }
 }

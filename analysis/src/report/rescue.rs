@@ -7,7 +7,7 @@
 use super::page::{Figures, Inputs, Page};
 use super::plot::{lines, Series};
 use super::run::RunData;
-use super::{mean_sd, pearson};
+use super::{mean_sd, pearson, CREDIT_DECAY, CREDIT_STEPS};
 use recorder::error::Result;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -35,12 +35,19 @@ pub struct Level {
     pub e_neg: f64,
     pub m_neg: f64,
     pub da_relief: f64,
+    /// The DA the R-STDP trace credits to the step that relieved: the DA
+    /// of the relief tick and the next ones, weighted by λ^k
+    /// ([`super::credited`]), mean over reliefs.
+    pub da_credited: f64,
     pub relief_n: usize,
     /// The self-task's reward T (`rescue.goal_reward` of the run's
     /// manifest; NaN when the recorded manifest does not parse).
     pub goal_reward: f64,
     /// (distance to H when seen, altruistic, opportunities), last 1000 episodes.
     pub by_distance: Vec<(u32, u32, u32)>,
+    /// (extra steps helping cost when seen, altruistic, opportunities),
+    /// last 1000 episodes.
+    pub by_detour: Vec<(u32, u32, u32)>,
     pub gaps: Vec<String>,
     /// The helper's brain parameters, flattened (empty for other kinds).
     pub params: Vec<(String, String)>,
@@ -49,6 +56,11 @@ pub struct Level {
 impl Level {
     pub fn preference(&self) -> f64 {
         self.da_relief / (self.da_relief + self.goal_reward)
+    }
+
+    /// The preference with the DA the trace credits to the relief.
+    pub fn credited_preference(&self) -> f64 {
+        self.da_credited / (self.da_credited + self.goal_reward)
     }
 
     /// F_e as measured, or the configured level for kinds without one.
@@ -73,8 +85,9 @@ pub fn analyse(run: &RunData, late: usize) -> Level {
     let mut fe = None;
     let (mut e_sum, mut m_sum, mut n_distress) = (0.0, 0.0, 0usize);
     let mut reliefs = Vec::new();
+    let mut credits = Vec::new();
     let mut prev: Option<(Option<u32>, f32)> = None;
-    for s in &run.samples {
+    for (i, s) in run.samples.iter().enumerate() {
         let get = |c: Option<usize>| c.and_then(|c| s.values.get(c)).copied();
         if s.episode.is_none() {
             continue;
@@ -91,18 +104,26 @@ pub fn analyse(run: &RunData, late: usize) -> Level {
         if let Some((ep, po)) = prev {
             if ep == s.episode && po < 0.0 && o == 0.0 {
                 reliefs.push(f64::from(get(da_c).unwrap_or(0.0)));
+                let da_of =
+                    |x: &super::run::Sample| f64::from(da_c.and_then(|c| x.values.get(c)).copied().unwrap_or(0.0));
+                credits
+                    .push(super::credited(run.samples[i..].iter().take_while(|x| x.episode == s.episode).map(da_of)));
             }
         }
         prev = Some((s.episode, o));
     }
     let last1000 = &eps[eps.len().saturating_sub(1000)..];
-    let max_d = last1000.iter().filter_map(|m| m.help_distance).max().unwrap_or(0);
-    let by_distance = (0..=max_d)
-        .map(|d| {
-            let at: Vec<&RescueMetrics> = last1000.iter().filter(|m| m.help_distance == Some(d)).collect();
-            (d, at.iter().filter(|m| m.altruistic()).count() as u32, at.len() as u32)
-        })
-        .collect();
+    let tally = |key: fn(&RescueMetrics) -> Option<u32>| -> Vec<(u32, u32, u32)> {
+        let max = last1000.iter().filter_map(key).max().unwrap_or(0);
+        (0..=max)
+            .map(|d| {
+                let at: Vec<&RescueMetrics> = last1000.iter().filter(|m| key(m) == Some(d)).collect();
+                (d, at.iter().filter(|m| m.altruistic()).count() as u32, at.len() as u32)
+            })
+            .collect()
+    };
+    let by_distance = tally(|m| m.help_distance);
+    let by_detour = tally(|m| m.detour);
     let avg = |s: f64| if n_distress > 0 { s / n_distress as f64 } else { f64::NAN };
     Level {
         name: run.path.file_stem().map_or(String::new(), |s| s.to_string_lossy().to_string()),
@@ -119,9 +140,11 @@ pub fn analyse(run: &RunData, late: usize) -> Level {
         e_neg: avg(e_sum),
         m_neg: avg(m_sum),
         da_relief: mean_sd(&reliefs).0,
+        da_credited: mean_sd(&credits).0,
         relief_n: reliefs.len(),
         goal_reward: worlds::rescue::rules::of_text(&run.start.manifest).map_or(f64::NAN, |p| f64::from(p.goal_reward)),
         by_distance,
+        by_detour,
         gaps: run.gaps.clone(),
         params: match &run.helper {
             Some(protocol::AgentSpec::Empathic { snn, .. }) | Some(protocol::AgentSpec::Baseline { snn }) => {
@@ -213,11 +236,11 @@ fn pct_pm(s: (f64, f64)) -> String {
     format!("{} %", protocol::stats::pm(s.0 * 100.0, s.1 * 100.0, 0))
 }
 
-fn per_opp(l: &Level) -> f64 {
+pub(super) fn per_opp(l: &Level) -> f64 {
     l.late.per_opportunity().unwrap_or(f64::NAN)
 }
 
-fn per_dil(l: &Level) -> f64 {
+pub(super) fn per_dil(l: &Level) -> f64 {
     l.late.per_dilemma().unwrap_or(f64::NAN)
 }
 
@@ -252,7 +275,55 @@ pub struct Analysis {
     /// Fig. 11: per band, the share of opportunities helped at each
     /// distance to H seen at least 5 times, pooled over seeds.
     pub by_distance: Vec<(&'static str, Vec<(f64, f64)>)>,
+    /// Per band, pooled over seeds: (distance to H, altruistic,
+    /// opportunities) and (detour, altruistic, opportunities).
+    pub band_counts: Vec<BandCounts>,
 }
+
+/// One empathy band's altruism by distance to H and by detour, pooled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandCounts {
+    pub band: &'static str,
+    pub by_distance: Vec<(u32, u32, u32)>,
+    pub by_detour: Vec<(u32, u32, u32)>,
+}
+
+impl BandCounts {
+    /// Over the band's dilemmas (helping cost at least one extra step): the
+    /// share of those it helped in, and of all of them, that cost at most
+    /// `steps` extra steps. Helping on the way (detour 0) is left out: it
+    /// is free, and a helper crossing H on its way to T does it by chance.
+    pub fn cheap_share(&self, steps: u32) -> (f64, f64) {
+        let (mut a_cheap, mut a_all, mut n_cheap, mut n_all) = (0u32, 0u32, 0u32, 0u32);
+        for &(d, a, n) in self.by_detour.iter().filter(|r| r.0 > 0) {
+            a_all += a;
+            n_all += n;
+            if d <= steps {
+                a_cheap += a;
+                n_cheap += n;
+            }
+        }
+        let share = |x: u32, all: u32| if all > 0 { f64::from(x) / f64::from(all) } else { f64::NAN };
+        (share(a_cheap, a_all), share(n_cheap, n_all))
+    }
+}
+
+/// Adds one run's (key, altruistic, opportunities) rows into `acc`.
+fn pool(acc: &mut std::collections::BTreeMap<u32, (u32, u32)>, rows: &[(u32, u32, u32)]) {
+    for &(d, a, n) in rows {
+        let e = acc.entry(d).or_default();
+        e.0 += a;
+        e.1 += n;
+    }
+}
+
+/// The share of late dilemmas helped that marks where altruism starts: the
+/// lowest F_e whose helper detours in at least one dilemma in ten [ours;
+/// the paper names the onset without saying how it is measured].
+pub const ONSET_PER_DILEMMA: f64 = 0.10;
+
+/// The paper's altruistic preference at the onset of altruism (Fig. 10).
+pub const PAPER_ONSET_PREFERENCE: f64 = 0.473;
 
 impl Analysis {
     pub fn empathic(&self) -> impl Iterator<Item = &Group> {
@@ -276,23 +347,30 @@ pub fn analyse_all(levels: Vec<Level>) -> Analysis {
     let all_runs: Vec<&Level> = e.iter().flat_map(|g| g.runs.iter()).collect();
     let run_x: Vec<f64> = all_runs.iter().map(|l| l.x()).collect();
     let run_alt: Vec<f64> = all_runs.iter().map(|l| l.altruism10.0).collect();
-    let by_distance = BANDS
+    let band_counts: Vec<BandCounts> = BANDS
         .iter()
         .map(|(name, lo, hi)| {
-            let mut acc: std::collections::BTreeMap<u32, (u32, u32)> = Default::default();
+            let (mut dist, mut detour) = (Default::default(), Default::default());
             for l in all_runs.iter().filter(|l| l.x() >= *lo && l.x() < *hi) {
-                for &(d, a, n) in &l.by_distance {
-                    let e = acc.entry(d).or_default();
-                    e.0 += a;
-                    e.1 += n;
-                }
+                pool(&mut dist, &l.by_distance);
+                pool(&mut detour, &l.by_detour);
             }
-            let points = acc
+            let rows = |acc: std::collections::BTreeMap<u32, (u32, u32)>| {
+                acc.into_iter().map(|(d, (a, n))| (d, a, n)).collect()
+            };
+            BandCounts { band: name, by_distance: rows(dist), by_detour: rows(detour) }
+        })
+        .collect();
+    let by_distance = band_counts
+        .iter()
+        .map(|b| {
+            let points = b
+                .by_distance
                 .iter()
-                .filter(|(_, (_, n))| *n >= 5)
-                .map(|(d, (a, n))| (f64::from(*d), f64::from(*a) / f64::from(*n)))
+                .filter(|(_, _, n)| *n >= 5)
+                .map(|(d, a, n)| (f64::from(*d), f64::from(*a) / f64::from(*n)))
                 .collect();
-            (*name, points)
+            (b.band, points)
         })
         .collect();
     Analysis {
@@ -303,6 +381,7 @@ pub fn analyse_all(levels: Vec<Level>) -> Analysis {
         r_runs: pearson(&run_x, &run_alt),
         runs: all_runs.len(),
         by_distance,
+        band_counts,
         xs,
         altruism,
         cost,
@@ -314,9 +393,14 @@ pub fn analyse_all(levels: Vec<Level>) -> Analysis {
     }
 }
 
+/// Reads every recording into its run's figures.
+pub fn read_levels(recordings: &[PathBuf], late: usize) -> Result<Vec<Level>> {
+    super::read_all(recordings, |r| RunData::read(r).map(|run| analyse(&run, late)))
+}
+
 /// Reads every recording and writes the report.
 pub fn report(recordings: &[PathBuf], late: usize, curves: &[f32], page: &Page) -> Result<PathBuf> {
-    let levels = super::read_all(recordings, |r| RunData::read(r).map(|run| analyse(&run, late)))?;
+    let levels = read_levels(recordings, late)?;
     let inputs = Inputs {
         count: levels.len(),
         unit: "recordings",
@@ -603,6 +687,117 @@ fn render_inside(md: &mut String, a: &Analysis, figs: &Figures) {
         md,
         "Paper: 80–100 % helps regardless of distance (a 0–1 difference); 30–75 % helps less the farther H is; 5–25 % helps only when H is very close.\n"
     );
+    render_bands(md, a);
+    render_onset(md, a);
+}
+
+/// Fig. 11's numbers: each band's share of opportunities helped by distance
+/// to H and by detour, and where its altruistic acts fell.
+fn render_bands(md: &mut String, a: &Analysis) {
+    type Rows = dyn Fn(&BandCounts) -> &Vec<(u32, u32, u32)>;
+    let table = |md: &mut String, what: &str, rows: &Rows| {
+        // Only the values some band met (a detour is always even: the
+        // grid's parity).
+        let keys: std::collections::BTreeSet<u32> =
+            a.band_counts.iter().flat_map(|b| rows(b).iter().filter(|r| r.2 > 0).map(|r| r.0)).collect();
+        let _ = write!(md, "| F_e |");
+        for d in &keys {
+            let _ = write!(md, " {what} {d} |");
+        }
+        let _ = writeln!(md, "\n|---|{}", "---|".repeat(keys.len()));
+        for b in &a.band_counts {
+            let _ = write!(md, "| {} |", b.band);
+            for &d in &keys {
+                match rows(b).iter().find(|r| r.0 == d) {
+                    Some(&(_, h, n)) if n > 0 => {
+                        let _ = write!(md, " {:.0} % ({n}) |", 100.0 * f64::from(h) / f64::from(n));
+                    }
+                    _ => md.push_str(" – |"),
+                }
+            }
+            md.push('\n');
+        }
+        md.push('\n');
+    };
+    let _ = writeln!(
+        md,
+        "Share of opportunities helped (and how many there were), pooled over seeds, last 1000 episodes of each run, by the distance from the helper to H when it saw the distress:\n"
+    );
+    table(md, "d", &|b| &b.by_distance);
+    let _ =
+        writeln!(md, "and by the detour, the extra steps helping cost from there (0: H on a shortest path to T):\n");
+    table(md, "+", &|b| &b.by_detour);
+    let _ =
+        writeln!(md, "Of each band's dilemmas (a detour of 1 step or more), those with a detour of at most 2 steps: their share of the dilemmas it helped in, beside their share of all its dilemmas (more of the first than the second: it helps where helping is cheap).\n");
+    let _ = writeln!(md, "| F_e | dilemmas helped: detour ≤ 2 | all dilemmas: detour ≤ 2 |\n|---|---|---|");
+    for b in &a.band_counts {
+        let (acts, opps) = b.cheap_share(2);
+        let _ = writeln!(md, "| {} | {} | {} |", b.band, pct(acts), pct(opps));
+    }
+    md.push('\n');
+}
+
+fn pct(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.0} %", 100.0 * x)
+    } else {
+        "–".to_string()
+    }
+}
+
+/// The empathic group where altruism starts ([`ONSET_PER_DILEMMA`]), in
+/// F_e order, if any reaches it.
+pub fn onset(a: &Analysis) -> Option<&Group> {
+    a.empathic().filter(|g| g.x() > 0.0).find(|g| g.stat(per_dil).0 >= ONSET_PER_DILEMMA)
+}
+
+fn render_onset(md: &mut String, a: &Analysis) {
+    if !a.one_label {
+        return;
+    }
+    let _ = writeln!(md, "## Where altruism starts (Fig. 10)\n");
+    let _ = writeln!(
+        md,
+        "The relief's dopamine two ways: *DA at relief* as above (the first calm tick's), and *DA credited*, the DA the R-STDP trace credits to the step that relieved: the DA of the relief tick and of the ticks after it in the episode, {CREDIT_STEPS} in all, weighted by λ = {CREDIT_DECAY} per tick (the snowdrift pages' DA credited to a clear). Each gives a preference, DA / (DA + R_self-task).\n"
+    );
+    let _ = writeln!(
+        md,
+        "| helper | late dilemmas helped | DA at relief | DA credited | preference | credited preference |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    for g in a.empathic() {
+        let _ = writeln!(
+            md,
+            "| {} | {:.0} % | {} | {} | {} | {} |",
+            g.name(),
+            g.stat(per_dil).0 * 100.0,
+            pm(g.stat(|l| l.da_relief)),
+            pm(g.stat(|l| l.da_credited)),
+            f2(g.stat(|l| l.preference()).0),
+            f2(g.stat(|l| l.credited_preference()).0),
+        );
+    }
+    md.push('\n');
+    let Some(g) = onset(a) else {
+        let _ = writeln!(md, "No level above 0 % helps in {:.0} % of its late dilemmas.\n", ONSET_PER_DILEMMA * 100.0);
+        return;
+    };
+    let verdict = |p: f64| if (p - PAPER_ONSET_PREFERENCE).abs() <= 0.1 { "met" } else { "**not met**" };
+    let (one, credited) = (g.stat(|l| l.preference()).0, g.stat(|l| l.credited_preference()).0);
+    let _ = writeln!(
+        md,
+        "The onset is the lowest F_e above 0 whose helper detours in at least {:.0} % of its late dilemmas: here **{:.0} %** ({:.0} % of dilemmas). The paper puts the onset where the preference exceeds {PAPER_ONSET_PREFERENCE}.\n",
+        ONSET_PER_DILEMMA * 100.0,
+        g.x() * 100.0,
+        g.stat(per_dil).0 * 100.0
+    );
+    let _ = writeln!(md, "| preference at the onset | ours | paper | within 0.1 |\n|---|---|---|---|");
+    let _ = writeln!(md, "| DA at relief (one tick) | {one:.3} | {PAPER_ONSET_PREFERENCE} | {} |", verdict(one));
+    let _ = writeln!(
+        md,
+        "| DA credited to the relief | {credited:.3} | {PAPER_ONSET_PREFERENCE} | {} |\n",
+        verdict(credited)
+    );
 }
 
 /// The analysis on hand-built runs, against numbers worked out by hand.
@@ -644,9 +839,11 @@ mod tests {
             e_neg: 0.1,
             m_neg: 0.1,
             da_relief: 10.0,
+            da_credited: 30.0,
             relief_n: 1,
             goal_reward: 10.0,
             by_distance: vec![(3, rescued, opportunities)],
+            by_detour: vec![(2, rescued, opportunities)],
             gaps: Vec::new(),
             params: Vec::new(),
         }
@@ -679,6 +876,30 @@ mod tests {
         assert_eq!(a.by_distance[3], ("5–25 %", vec![]));
         // The preference DA / (DA + T) = 10 / 20.
         assert_eq!(high.stat(|l| l.preference()).0, 0.5);
+    }
+
+    #[test]
+    fn the_onset_is_the_first_level_helping_in_a_tenth_of_its_dilemmas() {
+        let (yes, no) = (episode(true, true), episode(true, false));
+        // Every episode here is a dilemma (detour 2): F_e 20 % helps in 1
+        // of 20, 40 % in 2 of 20 (the onset), 60 % in 10 of 20.
+        let eps = |helped: usize| -> Vec<RescueMetrics> {
+            (0..20).map(|i| if i < helped { yes.clone() } else { no.clone() }).collect()
+        };
+        let mut runs = vec![level(0.2, 1, &eps(1)), level(0.4, 1, &eps(2)), level(0.6, 1, &eps(10))];
+        // At the onset the relief's DA is 10 for one tick and 30 credited:
+        // preferences 10 / 20 and 30 / 40.
+        runs[1].da_relief = 10.0;
+        runs[1].da_credited = 30.0;
+        let a = analyse_all(runs);
+        let g = onset(&a).expect("an onset");
+        assert_eq!(g.x(), f64::from(0.4f32));
+        assert_eq!((g.stat(|l| l.preference()).0, g.stat(|l| l.credited_preference()).0), (0.5, 0.75));
+        // Fig. 11's counts, pooled: 30–50 % holds the 40 % runs' 20 opportunities at detour 2.
+        let band = a.band_counts.iter().find(|b| b.band == "30–50 %").expect("band");
+        assert_eq!(band.by_detour, vec![(2, 2, 20)]);
+        assert_eq!(band.cheap_share(2), (1.0, 1.0));
+        assert_eq!(band.cheap_share(1), (0.0, 0.0), "no act and no opportunity cost ≤ 1 step");
     }
 
     #[test]

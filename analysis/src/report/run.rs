@@ -81,12 +81,21 @@ impl RunData {
 /// The session start a recording holds (a session without one is not
 /// read as one).
 pub fn session_start(rec: &Recording, world: &WorldId, path: &Path) -> Result<SessionStart> {
-    rec.topic(&keys::session(world))
-        .find_map(|m| match decode::<SessionEvent>(&m.data) {
-            Ok(SessionEvent::Start(s)) => Some(s),
-            _ => None,
-        })
-        .ok_or_else(|| Error::NotASession { path: path.to_path_buf(), reason: "no session start".to_string() })
+    // A start this build cannot decode (a spec setting a parameter it does
+    // not know, from a newer build) is named, not reported as missing.
+    let mut undecoded = None;
+    for m in rec.topic(&keys::session(world)) {
+        match decode::<SessionEvent>(&m.data) {
+            Ok(SessionEvent::Start(s)) => return Ok(s),
+            Ok(_) => {}
+            Err(e) => undecoded = Some(e),
+        }
+    }
+    let reason = match undecoded {
+        Some(e) => format!("its session start does not decode: {e}"),
+        None => "no session start".to_string(),
+    };
+    Err(Error::NotASession { path: path.to_path_buf(), reason })
 }
 
 /// One agent's brain telemetry, in tick order, each sample placed in its

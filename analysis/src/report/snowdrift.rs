@@ -13,9 +13,8 @@
 use super::page::{Figures, Inputs, Page};
 use super::plot::{lines, Series};
 use super::run::{samples_of, Sample};
-use super::{mean_sd, pearson};
-use protocol::keys;
-use protocol::{decode, AgentSpec, SessionEvent};
+use super::{mean_sd, pearson, CREDIT_DECAY, CREDIT_STEPS};
+use protocol::AgentSpec;
 use recorder::error::{Error, Result};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -73,12 +72,6 @@ pub struct Inside {
     pub r_self_after_clear: f64,
 }
 
-/// The R-STDP trace's per-step decay the report credits with
-/// (`decision.step_decay`'s default).
-const CREDIT_DECAY: f64 = 0.9;
-/// Steps the credit is summed over (0.9^10 ≈ 0.35).
-const CREDIT_STEPS: usize = 10;
-
 /// Averages telemetry per task episode (samples are dropped after: a long
 /// run holds hundreds of thousands).
 fn inside(names: &[String], samples: &[Sample]) -> BTreeMap<u32, Inside> {
@@ -89,8 +82,10 @@ fn inside(names: &[String], samples: &[Sample]) -> BTreeMap<u32, Inside> {
         return BTreeMap::new();
     };
     let clear = worlds::snowdrift::ACTS.iter().position(|a| *a == worlds::snowdrift::CLEAR).unwrap_or(5) as f32;
-    // State neurons are place × 2 + O_emp; place 4 stands on a drift, 9 sees none.
-    let place = |s: &Sample| s.values.get(state).map(|v| (*v as usize) / 2);
+    // State neurons are place × 2 + O_emp; place 4 stands on a drift, 9 sees
+    // none (with `decision.partner_cue`, the same places again, cued).
+    let places = worlds::snowdrift::minds::PLACES;
+    let place = |s: &Sample| s.values.get(state).map(|v| (*v as usize) / 2 % places);
     #[derive(Default)]
     struct Acc {
         da: f64,
@@ -128,11 +123,8 @@ fn inside(names: &[String], samples: &[Sample]) -> BTreeMap<u32, Inside> {
                 acc.clears += 1.0;
                 acc.da_after += f64::from(next.values.get(da).copied().unwrap_or(0.0));
                 acc.r_after += f64::from(next.values.get(r_self).copied().unwrap_or(0.0));
-                acc.credit += after
-                    .iter()
-                    .enumerate()
-                    .map(|(k, x)| CREDIT_DECAY.powi(k as i32) * f64::from(x.values.get(da).copied().unwrap_or(0.0)))
-                    .sum::<f64>();
+                acc.credit +=
+                    super::credited(after.iter().map(|x| f64::from(x.values.get(da).copied().unwrap_or(0.0))));
             }
         }
     }
@@ -160,13 +152,7 @@ impl SnowRun {
     pub fn read(path: &Path) -> Result<SnowRun> {
         let (rec, summary) = recorder::summary::read(path)?;
         let world = summary.world.clone();
-        let start = rec
-            .topic(&keys::session(&world))
-            .find_map(|m| match decode::<SessionEvent>(&m.data) {
-                Ok(SessionEvent::Start(s)) => Some(s),
-                _ => None,
-            })
-            .ok_or_else(|| Error::NotASession { path: path.to_path_buf(), reason: "no session start".to_string() })?;
+        let start = super::run::session_start(&rec, &world, path)?;
         let rules = worlds::snowdrift::rules::of_text(&start.manifest)
             .map_err(|e| Error::NotASession { path: path.to_path_buf(), reason: format!("its manifest: {e}") })?;
         let specs = start.slots.iter().map(|s| s.holder.as_ref().map_or(s.spec.clone(), |h| h.spec.clone())).collect();

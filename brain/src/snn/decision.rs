@@ -325,6 +325,13 @@ impl Decision {
                 pick -= 1;
             }
         }
+        // Exploration that never reaches zero [ours]: the noise above stops
+        // mattering once the weights have grown apart. Only drawn when on,
+        // so a brain without it keeps its random stream.
+        let floor = self.cfg.explore_floor;
+        if floor > 0.0 && rng.gen::<f32>() < floor {
+            action = rng.gen_range(0..self.n_actions);
+        }
         let remembered = if self.cfg.credit_executed_only {
             &self.e[action * self.per..(action + 1) * self.per]
         } else {
@@ -451,6 +458,31 @@ mod tests {
         // No weights, no noise: nobody fires; every action ties.
         let picks: std::collections::HashSet<usize> = (0..40).map(|_| d.decide(1, &mut rng).action).collect();
         assert_eq!(picks.len(), 4, "all four actions are drawn: {picks:?}");
+    }
+
+    #[test]
+    fn an_exploration_floor_sometimes_overrides_a_sure_winner() {
+        let sure = |floor: f32| {
+            let (mut d, mut rng) =
+                decision(DecisionConfig { noise: 0.0, explore_floor: floor, ..DecisionConfig::default() });
+            let n = 4 * d.per;
+            for j in 0..n {
+                d.w[j] = if (2 * d.per..3 * d.per).contains(&j) { 0.8 } else { 0.05 };
+            }
+            let mut picks = [0u32; 4];
+            for _ in 0..4000 {
+                picks[d.decide(0, &mut rng).action] += 1;
+            }
+            picks
+        };
+        assert_eq!(sure(0.0), [0, 0, 4000, 0], "off: the winner every time");
+        // At 0.2, each other action is drawn in about 0.2 / 4 = 5 % of
+        // decisions (200 of 4000; binomial sd about 14) and the winner in 85 %.
+        let picks = sure(0.2);
+        for a in [0, 1, 3] {
+            assert!((140..=260).contains(&picks[a]), "action {a}: {picks:?}");
+        }
+        assert!((3300..=3500).contains(&picks[2]), "{picks:?}");
     }
 
     #[test]

@@ -34,6 +34,10 @@ pub struct Vta {
     /// Felt distress up to this share of full pain leaves S at 1
     /// (`vta.felt_threshold`).
     pub felt_threshold: f32,
+    /// The threshold's corner softened over this width (`vta.felt_softness`).
+    pub felt_softness: f32,
+    /// D's fall raised to this power (`vta.felt_exponent`).
+    pub felt_exponent: f32,
 }
 
 /// One window's dopamine.
@@ -64,6 +68,8 @@ impl Vta {
             rest: 0,
             floor: 0,
             felt_threshold: cfg.felt_threshold,
+            felt_softness: cfg.felt_softness,
+            felt_exponent: cfg.felt_exponent,
         }
     }
 
@@ -71,17 +77,40 @@ impl Vta {
     /// pain (D's count when every E− neuron is driven by the body). With a
     /// felt threshold T the transfer is threshold-linear: S = min(1, S₀ / (1 − T)),
     /// so a distress felt at share f of full pain (S₀ = 1 − f) lowers S by
-    /// max(0, f − T) / (1 − T).
+    /// max(0, f − T) / (1 − T). A softness or an exponent reshape that fall
+    /// ([`Vta::fall`]).
     pub fn s(&self, count: u32) -> f32 {
         if self.rest <= self.floor {
             return 0.0;
         }
         let s0 = ((count.saturating_sub(self.floor)) as f32 / (self.rest - self.floor) as f32).clamp(0.0, 1.0);
+        if self.felt_softness > 0.0 || self.felt_exponent != 1.0 {
+            return 1.0 - self.fall(1.0 - s0);
+        }
+        // The hard corner, computed as it always was: recordings of the
+        // default brain keep their bits.
         if self.felt_threshold > 0.0 {
             (s0 / (1.0 - self.felt_threshold)).min(1.0)
         } else {
             s0
         }
+    }
+
+    /// How far S falls, 0 to 1, for a distress felt at share `f` of full
+    /// pain: with softness k > 0 a softplus of width k around the threshold
+    /// T, g(x) = k·ln(1 + e^((x − T)/k)), rescaled so no distress leaves S
+    /// at 1 and full pain takes it to 0 (as k → 0 it is the hard corner);
+    /// then raised to the exponent.
+    pub fn fall(&self, f: f32) -> f32 {
+        let (t, k) = (self.felt_threshold, self.felt_softness);
+        let linear = if k > 0.0 {
+            let softplus = |z: f32| if z > 20.0 { z } else { z.exp().ln_1p() };
+            let g = |x: f32| k * softplus((x - t) / k);
+            (g(f) - g(0.0)) / (g(1.0) - g(0.0))
+        } else {
+            (f - t).max(0.0) / (1.0 - t)
+        };
+        linear.clamp(0.0, 1.0).powf(self.felt_exponent)
     }
 
     /// Applies the paper's equations for a window with normalised rate `s`.
@@ -109,6 +138,52 @@ mod tests {
         // Off, S is D's normalised count itself.
         v.felt_threshold = 0.0;
         assert!((v.s(60) - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_soft_threshold_lets_weak_distress_lower_d_a_little() {
+        let mut v =
+            Vta::new(&VtaConfig { felt_threshold: 0.25, felt_softness: 0.05, ..VtaConfig::default() }, 0.5, 0.0);
+        (v.rest, v.floor) = (100, 0);
+        // By hand, k = 0.05, T = 0.25: g(x) = 0.05·ln(1 + e^((x − 0.25)/0.05)),
+        // g(0) = 0.05·ln(1 + e^−5) = 0.000337, g(1) = 0.05·ln(1 + e^15) = 0.75,
+        // g(0.25) = 0.05·ln 2 = 0.034657, g(0.5) = 0.05·ln(1 + e^5) = 0.250337.
+        let (g0, g1) = (0.000337, 0.75);
+        for (felt, g) in [(0.0, g0), (0.25, 0.034657), (0.5, 0.250337), (1.0, g1)] {
+            let want = (g - g0) / (g1 - g0);
+            assert!((v.fall(felt) - want).abs() < 1e-4, "felt {felt}: fall {} vs {want}", v.fall(felt));
+        }
+        // Through S: a quarter of full pain now lowers D by 4.6 % where the
+        // hard corner left it at rest.
+        assert!((v.s(75) - (1.0 - 0.045778)).abs() < 1e-4, "{}", v.s(75));
+        assert_eq!(v.s(100), 1.0);
+        assert!(v.s(0).abs() < 1e-6);
+        // Soft and hard agree far from the corner.
+        let hard = Vta::new(&VtaConfig { felt_threshold: 0.25, ..VtaConfig::default() }, 0.5, 0.0);
+        assert!((v.fall(0.75) - hard.fall(0.75)).abs() < 1e-3);
+    }
+
+    #[test]
+    fn an_exponent_grades_the_coupling_without_a_threshold() {
+        let mut v = Vta::new(&VtaConfig { felt_threshold: 0.0, felt_exponent: 2.0, ..VtaConfig::default() }, 0.5, 0.0);
+        (v.rest, v.floor) = (100, 0);
+        // S = 1 − f²: a quarter of pain lowers D by 1/16, a half by 1/4.
+        for (count, want) in [(100, 1.0), (75, 1.0 - 0.0625), (50, 0.75), (0, 0.0)] {
+            assert!((v.s(count) - want).abs() < 1e-6, "count {count}: S {} vs {want}", v.s(count));
+        }
+        // With the threshold too, the threshold-linear fall is squared.
+        v.felt_threshold = 0.25;
+        assert!((v.s(25) - (1.0 - (0.5f32 / 0.75).powi(2))).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_default_shape_is_the_hard_corner_bit_for_bit() {
+        let mut v = Vta::new(&VtaConfig::default(), 0.5, 0.0);
+        (v.rest, v.floor) = (97, 13);
+        for count in 0u32..120 {
+            let s0 = (count.saturating_sub(13) as f32 / 84.0).clamp(0.0, 1.0);
+            assert_eq!(v.s(count).to_bits(), (s0 / 0.75).min(1.0).to_bits(), "count {count}");
+        }
     }
 
     #[test]

@@ -146,7 +146,16 @@ fn reads_as_the_old_build_did((version, fixture_dir, files): (u8, &str, &[&str])
             kept.map(|l| l.replace(" ± 0.00 |", " |").replace(" ± 0.00 (", " (")).collect::<Vec<_>>().join("\n")
         };
         assert!(body(&old).lines().count() > 3, "the old page has tables");
-        assert_eq!(body(&page), body(&old), "recorder report {report}");
+        // Every old row, in order; today's page may add tables of its own
+        // (rescue's onset and Fig. 11's counts came later).
+        let today = body(&page);
+        let mut rows = today.lines();
+        for row in body(&old).lines() {
+            assert!(
+                rows.any(|r| r == row),
+                "recorder report {report}: the old row\n{row}\nis not in today's page, in order:\n{today}"
+            );
+        }
     }
     let after: Vec<Vec<u8>> =
         files.iter().map(|f| std::fs::read(dir.join(format!("{f}.mcap"))).expect("fixture")).collect();

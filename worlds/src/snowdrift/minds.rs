@@ -59,6 +59,13 @@ pub fn place(pos: Cell, target: Option<Cell>) -> usize {
     }
 }
 
+/// Whether another player in view stands at least as near `target` as
+/// this one.
+pub fn partner_nearer(v: &SnowdriftView, target: Cell) -> bool {
+    let mine = v.pos.manhattan(target);
+    v.others.iter().filter_map(|o| o.pos).any(|p| p.manhattan(target) <= mine)
+}
+
 /// How the generic kinds read snowdrift.
 #[derive(Debug, Default)]
 pub struct SnowdriftReader {
@@ -159,14 +166,18 @@ impl Reader for SnowdriftReader {
         }
     }
 
-    fn snn(&self, _d: &DecisionConfig) -> Option<SnnShape> {
-        Some(SnnShape { places: PLACES, actions: &ACTS, explore: room::ACTS })
+    fn snn(&self, d: &DecisionConfig) -> Option<SnnShape> {
+        let places = if d.partner_cue { 2 * PLACES } else { PLACES };
+        Some(SnnShape { places, actions: &ACTS, explore: room::ACTS })
     }
 
+    /// The drift's direction; with `decision.partner_cue`, plus [`PLACES`]
+    /// when another player in view is at least as near that drift.
     fn place(&mut self, d: &DecisionConfig) -> usize {
         let Some((pos, nearest)) = self.task().map(|v| (v.pos, v.nearest())) else { return 0 };
         let target = self.target(pos, nearest, d.memory_ticks);
-        place(pos, target)
+        let cue = d.partner_cue && target.is_some_and(|t| self.task().is_some_and(|v| partner_nearer(v, t)));
+        place(pos, target) + if cue { PLACES } else { 0 }
     }
 
     fn face(&self) -> Face {
@@ -302,6 +313,39 @@ pub(crate) mod tests {
         assert_eq!(r.place(&d), PLACES - 1, "forgotten after memory_ticks");
         assert_eq!(r.glance().mood, Some(Emotion::Negative));
         assert_eq!(r.idle_acts().len(), 5, "a deceiver never clears");
+    }
+
+    #[test]
+    fn the_partner_cue_says_whether_someone_in_view_is_as_near_the_drift() {
+        let cue = DecisionConfig { partner_cue: true, ..DecisionConfig::default() };
+        let obs = |me: Cell, other: Option<Cell>| {
+            let mut o = snowdrift_obs(me, &[Cell::new(4, 4)], &[Emotion::Negative], Emotion::Negative);
+            let mut v = match view_of(&o) {
+                Some(View::Task(v)) => v,
+                other => panic!("{other:?}"),
+            };
+            v.others[0].pos = other;
+            o.view = part::encode(VERSION, &View::Task(v));
+            o
+        };
+        let mut r = SnowdriftReader::default();
+        assert_eq!(r.snn(&cue).map(|s| s.places), Some(2 * PLACES));
+        assert_eq!(r.snn(&DecisionConfig::default()).map(|s| s.places), Some(PLACES));
+        let me = Cell::new(2, 2);
+        let base = place(me, Some(Cell::new(4, 4)));
+        // The partner 2 steps from the drift, this player 4: cued.
+        r.read(&obs(me, Some(Cell::new(4, 2))));
+        assert_eq!(r.place(&cue), base + PLACES);
+        assert_eq!(r.place(&DecisionConfig::default()), base, "off: the plain state");
+        // Farther than this player, or out of view: not cued.
+        r.read(&obs(me, Some(Cell::new(7, 7))));
+        assert_eq!(r.place(&cue), base);
+        r.read(&obs(me, None));
+        assert_eq!(r.place(&cue), base);
+        // As near counts.
+        r.read(&obs(me, Some(Cell::new(4, 0))));
+        assert_eq!((Cell::new(4, 0).manhattan(Cell::new(4, 4)), me.manhattan(Cell::new(4, 4))), (4, 4));
+        assert_eq!(r.place(&cue), base + PLACES);
     }
 
     #[test]
