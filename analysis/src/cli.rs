@@ -201,8 +201,9 @@ enum ReportKind {
         mut_arg("command", |a| a.required(false).default_value("bash scripts/reproduce-mechanisms.sh"))
     )]
     Mechanisms {
-        /// A variant: its label and its sweep directory, LABEL=DIR
-        /// (repeatable; rows keep this order)
+        /// A variant: its label and its sweep directory, LABEL=DIR (the
+        /// last `=` splits them, so a label may hold one; repeatable; rows
+        /// keep this order)
         #[arg(long, value_name = "LABEL=DIR", required = true)]
         variant: Vec<String>,
         /// A variant's rescue sweep over empathy levels, LABEL=DIR
@@ -263,7 +264,7 @@ fn variants(given: &[String], flag: &str) -> Result<(Vec<report::mechanisms::Var
     let mut variants = Vec::new();
     let mut dirs = Vec::new();
     for v in given {
-        let Some((label, dir)) = v.split_once('=') else {
+        let Some((label, dir)) = v.rsplit_once('=') else {
             return Err(Error::Input(format!("--{flag} {v:?}: expected LABEL=DIR")));
         };
         let dir = PathBuf::from(dir);

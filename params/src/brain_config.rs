@@ -357,8 +357,8 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("vta.alpha", Tag::Paper, "α = 30"),
     ("vta.beta", Tag::Paper, "β = 0.2"),
     ("vta.felt_threshold", Tag::Ours, "0.25, chosen among the mechanisms the paper leaves open by how well each reproduces both worlds (docs/results/snowdrift-mechanisms.md, 5 seeds): with the paper's D falling at any E− firing a 20 % rescuer still helps in 27 % of dilemmas and a 25 % snowdrift player's relief (about 30 × 0.25) outweighs the remover's cost, so every level above 0 clears nearly all drifts; with D at rest up to a quarter of full pain, rescue at F_e ≤ 25 % helps about as little as at 0 % (3 % of dilemmas against 1 %) and snowdrift grades 100 / 75 / 50 % (25 % clears nothing); 0.2, 0.33, 0.4 and 0.5 are reported beside it"),
-    ("vta.felt_softness", Tag::Ours, "0, the hard corner: TODO"),
-    ("vta.felt_exponent", Tag::Ours, "1, linear: TODO"),
+    ("vta.felt_softness", Tag::Ours, "0 (off), the hard corner. Round three (docs/results/mechanisms-round-three.md, seeds 1-5, both worlds) tried widths 0.05, 0.08, 0.10, 0.12 and 0.15: from 0.10 a quarter of empathy clears drifts (full view 0.81, 2.29 and 2.60 at 0.10, 0.12 and 0.15; the paper 1.27, the hard corner 0.00) while rescue keeps its cutoff (at most 2.5-2.8 % of dilemmas at F_e ≤ 20 %); but no width keeps rescue's top at ≥ 95 % of opportunities (94.6 % at 0.12, the default's 95.0 %), so it stays off; 0.12 is the round's candidate, checked on seeds 6-10, a 10×10 grid, four players, the mixed matrix and the deception table on that page"),
+    ("vta.felt_exponent", Tag::Ours, "1, linear. A graded coupling without a threshold (S = 1 − f^γ) was tried at γ = 2 and 3 (docs/results/mechanisms-round-three.md, 5 seeds): γ = 2 lifts a quarter of empathy only to 0.11 drifts while 50 % falls to 4.32, and γ = 3 takes 50 % to 1.55 and the rescue onset up to 60 %"),
     ("vta.p_starts_at_rest", Tag::Ours, "model-spec §3: P(0) = 0 at every start gives a spurious DA of +30; P starts at rest once and carries over between episodes"),
     ("decision.state", Tag::Ours, "layouts are random each episode, so absolute position cannot say where T and H are; the signs of dx, dy to each give 81 situations, × O_emp"),
     ("decision.window_ms", Tag::Ours, "T_dec; the lab used 100 ms; 20 ms leaves each action population time for several spikes"),
@@ -375,8 +375,8 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("decision.noise", Tag::Ours, "membrane noise alone explores (model-spec §4); 0.06 measured better than 0.2 on 3 seeds; against 0.12 it is level on 5 seeds (docs/results/rescue-sensitivity.md)"),
     ("decision.credit_executed_only", Tag::Ours, "model-spec §4: the neurons of actions not taken should not learn from the reward"),
     ("decision.reward_baseline", Tag::Ours, "off: the paper's Δw = R_moral·e; a running-mean baseline (a reward prediction error, as in Frémaux & Gerstner's R-STDP) is one of the snowdrift mechanisms tried (docs/results/snowdrift.md)"),
-    ("decision.explore_floor", Tag::Ours, "0: TODO"),
-    ("decision.partner_cue", Tag::Ours, "off: TODO"),
+    ("decision.explore_floor", Tag::Ours, "0 (off): a floor of random actions at 0.02 and 0.05 (docs/results/mechanisms-round-three.md, 5 seeds) leaves the 0 % snowdrift row at 0.01-0.04 drifts (the paper 0.29: a random clear needs a player standing on a drift to draw Clear) and lowers rescue's top to 92-93 % of opportunities"),
+    ("decision.partner_cue", Tag::Ours, "off: a cue of a partner at least as near the drift (docs/results/mechanisms-round-three.md, 5 seeds) leaves the middle level where it was, 5.21 drifts at 50 % in the full view against 5.16 without it and 1.62 against 1.75 in 5×5: the players do not learn to leave a drift to a partner, so it does not make partial views help the middle; no effect in rescue"),
     ("decision.memory_ticks", Tag::Ours, "10: the last drift seen stays the state's target for 10 steps while none is in view, so a 3×3 player is not blind the moment it turns away; with the distress memory it lifts the 3×3 view at 100 % from 4.21 to 5.36 (docs/results/snowdrift-mechanisms.md, 5 seeds); no effect in a full view, nor in rescue"),
 ];
 

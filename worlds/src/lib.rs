@@ -99,7 +99,10 @@ mod tests {
             ("bench/src/zenoh.rs", "the benchmarks: a rescue tick, and snowdrift worlds of 2-64 players"),
             ("recording/src/upgrade/v8.rs", "the frozen reader of protocol 8, whose shared enums listed its worlds"),
             ("analysis/src/cli.rs", "`recorder report`: the paper's analyses, one per results page, each of one world"),
-            ("analysis/src/report/mechanisms.rs", "the mechanisms page: each brain variant judged in both of the paper's worlds"),
+            (
+                "analysis/src/report/mechanisms.rs",
+                "the mechanisms page: each brain variant judged in both of the paper's worlds",
+            ),
         ];
         fn rust_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
             for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {

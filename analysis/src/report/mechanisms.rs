@@ -90,11 +90,12 @@ pub fn report(variants: &[Variant], rescue: &[Variant], late: usize, page: &Page
     }
     let a = analyse(&runs, late);
     let all: Vec<SnowRun> = runs.into_iter().flatten().collect();
-    let mut md = page.preamble(
-        "mechanisms",
-        &inputs(&all),
-        &format!("Drifts cleared per episode over the last {late} episodes of each run, mean over seeds; *sd* is the spread of the per-seed means. Every player of a session has the level of its column."),
-    );
+    let mut what = format!("Drifts cleared per episode over the last {late} episodes of each run, mean over seeds; *sd* is the spread of the per-seed means. Every player of a session has the level of its column.");
+    if !rescued.is_empty() {
+        let n: usize = rescued.iter().map(|(_, a)| a.groups.iter().map(|g| g.runs.len()).sum::<usize>()).sum();
+        let _ = write!(what, " The rescue section reads {n} more recordings (the rescue sweeps listed below).");
+    }
+    let mut md = page.preamble("mechanisms", &inputs(&all), &what);
     let figures = page.figures()?;
     for w in a.views() {
         render_view(&mut md, w, variants, &a, &figures)?;
@@ -120,10 +121,8 @@ fn render_rescue(md: &mut String, rescued: &[(String, super::rescue::Analysis)])
         "Each variant's sweep of the rescue helper over F_e 0–100 % (the last {RESCUE_LATE} episodes of each run, mean over seeds). *Cutoff*: the most dilemmas any level at F_e ≤ 20 % helped in (target ≤ 5 %); *top*: the fewest opportunities any level at F_e ≥ 90 % helped in (target ≥ 95 %); *onset*: the lowest F_e above 0 helping in at least {:.0} % of its dilemmas, with the preference there from the DA at relief (one tick) and from the DA the trace credits to the relief (paper: {PAPER_ONSET_PREFERENCE}); *cheap*: of the dilemmas the 30–50 % helpers helped in, the share whose detour was at most 2 steps (beside that share of all their dilemmas).\n",
         super::rescue::ONSET_PER_DILEMMA * 100.0
     );
-    let _ = writeln!(
-        md,
-        "| variant | r | cutoff | top | onset | preference (one tick / credited) | cheap: acts (opportunities) |"
-    );
+    let _ =
+        writeln!(md, "| variant | r | cutoff | top | onset | preference (one tick / credited) | cheap: helped (all) |");
     let _ = writeln!(md, "|---|---|---|---|---|---|---|");
     let pct = |x: f64| if x.is_finite() { format!("{:.1} %", 100.0 * x) } else { "–".to_string() };
     for (label, a) in rescued {
