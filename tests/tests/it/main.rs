@@ -12,6 +12,7 @@ mod deception_learning;
 mod determinism;
 mod export;
 mod faults;
+mod fidelity;
 mod human;
 mod launch;
 mod local_engine;
