@@ -21,7 +21,10 @@
 # when a default does. These sweeps are exploration (--check 0, and their
 # records say so): the defaults are unchanged by this page.
 #
-#   bash scripts/reproduce-fidelity.sh            # about 25 minutes on 2 cores
+# It writes about 30 GB of recordings under RUNS (the rescue runs carry
+# their brains' telemetry): delete them once the page is drawn.
+#
+#   bash scripts/reproduce-fidelity.sh            # about 40 minutes on 2 cores
 #   RUNS=/tmp/f3 JOBS=2 bash scripts/reproduce-fidelity.sh
 #   REPORT_ONLY=1 bash scripts/reproduce-fidelity.sh   # redraw from the runs already there
 set -euo pipefail
