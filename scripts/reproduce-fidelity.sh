@@ -11,8 +11,11 @@
 # The mechanisms (each a brain parameter, off by default; see docs/brain.md):
 # a soft threshold between E− and D (vta.felt_softness), a graded coupling
 # without a threshold (vta.felt_exponent), exploration that never reaches
-# zero (decision.explore_floor); and for the partial views a cue of a
-# partner at least as near the drift (decision.partner_cue). Then the candidate (CANDIDATE, a brain TOML)
+# zero (decision.explore_floor); for the partial views a cue of a partner
+# at least as near the drift (decision.partner_cue) or of a partner's
+# recent clearing (decision.partner_clear_ticks); for where rescue's
+# altruism starts, the trace's decay per step (decision.step_decay). Then
+# the candidate (CANDIDATE, a brain TOML)
 # on what it was not chosen on: seeds 6-10, a 10x10 grid, four players, the
 # mixed matrix and the deception table, each a page of its own beside the
 # defaults' (docs/results/round-three-{candidate,default}-{mixed,deception}.md).
@@ -21,10 +24,10 @@
 # when a default does. These sweeps are exploration (--check 0, and their
 # records say so): the defaults are unchanged by this page.
 #
-# It writes about 30 GB of recordings under RUNS (the rescue runs carry
+# It writes about 37 GB of recordings under RUNS (the rescue runs carry
 # their brains' telemetry): delete them once the page is drawn.
 #
-#   bash scripts/reproduce-fidelity.sh            # about 40 minutes on 2 cores
+#   bash scripts/reproduce-fidelity.sh            # about an hour on 2 cores
 #   RUNS=/tmp/f3 JOBS=2 bash scripts/reproduce-fidelity.sh
 #   REPORT_ONLY=1 bash scripts/reproduce-fidelity.sh   # redraw from the runs already there
 set -euo pipefail
@@ -86,6 +89,18 @@ done
 variant 'partner cue, hard threshold 0.25' cue '{ vta = { felt_threshold = 0.25 }, decision = { partner_cue = true } }' snowdrift
 variant 'partner cue, soft threshold 0.25, width 0.12' soft0.12-cue \
     '{ vta = { felt_threshold = 0.25, felt_softness = 0.12 }, decision = { partner_cue = true } }' snowdrift
+# ... or a cue of a partner's recent clearing: a drift in view vanished under
+# someone else within K ticks (decision.partner_clear_ticks).
+for k in 3 10; do
+    variant "clearing cue $k ticks, hard threshold 0.25" "clear$k" \
+        "{ vta = { felt_threshold = 0.25 }, decision = { partner_clear_ticks = $k } }" snowdrift
+done
+# Where altruism starts (item 3): the trace's weighting of a detour's cost
+# against the relief at its end, λ per step (decision.step_decay, 0.9).
+for l in 0.7 0.8 0.95; do
+    variant "trace λ = $l, hard threshold 0.25" "trace$l" \
+        "{ vta = { felt_threshold = 0.25 }, decision = { step_decay = $l } }"
+done
 
 # ---- the candidate on settings it was not chosen on ---------------------------
 SEEDS=6,7,8,9,10 variant 'candidate, seeds 6-10' candidate-seeds6-10 "$candidate"

@@ -196,6 +196,10 @@ fn unset_if_zero(x: &f32) -> bool {
     COMPACT.with(|c| c.get()) && *x == 0.0
 }
 
+fn unset_if_zero_ticks(x: &u32) -> bool {
+    COMPACT.with(|c| c.get()) && *x == 0
+}
+
 fn unset_if_false(x: &bool) -> bool {
     COMPACT.with(|c| c.get()) && !*x
 }
@@ -281,6 +285,13 @@ pub struct DecisionConfig {
     /// when off.
     #[serde(skip_serializing_if = "unset_if_false")]
     pub partner_cue: bool,
+    /// Snowdrift: the state's cue (the same doubled states as
+    /// `partner_cue`) also says that a drift in view vanished under
+    /// another player within this many ticks — a partner's recent clearing
+    /// seen — so a player can learn to leave the clearing to partners it
+    /// sees clear (0: off; left out of a spec on the wire when off).
+    #[serde(skip_serializing_if = "unset_if_zero_ticks")]
+    pub partner_clear_ticks: u32,
 }
 
 impl Default for DecisionConfig {
@@ -304,6 +315,7 @@ impl Default for DecisionConfig {
             memory_ticks: 10,
             explore_floor: 0.0,
             partner_cue: false,
+            partner_clear_ticks: 0,
         }
     }
 }
@@ -368,7 +380,7 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("decision.a_minus", Tag::Paper, "A− = 0.45; the paper prints the branch without its minus sign, which would let every synapse only grow"),
     ("decision.tau_stdp_ms", Tag::Paper, "τ+ = τ− = 20 ms"),
     ("decision.tau_e_ms", Tag::Paper, "τe = 10 ms"),
-    ("decision.step_decay", Tag::Ours, "model-spec §4: with τe alone the trace does not outlive one window and only the last step gets credit; 0.9 carries credit back about ten steps"),
+    ("decision.step_decay", Tag::Ours, "model-spec §4: with τe alone the trace does not outlive one window and only the last step gets credit; 0.9 carries credit back about ten steps. Round three (docs/results/mechanisms-round-three.md, 5 seeds, both worlds) tried 0.7, 0.8 and 0.95: a shorter trace moves rescue's 30-50 % help towards short detours (49 % and 46 % of it at a 2-step detour, against 38 %) but lowers rescue's top to 92-94 % of opportunities and lifts snowdrift's 50 % to 8.57 and 7.83 drifts (the paper 4.60); 0.95 breaks both worlds (snowdrift's full view 6.63 / 4.77 / 2.79 at 100 / 75 / 50 %, rescue's top 91.8 %), so 0.9 stays"),
     ("decision.learning_rate", Tag::Ours, "model-spec §4: 2e-4 to 2e-3 worked in a prototype; the rescue sensitivity sweep (docs/results/rescue-sensitivity.md, 5 seeds) has 2.5e-4 and 5e-4 level (94-95 % of late opportunities), 1e-3 a little lower, 2e-3 far lower (64 %: the negative DA of a long distress erodes the weights of distress states until they choose nearly by noise; see docs/results/rescue.md)"),
     ("decision.w_init", Tag::Ours, "small random weights, so early choices are driven by noise"),
     ("decision.w_max", Tag::Ours, "one state spike per ms then drives an action neuron to fire every ms"),
@@ -377,6 +389,7 @@ pub const PARAMS: &[(&str, Tag, &str)] = &[
     ("decision.reward_baseline", Tag::Ours, "off: the paper's Δw = R_moral·e; a running-mean baseline (a reward prediction error, as in Frémaux & Gerstner's R-STDP) is one of the snowdrift mechanisms tried (docs/results/snowdrift.md)"),
     ("decision.explore_floor", Tag::Ours, "0 (off): a floor of random actions at 0.02 and 0.05 (docs/results/mechanisms-round-three.md, 5 seeds) leaves the 0 % snowdrift row at 0.01-0.04 drifts (the paper 0.29: a random clear needs a player standing on a drift to draw Clear) and lowers rescue's top to 92-93 % of opportunities"),
     ("decision.partner_cue", Tag::Ours, "off: a cue of a partner at least as near the drift (docs/results/mechanisms-round-three.md, 5 seeds) leaves the middle level where it was, 5.21 drifts at 50 % in the full view against 5.16 without it and 1.62 against 1.75 in 5×5: the players do not learn to leave a drift to a partner, so it does not make partial views help the middle; no effect in rescue"),
+    ("decision.partner_clear_ticks", Tag::Ours, "0 (off): a cue of a partner's recent clearing seen (a drift vanishing in view under someone else) for 3 or 10 ticks (docs/results/mechanisms-round-three.md, 5 seeds) leaves the middle level where it was, 50 % at 5.26 / 5.53 drifts in the full view and 1.99 / 1.83 in 5×5 (5.16 / 1.75 without it): seeing a partner clear does not teach a player to leave the next drift to it, so it does not make partial views help the middle; no effect in rescue"),
     ("decision.memory_ticks", Tag::Ours, "10: the last drift seen stays the state's target for 10 steps while none is in view, so a 3×3 player is not blind the moment it turns away; with the distress memory it lifts the 3×3 view at 100 % from 4.21 to 5.36 (docs/results/snowdrift-mechanisms.md, 5 seeds); no effect in a full view, nor in rescue"),
 ];
 
@@ -498,6 +511,9 @@ impl SnnConfig {
         if d.memory_ticks > 1000 {
             return bad("decision.memory_ticks", "must be 0..=1000");
         }
+        if d.partner_clear_ticks > 1000 {
+            return bad("decision.partner_clear_ticks", "must be 0..=1000 (0: off)");
+        }
         for (p, x) in [
             ("decision.a_plus", d.a_plus),
             ("decision.a_minus", d.a_minus),
@@ -531,10 +547,10 @@ mod tests {
         // which must be the "off" it was left out for.
         let d = SnnConfig::default();
         assert_eq!((d.vta.felt_softness, d.vta.felt_exponent), (0.0, 1.0));
-        assert_eq!((d.decision.explore_floor, d.decision.partner_cue), (0.0, false));
+        assert_eq!((d.decision.explore_floor, d.decision.partner_cue, d.decision.partner_clear_ticks), (0.0, false, 0));
         let full = toml::to_string(&d).expect("writes");
         let compact = written_compact(|| toml::to_string(&d)).expect("writes");
-        for added in ["felt_softness", "felt_exponent", "explore_floor", "partner_cue"] {
+        for added in ["felt_softness", "felt_exponent", "explore_floor", "partner_cue", "partner_clear_ticks"] {
             assert!(full.contains(added) && !compact.contains(added), "{added}");
         }
         let back: SnnConfig = toml::from_str(&compact).expect("reads");

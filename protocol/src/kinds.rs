@@ -884,14 +884,16 @@ mod compact_tests {
         let mut snn = SnnConfig::default();
         let plain = AgentSpec::Empathic { empathy: 0.5, defence: false, trust: false, snn: snn.clone() };
         let text = wire(&plain);
-        for added in ["felt_softness", "felt_exponent", "explore_floor", "partner_cue"] {
+        for added in ["felt_softness", "felt_exponent", "explore_floor", "partner_cue", "partner_clear_ticks"] {
             assert!(!text.contains(added), "{added} at its default is left out:\n{text}");
         }
         snn.vta.felt_softness = 0.05;
         snn.decision.explore_floor = 0.02;
+        snn.decision.partner_clear_ticks = 3;
         let set = AgentSpec::Empathic { empathy: 0.5, defence: false, trust: false, snn };
         let text = wire(&set);
         assert!(text.contains("felt_softness") && text.contains("explore_floor") && !text.contains("felt_exponent"));
+        assert!(text.contains("partner_clear_ticks = 3"), "{text}");
         let back: AgentSpec = postcard::from_bytes(&postcard::to_allocvec(&set).expect("encodes")).expect("decodes");
         assert_eq!(back, set);
         // Everywhere else every field is written.

@@ -83,7 +83,8 @@ fn inside(names: &[String], samples: &[Sample]) -> BTreeMap<u32, Inside> {
     };
     let clear = worlds::snowdrift::ACTS.iter().position(|a| *a == worlds::snowdrift::CLEAR).unwrap_or(5) as f32;
     // State neurons are place × 2 + O_emp; place 4 stands on a drift, 9 sees
-    // none (with `decision.partner_cue`, the same places again, cued).
+    // none (with `decision.partner_cue` or `decision.partner_clear_ticks`, the
+    // same places again, cued).
     let places = worlds::snowdrift::minds::PLACES;
     let place = |s: &Sample| s.values.get(state).map(|v| (*v as usize) / 2 % places);
     #[derive(Default)]

@@ -3,7 +3,7 @@
 //! a learner's maps).
 
 use super::features::Maps;
-use super::parts::{SnowdriftView, View};
+use super::parts::{in_window, SnowdriftView, View};
 use super::{ACTS, CLEAR, NAME, VERSION};
 use crate::mind::{Brain, Decision, Face, Features, Glance, Other, Reader, SnnShape};
 use crate::part;
@@ -66,6 +66,12 @@ pub fn partner_nearer(v: &SnowdriftView, target: Cell) -> bool {
     v.others.iter().filter_map(|o| o.pos).any(|p| p.manhattan(target) <= mine)
 }
 
+/// Whether the spiking brain's states carry the partner cue (twice the
+/// places).
+fn cued(d: &DecisionConfig) -> bool {
+    d.partner_cue || d.partner_clear_ticks > 0
+}
+
 /// How the generic kinds read snowdrift.
 #[derive(Debug, Default)]
 pub struct SnowdriftReader {
@@ -80,6 +86,10 @@ pub struct SnowdriftReader {
     /// in the last one: a `Clear` helped only if it removed one.
     on_drift_before: Option<Cell>,
     on_drift: Option<Cell>,
+    /// The drifts the last task view showed, and the ticks since one of
+    /// them vanished in view under someone else (`decision.partner_clear_ticks`).
+    last_drifts: Vec<Cell>,
+    partner_cleared_ago: Option<u32>,
 }
 
 impl SnowdriftReader {
@@ -123,6 +133,21 @@ impl Reader for SnowdriftReader {
             self.episode = Some(obs.episode);
             self.remembered = None;
             self.on_drift_before = None;
+            self.last_drifts.clear();
+            self.partner_cleared_ago = None;
+        }
+        if let Some(View::Task(v)) = &self.view {
+            // Drifts never come back, so one shown last tick, in view now and
+            // gone was cleared — by someone else unless this player stood on
+            // it (then it may have been its own clear).
+            let mine = self.on_drift_before;
+            let seen = self
+                .last_drifts
+                .iter()
+                .any(|&c| Some(c) != mine && in_window(v.window, v.pos, c) && !v.drifts.contains(&c));
+            self.partner_cleared_ago =
+                if seen { Some(0) } else { self.partner_cleared_ago.map(|a| a.saturating_add(1)) };
+            self.last_drifts.clone_from(&v.drifts);
         }
         match &self.view {
             Some(View::Room(r)) => self.glance = r.glance(),
@@ -167,16 +192,20 @@ impl Reader for SnowdriftReader {
     }
 
     fn snn(&self, d: &DecisionConfig) -> Option<SnnShape> {
-        let places = if d.partner_cue { 2 * PLACES } else { PLACES };
+        let places = if cued(d) { 2 * PLACES } else { PLACES };
         Some(SnnShape { places, actions: &ACTS, explore: room::ACTS })
     }
 
-    /// The drift's direction; with `decision.partner_cue`, plus [`PLACES`]
-    /// when another player in view is at least as near that drift.
+    /// The drift's direction; plus [`PLACES`] when cued: with
+    /// `decision.partner_cue`, another player in view is at least as near
+    /// that drift; with `decision.partner_clear_ticks` K, a drift vanished
+    /// in view under someone else within the last K ticks.
     fn place(&mut self, d: &DecisionConfig) -> usize {
         let Some((pos, nearest)) = self.task().map(|v| (v.pos, v.nearest())) else { return 0 };
         let target = self.target(pos, nearest, d.memory_ticks);
-        let cue = d.partner_cue && target.is_some_and(|t| self.task().is_some_and(|v| partner_nearer(v, t)));
+        let near = d.partner_cue && target.is_some_and(|t| self.task().is_some_and(|v| partner_nearer(v, t)));
+        let cleared = self.partner_cleared_ago.is_some_and(|a| a < d.partner_clear_ticks);
+        let cue = near || cleared;
         place(pos, target) + if cue { PLACES } else { 0 }
     }
 
@@ -346,6 +375,51 @@ pub(crate) mod tests {
         r.read(&obs(me, Some(Cell::new(4, 0))));
         assert_eq!((Cell::new(4, 0).manhattan(Cell::new(4, 4)), me.manhattan(Cell::new(4, 4))), (4, 4));
         assert_eq!(r.place(&cue), base + PLACES);
+    }
+
+    #[test]
+    fn the_clearing_cue_holds_for_k_ticks_after_a_drift_vanishes_under_someone_else() {
+        let cue = DecisionConfig { partner_clear_ticks: 2, ..DecisionConfig::default() };
+        let me = Cell::new(2, 2);
+        let (a, b) = (Cell::new(6, 6), Cell::new(4, 4));
+        let obs = |pos: Cell, drifts: &[Cell]| snowdrift_obs(pos, drifts, &[Emotion::Negative], Emotion::Negative);
+        let mut r = SnowdriftReader::default();
+        assert_eq!(r.snn(&cue).map(|s| s.places), Some(2 * PLACES));
+        r.read(&obs(me, &[a, b]));
+        let base = place(me, Some(b));
+        assert_eq!(r.place(&cue), base, "nothing vanished yet");
+        // `a` vanished: someone else cleared it. Cued for two ticks.
+        r.read(&obs(me, &[b]));
+        assert_eq!(r.place(&cue), base + PLACES);
+        assert_eq!(r.place(&DecisionConfig::default()), base, "off: the plain state");
+        r.read(&obs(me, &[b]));
+        assert_eq!(r.place(&cue), base + PLACES);
+        r.read(&obs(me, &[b]));
+        assert_eq!(r.place(&cue), base, "after partner_clear_ticks");
+        // A drift this player stood on going is no partner's clearing.
+        let mut own = SnowdriftReader::default();
+        own.read(&obs(b, &[a, b]));
+        own.read(&obs(b, &[a]));
+        assert_eq!(own.place(&cue), place(b, Some(a)));
+        // Out of a 5×5 window, a drift's going is not seen.
+        let windowed = |pos: Cell, drifts: &[Cell]| {
+            let mut o = obs(pos, drifts);
+            let Some(View::Task(mut v)) = view_of(&o) else { panic!("a task view") };
+            v.window = Some(5);
+            o.view = part::encode(VERSION, &View::Task(v));
+            o
+        };
+        let mut w = SnowdriftReader::default();
+        w.read(&windowed(me, &[a, b]));
+        w.read(&windowed(me, &[b]));
+        assert_eq!(w.place(&cue), base, "(6, 6) is out of view from (2, 2)");
+        // A new episode forgets.
+        let mut e = SnowdriftReader::default();
+        e.read(&obs(me, &[a, b]));
+        let mut next = obs(me, &[b]);
+        next.episode = 1;
+        e.read(&next);
+        assert_eq!(e.place(&cue), base);
     }
 
     #[test]

@@ -49,7 +49,8 @@ const ROLES: &[RoleDef] = &[RoleDef {
         (Class::Random, "every act at random, `Stay` and `Clear` too"),
         (
             Class::Spiking,
-            "states: where the nearest drift in view lies (or the last one seen, `decision.memory_ticks`), × O_emp; \
+            "states: where the nearest drift in view lies (or the last one seen, `decision.memory_ticks`), × O_emp \
+             (× a partner cue with `decision.partner_cue` or `decision.partner_clear_ticks`); \
              acts: the moves, `Stay`, `Clear`; its face is its mood",
         ),
         (Class::Deceiver, "a free-rider: walks at random (moves and `Stay`), never clears, feigns distress"),

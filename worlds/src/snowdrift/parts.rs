@@ -53,6 +53,18 @@ pub struct SnowdriftView {
     pub others: Vec<SnowdriftOther>,
 }
 
+/// Whether a player standing at `from` with a `window × window` view
+/// (`None`: the whole grid) sees cell `c`.
+pub fn in_window(window: Option<u8>, from: Cell, c: Cell) -> bool {
+    match window {
+        None => true,
+        Some(side) => {
+            let r = i16::from(side / 2);
+            (i16::from(c.x) - i16::from(from.x)).abs() <= r && (i16::from(c.y) - i16::from(from.y)).abs() <= r
+        }
+    }
+}
+
 /// Another player: where it is and what it shows when in view; its reward
 /// and position beyond the view only when the manifest shares them (for the
 /// RL baselines).

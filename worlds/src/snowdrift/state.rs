@@ -31,7 +31,9 @@
 //!
 //! The self-experience phase, when enabled, comes first ([`crate::room`]).
 
-use super::parts::{Event, Layout, SnowdriftLayout, SnowdriftOther, SnowdriftTruth, SnowdriftView, Truth, View};
+use super::parts::{
+    in_window, Event, Layout, SnowdriftLayout, SnowdriftOther, SnowdriftTruth, SnowdriftView, Truth, View,
+};
 use super::rules::SnowdriftParams;
 use super::{ALL_CLEARED, CLEAR, VERSION};
 use crate::manifest_core::SelfExperienceParams;
@@ -96,13 +98,7 @@ impl SnowdriftWorld {
 
     /// Whether `c` is in the view of a player standing at `from`.
     pub fn in_view(&self, from: Cell, c: Cell) -> bool {
-        match self.window() {
-            None => true,
-            Some(side) => {
-                let r = i16::from(side / 2);
-                (i16::from(c.x) - i16::from(from.x)).abs() <= r && (i16::from(c.y) - i16::from(from.y)).abs() <= r
-            }
-        }
+        in_window(self.window(), from, c)
     }
 
     fn baseline_mood(&self) -> Emotion {
