@@ -31,6 +31,10 @@ use std::time::Duration;
 use zenoh::qos::CongestionControl;
 use zenoh::sample::SampleKind;
 
+/// How long an agent that says `Leave` waits for the env-server's notice
+/// that its slot is given up before it exits anyway.
+const LEAVE_ACK: Duration = Duration::from_secs(1);
+
 /// What an agent process needs, validated.
 #[derive(Debug, Clone)]
 pub struct AgentConfig {
@@ -325,8 +329,19 @@ impl Link {
             tokio::select! {
                 biased;
                 _ = shutdown.as_mut() => {
-                    // Best effort: the env-server also sees the token go.
                     let _ = self.send(cfg, welcome, AgentBody::Leave, "publish leave").await;
+                    // A put is queued, not sent: a process that exits at once
+                    // can take its Leave with it (seen under load, a closed
+                    // terminal recorded as a lost slot). So wait, a bounded
+                    // time, for the env-server's notice that the slot is
+                    // given up; without it the env-server still sees the
+                    // token go, as a loss rather than a Leave.
+                    let until = tokio::time::Instant::now() + LEAVE_ACK;
+                    while let Ok(Ok(s)) = tokio::time::timeout_at(until, self.notices.recv_async()).await {
+                        if self.on_notice(cfg, welcome, &s).is_some() {
+                            break;
+                        }
+                    }
                     return Ok(Played::Ended(Exit::Interrupted));
                 }
                 s = self.obs.recv_async() => {
