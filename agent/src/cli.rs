@@ -233,7 +233,7 @@ pub fn main() -> Code {
     };
     let log_file = match log {
         Some((path, file)) => {
-            eprintln!("{name}: the log goes to {}", path.display());
+            say(format_args!("{name}: the log goes to {}", path.display()));
             protocol::log::init_to_file(&name, format, "info", file);
             Some(path)
         }
@@ -258,7 +258,9 @@ pub fn main() -> Code {
             Ok(exit) => format!("{exit:?}"),
             Err(e) => format!("failed: {e}"),
         };
-        eprintln!("{name}: {how}; the log is in {}", path.display());
+        // In the log too: its last line says how the run ended.
+        tracing::info!(event = "ended", "{how}");
+        say(format_args!("{name}: {how}; the log is in {}", path.display()));
     }
     exit_code(&end)
 }
@@ -287,6 +289,14 @@ fn human_log(cli: &Cli) -> Option<(PathBuf, std::fs::File)> {
     let slot = cli.slot.as_ref().map_or("any", |s| s.as_str());
     let path = std::env::temp_dir().join(format!("agent-human-{}-{slot}-{}.log", cli.world, std::process::id()));
     std::fs::OpenOptions::new().create_new(true).write(true).open(&path).ok().map(|f| (path, f))
+}
+
+/// A line for the person at the terminal. Not `eprintln!`, which panics
+/// when stderr is gone: a closed terminal's agent exited with a panic
+/// (101) instead of its own code.
+fn say(line: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "{line}");
 }
 
 fn usage(e: UsageError) -> Code {

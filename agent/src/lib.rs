@@ -337,10 +337,18 @@ impl Link {
                     // given up; without it the env-server still sees the
                     // token go, as a loss rather than a Leave.
                     let until = tokio::time::Instant::now() + LEAVE_ACK;
+                    let mut confirmed = false;
                     while let Ok(Ok(s)) = tokio::time::timeout_at(until, self.notices.recv_async()).await {
                         if self.on_notice(cfg, welcome, &s).is_some() {
+                            confirmed = true;
                             break;
                         }
+                    }
+                    if !confirmed {
+                        tracing::warn!(
+                            event = "leave_unconfirmed",
+                            "said Leave; the env-server did not confirm it within {LEAVE_ACK:?} (it will see the slot's token go)"
+                        );
                     }
                     return Ok(Played::Ended(Exit::Interrupted));
                 }

@@ -134,9 +134,35 @@ impl Demo {
         }
     }
 
-    /// All four, to wait on each.
+    /// All four.
     pub fn all(&mut self) -> [&mut Proc; 4] {
         [&mut self.server, &mut self.helper, &mut self.wanderer, &mut self.recorder]
+    }
+
+    /// Waits for all four to exit with zero within `timeout`; otherwise
+    /// fails with every one's state and stderr, since the one that hangs
+    /// is often waiting for another that went wrong (a server waiting for
+    /// a recorder that never proved itself).
+    pub fn succeed(&mut self, timeout: Duration) {
+        let until = Instant::now() + timeout;
+        let mut done: [Option<ExitStatus>; 4] = [None; 4];
+        while done.iter().any(Option::is_none) && Instant::now() < until {
+            for (d, p) in done.iter_mut().zip(self.all()) {
+                if d.is_none() {
+                    *d = p.child.as_mut().and_then(|c| c.try_wait().ok().flatten());
+                }
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        if done.iter().all(|d| d.is_some_and(|s| s.success())) {
+            return;
+        }
+        let mut report = String::new();
+        for (d, p) in done.iter().zip(self.all()) {
+            let state = d.map_or_else(|| format!("still running after {timeout:?}"), |s| s.to_string());
+            report.push_str(&format!("\n== {}: {state}\n{}", p.name, p.stderr()));
+        }
+        panic!("the demo's processes did not all succeed:{report}");
     }
 }
 

@@ -75,7 +75,7 @@ impl Terminal {
         if !(std::io::stdin().is_terminal() && std::io::stdout().is_terminal()) {
             return Err(HumanError::NotATerminal);
         }
-        let term = ratatui::try_init().map_err(HumanError::Terminal)?;
+        let term = terminal::Screen::take().map_err(HumanError::Terminal)?;
         let (to, inbox) = channel();
         let (outbox, from) = channel();
         let (alive, ended) = channel::<()>();
@@ -120,7 +120,7 @@ impl Drop for Terminal {
             Err(RecvTimeoutError::Timeout) => {
                 // Left to the process's exit; the terminal is gone anyway.
                 tracing::warn!(event = "screen_stuck", "the terminal did not answer; leaving without it");
-                ratatui::restore();
+                terminal::restore();
             }
             _ => {
                 let _ = t.join();
@@ -130,7 +130,7 @@ impl Drop for Terminal {
 }
 
 fn screen_loop(
-    mut term: ratatui::DefaultTerminal,
+    mut term: terminal::Screen,
     inbox: Receiver<ToScreen>,
     outbox: Sender<FromScreen>,
     leave: Arc<tokio::sync::Notify>,
@@ -187,7 +187,8 @@ fn screen_loop(
             }
         }
     }
-    ratatui::restore();
+    // Given back as `term` drops (a closed terminal: left as it is).
+    drop(term);
 }
 
 /// The person, as the agent's loop sees them.

@@ -94,7 +94,7 @@ fn draw_loop(
     mut step: impl FnMut(&mut WatchState, &mut String, Option<Key>) -> bool,
     state: &mut WatchState,
 ) -> Result<()> {
-    let mut terminal = ratatui::init();
+    let mut terminal = terminal::Screen::take().map_err(|e| Error::Input(format!("the terminal: {e}")))?;
     let mut mode = String::new();
     let result = (|| -> Result<()> {
         loop {
@@ -108,7 +108,7 @@ fn draw_loop(
             terminal.draw(|f| view::draw(f, state, &mode)).map_err(|e| Error::Input(format!("the terminal: {e}")))?;
         }
     })();
-    ratatui::restore();
+    drop(terminal);
     result
 }
 

@@ -72,9 +72,7 @@ fn a_world_through_the_access_controlled_router_records_what_the_star_records() 
     let a = acl_router(&s, &manifest);
     let rec = s.path("acl.mcap");
     let mut w = start(&s, &a, &manifest, &world, &rec);
-    for p in w.all() {
-        p.succeed(LONG);
-    }
+    w.succeed(LONG);
     let star = s.path("star.mcap");
     launch_star(&s, &manifest, &star);
     let (x, y) = (Recording::read(&rec).expect("acl"), Recording::read(&star).expect("star"));
@@ -123,9 +121,7 @@ fn the_acl_router_refuses_strangers_and_denies_what_a_client_may_not_do() {
         assert_eq!(got["opened"], false, "a client with {what} was let in: {got}");
     }
 
-    for p in w.all() {
-        p.succeed(LONG);
-    }
+    w.succeed(LONG);
 
     let wid = WorldId::new(world).expect("id");
     let r = Recording::read(&rec).expect("recording");

@@ -57,9 +57,7 @@ fn a_world_across_routers_records_what_the_peer_star_records() {
     let r = routers(&s);
     let routed = s.path("routed.mcap");
     let mut w = start(&s, &r, m, &world, routed.to_str().unwrap_or_default());
-    for p in w.all() {
-        p.succeed(LONG);
-    }
+    w.succeed(LONG);
     let star = s.path("star.mcap");
     launch_star(&s, &manifest, &star);
     let (a, b) = (Recording::read(&routed).expect("routed"), Recording::read(&star).expect("star"));
@@ -97,9 +95,7 @@ fn a_router_killed_mid_session_and_restarted_loses_only_what_the_policy_says() {
     r.procs[1] = router(&s, "router-b-again", &r.endpoints[1], Some(&r.endpoints[0]));
     // Its client reconnects by itself and the wanderer joins its slot again.
     wait_until("the wanderer's second join", Duration::from_secs(20), || count(&w.wanderer, "joined") >= 2);
-    for p in w.all() {
-        p.succeed(LONG);
-    }
+    w.succeed(LONG);
     let end = event(&w.server.stderr(), "session_end").expect("the session's end");
     assert_eq!(end.number("episodes"), Some(60.0), "the world finished every episode");
 
@@ -185,9 +181,7 @@ fn a_partition_between_routers_shorter_than_the_missed_limit_costs_only_missed_t
     // The partition itself: 3 s, under the 6 s after which a slot is vacated.
     std::thread::sleep(Duration::from_secs(3));
     l.to_b.heal();
-    for p in w.all() {
-        p.succeed(LONG);
-    }
+    w.succeed(LONG);
     let wid = WorldId::new(world).expect("id");
     let r = Recording::read(&rec).expect("recording");
     let shown = shown(&r, &wid, "wanderer");
@@ -253,9 +247,7 @@ fn world_behind_a_link_at(rate: u64) -> (f64, f64, usize) {
     let l = linked_at(&s, rate);
     let rec = s.path("rec.mcap");
     let mut w = start(&s, &l.routers, manifest.to_str().unwrap_or_default(), &world, rec.to_str().unwrap_or_default());
-    for p in w.all() {
-        p.succeed(LONG);
-    }
+    w.succeed(LONG);
     let (secs, ticks_per_s) = session_pace(&w.server);
     let (status, out, _) = run(&s, "summary", "recorder", &["summary", rec.to_str().unwrap_or_default()], LONG);
     assert!(status.success(), "at {rate} B/s nothing is missing: {out}");

@@ -87,9 +87,7 @@ fn a_world_whose_routers_link_through_a_tls_tunnel_records_what_the_star_records
     let reach = |name: &str| ["--mode".to_string(), "client".into(), "--connect".into(), router_of(name)].to_vec();
     let tunneled = s.path("tunneled.mcap");
     let mut w = Demo::start(&s, &manifest, &world, &tunneled, reach);
-    for p in w.all() {
-        p.succeed(LONG);
-    }
+    w.succeed(LONG);
     let star = s.path("star.mcap");
     launch_star(&s, &manifest, &star);
     let (same, out) = recorder_diff(&s, &tunneled, &star);
