@@ -517,13 +517,24 @@ pub fn wait_until_gone(needle: &str, timeout: Duration) {
 /// the sweep directory.
 pub fn sweep(scratch: &Scratch, base: &Path, args: &[&str], timeout: Duration) -> PathBuf {
     let out = scratch.path("sweep");
+    sweep_into(scratch, base, args, &out, timeout);
+    out
+}
+
+/// [`sweep`] into `out` (a test with several sweeps).
+pub fn sweep_into(scratch: &Scratch, base: &Path, args: &[&str], out: &Path, timeout: Duration) {
     let mut all = vec!["sweep", base.to_str().unwrap_or_default()];
     all.extend_from_slice(args);
     all.extend(["--out", out.to_str().unwrap_or_default()]);
-    let (status, _, err) = run(scratch, "sweep", "env-server", &all, timeout);
+    let name = format!("sweep-{}", out.file_name().and_then(|n| n.to_str()).unwrap_or("out"));
+    let (status, _, err) = run(scratch, &name, "env-server", &all, timeout);
     assert!(status.success(), "env-server sweep {args:?}: {err}");
-    out
 }
+
+/// A sweep's arguments for the in-process engine with no zenoh twin: the
+/// quick CI versions of the results pages, which check the pipeline and the
+/// direction of an effect, not the twins (other tests do).
+pub const IN_PROCESS_NO_TWIN: [&str; 4] = ["--engine", "local", "--check", "0"];
 
 /// `recorder report KIND --sweep SWEEP --out <scratch>/docs ARGS…`, which
 /// must succeed; returns the docs directory the page and its figures are in.

@@ -26,28 +26,12 @@ fn trust_cuts_a_learning_liars_deceived_trips_and_keeps_helping_the_honest() {
     let s = Scratch::new("deception-learning");
     let out = s.path("rescue");
     let manifest = repo().join("scenarios/rescue-empathic.toml");
-    let args = [
-        "sweep",
-        manifest.to_str().unwrap_or_default(),
-        "--set",
-        "world.id=\"dlq\"",
-        "--set",
-        "world.episodes=150",
-        "--set",
-        "rescue.attention_reward=2.0",
-        "--param",
-        "slots.0.agent.trust=false,true",
-        "--param",
-        "slots.1.agent={ kind = \"deceptive-learner\" },{ kind = \"deceptive\", deception = 0.0 }",
-        "--seeds",
-        "1",
-        "--check",
-        "0",
-        "--out",
-        out.to_str().unwrap_or_default(),
-    ];
-    let (status, _, err) = run(&s, "sweep", "env-server", &args, LONG);
-    assert!(status.success(), "{err}");
+    let liars = "slots.1.agent={ kind = \"deceptive-learner\" },{ kind = \"deceptive\", deception = 0.0 }";
+    let mut args = vec!["--set", "world.id=\"dlq\"", "--set", "world.episodes=150"];
+    args.extend(["--set", "rescue.attention_reward=2.0", "--param", "slots.0.agent.trust=false,true"]);
+    args.extend(["--param", liars, "--seeds", "1"]);
+    args.extend(IN_PROCESS_NO_TWIN);
+    sweep_into(&s, &manifest, &args, &out, LONG);
     let pages = s.path("pages");
     let report = [
         "report",

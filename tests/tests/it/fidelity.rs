@@ -21,28 +21,10 @@ fn a_soft_threshold_gives_a_quarter_of_empathy_a_relief_the_hard_one_does_not() 
     ] {
         let out = s.path(name);
         let snn = format!("slots.0.agent.snn={snn}");
-        let args = [
-            "sweep",
-            base.to_str().unwrap_or_default(),
-            "--param",
-            "slots.0.agent.empathy=0.25",
-            "--set",
-            &snn,
-            "--set",
-            "world.episodes=60",
-            "--seeds",
-            "1,2",
-            "--engine",
-            "local",
-            "--check",
-            "0",
-            "--jobs",
-            "2",
-            "--out",
-            out.to_str().unwrap_or_default(),
-        ];
-        let (status, _, err) = run(&s, &format!("sweep-{name}"), "env-server", &args, Duration::from_secs(300));
-        assert!(status.success(), "{err}");
+        let mut args = vec!["--param", "slots.0.agent.empathy=0.25", "--set", &snn, "--set", "world.episodes=60"];
+        args.extend(["--seeds", "1,2", "--jobs", "2"]);
+        args.extend(IN_PROCESS_NO_TWIN);
+        sweep_into(&s, &base, &args, &out, Duration::from_secs(300));
         assert_every_recording_complete(&out);
         dirs.push(out);
     }
@@ -61,30 +43,11 @@ fn a_soft_threshold_gives_a_quarter_of_empathy_a_relief_the_hard_one_does_not() 
     // 25 % players) and both rescue sweeps as rescue rows.
     let snow = s.path("snowdrift");
     let snow_base = repo().join("scenarios/snowdrift.toml");
-    let args = [
-        "sweep",
-        snow_base.to_str().unwrap_or_default(),
-        "--param",
-        "slots.0.agent.empathy=0.25",
-        "--set",
-        "slots.1.agent.empathy={empathy}",
-        "--set",
-        "slots.2.agent.empathy={empathy}",
-        "--set",
-        "world.episodes=20",
-        "--set",
-        "self_experience.steps=60",
-        "--seeds",
-        "1",
-        "--engine",
-        "local",
-        "--check",
-        "0",
-        "--out",
-        snow.to_str().unwrap_or_default(),
-    ];
-    let (status, _, err) = run(&s, "sweep-snowdrift", "env-server", &args, Duration::from_secs(300));
-    assert!(status.success(), "{err}");
+    let mut args = vec!["--param", "slots.0.agent.empathy=0.25"];
+    args.extend(["--set", "slots.1.agent.empathy={empathy}", "--set", "slots.2.agent.empathy={empathy}"]);
+    args.extend(["--set", "world.episodes=20", "--set", "self_experience.steps=60", "--seeds", "1"]);
+    args.extend(IN_PROCESS_NO_TWIN);
+    sweep_into(&s, &snow_base, &args, &snow, Duration::from_secs(300));
     let docs = s.path("docs");
     let snow_arg = format!("hard threshold={}", snow.to_string_lossy());
     let (hard_dir, soft_dir) = (dirs[0].to_string_lossy(), dirs[1].to_string_lossy());

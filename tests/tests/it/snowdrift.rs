@@ -55,38 +55,12 @@ fn a_quick_in_process_sweep_grades_cooperation_by_empathy() {
     let s = Scratch::new("snowdrift-graded");
     let out = s.path("sweep");
     let base = repo().join("scenarios/snowdrift.toml");
-    let (status, _, err) = run(
-        &s,
-        "sweep",
-        "env-server",
-        &[
-            "sweep",
-            base.to_str().unwrap_or_default(),
-            "--param",
-            "slots.0.agent.empathy=1.0,0.5,0.0",
-            "--set",
-            "slots.1.agent.empathy={empathy}",
-            "--set",
-            "slots.2.agent.empathy={empathy}",
-            "--set",
-            "world.episodes=200",
-            "--set",
-            "self_experience.steps=120",
-            "--seeds",
-            "1,2",
-            "--engine",
-            "local",
-            "--check",
-            "0",
-            "--jobs",
-            "2",
-            "--out",
-            out.to_str().unwrap_or_default(),
-        ],
-        // A guard against a hang: about 10 s of work.
-        Duration::from_secs(600),
-    );
-    assert!(status.success(), "{err}");
+    let mut args = vec!["--param", "slots.0.agent.empathy=1.0,0.5,0.0"];
+    args.extend(["--set", "slots.1.agent.empathy={empathy}", "--set", "slots.2.agent.empathy={empathy}"]);
+    args.extend(["--set", "world.episodes=200", "--set", "self_experience.steps=120", "--seeds", "1,2", "--jobs", "2"]);
+    args.extend(IN_PROCESS_NO_TWIN);
+    // A guard against a hang: about 10 s of work.
+    sweep_into(&s, &base, &args, &out, Duration::from_secs(600));
     let docs = s.path("docs");
     let variant = format!("default={}", out.display());
     let (status, _, err) = run(
