@@ -394,6 +394,13 @@ pub struct ScaleRow {
     pub tick: Quantiles,
     /// CPU seconds the env-server used in the run (`None` off Linux).
     pub server_cpu_s: Option<f64>,
+    /// CPU seconds the player processes used, summed over them, from
+    /// their start to their exit (their zenoh session's opening and the
+    /// join included; `None` off Linux or if one could not be read).
+    pub players_cpu_s: Option<f64>,
+    /// The CPU one bare zenoh round trip cost the pong process in the same
+    /// run, in µs (what the ceiling is made of).
+    pub bare_cpu_us: Option<f64>,
     /// The machine's ceiling for this many players, in ticks/s: its cores
     /// over the players' CPU for one bare zenoh round trip each (the pong
     /// process's, measured in the same run).
@@ -404,6 +411,35 @@ impl ScaleRow {
     /// The env-server's CPU time per tick, in µs.
     pub fn server_cpu_per_tick_us(&self) -> Option<f64> {
         self.server_cpu_s.filter(|_| self.ticks > 0).map(|c| c * 1e6 / self.ticks as f64)
+    }
+
+    /// One player's CPU time per tick, in µs (start-up included: see
+    /// [`ScaleRow::players_cpu_s`]).
+    pub fn player_cpu_per_tick_us(&self) -> Option<f64> {
+        let player_ticks = self.ticks as f64 * self.agents as f64;
+        self.players_cpu_s.filter(|_| self.ticks > 0).map(|c| c * 1e6 / player_ticks)
+    }
+}
+
+/// The head of `bench-scale`'s second table: where each tick's CPU went.
+pub const SCALE_CPU_HEAD: &str =
+    "| players | env-server CPU per tick | one player's CPU per tick | ÷ a bare round trip's |\n|---|---|---|---|\n";
+
+impl ScaleRow {
+    /// Its row of [`SCALE_CPU_HEAD`]'s table: the env-server's CPU per
+    /// tick, one player's, that over the CPU of one bare zenoh round trip
+    /// (1: the player costs the floor the ceiling is made of).
+    pub fn cpu_row(&self) -> String {
+        let us = |x: Option<f64>| x.map_or("–".to_string(), |x| format!("{x:.0} µs"));
+        let player = self.player_cpu_per_tick_us();
+        let ratio = player.zip(self.bare_cpu_us.filter(|b| *b > 0.0)).map(|(p, b)| p / b);
+        format!(
+            "| {} | {} | {} | {} |",
+            self.agents,
+            us(self.server_cpu_per_tick_us()),
+            us(player),
+            ratio.map_or("–".to_string(), |r| format!("{r:.1}×")),
+        )
     }
 }
 
@@ -507,8 +543,24 @@ async fn scale_run(cfg: &ScaleConfig, n: usize, dir: &Path, watch: bool) -> Resu
     let report = server::run(serve, std::future::pending()).await?;
     // This process is the env-server (its zenoh threads included).
     let server_cpu_s = cpu_before.zip(cpu_seconds("self")).map(|(a, b)| b - a);
+    // Read before they are reaped (an exited child's times stay in /proc
+    // until then): every player's CPU from its start to its exit.
+    let mut players_cpu_s = Some(0.0);
     for mut c in children {
+        let _ = tokio::time::timeout(Duration::from_secs(10), async {
+            // Not `try_wait`, which would reap it.
+            while is_running(c.id()) {
+                tokio::time::sleep(Duration::from_millis(10)).await;
+            }
+        })
+        .await;
+        let cpu = c.id().and_then(|pid| cpu_seconds(&pid.to_string()));
+        players_cpu_s = players_cpu_s.zip(cpu).map(|(a, b)| a + b);
         let _ = tokio::time::timeout(Duration::from_secs(10), c.wait()).await;
+    }
+    if cfg.recorder {
+        // The sum holds the recorder's CPU too: not the players'.
+        players_cpu_s = None;
     }
     let mut view_cpu_s = None;
     if let Some(mut w) = view {
@@ -525,6 +577,8 @@ async fn scale_run(cfg: &ScaleConfig, n: usize, dir: &Path, watch: bool) -> Resu
         ticks_per_s: s.ticks_per_s,
         tick: Quantiles { median_us: s.median_us, p99_us: s.p99_us },
         server_cpu_s,
+        players_cpu_s,
+        bare_cpu_us: None,
         ceiling: None,
     };
     Ok((row, view_cpu_s))
@@ -541,6 +595,7 @@ pub async fn scale(cfg: ScaleConfig, mut each: impl FnMut(&ScaleRow)) -> Result<
     for &n in &cfg.agents {
         let (mut row, _) = scale_run(&cfg, n, &dir, false).await?;
         row.ceiling = ceiling(n);
+        row.bare_cpu_us = pong_cpu_us;
         each(&row);
         rows.push(row);
     }
@@ -567,6 +622,15 @@ pub(crate) fn cpu_seconds(pid: &str) -> Option<f64> {
     let f: Vec<&str> = rest.split(' ').collect();
     let (utime, stime): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
     Some((utime + stime) / 100.0)
+}
+
+/// Whether process `pid` still runs (not gone, not a zombie waiting to be
+/// reaped), from /proc (Linux; `false` elsewhere).
+fn is_running(pid: Option<u32>) -> bool {
+    let Some(stat) = pid.and_then(|p| std::fs::read_to_string(format!("/proc/{p}/stat")).ok()) else {
+        return false;
+    };
+    stat.rfind(')').and_then(|i| stat.get(i + 2..i + 3)).is_some_and(|state| state != "Z" && state != "X")
 }
 
 /// [`cpu_seconds`] of `pid` and its descendants.

@@ -143,8 +143,13 @@ pub(super) async fn scale(a: ScaleArgs) -> Result<Code> {
     };
     let (window, recorder) = (a.window, a.recorder);
     protocol::out!("{}", bench::zenoh::SCALE_HEAD);
-    let (raw, _) = bench::zenoh::scale(cfg, |r| protocol::outln!("{}", r.table_row())).await?;
+    let (raw, rows) = bench::zenoh::scale(cfg, |r| protocol::outln!("{}", r.table_row())).await?;
     protocol::outln!("{}", bench::zenoh::scale_footer(window, recorder, &raw));
+    protocol::outln!("\nWhere the CPU went (a player's from its start to its exit, its join included):\n");
+    protocol::out!("{}", bench::zenoh::SCALE_CPU_HEAD);
+    for r in &rows {
+        protocol::outln!("{}", r.cpu_row());
+    }
     Ok(Code::Done)
 }
 
