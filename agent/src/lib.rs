@@ -2,32 +2,39 @@
 //!
 //! The transport is all here; the brain (crate `brain`) never sees zenoh.
 //! Life of an agent:
-//! 1. subscribe to its observation key and the session key, declare its
-//!    liveliness token, then ask to join (a query, retried until an
+//! 1. subscribe to its notice key and the env-server's liveliness, declare
+//!    its liveliness token, then ask to join (a query, retried until an
 //!    env-server answers or `wait` runs out);
-//! 2. build the brain the Welcome names and say `Ready`;
-//! 3. answer every observation with a signed action, until the session
+//! 2. build the brain the Welcome names, subscribe to its observation key
+//!    and say `Ready`;
+//! 3. answer every observation with a signed action (`answer.rs`; our own
+//!    brains inside zenoh's callback, a person's or a Python policy in the
+//!    session loop), until the session
 //!    ends (exit 0), Ctrl-C (say `Leave`, exit 130), or the env-server
 //!    vanishes: then wait up to `wait` for it to come back and join again
 //!    with the same brain, or exit with [`Exit::ServerLost`].
 
+mod answer;
 pub mod cli;
 pub mod human;
 mod join;
 pub mod kind_args;
 
+use answer::{Answerer, SharedBrain};
 use brain::Brain;
 use protocol::auth::sign;
 use protocol::join_chain::JoinChain;
 use protocol::keys;
 use protocol::net::NetConfig;
 use protocol::{
-    decode, encode, AgentBody, AgentId, AgentSpec, LeaveReason, Notice, NoticeBody, Observation, SlotName, Welcome,
-    WorldId,
+    decode, encode, AgentBody, AgentId, AgentSpec, LeaveReason, Notice, NoticeBody, SlotName, Welcome, WorldId,
 };
 use std::future::Future;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
+use zenoh::handlers::FifoChannelHandler;
 use zenoh::qos::CongestionControl;
 use zenoh::sample::SampleKind;
 
@@ -137,10 +144,13 @@ pub async fn run(cfg: AgentConfig, shutdown: impl Future<Output = ()>) -> Result
             () = leave.notified() => {}
         }
     };
-    let mut brain: Option<(AgentSpec, Box<dyn Brain>)> = None;
-    let exit = run_session(&cfg, make, &mut brain, shutdown).await;
+    let mut brain: Option<(AgentSpec, SharedBrain)> = None;
+    // Our own brains never block (a person's does, for a thought): they
+    // answer inside zenoh's callback.
+    let exit = run_session(&cfg, make, &mut brain, true, shutdown).await;
     if let (Some(path), Some((spec, mind))) = (&cfg.save_brain, &brain) {
-        match mind.checkpoint() {
+        let saved = answer::lock(mind).checkpoint();
+        match saved {
             Some(bytes) => {
                 // Temp file, fsync, rename: a failed save keeps the old
                 // brain there; the new one goes to a fallback file, named.
@@ -175,13 +185,16 @@ pub async fn run_with(
     make: impl FnMut(&Welcome) -> Result<Box<dyn Brain>>,
     shutdown: impl Future<Output = ()>,
 ) -> Result<Exit> {
-    run_session(&cfg, make, &mut None, shutdown).await
+    // The caller's brain may block (a Python policy takes the GIL): it
+    // answers in the session loop, never on zenoh's threads.
+    run_session(&cfg, make, &mut None, false, shutdown).await
 }
 
 async fn run_session(
     cfg: &AgentConfig,
     mut make: impl FnMut(&Welcome) -> Result<Box<dyn Brain>>,
-    brain: &mut Option<(AgentSpec, Box<dyn Brain>)>,
+    brain: &mut Option<(AgentSpec, SharedBrain)>,
+    inline: bool,
     shutdown: impl Future<Output = ()>,
 ) -> Result<Exit> {
     let mut link = Link::open(cfg).await?;
@@ -199,10 +212,12 @@ async fn run_session(
         // A rejoin after a server restart keeps the brain (and what it
         // learned) unless the kind changed.
         if brain.as_ref().is_none_or(|(spec, _)| spec != &welcome.spec) {
-            *brain = Some((welcome.spec.clone(), make(&welcome)?));
+            *brain = Some((welcome.spec.clone(), Arc::new(Mutex::new(make(&welcome)?))));
         }
-        let Some((_, mind)) = brain.as_mut() else { unreachable!("built above") };
-        match link.play(cfg, &welcome, mind.as_mut(), &mut shutdown).await? {
+        let Some((_, mind)) = brain.as_ref() else { unreachable!("built above") };
+        // A person thinks inside `act`: never on zenoh's threads.
+        let inline = inline && !matches!(welcome.spec, AgentSpec::Human { .. });
+        match link.play(cfg, &welcome, mind, inline, &mut shutdown).await? {
             Played::Ended(exit) => return Ok(exit),
             Played::ServerGone => continue,
         }
@@ -232,26 +247,42 @@ enum Played {
     ServerGone,
 }
 
+type Fifo = zenoh::pubsub::Subscriber<FifoChannelHandler<zenoh::sample::Sample>>;
+
 /// An agent's zenoh declarations and the state of its session loop: what
-/// it reads (its observations, its notices, the env-server's liveliness),
-/// what it publishes (its actions), and what it counted.
+/// it reads (its notices, the env-server's liveliness; its observations
+/// are subscribed per join, in [`Link::play`]), what it publishes (its
+/// actions), and what it counted.
 struct Link {
     session: zenoh::Session,
-    obs: zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
     /// What makes an agent stop comes on its own notice key, signed with
     /// its secret: the broadcast roster and session keys can be forged by
     /// any peer that reaches it (through a router, every peer does).
-    notices: zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
-    server: zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
-    publisher: zenoh::pubsub::Publisher<'static>,
+    notices: Fifo,
+    server: Fifo,
+    publisher: Arc<zenoh::pubsub::Publisher<'static>>,
     _token: zenoh::liveliness::LivelinessToken,
     buf: Vec<u8>,
-    telemetry: Vec<f32>,
     forged_notices: u64,
-    forged_observations: u64,
-    replayed_observations: u64,
-    /// The sequence number of the last genuine observation of this join.
-    last_obs_seq: Option<u64>,
+}
+
+/// Where a join's observations come: to the session loop through a
+/// channel, or answered inside zenoh's callback (nothing to receive).
+enum Observations {
+    Loop(Fifo, Answerer),
+    /// Held for its declaration: dropped, it is undeclared.
+    Inline(#[allow(dead_code)] zenoh::pubsub::Subscriber<()>),
+}
+
+impl Observations {
+    /// The next observation for the loop to answer (never, if answered
+    /// inline).
+    async fn next(&mut self) -> Result<zenoh::sample::Sample> {
+        match self {
+            Observations::Loop(fifo, _) => fifo.recv_async().await.map_err(|_| AgentError::Closed("observation")),
+            Observations::Inline(_) => std::future::pending().await,
+        }
+    }
 }
 
 fn zerr(what: &'static str) -> impl FnOnce(zenoh::Error) -> AgentError {
@@ -262,8 +293,6 @@ impl Link {
     async fn open(cfg: &AgentConfig) -> Result<Link> {
         let session = cfg.net.open().await.map_err(AgentError::Open)?;
         let w = &cfg.world;
-        let obs =
-            session.declare_subscriber(keys::obs(w, &cfg.agent)).await.map_err(zerr("subscribe to observations"))?;
         let notices =
             session.declare_subscriber(keys::notice(w, &cfg.agent)).await.map_err(zerr("subscribe to notices"))?;
         let server = session
@@ -278,8 +307,10 @@ impl Link {
             .express(true)
             .await
             .map_err(zerr("declare the action publisher"))?;
-        // Declared after the subscriptions: on the single link to the server
-        // they arrive first, so the server never publishes into the void.
+        // Declared after the notices' subscription: on the single link to
+        // the server it arrives first, so a notice never goes into the void.
+        // The observations' one is declared per join, before `Ready`, which
+        // is when the env-server starts sending them.
         let token = session
             .liveliness()
             .declare_token(keys::alive_agent(w, &cfg.agent))
@@ -287,17 +318,12 @@ impl Link {
             .map_err(zerr("declare the liveliness token"))?;
         Ok(Link {
             session,
-            obs,
             notices,
             server,
-            publisher,
+            publisher: Arc::new(publisher),
             _token: token,
             buf: Vec::with_capacity(256),
-            telemetry: Vec::new(),
             forged_notices: 0,
-            forged_observations: 0,
-            replayed_observations: 0,
-            last_obs_seq: None,
         })
     }
 
@@ -307,19 +333,59 @@ impl Link {
         self.publisher.put(encode(&msg)).await.map_err(zerr(what))
     }
 
-    /// Says `Ready`, then answers every observation until the session
-    /// ends, the slot is lost, `shutdown` resolves (`Leave` said) or the
-    /// env-server vanishes.
+    /// Subscribes to this join's observations, says `Ready`, then answers
+    /// every observation until the session ends, the slot is lost,
+    /// `shutdown` resolves (`Leave` said) or the env-server vanishes.
+    ///
+    /// With `inline` the brain answers inside zenoh's callback, where the
+    /// observation arrives: one thread wake a tick fewer than handing it to
+    /// this loop (issue 28's many-player worlds are wake-bound). Only for a
+    /// brain that never blocks: zenoh's thread waits for it.
     async fn play<F: Future<Output = ()>>(
         &mut self,
         cfg: &AgentConfig,
         welcome: &Welcome,
-        mind: &mut dyn Brain,
+        mind: &SharedBrain,
+        inline: bool,
         shutdown: &mut std::pin::Pin<&mut F>,
     ) -> Result<Played> {
         // A new join, maybe of a new env-server: its numbers start again.
-        self.last_obs_seq = None;
-        let ready = AgentBody::Ready { telemetry: mind.telemetry_names() };
+        let answerer = Answerer::new(cfg.world.clone(), cfg.agent.clone(), welcome.secret.clone());
+        let key = keys::obs(&cfg.world, &cfg.agent);
+        // Set by the callback at each answer: the beat is only for silence.
+        let answered = Arc::new(AtomicBool::new(false));
+        let (failed_tx, mut failed) = tokio::sync::mpsc::channel::<zenoh::Error>(1);
+        let mut obs = if inline {
+            let turn = Mutex::new(answerer);
+            let (mind, publisher, answered) = (mind.clone(), self.publisher.clone(), answered.clone());
+            let sub = self
+                .session
+                .declare_subscriber(key)
+                .callback(move |s| {
+                    let payload = s.payload().to_bytes();
+                    let att = s.attachment().map(|a| a.to_bytes().into_owned()).unwrap_or_default();
+                    let bytes = {
+                        let mut a = turn.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+                        a.answer(answer::lock(&mind).as_mut(), s.key_expr().as_str(), &payload, &att)
+                    };
+                    if let Some(bytes) = bytes {
+                        use zenoh::Wait;
+                        match publisher.put(bytes).wait() {
+                            Ok(()) => answered.store(true, Ordering::Relaxed),
+                            Err(e) => {
+                                let _ = failed_tx.try_send(e);
+                            }
+                        }
+                    }
+                })
+                .await
+                .map_err(zerr("subscribe to observations"))?;
+            Observations::Inline(sub)
+        } else {
+            let fifo = self.session.declare_subscriber(key).await.map_err(zerr("subscribe to observations"))?;
+            Observations::Loop(fifo, answerer)
+        };
+        let ready = AgentBody::Ready { telemetry: answer::lock(mind).telemetry_names() };
         self.send(cfg, welcome, ready.clone(), "publish ready").await?;
         // Its signed messages are what proves it alive (a token anyone can
         // declare): with nothing to answer for a beat, it says Ready again.
@@ -329,13 +395,14 @@ impl Link {
             tokio::select! {
                 biased;
                 _ = shutdown.as_mut() => {
+                    // Nothing more is answered once it has said Leave.
+                    drop(obs);
                     let _ = self.send(cfg, welcome, AgentBody::Leave, "publish leave").await;
                     // A put is queued, not sent: a process that exits at once
-                    // can take its Leave with it (seen under load, a closed
-                    // terminal recorded as a lost slot). So wait, a bounded
-                    // time, for the env-server's notice that the slot is
-                    // given up; without it the env-server still sees the
-                    // token go, as a loss rather than a Leave.
+                    // can take its Leave with it. So wait, a bounded time, for
+                    // the env-server's notice that the slot is given up;
+                    // without it the env-server still sees the token go, as a
+                    // loss rather than a Leave.
                     let until = tokio::time::Instant::now() + LEAVE_ACK;
                     let mut confirmed = false;
                     while let Ok(Ok(s)) = tokio::time::timeout_at(until, self.notices.recv_async()).await {
@@ -352,9 +419,15 @@ impl Link {
                     }
                     return Ok(Played::Ended(Exit::Interrupted));
                 }
-                s = self.obs.recv_async() => {
-                    let s = s.map_err(|_| AgentError::Closed("observation"))?;
-                    if self.on_observation(cfg, welcome, mind, &s).await? {
+                Some(e) = failed.recv() => return Err(AgentError::Zenoh { what: "publish an action", source: e }),
+                s = obs.next() => {
+                    let s = s?;
+                    let Observations::Loop(_, a) = &mut obs else { unreachable!("only the loop's observations come here") };
+                    let (payload, att) = (s.payload().to_bytes(), s.attachment().map(|a| a.to_bytes().into_owned()).unwrap_or_default());
+                    // The lock is not held across the put's await.
+                    let bytes = a.answer(answer::lock(mind).as_mut(), s.key_expr().as_str(), &payload, &att);
+                    if let Some(bytes) = bytes {
+                        self.publisher.put(bytes).await.map_err(zerr("publish an action"))?;
                         next_beat = tokio::time::Instant::now() + beat;
                     }
                 }
@@ -379,75 +452,13 @@ impl Link {
                 }
                 // Last: a due beat never delays an answer.
                 _ = tokio::time::sleep_until(next_beat) => {
-                    self.send(cfg, welcome, ready.clone(), "publish ready").await?;
+                    if !answered.swap(false, Ordering::Relaxed) {
+                        self.send(cfg, welcome, ready.clone(), "publish ready").await?;
+                    }
                     next_beat = tokio::time::Instant::now() + beat;
                 }
             }
         }
-    }
-
-    /// An observation: checked as the env-server's for this agent, then
-    /// answered with the brain's signed action (or the episode ended).
-    /// Whether it sent one.
-    async fn on_observation(
-        &mut self,
-        cfg: &AgentConfig,
-        welcome: &Welcome,
-        mind: &mut dyn Brain,
-        s: &zenoh::sample::Sample,
-    ) -> Result<bool> {
-        let payload = s.payload().to_bytes();
-        // The env-server tags what it tells this agent with the agent's
-        // secret (the attachment's last tag), over a sequence number that
-        // only grows: anything else on this key is a forgery from another
-        // peer, or a replay of what it said before.
-        let att = s.attachment().map(|a| a.to_bytes().into_owned()).unwrap_or_default();
-        let seq = protocol::auth::read_attachment(&att).and_then(|t| {
-            let tag = t.agent?;
-            protocol::auth::verify_publication(&welcome.secret.0, s.key_expr().as_str(), t.seq, &payload, tag)
-                .then_some(t.seq)
-        });
-        if let Some(seq) = seq {
-            if self.last_obs_seq.is_some_and(|last| seq <= last) {
-                self.replayed_observations += 1;
-                let total = self.replayed_observations;
-                if total <= 5 || total.is_multiple_of(100) {
-                    tracing::warn!(event = "replayed_observation", total, "dropped a replayed observation");
-                }
-                return Ok(false);
-            }
-            self.last_obs_seq = Some(seq);
-        }
-        if seq.is_none() {
-            self.forged_observations += 1;
-            let total = self.forged_observations;
-            if total <= 5 || total.is_multiple_of(100) {
-                tracing::warn!(event = "forged_observation", total, "dropped an observation not tagged for this agent");
-            }
-            return Ok(false);
-        }
-        let obs: Observation = match decode(&payload) {
-            Ok(o) => o,
-            Err(e) => {
-                tracing::warn!(event = "malformed_observation", "dropped a malformed observation: {e}");
-                return Ok(false);
-            }
-        };
-        if obs.done {
-            mind.end_episode(&obs);
-            return Ok(false);
-        }
-        let d = mind.act(&obs);
-        self.telemetry.clear();
-        mind.telemetry(&mut self.telemetry);
-        let body = AgentBody::Action(protocol::ActionBody {
-            tick: obs.tick,
-            act: d.act,
-            shown: d.shown,
-            telemetry: self.telemetry.clone(),
-        });
-        self.send(cfg, welcome, body, "publish an action").await?;
-        Ok(true)
     }
 
     /// A notice: the run's end if it is signed for this join.
