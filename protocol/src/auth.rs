@@ -31,7 +31,39 @@ impl std::fmt::Debug for Secret {
 type HmacSha3 = Hmac<Sha3_256>;
 
 /// An HMAC-SHA3-256 keyed with `key`.
-fn keyed(key: &[u8]) -> HmacSha3 {
+///
+/// Keying costs two of SHA-3's permutations (the inner and the outer
+/// padded key), as much as hashing 272 bytes, and most of what is signed
+/// here is shorter than that (an action, a `shown`); the env-server keys
+/// its world key and each holder's secret thousands of times a second. So
+/// each thread keeps the keyed states of the last few keys and clones
+/// them: the tags are the same bits (a test checks), the permutations per
+/// tag half for a short message. At most [`KEYED_CACHE`] keys per thread
+/// (emptied when full), and only keys this process holds anyway.
+fn keyed(key: &[u8; 32]) -> HmacSha3 {
+    thread_local! {
+        static STATES: std::cell::RefCell<std::collections::HashMap<[u8; 32], HmacSha3>> =
+            std::cell::RefCell::new(std::collections::HashMap::new());
+    }
+    STATES.with(|states| {
+        let mut states = states.borrow_mut();
+        if let Some(m) = states.get(key) {
+            return m.clone();
+        }
+        if states.len() >= KEYED_CACHE {
+            states.clear();
+        }
+        let m = keyed_afresh(key);
+        states.insert(*key, m.clone());
+        m
+    })
+}
+
+/// How many keys' states [`keyed`] keeps per thread: a world's holders
+/// (up to 255 slots) and its world key.
+const KEYED_CACHE: usize = 512;
+
+fn keyed_afresh(key: &[u8]) -> HmacSha3 {
     match HmacSha3::new_from_slice(key) {
         Ok(m) => m,
         Err(_) => unreachable!("hmac accepts keys of any length"),
@@ -251,6 +283,40 @@ pub fn verify_authority(key: &WorldKey, world: &WorldId, agent: &AgentId, slot: 
 mod tests {
     use super::*;
     use crate::{Act, ActionBody, Emotion};
+
+    #[test]
+    fn a_kept_keyed_state_gives_the_tag_a_fresh_one_gives() {
+        let fresh = |key: &[u8; 32], data: &[u8]| {
+            let mut m = keyed_afresh(key);
+            m.update(data);
+            m.finalize().into_bytes()
+        };
+        let kept = |key: &[u8; 32], data: &[u8]| {
+            let mut m = keyed(key);
+            m.update(data);
+            m.finalize().into_bytes()
+        };
+        // Past the cache's size, so it is emptied and filled again on the way.
+        for round in 0..2 {
+            for i in 0..(KEYED_CACHE as u32 + 40) {
+                let mut key = [0u8; 32];
+                key[..4].copy_from_slice(&i.to_le_bytes());
+                let data = format!("message {i} of round {round}");
+                assert_eq!(kept(&key, data.as_bytes()), fresh(&key, data.as_bytes()), "key {i}");
+                // Twice: the second comes from the kept state.
+                assert_eq!(kept(&key, b"again"), fresh(&key, b"again"), "key {i} again");
+            }
+        }
+        // And the published tags are the ones a fresh key gives, bit for bit.
+        let (k, p) = ([9u8; 32], vec![7u8; 1000]);
+        let mut m = keyed_afresh(&k);
+        m.update(b"empathy-publication\0");
+        m.update(b"w/obs/a");
+        m.update(&[0]);
+        m.update(&5u64.to_le_bytes());
+        m.update(&p);
+        assert_eq!(publication_tag(&k, "w/obs/a", 5, &p), truncated(m));
+    }
 
     #[test]
     fn authority_is_for_one_world_agent_slot_and_time() {
