@@ -49,10 +49,16 @@ impl Answerer {
         }
     }
 
-    /// The signed action to publish for the sample on `key`, if it is a
-    /// genuine new observation that asks for one (an episode's end is told
-    /// to the brain, and needs no answer).
-    pub(crate) fn answer(&mut self, mind: &mut dyn Brain, key: &str, payload: &[u8], att: &[u8]) -> Option<Vec<u8>> {
+    /// The signed action to publish for sample `s`, if it is a genuine new
+    /// observation that asks for one (an episode's end is told to the
+    /// brain, and needs no answer).
+    pub(crate) fn answer(&mut self, mind: &SharedBrain, s: &zenoh::sample::Sample) -> Option<Vec<u8>> {
+        let payload = s.payload().to_bytes();
+        let att = s.attachment().map(|a| a.to_bytes().into_owned()).unwrap_or_default();
+        self.answer_bytes(lock(mind).as_mut(), s.key_expr().as_str(), &payload, &att)
+    }
+
+    fn answer_bytes(&mut self, mind: &mut dyn Brain, key: &str, payload: &[u8], att: &[u8]) -> Option<Vec<u8>> {
         // The env-server tags what it tells this agent with the agent's
         // secret (the attachment's last tag), over a sequence number that
         // only grows: anything else on this key is a forgery from another

@@ -275,11 +275,14 @@ enum Observations {
 }
 
 impl Observations {
-    /// The next observation for the loop to answer (never, if answered
-    /// inline).
-    async fn next(&mut self) -> Result<zenoh::sample::Sample> {
+    /// The loop's answer to its next observation, if it needs one (never,
+    /// if answered inline). The brain is not locked across an await.
+    async fn next_answer(&mut self, mind: &SharedBrain) -> Result<Option<Vec<u8>>> {
         match self {
-            Observations::Loop(fifo, _) => fifo.recv_async().await.map_err(|_| AgentError::Closed("observation")),
+            Observations::Loop(fifo, answerer) => {
+                let s = fifo.recv_async().await.map_err(|_| AgentError::Closed("observation"))?;
+                Ok(answerer.answer(mind, &s))
+            }
             Observations::Inline(_) => std::future::pending().await,
         }
     }
@@ -362,12 +365,7 @@ impl Link {
                 .session
                 .declare_subscriber(key)
                 .callback(move |s| {
-                    let payload = s.payload().to_bytes();
-                    let att = s.attachment().map(|a| a.to_bytes().into_owned()).unwrap_or_default();
-                    let bytes = {
-                        let mut a = turn.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-                        a.answer(answer::lock(&mind).as_mut(), s.key_expr().as_str(), &payload, &att)
-                    };
+                    let bytes = turn.lock().unwrap_or_else(std::sync::PoisonError::into_inner).answer(&mind, &s);
                     if let Some(bytes) = bytes {
                         use zenoh::Wait;
                         match publisher.put(bytes).wait() {
@@ -420,13 +418,8 @@ impl Link {
                     return Ok(Played::Ended(Exit::Interrupted));
                 }
                 Some(e) = failed.recv() => return Err(AgentError::Zenoh { what: "publish an action", source: e }),
-                s = obs.next() => {
-                    let s = s?;
-                    let Observations::Loop(_, a) = &mut obs else { unreachable!("only the loop's observations come here") };
-                    let (payload, att) = (s.payload().to_bytes(), s.attachment().map(|a| a.to_bytes().into_owned()).unwrap_or_default());
-                    // The lock is not held across the put's await.
-                    let bytes = a.answer(answer::lock(mind).as_mut(), s.key_expr().as_str(), &payload, &att);
-                    if let Some(bytes) = bytes {
+                bytes = obs.next_answer(mind) => {
+                    if let Some(bytes) = bytes? {
                         self.publisher.put(bytes).await.map_err(zerr("publish an action"))?;
                         next_beat = tokio::time::Instant::now() + beat;
                     }
