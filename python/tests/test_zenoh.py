@@ -80,7 +80,9 @@ def applied_and_truth(bin_dir, rec):
 def test_a_python_deceiver_replaces_a_live_wanderer_and_its_lies_show(tmp_path, procs, bin_dir):
     wid, port = world_id("py-lie"), free_port()
     ep = f"tcp/127.0.0.1:{port}"
-    m = small(tmp_path, "rescue-demo.toml", 40, id=f'"{wid}"', endpoint=f'"tcp/127.0.0.1:{port}"')
+    # Paced, so the session outlasts the Python agent's start (unpaced, 40
+    # episodes were over before the replacement came).
+    m = small(tmp_path, "rescue-demo.toml", 40, id=f'"{wid}"', endpoint=f'"tcp/127.0.0.1:{port}"', pace_ms="25")
     rec = tmp_path / "rec.mcap"
     procs.rust("server", "env-server", "serve", m)
     procs.rust("recorder", "recorder", "record", "--world", wid, "--connect", ep, "--file", rec)
