@@ -616,9 +616,7 @@ pub struct WatchPair {
 /// (Linux; `None` elsewhere or once it is gone), counted in USER_HZ = 100
 /// ticks a second, which Linux fixes for /proc.
 pub(crate) fn cpu_seconds(pid: &str) -> Option<f64> {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    // Fields after the command name (which may hold spaces, in parentheses).
-    let rest = &stat[stat.rfind(')')? + 2..];
+    let rest = stat_after_name(pid)?;
     let f: Vec<&str> = rest.split(' ').collect();
     let (utime, stime): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
     Some((utime + stime) / 100.0)
@@ -627,10 +625,15 @@ pub(crate) fn cpu_seconds(pid: &str) -> Option<f64> {
 /// Whether process `pid` still runs (not gone, not a zombie waiting to be
 /// reaped), from /proc (Linux; `false` elsewhere).
 fn is_running(pid: Option<u32>) -> bool {
-    let Some(stat) = pid.and_then(|p| std::fs::read_to_string(format!("/proc/{p}/stat")).ok()) else {
-        return false;
-    };
-    stat.rfind(')').and_then(|i| stat.get(i + 2..i + 3)).is_some_and(|state| state != "Z" && state != "X")
+    let rest = pid.and_then(|p| stat_after_name(&p.to_string()));
+    rest.is_some_and(|r| !(r.starts_with('Z') || r.starts_with('X')))
+}
+
+/// `/proc/PID/stat` after the command name (which may hold spaces, in
+/// parentheses): the state, then the numbered fields.
+fn stat_after_name(pid: &str) -> Option<String> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    stat.get(stat.rfind(')')? + 2..).map(str::to_string)
 }
 
 /// [`cpu_seconds`] of `pid` and its descendants.
