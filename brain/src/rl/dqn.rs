@@ -22,6 +22,7 @@
 //! every sum runs in a fixed order, so the same seed gives the same run on
 //! any machine (tested).
 
+use super::rows::{add_rows, transpose_into};
 use params::rl_config::DqnConfig;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -80,44 +81,32 @@ fn axpy(a: f32, x: &[f32], y: &mut [f32]) {
     }
 }
 
-#[inline(always)]
-fn dot(x: &[f32], y: &[f32]) -> f32 {
-    x.iter().zip(y).map(|(a, b)| a * b).sum()
-}
-
 impl Mlp {
     fn layers(&self) -> usize {
         self.w.len()
     }
 
-    /// Layer `l` of one sample: `out = b + Σ_i x_i·W[i]`, ReLU unless last.
+    /// Layer `l` of one sample: `out = b + Σ_i x_i·W[i]` over the nonzero
+    /// inputs in order, ReLU unless last.
     #[inline(always)]
     fn layer(&self, l: usize, x: &[f32], out: &mut [f32]) {
-        let o = self.sizes[l + 1];
         out.copy_from_slice(&self.b[l]);
-        for (i, &xi) in x.iter().enumerate() {
-            if xi != 0.0 {
-                axpy(xi, &self.w[l][i * o..(i + 1) * o], out);
-            }
-        }
-        if l + 1 < self.layers() {
-            for v in out.iter_mut() {
-                *v = v.max(0.0);
-            }
-        }
+        add_rows(out, &self.w[l], x.iter().copied().enumerate().filter(|(_, xi)| *xi != 0.0));
+        self.relu_unless_last(l, out);
     }
 
     /// The first layer of one sparse row: the same sum as [`Mlp::layer`],
     /// over the nonzero entries in the same order.
     #[inline(always)]
     fn first_layer(&self, x: &[(u32, f32)], out: &mut [f32]) {
-        let o = self.sizes[1];
         out.copy_from_slice(&self.b[0]);
-        for &(i, xi) in x {
-            let i = i as usize;
-            axpy(xi, &self.w[0][i * o..(i + 1) * o], out);
-        }
-        if self.layers() > 1 {
+        add_rows(out, &self.w[0], x.iter().map(|&(i, xi)| (i as usize, xi)));
+        self.relu_unless_last(0, out);
+    }
+
+    #[inline(always)]
+    fn relu_unless_last(&self, l: usize, out: &mut [f32]) {
+        if l + 1 < self.layers() {
             for v in out.iter_mut() {
                 *v = v.max(0.0);
             }
@@ -173,50 +162,98 @@ impl Grads {
     }
 }
 
+/// What [`backward`] reuses from one call to the next.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    delta: Vec<f32>,
+    below: Vec<f32>,
+    /// A layer's weights transposed (`[out, in]`).
+    wt: Vec<f32>,
+    /// The batch's sparse inputs by input index, then by sample: `(sample,
+    /// value)`, input `i`'s from `starts[i]` to `starts[i + 1]`.
+    by_input: Vec<(u32, f32)>,
+    starts: Vec<usize>,
+    next: Vec<usize>,
+}
+
 /// Backpropagates `d_out` (`[n, outputs]`: ∂loss/∂Q) through the
-/// activations of a forward pass of `rows`; returns the parameters'
-/// gradients.
+/// activations of a forward pass of `rows`; writes the parameters'
+/// gradients into `g`. Every sum runs over the samples in order (a weight's
+/// gradient) or over the outputs in order (a unit's error), as a sample at a
+/// time would, but a row of `g` is summed whole in registers.
 #[inline(always)]
-fn backward(m: &Mlp, rows: &[&[(u32, f32)]], acts: &[Vec<f32>], d_out: &[f32], g: &mut Grads) {
+fn backward(m: &Mlp, rows: &[&[(u32, f32)]], acts: &[Vec<f32>], d_out: &[f32], g: &mut Grads, sc: &mut Scratch) {
     let n = rows.len();
-    for w in &mut g.w {
-        w.fill(0.0);
-    }
     for b in &mut g.b {
         b.fill(0.0);
     }
-    let mut delta = d_out.to_vec();
+    sc.delta.clear();
+    sc.delta.extend_from_slice(d_out);
     for l in (0..m.layers()).rev() {
         let (i_n, o_n) = (m.sizes[l], m.sizes[l + 1]);
+        let delta = &sc.delta;
         for s in 0..n {
-            let d = &delta[s * o_n..(s + 1) * o_n];
-            axpy(1.0, d, &mut g.b[l]);
-            if l == 0 {
-                for &(i, a) in rows[s] {
-                    let i = i as usize;
-                    axpy(a, d, &mut g.w[0][i * o_n..(i + 1) * o_n]);
-                }
-                continue;
+            axpy(1.0, &delta[s * o_n..(s + 1) * o_n], &mut g.b[l]);
+        }
+        // Row i of the weights' gradient: Σ_s a_si·δ_s over the samples
+        // whose input i is nonzero.
+        let gw = &mut g.w[l];
+        if l == 0 {
+            sort_by_input(rows, i_n, sc);
+            let delta = &sc.delta;
+            for i in 0..i_n {
+                let out = &mut gw[i * o_n..(i + 1) * o_n];
+                out.fill(0.0);
+                let terms = &sc.by_input[sc.starts[i]..sc.starts[i + 1]];
+                add_rows(out, delta, terms.iter().map(|&(s, a)| (s as usize, a)));
             }
-            for (i, &a) in acts[l - 1][s * i_n..(s + 1) * i_n].iter().enumerate() {
-                if a != 0.0 {
-                    axpy(a, d, &mut g.w[l][i * o_n..(i + 1) * o_n]);
-                }
+            continue;
+        }
+        let input = &acts[l - 1];
+        for i in 0..i_n {
+            let out = &mut gw[i * o_n..(i + 1) * o_n];
+            out.fill(0.0);
+            add_rows(out, delta, (0..n).map(|s| (s, input[s * i_n + i])).filter(|(_, a)| *a != 0.0));
+        }
+        // The error of unit i below: Σ_o W_io·δ_o, summed over the outputs
+        // in order from −0.0 (as `Iterator::sum` does), eight units at a
+        // time from the transposed weights; zero where the ReLU was off.
+        transpose_into(&m.w[l], i_n, o_n, &mut sc.wt);
+        sc.below.clear();
+        sc.below.resize(n * i_n, -0.0);
+        for s in 0..n {
+            let out = &mut sc.below[s * i_n..(s + 1) * i_n];
+            add_rows(out, &sc.wt, sc.delta[s * o_n..(s + 1) * o_n].iter().copied().enumerate());
+            for (v, a) in out.iter_mut().zip(&input[s * i_n..(s + 1) * i_n]) {
+                *v = if *a > 0.0 { *v } else { 0.0 };
             }
         }
-        if l > 0 {
-            let input = &acts[l - 1];
-            // Through the ReLU of the layer below: zero where it was off.
-            let mut below = vec![0.0; n * i_n];
-            for s in 0..n {
-                let d = &delta[s * o_n..(s + 1) * o_n];
-                for i in 0..i_n {
-                    if input[s * i_n + i] > 0.0 {
-                        below[s * i_n + i] = dot(&m.w[l][i * o_n..(i + 1) * o_n], d);
-                    }
-                }
-            }
-            delta = below;
+        std::mem::swap(&mut sc.delta, &mut sc.below);
+    }
+}
+
+/// Sorts the batch's sparse inputs by input index, stably (so by sample
+/// within an input), into `sc.by_input` and `sc.starts`.
+#[inline(always)]
+fn sort_by_input(rows: &[&[(u32, f32)]], inputs: usize, sc: &mut Scratch) {
+    sc.starts.clear();
+    sc.starts.resize(inputs + 1, 0);
+    for row in rows {
+        for &(i, _) in row.iter() {
+            sc.starts[i as usize + 1] += 1;
+        }
+    }
+    for i in 0..inputs {
+        sc.starts[i + 1] += sc.starts[i];
+    }
+    sc.next.clear();
+    sc.next.extend_from_slice(&sc.starts[..inputs]);
+    sc.by_input.resize(sc.starts[inputs], (0, 0.0));
+    for (s, row) in rows.iter().enumerate() {
+        for &(i, a) in row.iter() {
+            let at = &mut sc.next[i as usize];
+            sc.by_input[*at] = (s as u32, a);
+            *at += 1;
         }
     }
 }
@@ -273,6 +310,7 @@ pub struct QNet {
     adam: Adam,
     grads: Grads,
     acts: Vec<Vec<f32>>,
+    scratch: Scratch,
     one: Sparse,
     /// Never take the AVX2 copies (the test that they agree sets it).
     portable: bool,
@@ -318,6 +356,7 @@ impl QNet {
             adam: Adam { lr: cfg.learning_rate, t: 0, m: zeros.clone(), v: zeros.clone() },
             grads: zeros,
             acts: online.scratch(),
+            scratch: Scratch::default(),
             one: Sparse::new(),
             portable: false,
             online,
@@ -392,7 +431,7 @@ impl QNet {
             loss += l;
             d_out[s * self.actions + a] = d / n as f32;
         }
-        backward(&self.online, &rows, &self.acts, &d_out, &mut self.grads);
+        backward(&self.online, &rows, &self.acts, &d_out, &mut self.grads, &mut self.scratch);
         self.adam.step(&mut self.online, &self.grads);
         loss / n as f32
     }
@@ -636,7 +675,7 @@ mod tests {
             d_out[s * q.actions + a] = diff.clamp(-1.0, 1.0) / n as f32;
         }
         let mut g = Grads::zeros(&q.online);
-        backward(&q.online, &rows, &q.acts, &d_out, &mut g);
+        backward(&q.online, &rows, &q.acts, &d_out, &mut g, &mut Scratch::default());
         let numeric = |perturb: &dyn Fn(&mut Mlp, f32)| {
             let (mut plus, mut minus) = (q.online.clone(), q.online.clone());
             perturb(&mut plus, h);
@@ -685,6 +724,57 @@ mod tests {
             (bits(&q.online), q.q_one(&[1.0; 30]).iter().map(|x| x.to_bits()).collect::<Vec<_>>())
         };
         assert_eq!(run(true), run(false));
+    }
+
+    /// The bits a training run of a paper-sized network (two hidden layers of
+    /// 64, a sparse one-hot input, three views) ends with, FNV-1a-hashed.
+    /// The constant is what the passes gave before they kept their sums in
+    /// registers (e.g. `git show 1500861:brain/src/rl/dqn.rs`): any change
+    /// to the arithmetic's order shows here as a new hash.
+    fn trained_bits_digest(portable: bool) -> u64 {
+        let cfg = DqnConfig::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (inputs, actions) = (675, 5);
+        let mut q = QNet::new(&cfg, inputs, actions, &mut rng);
+        q.portable = portable;
+        let mut replay = Replay::new(512, 3);
+        let mut b = Batch::default();
+        let state = |k: u32| -> Vec<f32> {
+            (0..inputs as u32).map(|i| if (i * 13 + k * 7).is_multiple_of(9) { 1.0 } else { 0.0 }).collect()
+        };
+        for step in 0..200u32 {
+            let next: Vec<f32> = (0..3).flat_map(|v| state(step * 3 + v + 1)).collect();
+            replay.push(
+                &state(step),
+                step % 5,
+                (step % 7) as f32 - 3.0,
+                &next,
+                &[true, step % 3 == 0, true],
+                step % 50 == 49,
+            );
+            replay.sample(32, &mut rng, &mut b);
+            let y = targets(&q, &replay, &b, 0.99, 0.5);
+            q.train(&replay, &b, &y);
+            if step % 40 == 0 {
+                q.update_target();
+            }
+        }
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let probe = q.q_one(&state(999));
+        let m = &q.online;
+        for x in m.w.iter().chain(&m.b).flatten().chain(&probe) {
+            for byte in x.to_bits().to_le_bytes() {
+                h = (h ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+        h
+    }
+
+    #[test]
+    fn a_paper_sized_training_run_ends_with_the_same_bits_as_before() {
+        for portable in [true, false] {
+            assert_eq!(trained_bits_digest(portable), 1_460_845_292_916_341_204, "portable: {portable}");
+        }
     }
 
     #[test]

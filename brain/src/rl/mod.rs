@@ -19,6 +19,7 @@
 //! anyone's expression.
 
 pub mod dqn;
+mod rows;
 pub mod shaping;
 
 use crate::{Brain, Decision};
