@@ -105,6 +105,10 @@ pub struct Decision {
     to_end: Vec<f32>,
     d_stdp: f32,
     ring: Ring,
+    /// `λ^age` for every age the ring can hold, computed by the same
+    /// `powi` as an age outside it would be (the same bits, without a call
+    /// per remembered step).
+    powers: Vec<f32>,
     /// Environment steps taken (for λ ages).
     step: u64,
     /// The running mean of the rewards, R̄ (`decision.reward_baseline`).
@@ -228,6 +232,7 @@ impl Decision {
             to_end,
             d_stdp: (-1.0 / cfg.tau_stdp_ms).exp(),
             ring: Ring::new(capacity, width),
+            powers: (0..=capacity as i32).map(|age| cfg.step_decay.powi(age)).collect(),
             step: 0,
             mean_reward: 0.0,
             ops: 0,
@@ -365,7 +370,8 @@ impl Decision {
         for k in 0..self.ring.len {
             let i = (self.ring.head + k) % cap;
             let age = (last - self.ring.step[i]) as i32;
-            let f = eta * r * lambda.powi(age);
+            let power = self.powers.get(age as usize).copied().unwrap_or_else(|| lambda.powi(age));
+            let f = eta * r * power;
             let s = self.ring.state[i] as usize;
             let start =
                 if self.cfg.credit_executed_only { s * n + usize::from(self.ring.action[i]) * self.per } else { s * n };

@@ -159,6 +159,9 @@ pub struct Empathy {
     /// simulated]. Cleared whenever the weights may change.
     memo: [Option<Counts>; MEMO],
     memoize: bool,
+    /// The mean E−↔M− and M−↔P− weights (telemetry, every tick), kept from
+    /// the first task window until the weights may change, as the memo is.
+    neg_means: Option<(f32, f32)>,
     /// External currents per neuron for the current drives.
     ext_p: Vec<f32>,
     ext_s: Vec<f32>,
@@ -232,6 +235,7 @@ impl Empathy {
             calibration: None,
             ops: 0,
             memo: [None; MEMO],
+            neg_means: None,
             memoize: true,
             own_mood_uninhibited: cfg.empathy.feel_own_mood,
             ext_p: vec![0.0; N],
@@ -278,6 +282,7 @@ impl Empathy {
         self.vta.rest = s.vta_rest;
         self.vta.floor = s.vta_floor;
         self.memo = [None; MEMO];
+        self.neg_means = None;
         Ok(())
     }
 
@@ -289,6 +294,15 @@ impl Empathy {
     /// The learned weight M_m ↔ P_p.
     pub fn w_mp(&self, m: usize, p: usize) -> f32 {
         self.w_mp[m * N + p]
+    }
+
+    /// The mean learned weights E−↔M− and M−↔P−.
+    pub fn neg_means(&self) -> (f32, f32) {
+        self.neg_means.unwrap_or_else(|| self.computed_neg_means())
+    }
+
+    fn computed_neg_means(&self) -> (f32, f32) {
+        (self.mean_weight(true, NEG, NEG), self.mean_weight(false, NEG, NEG))
     }
 
     /// Mean learned weight between the halves `a` (of E or M) and `b` (of M
@@ -449,6 +463,7 @@ impl Empathy {
     /// Returns what the agent shows (what M produced).
     pub fn self_experience(&mut self, reflection: Emotion, hurt: bool) -> (Emotion, Counts) {
         self.memo = [None; MEMO];
+        self.neg_means = None;
         for pop in [&mut self.p.pop, &mut self.s.pop, &mut self.m.pop, &mut self.e.pop] {
             pop.new_window();
         }
@@ -505,6 +520,9 @@ impl Empathy {
                 Some(Emotion::Negative) => 1,
                 Some(_) => 2,
             };
+        if self.neg_means.is_none() {
+            self.neg_means = Some(self.computed_neg_means());
+        }
         if self.memoize {
             if let Some(c) = self.memo[key] {
                 return c;
@@ -544,6 +562,7 @@ impl Empathy {
     pub fn set_memoize(&mut self, on: bool) {
         self.memoize = on;
         self.memo = [None; MEMO];
+        self.neg_means = None;
     }
 
     fn window(

@@ -477,13 +477,7 @@ impl Brain for SpikingBrain {
         let l = &self.last;
         let per_half = HALF as f32 * self.window_ms;
         let rate = |n: u32| n as f32 / per_half;
-        let (w_em, w_mp) = match &self.empathy {
-            Some(e) => (
-                e.mean_weight(true, perception::NEG, perception::NEG),
-                e.mean_weight(false, perception::NEG, perception::NEG),
-            ),
-            None => (0.0, 0.0),
-        };
+        let (w_em, w_mp) = self.empathy.as_ref().map_or((0.0, 0.0), |e| e.neg_means());
         out.extend_from_slice(&[
             self.fe(),
             if l.o_emp { -1.0 } else { 0.0 },
