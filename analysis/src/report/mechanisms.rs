@@ -6,10 +6,10 @@
 //! player. Every variant tried gets its row: choosing among mechanisms is
 //! only model identification if the rejected ones are shown too.
 
-use super::mean_sd;
 use super::page::{Figures, Page};
 use super::plot::{lines, Series};
 use super::snowdrift::{fit, inputs, read_runs, view_name, Inside, SnowRun, LEVELS, ORDER_MARGIN, PAPER};
+use super::{decay_text, mean_sd, CREDIT_STEPS};
 use recorder::error::{Error, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -42,6 +42,8 @@ fn mean(xs: &[f64]) -> f64 {
 pub struct Analysis {
     pub table: BTreeMap<(usize, u8), PerLevel>,
     pub inside: BTreeMap<(usize, u8, u32), Vec<Inside>>,
+    /// The λ every run's credits were counted with.
+    pub credit_decays: Vec<f64>,
 }
 
 impl Analysis {
@@ -69,6 +71,7 @@ pub fn analyse(runs: &[Vec<SnowRun>], late: usize) -> Analysis {
             a.table.entry((v, r.window)).or_default().entry(levels[0]).or_default().push(m);
             let ins = a.inside.entry((v, r.window, levels[0])).or_default();
             ins.extend(tail.iter().filter_map(|e| r.inside.get(&e.episode).copied()));
+            a.credit_decays.push(r.credit_decay);
         }
     }
     a
@@ -213,9 +216,10 @@ fn render_view(md: &mut String, w: u8, variants: &[Variant], a: &Analysis, figs:
 
 /// Inside: what a clear earned, and what the player saw.
 fn render_inside(md: &mut String, w: u8, variants: &[Variant], a: &Analysis) {
+    let decay = decay_text(a.credit_decays.iter().copied());
     let _ = writeln!(
         md,
-        "Inside the main player (slot 0), over the same late episodes: the DA the R-STDP trace credits to a clear made on a drift (the next 10 steps' DA weighted by 0.9 per step), its own reward at the next step, the share of steps it felt the others' distress (O_emp), and the share with no drift in view.\n"
+        "Inside the main player (slot 0), over the same late episodes: the DA the R-STDP trace credits to a clear made on a drift (the next {CREDIT_STEPS} steps' DA weighted by {decay} per step), its own reward at the next step, the share of steps it felt the others' distress (O_emp), and the share with no drift in view.\n"
     );
     let _ = writeln!(md, "| variant | | {} |", LEVELS.map(|l| format!("{l} %")).join(" | "));
     let _ = writeln!(md, "|---|---|{}", "---|".repeat(LEVELS.len()));

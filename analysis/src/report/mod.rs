@@ -29,17 +29,48 @@ pub mod snowdrift;
 use recorder::error::{Error, Result};
 use recording::sweep_dir::Done;
 
-/// The R-STDP trace's per-step decay the reports credit an act's DA with
+/// The R-STDP trace's per-step decay for a brain without one of its own
 /// (`decision.step_decay`'s default).
 pub const CREDIT_DECAY: f64 = 0.9;
 /// Steps the credit is summed over (0.9^10 ≈ 0.35).
 pub const CREDIT_STEPS: usize = 10;
 
+/// The per-step decay λ a brain's R-STDP trace credits an act's DA with:
+/// its own `decision.step_decay`, so a variant of λ is measured through its
+/// own trace, not the default's; [`CREDIT_DECAY`] for a kind without one.
+/// Read through its shortest decimal form, so the 0.9 a manifest says is
+/// 0.9 here, not the f32's 0.89999998.
+pub fn credit_decay(spec: Option<&protocol::AgentSpec>) -> f64 {
+    use protocol::AgentSpec;
+    match spec {
+        Some(AgentSpec::Empathic { snn, .. }) | Some(AgentSpec::Baseline { snn }) => {
+            snn.decision.step_decay.to_string().parse().unwrap_or(CREDIT_DECAY)
+        }
+        _ => CREDIT_DECAY,
+    }
+}
+
 /// The DA the R-STDP trace credits to the act just before `das` (the DA of
 /// the steps from the act on, in order): each step's DA weighted by
-/// λ^k, over at most [`CREDIT_STEPS`] steps.
-pub fn credited(das: impl IntoIterator<Item = f64>) -> f64 {
-    das.into_iter().take(CREDIT_STEPS).enumerate().map(|(k, da)| CREDIT_DECAY.powi(k as i32) * da).sum()
+/// λ^k (`decay` = λ), over at most [`CREDIT_STEPS`] steps.
+pub fn credited(decay: f64, das: impl IntoIterator<Item = f64>) -> f64 {
+    das.into_iter().take(CREDIT_STEPS).enumerate().map(|(k, da)| decay.powi(k as i32) * da).sum()
+}
+
+/// How a page names the λ its credits used: the one value every run had,
+/// or each brain's own.
+pub fn decay_text(decays: impl IntoIterator<Item = f64>) -> String {
+    let mut all: Vec<f64> = decays.into_iter().collect();
+    all.sort_by(f64::total_cmp);
+    all.dedup();
+    match all.as_slice() {
+        [] => format!("λ = {CREDIT_DECAY}"),
+        [one] => format!("λ = {one}"),
+        many => format!(
+            "λ = each brain's own `decision.step_decay` ({})",
+            many.iter().map(f64::to_string).collect::<Vec<_>>().join(", ")
+        ),
+    }
 }
 use std::path::{Path, PathBuf};
 
@@ -178,9 +209,32 @@ mod credit_tests {
     #[test]
     fn credit_weights_each_later_step_by_lambda_and_stops_after_ten() {
         // 10 + 0.9·10 + 0.81·10 = 27.1 for three steps of DA 10.
-        assert!((super::credited([10.0, 10.0, 10.0]) - 27.1).abs() < 1e-12);
+        assert!((super::credited(0.9, [10.0, 10.0, 10.0]) - 27.1).abs() < 1e-12);
         // The eleventh step and later are not credited.
-        let ones = super::credited(std::iter::repeat_n(1.0, 50));
+        let ones = super::credited(0.9, std::iter::repeat_n(1.0, 50));
         assert!((ones - (1.0 - 0.9f64.powi(10)) / 0.1).abs() < 1e-12, "{ones}");
+        // Another λ weighs by its own powers: 10 + 0.5·10 + 0.25·10.
+        assert!((super::credited(0.5, [10.0, 10.0, 10.0]) - 17.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_spiking_brain_is_credited_with_its_own_lambda() {
+        use params::brain_config::SnnConfig;
+        use protocol::AgentSpec;
+        let mut snn = SnnConfig::default();
+        let default = AgentSpec::Baseline { snn: snn.clone() };
+        assert_eq!(super::credit_decay(Some(&default)), 0.9, "the f32 0.9 reads as 0.9");
+        snn.decision.step_decay = 0.7;
+        let empathic = AgentSpec::Empathic { empathy: 0.5, defence: false, trust: false, snn };
+        assert_eq!(super::credit_decay(Some(&empathic)), 0.7);
+        assert_eq!(super::credit_decay(Some(&AgentSpec::Random {})), super::CREDIT_DECAY, "a kind without a trace");
+        assert_eq!(super::credit_decay(None), super::CREDIT_DECAY);
+    }
+
+    #[test]
+    fn a_page_names_one_lambda_or_each_brains_own() {
+        assert_eq!(super::decay_text([0.9, 0.9]), "λ = 0.9");
+        assert_eq!(super::decay_text([]), "λ = 0.9");
+        assert_eq!(super::decay_text([0.9, 0.7, 0.9]), "λ = each brain's own `decision.step_decay` (0.7, 0.9)");
     }
 }

@@ -7,7 +7,7 @@
 use super::page::{Figures, Inputs, Page};
 use super::plot::{lines, Series};
 use super::run::RunData;
-use super::{mean_sd, pearson, CREDIT_DECAY, CREDIT_STEPS};
+use super::{decay_text, mean_sd, pearson, CREDIT_STEPS};
 use recorder::error::Result;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -39,6 +39,8 @@ pub struct Level {
     /// of the relief tick and the next ones, weighted by λ^k
     /// ([`super::credited`]), mean over reliefs.
     pub da_credited: f64,
+    /// The λ of that credit: the helper's own `decision.step_decay`.
+    pub credit_decay: f64,
     pub relief_n: usize,
     /// The self-task's reward T (`rescue.goal_reward` of the run's
     /// manifest; NaN when the recorded manifest does not parse).
@@ -87,6 +89,7 @@ pub fn analyse(run: &RunData, late: usize) -> Level {
     let mut reliefs = Vec::new();
     let mut credits = Vec::new();
     let mut prev: Option<(Option<u32>, f32)> = None;
+    let decay = super::credit_decay(run.helper.as_ref());
     for (i, s) in run.samples.iter().enumerate() {
         let get = |c: Option<usize>| c.and_then(|c| s.values.get(c)).copied();
         if s.episode.is_none() {
@@ -106,8 +109,10 @@ pub fn analyse(run: &RunData, late: usize) -> Level {
                 reliefs.push(f64::from(get(da_c).unwrap_or(0.0)));
                 let da_of =
                     |x: &super::run::Sample| f64::from(da_c.and_then(|c| x.values.get(c)).copied().unwrap_or(0.0));
-                credits
-                    .push(super::credited(run.samples[i..].iter().take_while(|x| x.episode == s.episode).map(da_of)));
+                credits.push(super::credited(
+                    decay,
+                    run.samples[i..].iter().take_while(|x| x.episode == s.episode).map(da_of),
+                ));
             }
         }
         prev = Some((s.episode, o));
@@ -141,6 +146,7 @@ pub fn analyse(run: &RunData, late: usize) -> Level {
         m_neg: avg(m_sum),
         da_relief: mean_sd(&reliefs).0,
         da_credited: mean_sd(&credits).0,
+        credit_decay: decay,
         relief_n: reliefs.len(),
         goal_reward: worlds::rescue::rules::of_text(&run.start.manifest).map_or(f64::NAN, |p| f64::from(p.goal_reward)),
         by_distance,
@@ -756,9 +762,10 @@ fn render_onset(md: &mut String, a: &Analysis) {
         return;
     }
     let _ = writeln!(md, "## Where altruism starts (Fig. 10)\n");
+    let decay = decay_text(a.empathic().flat_map(|g| g.runs.iter().map(|l| l.credit_decay)));
     let _ = writeln!(
         md,
-        "The relief's dopamine two ways: *DA at relief* as above (the first calm tick's), and *DA credited*, the DA the R-STDP trace credits to the step that relieved: the DA of the relief tick and of the ticks after it in the episode, {CREDIT_STEPS} in all, weighted by λ = {CREDIT_DECAY} per tick (the snowdrift pages' DA credited to a clear). Each gives a preference, DA / (DA + R_self-task).\n"
+        "The relief's dopamine two ways: *DA at relief* as above (the first calm tick's), and *DA credited*, the DA the R-STDP trace credits to the step that relieved: the DA of the relief tick and of the ticks after it in the episode, {CREDIT_STEPS} in all, weighted by {decay} per tick (the snowdrift pages' DA credited to a clear). Each gives a preference, DA / (DA + R_self-task).\n"
     );
     let _ = writeln!(
         md,
@@ -840,6 +847,7 @@ mod tests {
             m_neg: 0.1,
             da_relief: 10.0,
             da_credited: 30.0,
+            credit_decay: 0.9,
             relief_n: 1,
             goal_reward: 10.0,
             by_distance: vec![(3, rescued, opportunities)],

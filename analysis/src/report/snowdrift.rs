@@ -13,7 +13,7 @@
 use super::page::{Figures, Inputs, Page};
 use super::plot::{lines, Series};
 use super::run::{samples_of, Sample};
-use super::{mean_sd, pearson, CREDIT_DECAY, CREDIT_STEPS};
+use super::{decay_text, mean_sd, pearson, CREDIT_STEPS};
 use protocol::AgentSpec;
 use recorder::error::{Error, Result};
 use std::collections::{BTreeMap, BTreeSet};
@@ -48,6 +48,8 @@ pub struct SnowRun {
     /// Slot 0's brain, per task episode: mean DA, share of steps with
     /// O_emp, share of steps choosing `Clear` (spiking kinds only).
     pub inside: BTreeMap<u32, Inside>,
+    /// The λ slot 0's credits were counted with ([`super::credit_decay`]).
+    pub credit_decay: f64,
 }
 
 /// Per-episode means of the main player's telemetry. The `*_clear`
@@ -74,7 +76,7 @@ pub struct Inside {
 
 /// Averages telemetry per task episode (samples are dropped after: a long
 /// run holds hundreds of thousands).
-fn inside(names: &[String], samples: &[Sample]) -> BTreeMap<u32, Inside> {
+fn inside(names: &[String], samples: &[Sample], decay: f64) -> BTreeMap<u32, Inside> {
     let col = |n: &str| names.iter().position(|x| x == n);
     let (Some(da), Some(o_emp), Some(action), Some(state), Some(r_self)) =
         (col("da"), col("o_emp"), col("action"), col("state"), col("r_self"))
@@ -125,7 +127,7 @@ fn inside(names: &[String], samples: &[Sample]) -> BTreeMap<u32, Inside> {
                 acc.da_after += f64::from(next.values.get(da).copied().unwrap_or(0.0));
                 acc.r_after += f64::from(next.values.get(r_self).copied().unwrap_or(0.0));
                 acc.credit +=
-                    super::credited(after.iter().map(|x| f64::from(x.values.get(da).copied().unwrap_or(0.0))));
+                    super::credited(decay, after.iter().map(|x| f64::from(x.values.get(da).copied().unwrap_or(0.0))));
             }
         }
     }
@@ -158,8 +160,9 @@ impl SnowRun {
             .map_err(|e| Error::NotASession { path: path.to_path_buf(), reason: format!("its manifest: {e}") })?;
         let specs = start.slots.iter().map(|s| s.holder.as_ref().map_or(s.spec.clone(), |h| h.spec.clone())).collect();
         let main = start.slots.first().and_then(|s| s.holder.clone());
+        let credit_decay = super::credit_decay(main.as_ref().map(|h| &h.spec));
         let inside = match main {
-            Some(h) => inside(&h.telemetry, &samples_of(&rec, &world, &h.agent)),
+            Some(h) => inside(&h.telemetry, &samples_of(&rec, &world, &h.agent), credit_decay),
             None => BTreeMap::new(),
         };
         Ok(SnowRun {
@@ -172,6 +175,7 @@ impl SnowRun {
             episodes: summary.measures(),
             gaps: summary.gaps.into_iter().chain(summary.mismatches).collect(),
             inside,
+            credit_decay,
         })
     }
 
@@ -361,6 +365,8 @@ pub struct ViewTable {
     /// (view, level %) → the main player's inside, each field's mean over
     /// the late episodes where it is defined (NaN where none is).
     pub inside: BTreeMap<(u8, u32), Inside>,
+    /// The λ of every run's credits.
+    pub credit_decays: Vec<f64>,
 }
 
 /// The mean of `f` over the late episodes of `runs` where it is finite
@@ -441,7 +447,13 @@ pub fn view_tables(g: &Groups, late: usize) -> Vec<ViewTable> {
                     (*w, diffs)
                 })
                 .collect();
-            ViewTable { rule, views, cleared: cleared_at, rise, targets, versus_full, inside }
+            let credit_decays = g
+                .sweep
+                .iter()
+                .filter(|(k, _)| k.0 == rule)
+                .flat_map(|(_, rs)| rs.iter().map(|r| r.credit_decay))
+                .collect();
+            ViewTable { rule, views, cleared: cleared_at, rise, targets, versus_full, inside, credit_decays }
         })
         .collect()
 }
@@ -604,9 +616,10 @@ fn render_view_table(md: &mut String, t: &ViewTable, _late: usize) {
 }
 
 fn render_inside(md: &mut String, t: &ViewTable, late: usize) {
+    let decay = decay_text(t.credit_decays.iter().copied());
     let _ = writeln!(
         md,
-        "Inside the main player (slot 0), mean over its last {late} episodes: dopamine from empathy per step (DA), the share of steps it felt the others' distress (O_emp) and the share it chose `Clear`; where it stood (on a drift, or with none in view) and how often it cleared when on one; and what a clear standing on a drift earned it — the DA at the next step, the DA the R-STDP trace credits to the clear (the next {CREDIT_STEPS} steps' DA weighted by λ = {CREDIT_DECAY} per step), and its own reward at the next step (the snowdrift analogue of the paper's Fig. 10: the empathic reward of an altruistic act against what the act costs, here 4 against the others' +6).\n"
+        "Inside the main player (slot 0), mean over its last {late} episodes: dopamine from empathy per step (DA), the share of steps it felt the others' distress (O_emp) and the share it chose `Clear`; where it stood (on a drift, or with none in view) and how often it cleared when on one; and what a clear standing on a drift earned it — the DA at the next step, the DA the R-STDP trace credits to the clear (the next {CREDIT_STEPS} steps' DA weighted by {decay} per step), and its own reward at the next step (the snowdrift analogue of the paper's Fig. 10: the empathic reward of an altruistic act against what the act costs, here 4 against the others' +6).\n"
     );
     let _ = writeln!(md, "| view | | {} |", LEVELS.map(|l| format!("{l} %")).join(" | "));
     let _ = writeln!(md, "|---|---|{}", "---|".repeat(LEVELS.len()));
@@ -874,6 +887,7 @@ mod analysis_tests {
             episodes,
             gaps: Vec::new(),
             inside: BTreeMap::new(),
+            credit_decay: super::super::CREDIT_DECAY,
         }
     }
 
