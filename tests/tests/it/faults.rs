@@ -178,23 +178,30 @@ fn a_recorder_killed_by_kill_9_loses_at_most_its_last_second() {
     let manifest = demo_manifest(&s, &world, port, 100_000, "pace_ms = 2");
     let (cut, whole) = (s.path("cut.mcap"), s.path("whole.mcap"));
     // A second recorder, the reference, records the same session whole.
-    let mut reference = Proc::spawn(
-        &s,
-        "reference",
-        "recorder",
-        &[
-            "record",
-            "--world",
-            &world,
-            "--connect",
-            &endpoint,
-            "--id",
-            "reference",
-            "--file",
-            whole.to_str().unwrap_or_default(),
-        ],
-    );
-    let mut pop = start(&s, manifest.to_str().unwrap_or_default(), &world, &endpoint, cut.to_str().unwrap_or_default());
+    // The agents come only once both recorders are counted: the world
+    // starts as soon as one recorder is, and a reference whose link came up
+    // a moment after that would miss the session's start (it did, in about
+    // a third of the runs).
+    let connect = ["--connect", endpoint.as_str()];
+    let spawn = |name: &str, bin: &str, args: &[&str]| {
+        let mut all = args.to_vec();
+        if bin != "env-server" {
+            all.extend(connect);
+        }
+        Proc::spawn(&s, name, bin, &all)
+    };
+    let (m, c, w) =
+        (manifest.to_str().unwrap_or_default(), cut.to_str().unwrap_or_default(), whole.to_str().unwrap_or_default());
+    let server = spawn("server", "env-server", &["serve", m]);
+    let recorder = spawn("recorder", "recorder", &["record", "--world", &world, "--file", c]);
+    let mut reference =
+        spawn("reference", "recorder", &["record", "--world", &world, "--id", "reference", "--file", w]);
+    recorder.wait_for_event("counted", LONG);
+    reference.wait_for_event("counted", LONG);
+    let helper = spawn("helper", "agent", &["--world", &world, "--slot", "helper"]);
+    let wanderer = spawn("wanderer", "agent", &["--world", &world, "--slot", "wanderer"]);
+    let mut pop = Demo { server, helper, wanderer, recorder };
+    pop.recorder.wait_for_event("recording", LONG);
     reference.wait_for_event("recording", LONG);
     wait_for_messages(&cut, 300, LONG);
     let killed_at =
