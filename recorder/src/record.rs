@@ -131,31 +131,14 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
         cfg.id.clone(),
         cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world)),
     ));
-    // A session may be running already (we were restarted). With the
-    // world key only the env-server's answer (its tag) is taken.
-    let key_path = cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world));
-    let key = protocol::world_key::read(&key_path).ok();
-    if let Ok(replies) =
-        protocol::net::ask_all(&session, keys::session(&cfg.world)).timeout(Duration::from_millis(500)).await
-    {
-        while let Ok(r) = replies.recv_async().await {
-            let Ok(s) = r.result() else { continue };
-            let payload = s.payload().to_bytes();
-            let att = s.attachment().map(|a| a.to_bytes().into_owned()).unwrap_or_default();
-            let genuine = key.as_ref().is_none_or(|k| {
-                protocol::auth::read_attachment(&att).is_some_and(|t| {
-                    protocol::auth::verify_publication(&k.0, s.key_expr().as_str(), t.seq, &payload, t.world)
-                })
-            });
-            if !genuine {
-                tracing::warn!(event = "forged", key = %s.key_expr(), "refused an answer to the session query not from the env-server");
-                continue;
-            }
-            if let Ok(SessionEvent::Start(start)) = decode::<SessionEvent>(&payload) {
-                let _ = tx.send(Event::Ongoing(start));
-            }
-        }
-    }
+    // A session may be running already (we were restarted, or our link
+    // came up after it started): ask at every appearance of a server.
+    let ongoing = tokio::spawn(ask_for_ongoing(
+        session.clone(),
+        cfg.world.clone(),
+        cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world)),
+        tx.clone(),
+    ));
 
     let writer_cfg = cfg.clone();
     let writer = std::thread::Builder::new()
@@ -177,6 +160,7 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
         .map_err(|e| Error::Writer(format!("its task failed: {e}")))?
         .map_err(|_| Error::Writer("it panicked".to_string()))??;
     hello.abort();
+    ongoing.abort();
     // The file is finished and its end decided: a close that cannot flush
     // (a link gone dead, zenoh times the close out) changes neither.
     if let Err(e) = session.close().await {
@@ -201,6 +185,7 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
         unverified: 0,
         sessions: 0,
         last: None,
+        ended: None,
     };
     loop {
         let ev = match rx.recv_timeout(Duration::from_millis(200)) {
@@ -239,7 +224,9 @@ fn write_loop(cfg: RecordConfig, rx: Receiver<Event>) -> Result<RecordReport> {
             }
             Event::ServerAlive(false) => None,
             Event::Ongoing(start) => {
-                if w.open.is_none() {
+                // An answer that crossed its session's end must not open
+                // a file for a session already over.
+                if w.open.is_none() && w.ended != Some(start.session) {
                     let world = &w.cfg.world;
                     tracing::warn!(
                         event = "joined_late",
@@ -290,6 +277,8 @@ struct Writer {
     sessions: u32,
     /// Following: how the last session ended, while waiting for the next.
     last: Option<RecordReport>,
+    /// The last session whose end was recorded.
+    ended: Option<u64>,
 }
 
 impl Writer {
@@ -365,6 +354,7 @@ impl Writer {
         if end.session != o.file.session() {
             return Ok(None);
         }
+        self.ended = Some(end.session);
         let report = self.close("session-ended", RecordEnd::SessionEnded)?;
         let (messages, path) = (report.messages, report.path.clone().unwrap_or_default());
         tracing::info!(
@@ -376,6 +366,67 @@ impl Writer {
         );
         Ok(Some(report))
     }
+}
+
+/// Asks the world's env-server for its running session each time one
+/// appears (its liveliness token, with history: one already up counts), and
+/// hands a genuine answer to the writer. A link that comes up after the
+/// session started brings the token, and with it this question. Zenoh may
+/// deliver the token before the server's queryable, so a silent answer is
+/// asked again a few times; a server between sessions answers nothing.
+async fn ask_for_ongoing(
+    session: zenoh::Session,
+    world: WorldId,
+    key_path: PathBuf,
+    tx: std::sync::mpsc::SyncSender<Event>,
+) {
+    let Ok(servers) = session.liveliness().declare_subscriber(keys::alive_server(&world)).history(true).await else {
+        return;
+    };
+    while let Ok(s) = servers.recv_async().await {
+        if s.kind() != SampleKind::Put {
+            continue;
+        }
+        for pause_ms in ONGOING_RETRIES_MS {
+            tokio::time::sleep(Duration::from_millis(pause_ms)).await;
+            if let Some(start) = ask_once(&session, &world, &key_path).await {
+                if tx.send(Event::Ongoing(start)).is_err() {
+                    return;
+                }
+                break;
+            }
+        }
+    }
+}
+
+/// Pauses before each question to a server that just appeared.
+const ONGOING_RETRIES_MS: [u64; 3] = [0, 300, 1000];
+
+/// One question for the running session. With the world key only the
+/// env-server's answer (its tag) is taken; the key is read afresh (a
+/// restarted env-server has a new one).
+async fn ask_once(session: &zenoh::Session, world: &WorldId, key_path: &std::path::Path) -> Option<SessionStart> {
+    let key = protocol::world_key::read(key_path).ok();
+    let replies =
+        protocol::net::ask_all(session, keys::session(world)).timeout(Duration::from_millis(500)).await.ok()?;
+    while let Ok(r) = replies.recv_async().await {
+        let Ok(s) = r.result() else { continue };
+        let payload = s.payload().to_bytes();
+        let att = s.attachment().map(|a| a.to_bytes().into_owned()).unwrap_or_default();
+        let genuine = key.as_ref().is_none_or(|k| {
+            protocol::auth::read_attachment(&att).is_some_and(|t| {
+                protocol::auth::verify_publication(&k.0, s.key_expr().as_str(), t.seq, &payload, t.world)
+            })
+        });
+        if !genuine {
+            tracing::warn!(event = "forged", key = %s.key_expr(), "refused an answer to the session query not from the env-server");
+            continue;
+        }
+        if let Ok(SessionEvent::Start(start)) = decode::<SessionEvent>(&payload) {
+            return Some(start);
+        }
+    }
+    None
 }
 
 /// Proves this recorder to the world's env-server with the world key

@@ -281,8 +281,7 @@ impl Empathy {
         self.vta.p = s.vta_p;
         self.vta.rest = s.vta_rest;
         self.vta.floor = s.vta_floor;
-        self.memo = [None; MEMO];
-        self.neg_means = None;
+        self.weights_may_change();
         Ok(())
     }
 
@@ -462,8 +461,7 @@ impl Empathy {
     /// expression as the world showed it, `hurt` its body signal now.
     /// Returns what the agent shows (what M produced).
     pub fn self_experience(&mut self, reflection: Emotion, hurt: bool) -> (Emotion, Counts) {
-        self.memo = [None; MEMO];
-        self.neg_means = None;
+        self.weights_may_change();
         for pop in [&mut self.p.pop, &mut self.s.pop, &mut self.m.pop, &mut self.e.pop] {
             pop.new_window();
         }
@@ -558,11 +556,17 @@ impl Empathy {
         (c, self.raster.take().unwrap_or_default())
     }
 
+    /// Forgets everything kept while the weights stay: the task windows'
+    /// memo and the telemetry's mean weights.
+    fn weights_may_change(&mut self) {
+        self.memo = [None; MEMO];
+        self.neg_means = None;
+    }
+
     /// Whether task windows are memoised (see [`Empathy::memo`]).
     pub fn set_memoize(&mut self, on: bool) {
         self.memoize = on;
-        self.memo = [None; MEMO];
-        self.neg_means = None;
+        self.weights_may_change();
     }
 
     fn window(

@@ -287,6 +287,59 @@ fn a_recorder_started_mid_session_takes_the_env_servers_answer_and_records_the_r
 }
 
 #[test]
+fn a_recorder_whose_link_comes_up_after_the_session_started_asks_then_and_records_the_rest() {
+    let s = Scratch::new("late-link-recorder");
+    let world = world("latelink");
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let manifest = demo_manifest(&s, &world, port, 100_000, "pace_ms = 2");
+    let text = std::fs::read_to_string(&manifest).expect("manifest").replace("required = true", "required = false");
+    std::fs::write(&manifest, text).expect("write");
+    // The recorder starts first and dials a port where nothing listens
+    // yet: its one question at start finds no server.
+    let relay = free_port();
+    let rec = s.path("late.mcap");
+    let mut recorder = Proc::spawn(
+        &s,
+        "recorder",
+        "recorder",
+        &[
+            "record",
+            "--world",
+            &world,
+            "--connect",
+            &format!("tcp/127.0.0.1:{relay}"),
+            "--file",
+            rec.to_str().unwrap_or_default(),
+        ],
+    );
+    let mut server = Proc::spawn(&s, "server", "env-server", &["serve", manifest.to_str().unwrap_or_default()]);
+    let mut helper =
+        Proc::spawn(&s, "helper", "agent", &["--world", &world, "--slot", "helper", "--connect", &endpoint]);
+    let mut wanderer =
+        Proc::spawn(&s, "wanderer", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
+    server.wait_for_event("started", LONG);
+    helper.wait_for_event("joined", LONG);
+    // Only now does its link come up (zenoh redials within half a
+    // second): the session's start went by before it.
+    let _link = integration_tests::proxy::Proxy::start(
+        &format!("127.0.0.1:{relay}"),
+        format!("127.0.0.1:{port}").parse().expect("addr"),
+    );
+    recorder.wait_for_event("joined_late", LONG);
+    wait_for_messages(&rec, 20, LONG);
+    let _ = std::process::Command::new("kill").args(["-TERM", &server.pid().to_string()]).status();
+    assert_eq!(code(server.wait(LONG)), Some(Code::Interrupted));
+    recorder.succeed(LONG);
+    helper.succeed(LONG);
+    wanderer.succeed(LONG);
+    let r = Recording::read(&rec).expect("the late recording");
+    assert_eq!(r.meta("session").and_then(|m| m.get("late_join")).map(String::as_str), Some("true"));
+    assert!(r.messages.len() > 10, "it recorded the rest of the session");
+    assert!(r.meta("recording-end").is_some_and(|m| !m.contains_key("forged")), "nothing refused");
+}
+
+#[test]
 fn in_the_peer_star_a_recorder_behind_a_dead_link_ends_server_lost_and_the_world_goes_on() {
     let s = Scratch::new("star-dead-recorder");
     let world = world("stardead");
