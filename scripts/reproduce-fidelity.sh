@@ -27,7 +27,7 @@
 # It writes about 37 GB of recordings under RUNS (the rescue runs carry
 # their brains' telemetry): delete them once the page is drawn.
 #
-#   bash scripts/reproduce-fidelity.sh            # about an hour on 2 cores
+#   bash scripts/reproduce-fidelity.sh            # about 40 minutes on 2 cores
 #   RUNS=/tmp/f3 JOBS=2 bash scripts/reproduce-fidelity.sh
 #   REPORT_ONLY=1 bash scripts/reproduce-fidelity.sh   # redraw from the runs already there
 set -euo pipefail
