@@ -14,7 +14,7 @@
 # re-runs a session over zenoh (--check 1); the rest are exploration
 # (--check 0), and their sweep records say so.
 #
-#   bash scripts/reproduce-mechanisms.sh       # about 27 minutes on 2 cores
+#   bash scripts/reproduce-mechanisms.sh       # about 20 minutes on 2 cores
 #   RUNS=/tmp/mech JOBS=2 bash scripts/reproduce-mechanisms.sh
 #   REPORT_ONLY=1 bash scripts/reproduce-mechanisms.sh   # redraw the page from the runs already there
 set -euo pipefail
