@@ -12,9 +12,13 @@
 # the memories in the partial views), so the page does not move when a
 # default does. Only the default's sweep
 # re-runs a session over zenoh (--check 1); the rest are exploration
-# (--check 0), and their sweep records say so.
+# (--check 0), and their sweep records say so. The twin holds the first
+# $CHECK_EPISODES (default 100) task episodes of its session, run again
+# in-process and over zenoh and diffed, as in reproduce-all.sh: a whole
+# 100 000-tick session over zenoh was a minute of this page's wall time
+# (CHECK_EPISODES=0 checks the whole session, as before).
 #
-#   bash scripts/reproduce-mechanisms.sh       # about 20 minutes on 2 cores
+#   bash scripts/reproduce-mechanisms.sh       # about 17 minutes on 2 cores
 #   RUNS=/tmp/mech JOBS=2 bash scripts/reproduce-mechanisms.sh
 #   REPORT_ONLY=1 bash scripts/reproduce-mechanisms.sh   # redraw the page from the runs already there
 set -euo pipefail
@@ -25,6 +29,10 @@ cargo build --release --workspace
 bin=target/release
 levels=1.0,0.75,0.5,0.25,0.0
 seeds=1,2,3,4,5
+check_episodes=${CHECK_EPISODES:-100}
+if [ "$check_episodes" != 0 ]; then
+    export EMPATHY_CHECK_EPISODES=$check_episodes
+fi
 started=$(date +%s)
 variants=()
 
