@@ -69,8 +69,32 @@ struct Streams<'a> {
     truths: Vec<Truth>,
     applied: Vec<Applied>,
     session_end: Option<SessionEnd>,
-    counts: HashMap<&'a str, u64>,
+    /// Messages per topic, and what the topic is (parsed once per topic,
+    /// not once per message: a report reads hundreds of recordings).
+    counts: HashMap<&'a str, (u64, Kind)>,
     undecodable: u64,
+}
+
+/// The streams a summary reads, of a topic's [`Stream`].
+#[derive(Debug, Clone, Copy)]
+enum Kind {
+    Episode,
+    Truth,
+    Shown,
+    Session,
+    Other,
+}
+
+impl Kind {
+    fn of(stream: Option<Stream>) -> Kind {
+        match stream {
+            Some(Stream::Episode) => Kind::Episode,
+            Some(Stream::Truth) => Kind::Truth,
+            Some(Stream::Shown(_)) => Kind::Shown,
+            Some(Stream::Session) => Kind::Session,
+            _ => Kind::Other,
+        }
+    }
 }
 
 impl<'a> Streams<'a> {
@@ -85,9 +109,10 @@ impl<'a> Streams<'a> {
             undecodable: 0,
         };
         for m in &rec.messages {
-            *s.counts.entry(&*m.topic).or_default() += 1;
-            let read = match keys::parse(world, &m.topic) {
-                Some(Stream::Episode) => decode::<EpisodeEvent>(&m.data).map(|e| match e {
+            let topic = s.counts.entry(&*m.topic).or_insert_with(|| (0, Kind::of(keys::parse(world, &m.topic))));
+            topic.0 += 1;
+            let read = match topic.1 {
+                Kind::Episode => decode::<EpisodeEvent>(&m.data).map(|e| match e {
                     EpisodeEvent::Start(e) if e.phase == Phase::Task => {
                         s.layouts.insert(e.episode, e.layout);
                     }
@@ -96,14 +121,14 @@ impl<'a> Streams<'a> {
                     }
                     _ => {}
                 }),
-                Some(Stream::Truth) => decode::<Truth>(&m.data).map(|t| s.truths.push(t)),
-                Some(Stream::Shown(_)) => decode::<Applied>(&m.data).map(|a| s.applied.push(a)),
-                Some(Stream::Session) => decode::<SessionEvent>(&m.data).map(|e| {
+                Kind::Truth => decode::<Truth>(&m.data).map(|t| s.truths.push(t)),
+                Kind::Shown => decode::<Applied>(&m.data).map(|a| s.applied.push(a)),
+                Kind::Session => decode::<SessionEvent>(&m.data).map(|e| {
                     if let SessionEvent::End(e) = e {
                         s.session_end = Some(e);
                     }
                 }),
-                _ => Ok(()),
+                Kind::Other => Ok(()),
             };
             if read.is_err() {
                 s.undecodable += 1;
@@ -183,7 +208,7 @@ impl<'a> Streams<'a> {
         };
         let session_key = keys::session(world);
         for (key, published) in &end.published {
-            let mut got = self.counts.get(key.as_str()).copied().unwrap_or(0);
+            let mut got = self.counts.get(key.as_str()).map_or(0, |c| c.0);
             if *key == session_key {
                 got = got.saturating_sub(1); // the end itself is not counted
             }
