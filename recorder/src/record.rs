@@ -123,22 +123,13 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
         .declare_token(keys::alive_recorder(&cfg.world, &cfg.id))
         .await
         .map_err(zerr("declare the recorder's liveliness token"))?;
+    let key_path = cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world));
     // A token anyone can declare; the world counts this recorder once it
     // proves, with the world key, that it is the operator's.
-    let hello = tokio::spawn(prove_presence(
-        session.clone(),
-        cfg.world.clone(),
-        cfg.id.clone(),
-        cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world)),
-    ));
+    let hello = tokio::spawn(prove_presence(session.clone(), cfg.world.clone(), cfg.id.clone(), key_path.clone()));
     // A session may be running already (we were restarted, or our link
     // came up after it started): ask at every appearance of a server.
-    let ongoing = tokio::spawn(ask_for_ongoing(
-        session.clone(),
-        cfg.world.clone(),
-        cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world)),
-        tx.clone(),
-    ));
+    let ongoing = tokio::spawn(ask_for_ongoing(session.clone(), cfg.world.clone(), key_path, tx.clone()));
 
     let writer_cfg = cfg.clone();
     let writer = std::thread::Builder::new()

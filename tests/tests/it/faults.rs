@@ -247,23 +247,51 @@ fn a_recorder_killed_by_kill_9_loses_at_most_its_last_second() {
     assert!(a.messages.len() > 100, "the cut file holds the session up to its last flush: {}", a.messages.len());
 }
 
+/// A long demo world that does not wait for a recorder: its port, the
+/// endpoint agents connect to, and its manifest.
+fn world_without_recorder(s: &Scratch, world: &str) -> (u16, String, std::path::PathBuf) {
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let manifest = demo_manifest(s, world, port, 100_000, "pace_ms = 2");
+    let text = std::fs::read_to_string(&manifest).expect("manifest").replace("required = true", "required = false");
+    std::fs::write(&manifest, text).expect("write");
+    (port, endpoint, manifest)
+}
+
+/// The env-server and both agents, once the session has started.
+fn started_world(s: &Scratch, world: &str, endpoint: &str, manifest: &std::path::Path) -> [Proc; 3] {
+    let server = Proc::spawn(s, "server", "env-server", &["serve", manifest.to_str().unwrap_or_default()]);
+    let helper = Proc::spawn(s, "helper", "agent", &["--world", world, "--slot", "helper", "--connect", endpoint]);
+    let wanderer =
+        Proc::spawn(s, "wanderer", "agent", &["--world", world, "--slot", "wanderer", "--connect", endpoint]);
+    server.wait_for_event("started", LONG);
+    helper.wait_for_event("joined", LONG);
+    [server, helper, wanderer]
+}
+
+/// Waits for the recorder to join late, stops the world, and checks the
+/// file: marked late, the rest of the session in it, nothing refused.
+fn recorded_late(recorder: &mut Proc, [mut server, mut helper, mut wanderer]: [Proc; 3], rec: &std::path::Path) {
+    recorder.wait_for_event("joined_late", LONG);
+    wait_for_messages(rec, 20, LONG);
+    let _ = std::process::Command::new("kill").args(["-TERM", &server.pid().to_string()]).status();
+    assert_eq!(code(server.wait(LONG)), Some(Code::Interrupted));
+    recorder.succeed(LONG);
+    helper.succeed(LONG);
+    wanderer.succeed(LONG);
+    let r = Recording::read(rec).expect("the late recording");
+    assert_eq!(r.meta("session").and_then(|m| m.get("late_join")).map(String::as_str), Some("true"));
+    assert!(r.messages.len() > 10, "it recorded the rest of the session");
+    assert!(r.meta("recording-end").is_some_and(|m| !m.contains_key("forged")), "nothing refused");
+}
+
 #[test]
 fn a_recorder_started_mid_session_takes_the_env_servers_answer_and_records_the_rest() {
     let s = Scratch::new("late-recorder");
     let world = world("laterec");
-    let port = free_port();
-    let endpoint = format!("tcp/127.0.0.1:{port}");
-    let manifest = demo_manifest(&s, &world, port, 100_000, "pace_ms = 2");
-    let text = std::fs::read_to_string(&manifest).expect("manifest").replace("required = true", "required = false");
-    std::fs::write(&manifest, text).expect("write");
-    let mut server = Proc::spawn(&s, "server", "env-server", &["serve", manifest.to_str().unwrap_or_default()]);
-    let mut helper =
-        Proc::spawn(&s, "helper", "agent", &["--world", &world, "--slot", "helper", "--connect", &endpoint]);
-    let mut wanderer =
-        Proc::spawn(&s, "wanderer", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
+    let (_, endpoint, manifest) = world_without_recorder(&s, &world);
     // The session has started before the recorder does.
-    server.wait_for_event("started", LONG);
-    helper.wait_for_event("joined", LONG);
+    let players = started_world(&s, &world, &endpoint, &manifest);
     let rec = s.path("late.mcap");
     let mut recorder = Proc::spawn(
         &s,
@@ -273,30 +301,16 @@ fn a_recorder_started_mid_session_takes_the_env_servers_answer_and_records_the_r
     );
     // It asks for the running session; the env-server's answer (with its
     // tag) opens the file, marked as joined late.
-    recorder.wait_for_event("joined_late", LONG);
-    wait_for_messages(&rec, 20, LONG);
-    let _ = std::process::Command::new("kill").args(["-TERM", &server.pid().to_string()]).status();
-    assert_eq!(code(server.wait(LONG)), Some(Code::Interrupted));
-    recorder.succeed(LONG);
-    helper.succeed(LONG);
-    wanderer.succeed(LONG);
-    let r = Recording::read(&rec).expect("the late recording");
-    assert_eq!(r.meta("session").and_then(|m| m.get("late_join")).map(String::as_str), Some("true"));
-    assert!(r.messages.len() > 10, "it recorded the rest of the session");
-    assert!(r.meta("recording-end").is_some_and(|m| !m.contains_key("forged")), "nothing refused");
+    recorded_late(&mut recorder, players, &rec);
 }
 
 #[test]
 fn a_recorder_whose_link_comes_up_after_the_session_started_asks_then_and_records_the_rest() {
     let s = Scratch::new("late-link-recorder");
     let world = world("latelink");
-    let port = free_port();
-    let endpoint = format!("tcp/127.0.0.1:{port}");
-    let manifest = demo_manifest(&s, &world, port, 100_000, "pace_ms = 2");
-    let text = std::fs::read_to_string(&manifest).expect("manifest").replace("required = true", "required = false");
-    std::fs::write(&manifest, text).expect("write");
+    let (port, endpoint, manifest) = world_without_recorder(&s, &world);
     // The recorder starts first and dials a port where nothing listens
-    // yet: its one question at start finds no server.
+    // yet: no env-server appears to it, so it has no one to ask.
     let relay = free_port();
     let rec = s.path("late.mcap");
     let mut recorder = Proc::spawn(
@@ -313,30 +327,14 @@ fn a_recorder_whose_link_comes_up_after_the_session_started_asks_then_and_record
             rec.to_str().unwrap_or_default(),
         ],
     );
-    let mut server = Proc::spawn(&s, "server", "env-server", &["serve", manifest.to_str().unwrap_or_default()]);
-    let mut helper =
-        Proc::spawn(&s, "helper", "agent", &["--world", &world, "--slot", "helper", "--connect", &endpoint]);
-    let mut wanderer =
-        Proc::spawn(&s, "wanderer", "agent", &["--world", &world, "--slot", "wanderer", "--connect", &endpoint]);
-    server.wait_for_event("started", LONG);
-    helper.wait_for_event("joined", LONG);
+    let players = started_world(&s, &world, &endpoint, &manifest);
     // Only now does its link come up (zenoh redials within half a
     // second): the session's start went by before it.
     let _link = integration_tests::proxy::Proxy::start(
         &format!("127.0.0.1:{relay}"),
         format!("127.0.0.1:{port}").parse().expect("addr"),
     );
-    recorder.wait_for_event("joined_late", LONG);
-    wait_for_messages(&rec, 20, LONG);
-    let _ = std::process::Command::new("kill").args(["-TERM", &server.pid().to_string()]).status();
-    assert_eq!(code(server.wait(LONG)), Some(Code::Interrupted));
-    recorder.succeed(LONG);
-    helper.succeed(LONG);
-    wanderer.succeed(LONG);
-    let r = Recording::read(&rec).expect("the late recording");
-    assert_eq!(r.meta("session").and_then(|m| m.get("late_join")).map(String::as_str), Some("true"));
-    assert!(r.messages.len() > 10, "it recorded the rest of the session");
-    assert!(r.meta("recording-end").is_some_and(|m| !m.contains_key("forged")), "nothing refused");
+    recorded_late(&mut recorder, players, &rec);
 }
 
 #[test]
