@@ -20,6 +20,30 @@ pub(crate) fn lock(brain: &SharedBrain) -> MutexGuard<'_, Box<dyn Brain>> {
     brain.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
+/// A join's [`Answerer`] as zenoh's callback holds it: the callback answers
+/// and publishes under its lock, so [`Turn::close`] (when the agent says
+/// `Leave`) waits for an answer in progress, put included, and every later
+/// observation goes unanswered. Without it an action could follow the
+/// `Leave` onto the wire.
+#[derive(Debug)]
+pub(crate) struct Turn(Mutex<Option<Answerer>>);
+
+impl Turn {
+    pub(crate) fn new(answerer: Answerer) -> Turn {
+        Turn(Mutex::new(Some(answerer)))
+    }
+
+    /// Runs `f` on the answerer, unless the turn is closed.
+    pub(crate) fn with<R>(&self, f: impl FnOnce(&mut Answerer) -> R) -> Option<R> {
+        self.0.lock().unwrap_or_else(PoisonError::into_inner).as_mut().map(f)
+    }
+
+    /// Ends the turn once an answer in progress is done.
+    pub(crate) fn close(&self) {
+        *self.0.lock().unwrap_or_else(PoisonError::into_inner) = None;
+    }
+}
+
 /// One join's answering state: its secret, the last genuine observation's
 /// number, what it dropped.
 #[derive(Debug)]
@@ -105,5 +129,39 @@ impl Answerer {
             telemetry: self.telemetry.clone(),
         });
         Some(encode(&sign(&self.secret, &self.world, &self.agent, body, &mut self.buf)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::time::Duration;
+
+    fn answerer() -> Answerer {
+        Answerer::new(WorldId::new("w").expect("an id"), AgentId::new("a").expect("an id"), Secret([7; 32]))
+    }
+
+    #[test]
+    fn a_closed_turn_waits_for_the_answer_in_progress_then_answers_nothing() {
+        let turn = Arc::new(Turn::new(answerer()));
+        let (started_tx, started) = std::sync::mpsc::channel();
+        let put = Arc::new(AtomicBool::new(false));
+        let callback = {
+            let (turn, put) = (turn.clone(), put.clone());
+            std::thread::spawn(move || {
+                turn.with(|_| {
+                    started_tx.send(()).expect("the test waits");
+                    // An answer being published while the agent says Leave.
+                    std::thread::sleep(Duration::from_millis(200));
+                    put.store(true, Ordering::SeqCst);
+                })
+            })
+        };
+        started.recv().expect("the answer started");
+        turn.close();
+        assert!(put.load(Ordering::SeqCst), "close returned before the answer in progress was put");
+        assert!(callback.join().expect("no panic").is_some());
+        assert!(turn.with(|_| ()).is_none(), "a closed turn still answered");
     }
 }

@@ -20,7 +20,7 @@ pub mod human;
 mod join;
 pub mod kind_args;
 
-use answer::{Answerer, SharedBrain};
+use answer::{Answerer, SharedBrain, Turn};
 use brain::Brain;
 use protocol::auth::sign;
 use protocol::join_chain::JoinChain;
@@ -270,8 +270,9 @@ struct Link {
 /// channel, or answered inside zenoh's callback (nothing to receive).
 enum Observations {
     Loop(Fifo, Answerer),
-    /// Held for its declaration: dropped, it is undeclared.
-    Inline(#[allow(dead_code)] zenoh::pubsub::Subscriber<()>),
+    /// The subscriber is held for its declaration (dropped, it is
+    /// undeclared); the turn is closed when the agent says `Leave`.
+    Inline(#[allow(dead_code)] zenoh::pubsub::Subscriber<()>, Arc<Turn>),
 }
 
 impl Observations {
@@ -283,7 +284,16 @@ impl Observations {
                 let s = fifo.recv_async().await.map_err(|_| AgentError::Closed("observation"))?;
                 Ok(answerer.answer(mind, &s))
             }
-            Observations::Inline(_) => std::future::pending().await,
+            Observations::Inline(..) => std::future::pending().await,
+        }
+    }
+
+    /// Answers nothing more: an inline answer in progress is put first,
+    /// so no action follows what is said next (`Leave`).
+    fn close(self) {
+        if let Observations::Inline(sub, turn) = self {
+            turn.close();
+            drop(sub);
         }
     }
 }
@@ -359,26 +369,29 @@ impl Link {
         let answered = Arc::new(AtomicBool::new(false));
         let (failed_tx, mut failed) = tokio::sync::mpsc::channel::<zenoh::Error>(1);
         let mut obs = if inline {
-            let turn = Mutex::new(answerer);
-            let (mind, publisher, answered) = (mind.clone(), self.publisher.clone(), answered.clone());
+            let turn = Arc::new(Turn::new(answerer));
+            let (mind, publisher, answered, held) =
+                (mind.clone(), self.publisher.clone(), answered.clone(), turn.clone());
             let sub = self
                 .session
                 .declare_subscriber(key)
                 .callback(move |s| {
-                    let bytes = turn.lock().unwrap_or_else(std::sync::PoisonError::into_inner).answer(&mind, &s);
-                    if let Some(bytes) = bytes {
-                        use zenoh::Wait;
-                        match publisher.put(bytes).wait() {
-                            Ok(()) => answered.store(true, Ordering::Relaxed),
-                            Err(e) => {
-                                let _ = failed_tx.try_send(e);
+                    // Answered and put under the turn's lock (see `Turn`).
+                    held.with(|answerer| {
+                        if let Some(bytes) = answerer.answer(&mind, &s) {
+                            use zenoh::Wait;
+                            match publisher.put(bytes).wait() {
+                                Ok(()) => answered.store(true, Ordering::Relaxed),
+                                Err(e) => {
+                                    let _ = failed_tx.try_send(e);
+                                }
                             }
                         }
-                    }
+                    });
                 })
                 .await
                 .map_err(zerr("subscribe to observations"))?;
-            Observations::Inline(sub)
+            Observations::Inline(sub, turn)
         } else {
             let fifo = self.session.declare_subscriber(key).await.map_err(zerr("subscribe to observations"))?;
             Observations::Loop(fifo, answerer)
@@ -394,7 +407,7 @@ impl Link {
                 biased;
                 _ = shutdown.as_mut() => {
                     // Nothing more is answered once it has said Leave.
-                    drop(obs);
+                    obs.close();
                     let _ = self.send(cfg, welcome, AgentBody::Leave, "publish leave").await;
                     // A put is queued, not sent: a process that exits at once
                     // can take its Leave with it. So wait, a bounded time, for

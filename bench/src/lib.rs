@@ -5,10 +5,13 @@
 //!   trip measured in the same run; scale (many player processes);
 //! - [`engines`]: the in-process engine beside its zenoh twin;
 //! - [`floor`]: the machine's floor, a raw TCP ping-pong of our own;
+//! - [`star`]: a bare zenoh star of N pong processes, what zenoh alone
+//!   lets N players reach (beside `bench-scale`'s worlds);
 //! - [`routers`]: one world through router topologies (star, chain,
 //!   tunnelled links).
 
 pub mod engines;
 pub mod floor;
 pub mod routers;
+pub mod star;
 pub mod zenoh;

@@ -23,8 +23,8 @@ use tokio::process::{Child, Command};
 use worlds::Manifest;
 use zenoh::qos::CongestionControl;
 
-const PING: &str = "empathy-bench/ping";
-const PONG: &str = "empathy-bench/pong";
+pub(crate) const PING: &str = "empathy-bench/ping";
+pub(crate) const PONG: &str = "empathy-bench/pong";
 
 #[derive(Debug, Clone)]
 pub struct BenchConfig {
@@ -50,6 +50,11 @@ fn quantiles(v: Vec<Duration>) -> Quantiles {
     }
     let s = t.summary();
     Quantiles { median_us: s.median_us, p99_us: s.p99_us }
+}
+
+/// Peer mode, listening on `endpoint` (the pinger's and the hub's side).
+pub(crate) fn listening(endpoint: &str) -> Result<protocol::net::NetConfig> {
+    net(Some(endpoint), None)
 }
 
 fn net(listen: Option<&str>, connect: Option<&str>) -> Result<protocol::net::NetConfig> {
@@ -87,25 +92,41 @@ impl Far {
     }
 }
 
-/// The child side of the raw round trip: answer every ping.
-pub async fn pong(endpoint: &str, client: bool) -> Result<()> {
+/// The child side of the raw round trip: answer every ping inside zenoh's
+/// subscriber callback, as zenoh's own `z_pong` does (and as our agents
+/// do, `agent::answer`). Answering through the subscriber's channel
+/// instead costs a thread wake more: 25-35 % more CPU per round trip
+/// (docs/benchmarks.md), which would inflate the ceiling's unit.
+/// `index`: answer a bare star's spoke key (`crate::star`) instead of the
+/// one-to-one round trip's.
+pub async fn pong(endpoint: &str, client: bool, index: Option<usize>) -> Result<()> {
+    use zenoh::Wait;
     let net = if client { client_net(endpoint)? } else { net(None, Some(endpoint))? };
     let session = net.open().await?;
     let publisher = session
-        .declare_publisher(PONG)
+        .declare_publisher(crate::star::spoke_key(PONG, index))
         .congestion_control(CongestionControl::Block)
         .express(std::env::var_os("BENCH_NO_EXPRESS").is_none())
         .await
         .map_err(Error::zenoh("the raw round trip"))?;
-    let sub = session.declare_subscriber(PING).await.map_err(Error::zenoh("the raw round trip"))?;
-    while let Ok(s) = sub.recv_async().await {
-        let bytes = s.payload().to_bytes();
-        if bytes.first() == Some(&0xff) {
-            break;
-        }
-        publisher.put(bytes.into_owned()).await.map_err(Error::zenoh("the raw round trip"))?;
+    // The end (the pinger's 0xff) or the first failed answer.
+    let (done_tx, mut done) = tokio::sync::mpsc::channel::<std::result::Result<(), zenoh::Error>>(1);
+    let _sub = session
+        .declare_subscriber(crate::star::spoke_key(PING, index))
+        .callback(move |s| {
+            let bytes = s.payload().to_bytes();
+            if bytes.first() == Some(&0xff) {
+                let _ = done_tx.try_send(Ok(()));
+            } else if let Err(e) = publisher.put(bytes.into_owned()).wait() {
+                let _ = done_tx.try_send(Err(e));
+            }
+        })
+        .await
+        .map_err(Error::zenoh("the raw round trip"))?;
+    match done.recv().await {
+        Some(Err(e)) => Err(Error::zenoh("the raw round trip")(e)),
+        _ => Ok(()),
     }
-    Ok(())
 }
 
 async fn raw_round_trip(cfg: &BenchConfig) -> Result<Quantiles> {
@@ -405,6 +426,9 @@ pub struct ScaleRow {
     /// over the players' CPU for one bare zenoh round trip each (the pong
     /// process's, measured in the same run).
     pub ceiling: Option<f64>,
+    /// A bare zenoh star of as many pong processes, run after the world
+    /// (what zenoh alone reaches: `crate::star`).
+    pub star: Option<crate::star::StarRow>,
 }
 
 impl ScaleRow {
@@ -438,6 +462,33 @@ impl ScaleRow {
             self.agents,
             us(self.server_cpu_per_tick_us()),
             us(player),
+            ratio.map_or("–".to_string(), |r| format!("{r:.1}×")),
+        )
+    }
+}
+
+/// The head of `bench-scale`'s third table: the bare zenoh star beside
+/// each world.
+pub const STAR_HEAD: &str = "| players | bare star ticks/s | of the ceiling | the world ÷ the bare star | hub CPU per spoke | a spoke's CPU per tick | ÷ a bare round trip's |\n|---|---|---|---|---|---|---|\n";
+
+impl ScaleRow {
+    /// Its row of [`STAR_HEAD`]'s table (dashes if no star ran).
+    pub fn star_row(&self) -> String {
+        let Some(star) = self.star else {
+            return format!("| {} | – | – | – | – | – | – |", self.agents);
+        };
+        let us = |x: Option<f64>| x.map_or("–".to_string(), |x| format!("{x:.1} µs"));
+        let share = self.ceiling.map_or("–".to_string(), |c| format!("{:.0} %", 100.0 * star.ticks_per_s / c));
+        let spoke = star.spoke_cpu_per_tick_us();
+        let ratio = spoke.zip(self.bare_cpu_us.filter(|b| *b > 0.0)).map(|(p, b)| p / b);
+        format!(
+            "| {} | {:.0} | {} | {:.0} % | {} | {} | {} |",
+            self.agents,
+            star.ticks_per_s,
+            share,
+            100.0 * self.ticks_per_s / star.ticks_per_s,
+            us(star.hub_cpu_per_spoke_us()),
+            us(spoke),
             ratio.map_or("–".to_string(), |r| format!("{r:.1}×")),
         )
     }
@@ -580,6 +631,7 @@ async fn scale_run(cfg: &ScaleConfig, n: usize, dir: &Path, watch: bool) -> Resu
         players_cpu_s,
         bare_cpu_us: None,
         ceiling: None,
+        star: None,
     };
     Ok((row, view_cpu_s))
 }
@@ -596,6 +648,7 @@ pub async fn scale(cfg: ScaleConfig, mut each: impl FnMut(&ScaleRow)) -> Result<
         let (mut row, _) = scale_run(&cfg, n, &dir, false).await?;
         row.ceiling = ceiling(n);
         row.bare_cpu_us = pong_cpu_us;
+        row.star = Some(crate::star::run(&cfg.bin_dir, cfg.port, n, u64::from(cfg.ticks)).await?);
         each(&row);
         rows.push(row);
     }

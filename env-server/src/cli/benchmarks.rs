@@ -150,6 +150,13 @@ pub(super) async fn scale(a: ScaleArgs) -> Result<Code> {
     for r in &rows {
         protocol::outln!("{}", r.cpu_row());
     }
+    protocol::outln!(
+        "\nA bare zenoh star of as many pong processes in the same run (no world, no codec, no signatures: what zenoh alone reaches):\n"
+    );
+    protocol::out!("{}", bench::zenoh::STAR_HEAD);
+    for r in &rows {
+        protocol::outln!("{}", r.star_row());
+    }
     Ok(Code::Done)
 }
 

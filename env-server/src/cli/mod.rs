@@ -94,7 +94,9 @@ enum Cmd {
     Bench(benchmarks::BenchArgs),
     /// Ticks per second and per-tick latency of snowdrift worlds of 2 to 64
     /// random players over zenoh, every player its own process, the grid
-    /// and drifts grown in proportion; prints a markdown table
+    /// and drifts grown in proportion, each beside the machine's ceiling
+    /// and a bare zenoh star of as many pong processes measured in the same
+    /// run; prints markdown tables
     BenchScale(benchmarks::ScaleArgs),
     /// The two-agent rescue world's tick latency and ticks/s in the peer
     /// star, through one zenoh router, through two linked routers and
@@ -120,6 +122,9 @@ enum Cmd {
         /// Reach it as a client of the router there
         #[arg(long)]
         client: bool,
+        /// Answer spoke I of `bench-scale`'s bare star
+        #[arg(long)]
+        index: Option<usize>,
     },
     /// The echo side of `bench`'s TCP floor (started by `bench`)
     #[command(hide = true)]
@@ -357,8 +362,8 @@ async fn main_impl(cli: Cli) -> Result<Code> {
         Cmd::SweepShard(a) => sweep_shard(a).await,
         Cmd::SweepMerge { dir } => sweep_merge(&dir),
         Cmd::BenchEngines(a) => benchmarks::engines(a).await,
-        Cmd::BenchPong { endpoint, client } => {
-            bench::zenoh::pong(&endpoint, client).await?;
+        Cmd::BenchPong { endpoint, client, index } => {
+            bench::zenoh::pong(&endpoint, client, index).await?;
             Ok(Code::Done)
         }
         Cmd::BenchTcpPong { addr } => {
