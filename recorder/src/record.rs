@@ -106,13 +106,19 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
         })
         .await
         .map_err(zerr("subscribe to the world"))?;
+    // One watch of the env-server's token for the writer and both tasks
+    // below (the tasks see only its latest state, so a flapping token,
+    // which anyone may declare, queues nothing).
     let t = tx.clone();
+    let (seen_tx, seen) = tokio::sync::watch::channel(ServerSeen::default());
     let _server = session
         .liveliness()
         .declare_subscriber(keys::alive_server(&cfg.world))
         .history(true)
         .callback(move |s| {
-            let _ = t.send(Event::ServerAlive(s.kind() == SampleKind::Put));
+            let up = s.kind() == SampleKind::Put;
+            seen_tx.send_modify(|seen| *seen = ServerSeen { changes: seen.changes + 1, up });
+            let _ = t.send(Event::ServerAlive(up));
         })
         .await
         .map_err(zerr("watch the env-server"))?;
@@ -126,10 +132,16 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
     let key_path = cfg.world_key.clone().unwrap_or_else(|| protocol::world_key::default_path(&cfg.world));
     // A token anyone can declare; the world counts this recorder once it
     // proves, with the world key, that it is the operator's.
-    let hello = tokio::spawn(prove_presence(session.clone(), cfg.world.clone(), cfg.id.clone(), key_path.clone()));
+    let hello = tokio::spawn(prove_presence(
+        session.clone(),
+        cfg.world.clone(),
+        cfg.id.clone(),
+        key_path.clone(),
+        seen.clone(),
+    ));
     // A session may be running already (we were restarted, or our link
     // came up after it started): ask at every appearance of a server.
-    let ongoing = tokio::spawn(ask_for_ongoing(session.clone(), cfg.world.clone(), key_path, tx.clone()));
+    let ongoing = tokio::spawn(ask_for_ongoing(session.clone(), cfg.world.clone(), key_path, tx.clone(), seen));
 
     let writer_cfg = cfg.clone();
     let writer = std::thread::Builder::new()
@@ -359,6 +371,15 @@ impl Writer {
     }
 }
 
+/// The env-server's liveliness token as last seen: `changes` counts every
+/// appearance and disappearance, so a second appearance (a new server on
+/// the key) is a change too.
+#[derive(Debug, Clone, Copy, Default)]
+struct ServerSeen {
+    changes: u64,
+    up: bool,
+}
+
 /// Asks the world's env-server for its running session each time one
 /// appears (its liveliness token, with history: one already up counts), and
 /// hands a genuine answer to the writer. A link that comes up after the
@@ -370,12 +391,10 @@ async fn ask_for_ongoing(
     world: WorldId,
     key_path: PathBuf,
     tx: std::sync::mpsc::SyncSender<Event>,
+    mut seen: tokio::sync::watch::Receiver<ServerSeen>,
 ) {
-    let Ok(servers) = session.liveliness().declare_subscriber(keys::alive_server(&world)).history(true).await else {
-        return;
-    };
-    while let Ok(s) = servers.recv_async().await {
-        if s.kind() != SampleKind::Put {
+    while seen.changed().await.is_ok() {
+        if !seen.borrow_and_update().up {
             continue;
         }
         for pause_ms in ONGOING_RETRIES_MS {
@@ -425,11 +444,14 @@ async fn ask_once(session: &zenoh::Session, world: &WorldId, key_path: &std::pat
 /// up and then every `RECORDER_PROOF_EVERY_MS` while it is: the server
 /// counts a recorder only while its proofs keep coming. Says so when it
 /// cannot prove itself for a few seconds.
-async fn prove_presence(session: zenoh::Session, world: WorldId, id: String, key_path: PathBuf) {
+async fn prove_presence(
+    session: zenoh::Session,
+    world: WorldId,
+    id: String,
+    key_path: PathBuf,
+    mut seen: tokio::sync::watch::Receiver<ServerSeen>,
+) {
     let Ok(id) = protocol::AgentId::new(id) else { return };
-    let Ok(servers) = session.liveliness().declare_subscriber(keys::alive_server(&world)).history(true).await else {
-        return;
-    };
     let every = Duration::from_millis(protocol::limits::RECORDER_PROOF_EVERY_MS);
     let retry = Duration::from_millis(250);
     // Per appearance of a server: whether it was told it counts us yet,
@@ -440,18 +462,18 @@ async fn prove_presence(session: zenoh::Session, world: WorldId, id: String, key
     let mut warned = false;
     loop {
         let pause = if failing_since.is_some() { retry } else { every };
-        let seen = if up {
+        let changed = if up {
             tokio::select! {
-                s = servers.recv_async() => Some(s),
+                c = seen.changed() => Some(c),
                 _ = tokio::time::sleep(pause) => None,
             }
         } else {
-            Some(servers.recv_async().await)
+            Some(seen.changed().await)
         };
-        match seen {
+        match changed {
             Some(Err(_)) => return,
-            Some(Ok(s)) => {
-                up = s.kind() == SampleKind::Put;
+            Some(Ok(())) => {
+                up = seen.borrow_and_update().up;
                 (counted, failing_since, warned) = (false, None, false);
                 if !up {
                     continue;
