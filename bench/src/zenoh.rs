@@ -422,16 +422,20 @@ pub struct ScaleRow {
     /// The CPU one bare zenoh round trip cost the pong process in the same
     /// run, in µs (what the ceiling is made of).
     pub bare_cpu_us: Option<f64>,
-    /// The machine's ceiling for this many players, in ticks/s: its cores
-    /// over the players' CPU for one bare zenoh round trip each (the pong
-    /// process's, measured in the same run).
-    pub ceiling: Option<f64>,
     /// A bare zenoh star of as many pong processes, run after the world
     /// (what zenoh alone reaches: `crate::star`).
     pub star: Option<crate::star::StarRow>,
 }
 
 impl ScaleRow {
+    /// The machine's ceiling for this many players, in ticks/s: its cores
+    /// over the players' CPU for one bare zenoh round trip each (the pong
+    /// process's, measured in the same run).
+    pub fn ceiling(&self) -> Option<f64> {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+        self.bare_cpu_us.filter(|c| *c > 0.0).map(|c| cores * 1e6 / (self.agents as f64 * c))
+    }
+
     /// The env-server's CPU time per tick, in µs.
     pub fn server_cpu_per_tick_us(&self) -> Option<f64> {
         self.server_cpu_s.filter(|_| self.ticks > 0).map(|c| c * 1e6 / self.ticks as f64)
@@ -478,7 +482,7 @@ impl ScaleRow {
             return format!("| {} | – | – | – | – | – | – |", self.agents);
         };
         let us = |x: Option<f64>| x.map_or("–".to_string(), |x| format!("{x:.1} µs"));
-        let share = self.ceiling.map_or("–".to_string(), |c| format!("{:.0} %", 100.0 * star.ticks_per_s / c));
+        let share = self.ceiling().map_or("–".to_string(), |c| format!("{:.0} %", 100.0 * star.ticks_per_s / c));
         let spoke = star.spoke_cpu_per_tick_us();
         let ratio = spoke.zip(self.bare_cpu_us.filter(|b| *b > 0.0)).map(|(p, b)| p / b);
         format!(
@@ -508,8 +512,8 @@ impl ScaleRow {
             self.drifts,
             self.ticks,
             self.ticks_per_s,
-            self.ceiling.map_or("–".to_string(), |c| format!("{c:.0}")),
-            self.ceiling.map_or("–".to_string(), |c| format!("{:.0} %", 100.0 * self.ticks_per_s / c)),
+            self.ceiling().map_or("–".to_string(), |c| format!("{c:.0}")),
+            self.ceiling().map_or("–".to_string(), |c| format!("{:.0} %", 100.0 * self.ticks_per_s / c)),
             self.tick.median_us,
             self.tick.p99_us,
             self.tick.median_us / self.agents as f64
@@ -630,7 +634,6 @@ async fn scale_run(cfg: &ScaleConfig, n: usize, dir: &Path, watch: bool) -> Resu
         server_cpu_s,
         players_cpu_s,
         bare_cpu_us: None,
-        ceiling: None,
         star: None,
     };
     Ok((row, view_cpu_s))
@@ -639,14 +642,11 @@ async fn scale_run(cfg: &ScaleConfig, n: usize, dir: &Path, watch: bool) -> Resu
 /// Runs one world per size in `cfg.agents`, after one raw round trip.
 pub async fn scale(cfg: ScaleConfig, mut each: impl FnMut(&ScaleRow)) -> Result<(Quantiles, Vec<ScaleRow>)> {
     let (raw, pong_cpu_us) = raw(&cfg.bin_dir, cfg.port, cfg.pings).await?;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
-    let ceiling = |n: usize| pong_cpu_us.filter(|c| *c > 0.0).map(|c| cores * 1e6 / (n as f64 * c));
     let dir = std::env::temp_dir().join(format!("empathy-bench-scale-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
     let mut rows = Vec::new();
     for &n in &cfg.agents {
         let (mut row, _) = scale_run(&cfg, n, &dir, false).await?;
-        row.ceiling = ceiling(n);
         row.bare_cpu_us = pong_cpu_us;
         row.star = Some(crate::star::run(&cfg.bin_dir, cfg.port, n, u64::from(cfg.ticks)).await?);
         each(&row);
