@@ -115,9 +115,9 @@ fn manifest(path: &Path, label: &str, episodes: u32, dir: &Path) -> Result<Manif
 fn local_row(label: &str, m: &Manifest, recording: Option<PathBuf>) -> Result<EngineRow> {
     let engine = if recording.is_some() { "in-process, recorded" } else { "in-process, no recording" };
     let cfg = LocalConfig { manifest: m.clone(), recording, results_json: None };
-    let cpu = crate::zenoh::cpu_seconds("self");
+    let cpu = crate::procfs::cpu_seconds("self");
     let r = local_engine::run(&cfg, None, |_| {})?;
-    let cpu_seconds = cpu.zip(crate::zenoh::cpu_seconds("self")).map(|(a, b)| b - a);
+    let cpu_seconds = cpu.zip(crate::procfs::cpu_seconds("self")).map(|(a, b)| b - a);
     Ok(EngineRow {
         world: label.to_string(),
         engine,

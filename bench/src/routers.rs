@@ -11,7 +11,8 @@
 //! pair of `env-server tunnel` ends). The routers and tunnel ends are child
 //! processes on loopback.
 
-use crate::zenoh::{client_net, raw_via, world_via, BenchConfig, BenchResult, Far, Quantiles};
+use crate::pong::client_net;
+use crate::zenoh::{raw_via, world_via, BenchConfig, BenchResult, Far, Quantiles};
 use runtime::error::{Error, Result};
 use std::process::Stdio;
 use tokio::process::{Child, Command};

@@ -7,7 +7,8 @@
 //! world: the share of the ceiling a world can reach is at most the bare
 //! star's (docs/benchmarks.md).
 
-use crate::zenoh::{cpu_seconds, listening, PING, PONG};
+use crate::pong::{listening, spoke_key, PING, PONG};
+use crate::procfs::cpu_seconds;
 use runtime::error::{Error, Result};
 use std::path::Path;
 use std::process::Stdio;
@@ -38,11 +39,6 @@ impl StarRow {
     pub fn spoke_cpu_per_tick_us(&self) -> Option<f64> {
         self.spokes_cpu_s.map(|c| c * 1e6 / (self.ticks as f64 * self.spokes as f64))
     }
-}
-
-/// The spoke key `index` answers on (`None`: the one-to-one round trip's).
-pub(crate) fn spoke_key(base: &str, index: Option<usize>) -> String {
-    index.map_or(base.to_string(), |i| format!("{base}/{i}"))
 }
 
 /// Runs a star of `spokes` pong processes for `ticks` timed ticks, the hub

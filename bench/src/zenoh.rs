@@ -13,7 +13,8 @@
 //! drifts grown in proportion to the paper's 3 players on 8×8 with 10
 //! drifts (about 21 cells and 3.3 drifts per player).
 
-use protocol::net::NetArgs;
+use crate::pong::{net, PING, PONG};
+use crate::procfs::{cpu_seconds, is_running, tree_cpu_seconds};
 use runtime::error::{Error, Result};
 use runtime::server::{self, ServeConfig};
 use std::path::{Path, PathBuf};
@@ -22,9 +23,6 @@ use std::time::{Duration, Instant};
 use tokio::process::{Child, Command};
 use worlds::Manifest;
 use zenoh::qos::CongestionControl;
-
-pub(crate) const PING: &str = "empathy-bench/ping";
-pub(crate) const PONG: &str = "empathy-bench/pong";
 
 #[derive(Debug, Clone)]
 pub struct BenchConfig {
@@ -52,27 +50,6 @@ fn quantiles(v: Vec<Duration>) -> Quantiles {
     Quantiles { median_us: s.median_us, p99_us: s.p99_us }
 }
 
-/// Peer mode, listening on `endpoint` (the pinger's and the hub's side).
-pub(crate) fn listening(endpoint: &str) -> Result<protocol::net::NetConfig> {
-    net(Some(endpoint), None)
-}
-
-fn net(listen: Option<&str>, connect: Option<&str>) -> Result<protocol::net::NetConfig> {
-    let args = NetArgs {
-        listen: listen.map(|s| vec![s.to_string()]).unwrap_or_default(),
-        connect: connect.map(|s| vec![s.to_string()]).unwrap_or_default(),
-        ..Default::default()
-    };
-    Ok(args.resolve(&[], &[])?)
-}
-
-/// A client of the zenoh router at `router`.
-pub(crate) fn client_net(router: &str) -> Result<protocol::net::NetConfig> {
-    let args =
-        NetArgs { mode: Some(protocol::net::Mode::Client), connect: vec![router.to_string()], ..Default::default() };
-    Ok(args.resolve(&[], &[])?)
-}
-
 /// How the far side of a benchmark (the pong, the agents) reaches the near
 /// side (the pinger, the env-server): straight to its endpoint as peers, or
 /// as clients of a router.
@@ -89,43 +66,6 @@ impl Far {
             a.extend(["--mode".to_string(), "client".to_string()]);
         }
         a
-    }
-}
-
-/// The child side of the raw round trip: answer every ping inside zenoh's
-/// subscriber callback, as zenoh's own `z_pong` does (and as our agents
-/// do, `agent::answer`). Answering through the subscriber's channel
-/// instead costs a thread wake more: 25-35 % more CPU per round trip
-/// (docs/benchmarks.md), which would inflate the ceiling's unit.
-/// `index`: answer a bare star's spoke key (`crate::star`) instead of the
-/// one-to-one round trip's.
-pub async fn pong(endpoint: &str, client: bool, index: Option<usize>) -> Result<()> {
-    use zenoh::Wait;
-    let net = if client { client_net(endpoint)? } else { net(None, Some(endpoint))? };
-    let session = net.open().await?;
-    let publisher = session
-        .declare_publisher(crate::star::spoke_key(PONG, index))
-        .congestion_control(CongestionControl::Block)
-        .express(std::env::var_os("BENCH_NO_EXPRESS").is_none())
-        .await
-        .map_err(Error::zenoh("the raw round trip"))?;
-    // The end (the pinger's 0xff) or the first failed answer.
-    let (done_tx, mut done) = tokio::sync::mpsc::channel::<std::result::Result<(), zenoh::Error>>(1);
-    let _sub = session
-        .declare_subscriber(crate::star::spoke_key(PING, index))
-        .callback(move |s| {
-            let bytes = s.payload().to_bytes();
-            if bytes.first() == Some(&0xff) {
-                let _ = done_tx.try_send(Ok(()));
-            } else if let Err(e) = publisher.put(bytes.into_owned()).wait() {
-                let _ = done_tx.try_send(Err(e));
-            }
-        })
-        .await
-        .map_err(Error::zenoh("the raw round trip"))?;
-    match done.recv().await {
-        Some(Err(e)) => Err(Error::zenoh("the raw round trip")(e)),
-        _ => Ok(()),
     }
 }
 
@@ -663,43 +603,6 @@ pub struct WatchPair {
     pub with: ScaleRow,
     /// CPU seconds the view (`script` and `recorder watch`) used in its run.
     pub view_cpu_s: Option<f64>,
-}
-
-/// CPU seconds (user + system) process `pid` has used so far, from /proc
-/// (Linux; `None` elsewhere or once it is gone), counted in USER_HZ = 100
-/// ticks a second, which Linux fixes for /proc.
-pub(crate) fn cpu_seconds(pid: &str) -> Option<f64> {
-    let rest = stat_after_name(pid)?;
-    let f: Vec<&str> = rest.split(' ').collect();
-    let (utime, stime): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
-    Some((utime + stime) / 100.0)
-}
-
-/// Whether process `pid` still runs (not gone, not a zombie waiting to be
-/// reaped), from /proc (Linux; `false` elsewhere).
-fn is_running(pid: Option<u32>) -> bool {
-    let rest = pid.and_then(|p| stat_after_name(&p.to_string()));
-    rest.is_some_and(|r| !(r.starts_with('Z') || r.starts_with('X')))
-}
-
-/// `/proc/PID/stat` after the command name (which may hold spaces, in
-/// parentheses): the state, then the numbered fields.
-fn stat_after_name(pid: &str) -> Option<String> {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    stat.get(stat.rfind(')')? + 2..).map(str::to_string)
-}
-
-/// [`cpu_seconds`] of `pid` and its descendants.
-fn tree_cpu_seconds(pid: u32) -> Option<f64> {
-    let mut total = cpu_seconds(&pid.to_string())?;
-    let tasks = std::fs::read_dir(format!("/proc/{pid}/task")).ok()?;
-    for t in tasks.flatten() {
-        let children = std::fs::read_to_string(t.path().join("children")).unwrap_or_default();
-        for c in children.split_whitespace().filter_map(|c| c.parse().ok()) {
-            total += tree_cpu_seconds(c).unwrap_or(0.0);
-        }
-    }
-    Some(total)
 }
 
 impl WatchPair {

@@ -5,7 +5,8 @@
 //! how compressible its states are, which no formula of ours would keep
 //! true for every world; the recorder's own writer does.
 
-use crate::session::{LocalError, Stepper};
+use crate::error::LocalError;
+use crate::session::Stepper;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use worlds::Manifest;

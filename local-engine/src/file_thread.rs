@@ -10,7 +10,7 @@
 //! tick's brains. The channel is bounded, so a writer that falls behind
 //! (a slow disk) slows the session instead of growing its memory.
 
-use crate::session::LocalError;
+use crate::error::LocalError;
 use engine::Out;
 use protocol::keys::Stream;
 use protocol::WorldId;

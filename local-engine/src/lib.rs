@@ -11,11 +11,11 @@
 //! Architecture invariant: no zenoh and no tokio here (`cargo tree -p
 //! local-engine`); the env-server links brains only through this crate.
 
+pub mod error;
 pub mod estimate;
 pub mod file_thread;
 pub mod session;
 
+pub use error::LocalError;
 pub use estimate::{recording_size, SizeEstimate};
-pub use session::{
-    run, simulate, simulate_with_brains, LocalConfig, LocalError, LocalReport, SavedBrain, SlotBrain, Stepper,
-};
+pub use session::{run, simulate, simulate_with_brains, LocalConfig, LocalReport, SavedBrain, SlotBrain, Stepper};

@@ -363,7 +363,7 @@ async fn main_impl(cli: Cli) -> Result<Code> {
         Cmd::SweepMerge { dir } => sweep_merge(&dir),
         Cmd::BenchEngines(a) => benchmarks::engines(a).await,
         Cmd::BenchPong { endpoint, client, index } => {
-            bench::zenoh::pong(&endpoint, client, index).await?;
+            bench::pong::run(&endpoint, client, index).await?;
             Ok(Code::Done)
         }
         Cmd::BenchTcpPong { addr } => {
