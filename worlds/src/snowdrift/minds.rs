@@ -10,7 +10,7 @@ use crate::part;
 use crate::room;
 use crate::steer::toward;
 use params::brain_config::DecisionConfig;
-use protocol::{Act, Cell, Observation, Phase};
+use protocol::{Act, Cell, Observation, Phase, Size};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -90,6 +90,41 @@ pub struct SnowdriftReader {
     /// them vanished in view under someone else (`decision.partner_clear_ticks`).
     last_drifts: Vec<Cell>,
     partner_cleared_ago: Option<u32>,
+    /// The drifts of the view being read, as a bitmap over the grid.
+    drifts_now: CellSet,
+}
+
+/// Some cells of a grid as one bit each: a drift seen last tick is looked
+/// up at once instead of searched for among all of this tick's (a
+/// 64-player world shows 213, and the search was 4 % of a player's CPU).
+#[derive(Debug, Default)]
+struct CellSet {
+    w: u8,
+    h: u8,
+    words: Vec<u64>,
+}
+
+impl CellSet {
+    fn fill(&mut self, size: Size, cells: &[Cell]) {
+        (self.w, self.h) = (size.w, size.h);
+        self.words.clear();
+        self.words.resize((usize::from(size.w) * usize::from(size.h)).div_ceil(64), 0);
+        for &c in cells {
+            if let Some(i) = self.index(c) {
+                self.words[i / 64] |= 1 << (i % 64);
+            }
+        }
+    }
+
+    /// Whether `c` is one of the cells; `None` for a cell off the grid,
+    /// which the bitmap cannot hold.
+    fn contains(&self, c: Cell) -> Option<bool> {
+        self.index(c).map(|i| self.words[i / 64] >> (i % 64) & 1 == 1)
+    }
+
+    fn index(&self, c: Cell) -> Option<usize> {
+        (c.x < self.w && c.y < self.h).then(|| usize::from(c.y) * usize::from(self.w) + usize::from(c.x))
+    }
 }
 
 impl SnowdriftReader {
@@ -141,10 +176,13 @@ impl Reader for SnowdriftReader {
             // gone was cleared — by someone else unless this player stood on
             // it (then it may have been its own clear).
             let mine = self.on_drift_before;
-            let seen = self
-                .last_drifts
-                .iter()
-                .any(|&c| Some(c) != mine && in_window(v.window, v.pos, c) && !v.drifts.contains(&c));
+            let now = &mut self.drifts_now;
+            now.fill(v.grid, &v.drifts);
+            let seen = self.last_drifts.iter().any(|&c| {
+                Some(c) != mine
+                    && in_window(v.window, v.pos, c)
+                    && !now.contains(c).unwrap_or_else(|| v.drifts.contains(&c))
+            });
             self.partner_cleared_ago =
                 if seen { Some(0) } else { self.partner_cleared_ago.map(|a| a.saturating_add(1)) };
             self.last_drifts.clone_from(&v.drifts);
@@ -443,5 +481,28 @@ pub(crate) mod tests {
         let mut r = SnowdriftReader::default();
         r.read(&gone);
         assert!(!r.helped(Some(CLEAR)), "no view before");
+    }
+}
+
+#[cfg(test)]
+mod cell_set_tests {
+    use super::*;
+
+    #[test]
+    fn a_cell_set_holds_exactly_its_cells_and_knows_none_off_its_grid() {
+        let size = Size::new(37, 5);
+        let cells = [Cell::new(0, 0), Cell::new(36, 4), Cell::new(7, 1), Cell::new(40, 1)];
+        let mut set = CellSet::default();
+        set.fill(size, &cells);
+        for y in 0..5 {
+            for x in 0..37 {
+                let c = Cell::new(x, y);
+                assert_eq!(set.contains(c), Some(cells.contains(&c)), "{c:?}");
+            }
+        }
+        assert_eq!(set.contains(Cell::new(40, 1)), None, "off the grid: the caller searches");
+        set.fill(Size::new(3, 3), &[Cell::new(1, 1)]);
+        assert_eq!(set.contains(Cell::new(0, 0)), Some(false), "refilled, the old cells are gone");
+        assert_eq!(set.contains(Cell::new(1, 1)), Some(true));
     }
 }
