@@ -15,11 +15,8 @@ pub(crate) fn spoke_key(base: &str, index: Option<usize>) -> String {
     index.map_or(base.to_string(), |i| format!("{base}/{i}"))
 }
 
-/// Peer mode, listening on `endpoint` (the pinger's and the hub's side).
-pub(crate) fn listening(endpoint: &str) -> Result<protocol::net::NetConfig> {
-    net(Some(endpoint), None)
-}
-
+/// Peer mode, listening on `listen` (the pinger's, the hub's, the
+/// env-server's side) or connecting to `connect` (the far side's).
 pub(crate) fn net(listen: Option<&str>, connect: Option<&str>) -> Result<protocol::net::NetConfig> {
     let args = NetArgs {
         listen: listen.map(|s| vec![s.to_string()]).unwrap_or_default(),
@@ -39,8 +36,9 @@ pub(crate) fn client_net(router: &str) -> Result<protocol::net::NetConfig> {
 /// The child side of the raw round trip: answer every ping inside zenoh's
 /// subscriber callback, as zenoh's own `z_pong` does (and as our agents
 /// do, `agent::answer`). Answering through the subscriber's channel
-/// instead costs a thread wake more: 25-35 % more CPU per round trip
-/// (docs/benchmarks.md), which would inflate the ceiling's unit.
+/// instead costs a thread wake more: 12-54 % more CPU per round trip in
+/// three measured pairs (docs/benchmarks.md), which inflated the
+/// ceiling's unit.
 /// `index`: answer a bare star's spoke key (`crate::star`) instead of the
 /// one-to-one round trip's.
 pub async fn run(endpoint: &str, client: bool, index: Option<usize>) -> Result<()> {

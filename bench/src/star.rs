@@ -4,10 +4,10 @@
 //! each on a key of its own. A tick is one 28-byte ping to every spoke and
 //! all N answers back: no world, no codec, no signatures. What zenoh alone
 //! lets N players reach on this machine, measured in the same run as the
-//! world: the share of the ceiling a world can reach is at most the bare
-//! star's (docs/benchmarks.md).
+//! world (docs/benchmarks.md: the worlds measured beside it reached 63-73 %
+//! of its ticks/s).
 
-use crate::pong::{listening, spoke_key, PING, PONG};
+use crate::pong::{net, spoke_key, PING, PONG};
 use crate::procfs::cpu_seconds;
 use runtime::error::{Error, Result};
 use std::path::Path;
@@ -32,12 +32,16 @@ pub struct StarRow {
 impl StarRow {
     /// The hub's CPU per spoke and tick, in µs.
     pub fn hub_cpu_per_spoke_us(&self) -> Option<f64> {
-        self.hub_cpu_s.map(|c| c * 1e6 / (self.ticks as f64 * self.spokes as f64))
+        self.hub_cpu_s.map(|c| self.per_spoke_tick_us(c))
     }
 
     /// One spoke's CPU per tick, in µs.
     pub fn spoke_cpu_per_tick_us(&self) -> Option<f64> {
-        self.spokes_cpu_s.map(|c| c * 1e6 / (self.ticks as f64 * self.spokes as f64))
+        self.spokes_cpu_s.map(|c| self.per_spoke_tick_us(c))
+    }
+
+    fn per_spoke_tick_us(&self, cpu_s: f64) -> f64 {
+        cpu_s * 1e6 / (self.ticks as f64 * self.spokes as f64)
     }
 }
 
@@ -45,7 +49,7 @@ impl StarRow {
 /// listening on `port`.
 pub async fn run(bin_dir: &Path, port: u16, spokes: usize, ticks: u64) -> Result<StarRow> {
     let endpoint = format!("tcp/127.0.0.1:{port}");
-    let session = listening(&endpoint)?.open().await?;
+    let session = net(Some(&endpoint), None)?.open().await?;
     let err = Error::zenoh;
     let mut pubs = Vec::with_capacity(spokes);
     for i in 0..spokes {

@@ -110,14 +110,16 @@ pub async fn run(cfg: RecordConfig, shutdown: impl Future<Output = ()>) -> Resul
     // below (the tasks see only its latest state, so a flapping token,
     // which anyone may declare, queues nothing).
     let t = tx.clone();
-    let (seen_tx, seen) = tokio::sync::watch::channel(ServerSeen::default());
+    let (seen_tx, seen) = tokio::sync::watch::channel(false);
     let _server = session
         .liveliness()
         .declare_subscriber(keys::alive_server(&cfg.world))
         .history(true)
         .callback(move |s| {
             let up = s.kind() == SampleKind::Put;
-            seen_tx.send_modify(|seen| *seen = ServerSeen { changes: seen.changes + 1, up });
+            // Every appearance is news, a second one (a new server) too:
+            // `send_replace` wakes the receivers even when `up` is the same.
+            seen_tx.send_replace(up);
             let _ = t.send(Event::ServerAlive(up));
         })
         .await
@@ -371,15 +373,6 @@ impl Writer {
     }
 }
 
-/// The env-server's liveliness token as last seen: `changes` counts every
-/// appearance and disappearance, so a second appearance (a new server on
-/// the key) is a change too.
-#[derive(Debug, Clone, Copy, Default)]
-struct ServerSeen {
-    changes: u64,
-    up: bool,
-}
-
 /// Asks the world's env-server for its running session each time one
 /// appears (its liveliness token, with history: one already up counts), and
 /// hands a genuine answer to the writer. A link that comes up after the
@@ -391,10 +384,10 @@ async fn ask_for_ongoing(
     world: WorldId,
     key_path: PathBuf,
     tx: std::sync::mpsc::SyncSender<Event>,
-    mut seen: tokio::sync::watch::Receiver<ServerSeen>,
+    mut seen: tokio::sync::watch::Receiver<bool>,
 ) {
     while seen.changed().await.is_ok() {
-        if !seen.borrow_and_update().up {
+        if !*seen.borrow_and_update() {
             continue;
         }
         for pause_ms in ONGOING_RETRIES_MS {
@@ -449,7 +442,7 @@ async fn prove_presence(
     world: WorldId,
     id: String,
     key_path: PathBuf,
-    mut seen: tokio::sync::watch::Receiver<ServerSeen>,
+    mut seen: tokio::sync::watch::Receiver<bool>,
 ) {
     let Ok(id) = protocol::AgentId::new(id) else { return };
     let every = Duration::from_millis(protocol::limits::RECORDER_PROOF_EVERY_MS);
@@ -473,7 +466,7 @@ async fn prove_presence(
         match changed {
             Some(Err(_)) => return,
             Some(Ok(())) => {
-                up = seen.borrow_and_update().up;
+                up = *seen.borrow_and_update();
                 (counted, failing_since, warned) = (false, None, false);
                 if !up {
                     continue;

@@ -96,7 +96,8 @@ pub struct SnowdriftReader {
 
 /// Some cells of a grid as one bit each: a drift seen last tick is looked
 /// up at once instead of searched for among all of this tick's (a
-/// 64-player world shows 213, and the search was 4 % of a player's CPU).
+/// 64-player world shows 213, and the search was 3.8 % of the agents'
+/// samples in `perf`).
 #[derive(Debug, Default)]
 struct CellSet {
     w: u8,
