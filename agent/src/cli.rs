@@ -60,7 +60,12 @@ pub struct Cli {
 const EXAMPLES: &str = "Examples:
   agent --slot helper                      # the manifest's kind for slot helper
   agent --slot helper scripted-helper      # override the kind
-  agent --world demo --id rnd-1 random     # first free slot random can play";
+  agent --world demo --id rnd-1 random     # first free slot random can play
+
+Environment:
+  ZENOH_RUNTIME  zenoh's threads; unset, the agent runs zenoh on one thread
+                 (about half the CPU per message, docs/benchmarks.md);
+                 `()` gives zenoh's own layout";
 
 /// The whole command: the flags, every kind, and the two parameter lists.
 pub fn command() -> Command {
@@ -176,6 +181,7 @@ pub fn exit_code(end: &Result<Exit, AgentError>) -> Code {
 
 /// Parses the process's arguments, runs the agent, and gives its exit code.
 pub fn main() -> Code {
+    protocol::zenoh_threads::one_pool();
     let matches = command().get_matches();
     match matches.subcommand() {
         Some(("kinds", _)) => {

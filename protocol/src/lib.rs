@@ -28,6 +28,8 @@ pub mod world_key;
 pub mod log;
 #[cfg(feature = "net")]
 pub mod net;
+#[cfg(feature = "net")]
+pub mod zenoh_threads;
 
 pub use codec::{decode, encode, DecodeError, PROTOCOL_VERSION};
 pub use grid::{Act, Cell, Emotion, Size};

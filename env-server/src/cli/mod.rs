@@ -322,6 +322,12 @@ fn load(path: &std::path::Path) -> Result<Manifest> {
 /// [`Code::Failure`].
 pub fn main() -> Code {
     let cli = Cli::parse();
+    // The pong stands for an agent, so it runs zenoh's threads as an
+    // agent does; the env-server itself keeps zenoh's own layout
+    // (`protocol::zenoh_threads` says why).
+    if matches!(cli.cmd, Cmd::BenchPong { .. }) {
+        protocol::zenoh_threads::one_pool();
+    }
     protocol::log::init(
         "env-server",
         cli.log.log_format,
