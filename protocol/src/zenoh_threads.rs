@@ -11,12 +11,14 @@
 //! the 2-agent tick and the 64-player world are faster.
 //!
 //! Only the agent uses it (and `env-server bench-pong`, which stands for
-//! an agent in the benchmarks). With one thread, a write that blocks on a
-//! dead link stalls the whole session, keep-alives and `close` included:
-//! the env-server, the recorder and the routers hold many links and must
-//! outlive a dead one (the faults and routers tests failed with it), so
-//! they keep zenoh's own layout. An agent has one link, and a dead one
-//! ends it anyway.
+//! an agent in the benchmarks). With the env-server, the recorder and the
+//! routers on one thread too, the faults and routers tests failed: `close`
+//! timed out, recorders lost the server's liveliness, one world never got
+//! going. On one thread anything that blocks it (a write to a dead link, a
+//! synchronous call in a callback; which one was not found) stalls the
+//! whole session, keep-alives included. Those processes hold many links
+//! and must outlive a dead one, so they keep zenoh's own layout. An agent
+//! has one link, and a dead one ends it anyway.
 //!
 //! zenoh reads the layout from `ZENOH_RUNTIME` once, at its first use, and
 //! offers no other way to set it. So the agent calls [`one_pool`] first
