@@ -64,7 +64,7 @@ const EXAMPLES: &str = "Examples:
 
 Environment:
   ZENOH_RUNTIME  zenoh's threads; unset, the agent runs zenoh on one thread
-                 (about half the CPU per message, docs/benchmarks.md);
+                 (less than half the CPU per round trip, docs/benchmarks.md);
                  `()` gives zenoh's own layout";
 
 /// The whole command: the flags, every kind, and the two parameter lists.

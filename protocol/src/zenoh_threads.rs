@@ -7,8 +7,8 @@
 //! over to one pool, zenoh runs on one thread per process and the answer's
 //! batch goes out from the same thread after the callback returns.
 //! Measured (docs/benchmarks.md, "Latency and scale, round five"): a bare
-//! zenoh round trip costs the answering process about half the CPU, and
-//! the 2-agent tick and the 64-player world are faster.
+//! zenoh round trip costs the answering process less than half the CPU
+//! (33-35 against 77-85 µs), and the 64-player world is faster.
 //!
 //! Only the agent uses it (and `env-server bench-pong`, which stands for
 //! an agent in the benchmarks). With the env-server, the recorder and the
