@@ -14,11 +14,23 @@
 //! an agent in the benchmarks). With the env-server, the recorder and the
 //! routers on one thread too, the faults and routers tests failed: `close`
 //! timed out, recorders lost the server's liveliness, one world never got
-//! going. On one thread anything that blocks it (a write to a dead link, a
-//! synchronous call in a callback; which one was not found) stalls the
-//! whole session, keep-alives included. Those processes hold many links
-//! and must outlive a dead one, so they keep zenoh's own layout. An agent
-//! has one link, and a dead one ends it anyway.
+//! going. The layout puts zenoh's link readers (`rx`) on the `tx` pool,
+//! which zenoh itself warns against: "If this is on ZRuntime::TX, a
+//! deadlock would occur" (zenoh-transport 1.10.2,
+//! `unicast/universal/link.rs`, `start_rx`). Its `handle_push_result` says
+//! why: a reader that routes into a full transmission queue waits there
+//! (up to 5 s), and the task that would close the dead link is queued on
+//! the same starved pool. What hung our env-server's `close` is not known:
+//! its stack then showed every thread parked, so the close was awaiting
+//! a task that never finished, not a thread stuck in a wait. Layouts that
+//! keep `rx` apart but give it one worker, with zenoh's acceptor on it,
+//! bring the 2-agent tick to about 2× the floor and hang the same way
+//! (round six).
+//! The env-server, the recorder and the routers hold many links and must
+//! outlive a dead one, so they keep zenoh's own layout. An agent has one
+//! link and, playing in lockstep, sends only when the env-server has just
+//! sent to it. Its queue fills only if the env-server stops reading, and
+//! then the agent has lost its world anyway.
 //!
 //! zenoh reads the layout from `ZENOH_RUNTIME` once, at its first use, and
 //! offers no other way to set it. So the agent calls [`one_pool`] first
