@@ -24,8 +24,9 @@
 //! its stack then showed every thread parked, so the close was awaiting
 //! a task that never finished, not a thread stuck in a wait. Layouts that
 //! keep `rx` apart but give it one worker, with zenoh's acceptor on it,
-//! bring the 2-agent tick to about 2× the floor and hang the same way
-//! (round six).
+//! bring the 2-agent tick to about 2× the floor and hang the same way:
+//! the close awaits the TCP listener's accept task, which never wakes to
+//! its cancellation (docs/benchmarks.md, round six).
 //! The env-server, the recorder and the routers hold many links and must
 //! outlive a dead one, so they keep zenoh's own layout. An agent has one
 //! link and, playing in lockstep, sends only when the env-server has just
