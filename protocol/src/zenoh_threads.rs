@@ -30,8 +30,10 @@
 //! The env-server, the recorder and the routers hold many links and must
 //! outlive a dead one, so they keep zenoh's own layout. An agent has one
 //! link and, playing in lockstep, sends only when the env-server has just
-//! sent to it. Its queue fills only if the env-server stops reading, and
-//! then the agent has lost its world anyway.
+//! sent to it, so its queue fills only if the env-server stops reading
+//! for long, and then the world is stalled anyway. It listens on nothing
+//! (unless given `--listen` or a zenoh file that listens), so the
+//! listener's hang cannot reach it.
 //!
 //! zenoh reads the layout from `ZENOH_RUNTIME` once, at its first use, and
 //! offers no other way to set it. So the agent calls [`one_pool`] first
