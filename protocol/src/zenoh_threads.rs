@@ -11,29 +11,18 @@
 //! (33-35 against 77-85 µs), and the 64-player world is faster.
 //!
 //! Only the agent uses it (and `env-server bench-pong`, which stands for
-//! an agent in the benchmarks). With the env-server, the recorder and the
-//! routers on one thread too, the faults and routers tests failed: `close`
-//! timed out, recorders lost the server's liveliness, one world never got
-//! going. The layout puts zenoh's link readers (`rx`) on the `tx` pool,
-//! which zenoh itself warns against: "If this is on ZRuntime::TX, a
-//! deadlock would occur" (zenoh-transport 1.10.2,
-//! `unicast/universal/link.rs`, `start_rx`). Its `handle_push_result` says
-//! why: a reader that routes into a full transmission queue waits there
-//! (up to 5 s), and the task that would close the dead link is queued on
-//! the same starved pool. What hung our env-server's `close` is not known:
-//! its stack then showed every thread parked, so the close was awaiting
-//! a task that never finished, not a thread stuck in a wait. Layouts that
-//! keep `rx` apart but give it one worker, with zenoh's acceptor on it,
-//! bring the 2-agent tick to about 2× the floor and hang the same way:
-//! the close awaits the TCP listener's accept task, which never wakes to
-//! its cancellation (docs/benchmarks.md, round six).
-//! The env-server, the recorder and the routers hold many links and must
-//! outlive a dead one, so they keep zenoh's own layout. An agent has one
-//! link and, playing in lockstep, sends only when the env-server has just
-//! sent to it, so its queue fills only if the env-server stops reading
-//! for long, and then the world is stalled anyway. It listens on nothing
-//! (unless given `--listen` or a zenoh file that listens), so the
-//! listener's hang cannot reach it.
+//! an agent in the benchmarks). The processes that hold many links and
+//! must outlive a dead one (the env-server, the recorder, the routers)
+//! keep zenoh's own layout: on one pool, or on one `rx` worker with
+//! zenoh's acceptor on it, the env-server's `close` hung behind a dead
+//! link, and zenoh's own source warns that its readers on `tx` deadlock
+//! (docs/benchmarks.md, rounds five and six, has the measurements and
+//! where the close waits). An agent has one link and, playing in
+//! lockstep, sends only when the env-server has just sent to it, so its
+//! queue fills only if the env-server stops reading for long, and then
+//! the world is stalled anyway. It listens on nothing (unless given
+//! `--listen` or a zenoh file that listens), so the listener's hang
+//! cannot reach it.
 //!
 //! zenoh reads the layout from `ZENOH_RUNTIME` once, at its first use, and
 //! offers no other way to set it. So the agent calls [`one_pool`] first
