@@ -181,7 +181,7 @@ pub fn exit_code(end: &Result<Exit, AgentError>) -> Code {
 
 /// Parses the process's arguments, runs the agent, and gives its exit code.
 pub fn main() -> Code {
-    protocol::zenoh_threads::one_pool();
+    protocol::zenoh_threads::set(protocol::zenoh_threads::Layout::Agent);
     let matches = command().get_matches();
     match matches.subcommand() {
         Some(("kinds", _)) => {

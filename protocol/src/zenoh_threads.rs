@@ -1,34 +1,42 @@
-//! How zenoh's own threads are laid out in our processes.
+//! How zenoh's own threads are laid out in each of our processes.
 //!
 //! zenoh 1.10.2 runs five tokio runtimes of its own: `rx` (two workers),
-//! `tx`, `app`, `acc` and `net` (one each). A message read on the `rx`
-//! pool whose callback puts an answer hands the answer's batch to the `tx`
-//! pool's thread: one more thread wake per hop than the link needs. Handed
-//! over to one pool, zenoh runs on one thread per process and the answer's
-//! batch goes out from the same thread after the callback returns.
-//! Measured (docs/benchmarks.md, "Latency and scale, round five"): a bare
-//! zenoh round trip costs the answering process less than half the CPU
-//! (33-35 against 77-85 µs), and the 64-player world is faster.
+//! `tx`, `app`, `acc` and `net` (one each). Every hop between them is one
+//! more thread wake per message. Each of our binaries picks the layout its
+//! role needs, first thing in `main` ([`set`]); docs/benchmarks.md
+//! (rounds five to seven of issue 28) has the measurements.
 //!
-//! Only the agent uses it (and `env-server bench-pong`, which stands for
-//! an agent in the benchmarks). The processes that hold many links and
-//! must outlive a dead one (the env-server, the recorder, the routers)
-//! keep zenoh's own layout: on one pool, or on one `rx` worker with
-//! zenoh's acceptor on it, the env-server's `close` hung behind a dead
-//! link, and zenoh's own source warns that its readers on `tx` deadlock
-//! (docs/benchmarks.md, rounds five and six, has the measurements and
-//! where the close waits). An agent has one link and, playing in
-//! lockstep, sends only when the env-server has just sent to it, so its
-//! queue fills only if the env-server stops reading for long, and then
-//! the world is stalled anyway. It listens on nothing (unless given
-//! `--listen` or a zenoh file that listens), so the listener's hang
-//! cannot reach it.
+//! - [`Layout::Agent`]: every pool handed over to `tx`, one thread. An
+//!   agent's answer leaves from the thread that read the question. It has
+//!   one link and, playing in lockstep, sends only when the env-server has
+//!   just sent to it, so a full queue means the world is stalled anyway.
+//! - [`Layout::Hub`], the world's process (`env-server serve` and the
+//!   benchmarks that host a world): one `rx` worker, with `app`, `acc` and
+//!   `net` on it and `tx` apart. The acceptor matters: tokio registers an
+//!   accepted socket with the runtime that accepted it, so with zenoh's
+//!   own layout every agent's link gets its readiness from the acceptor's
+//!   thread, which then wakes the reader. `rx` and `tx` stay apart, as
+//!   zenoh's source requires ("If this is on ZRuntime::TX, a deadlock
+//!   would occur", `zenoh-transport`, `start_rx`).
+//! - [`Layout::Zenoh`], zenoh's own, for the processes that are not on the
+//!   tick's path (the recorder, the routers, the launcher, the tools).
+//!
+//! One `rx` worker means that whatever blocks it stops every link's
+//! reading. zenoh blocks it in two places: a link reader that routes into
+//! a full queue waits up to `wait_before_close` (5 s for a peer), and a
+//! dropped TCP link blocks in `close(2)` for zenoh's `SO_LINGER` (10 s by
+//! default, which made the hub's session close time out behind a dead
+//! link). The second is cut to 1 s at build time (`.cargo/config.toml`,
+//! `TCP_LINGER_TIMEOUT`); the first is bounded by zenoh and reached only
+//! by a link that has stopped reading.
 //!
 //! zenoh reads the layout from `ZENOH_RUNTIME` once, at its first use, and
-//! offers no other way to set it. So the agent calls [`one_pool`] first
-//! thing in `main`, before any thread starts (setting the environment is
-//! only sound then). A `ZENOH_RUNTIME` already set is left alone, so a
-//! measurement can run zenoh's own layout (`()`) or another.
+//! offers no other way to set it; setting the environment is only sound
+//! before any thread starts, hence first thing in `main`. A child process
+//! inherits its parent's variable, so a value that is one of ours is taken
+//! as inherited and replaced by the child's own; any other value is the
+//! user's (`ZENOH_RUNTIME='()'` runs zenoh's own layout everywhere) and is
+//! left alone.
 
 /// The environment variable zenoh reads its runtimes' layout from.
 pub const ZENOH_RUNTIME_ENV: &str = "ZENOH_RUNTIME";
@@ -36,11 +44,48 @@ pub const ZENOH_RUNTIME_ENV: &str = "ZENOH_RUNTIME";
 /// Every zenoh pool handed over to `tx` (one worker thread).
 pub const ONE_POOL: &str = "(rx: (handover: tx), app: (handover: tx), acc: (handover: tx), net: (handover: tx))";
 
-/// Sets [`ONE_POOL`] unless `ZENOH_RUNTIME` is already set. Call it before
-/// the process starts any thread.
-pub fn one_pool() {
-    if std::env::var_os(ZENOH_RUNTIME_ENV).is_none() {
-        std::env::set_var(ZENOH_RUNTIME_ENV, ONE_POOL);
+/// One `rx` worker holding `app`, `acc` and `net`; `tx` apart.
+pub const HUB: &str = "(app: (handover: rx), acc: (handover: rx), net: (handover: rx), rx: (worker_threads: 1))";
+
+/// Which layout a process runs, by its role.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// One thread for all of zenoh ([`ONE_POOL`]).
+    Agent,
+    /// The world's process ([`HUB`]).
+    Hub,
+    /// zenoh's own.
+    Zenoh,
+}
+
+impl Layout {
+    /// The `ZENOH_RUNTIME` value, `None` for zenoh's own (the variable unset).
+    pub fn ron(self) -> Option<&'static str> {
+        match self {
+            Layout::Agent => Some(ONE_POOL),
+            Layout::Hub => Some(HUB),
+            Layout::Zenoh => None,
+        }
+    }
+}
+
+/// What `ZENOH_RUNTIME` should be for `layout`, given its value now:
+/// `Ok(value)` to set (`None`: unset), `Err(())` to leave the user's alone.
+fn choose(layout: Layout, now: Option<&str>) -> Result<Option<&'static str>, ()> {
+    match now {
+        Some(v) if v != ONE_POOL && v != HUB => Err(()),
+        _ => Ok(layout.ron()),
+    }
+}
+
+/// Sets `ZENOH_RUNTIME` for `layout`, unless the user set a layout of
+/// their own. Call it before the process starts any thread.
+pub fn set(layout: Layout) {
+    let now = std::env::var(ZENOH_RUNTIME_ENV).ok();
+    match choose(layout, now.as_deref()) {
+        Err(()) => {}
+        Ok(Some(v)) => std::env::set_var(ZENOH_RUNTIME_ENV, v),
+        Ok(None) => std::env::remove_var(ZENOH_RUNTIME_ENV),
     }
 }
 
@@ -48,14 +93,36 @@ pub fn one_pool() {
 mod tests {
     use super::*;
 
-    // One test touches the variable, so no other test of this crate races it.
     #[test]
-    fn one_pool_sets_the_layout_once_and_leaves_a_chosen_one_alone() {
+    fn each_role_takes_its_layout_over_an_inherited_one() {
+        for inherited in [None, Some(ONE_POOL), Some(HUB)] {
+            assert_eq!(choose(Layout::Agent, inherited), Ok(Some(ONE_POOL)));
+            assert_eq!(choose(Layout::Hub, inherited), Ok(Some(HUB)));
+            assert_eq!(choose(Layout::Zenoh, inherited), Ok(None));
+        }
+    }
+
+    #[test]
+    fn a_layout_the_user_chose_is_left_alone() {
+        for layout in [Layout::Agent, Layout::Hub, Layout::Zenoh] {
+            assert_eq!(choose(layout, Some("()")), Err(()));
+            assert_eq!(choose(layout, Some("(rx: (worker_threads: 4))")), Err(()));
+        }
+    }
+
+    // The one test that touches the variable, so no other test of this
+    // crate races it.
+    #[test]
+    fn set_writes_the_variable_zenoh_reads() {
         std::env::remove_var(ZENOH_RUNTIME_ENV);
-        one_pool();
+        set(Layout::Hub);
+        assert_eq!(std::env::var(ZENOH_RUNTIME_ENV).as_deref(), Ok(HUB));
+        set(Layout::Agent);
         assert_eq!(std::env::var(ZENOH_RUNTIME_ENV).as_deref(), Ok(ONE_POOL));
+        set(Layout::Zenoh);
+        assert!(std::env::var_os(ZENOH_RUNTIME_ENV).is_none());
         std::env::set_var(ZENOH_RUNTIME_ENV, "()");
-        one_pool();
+        set(Layout::Agent);
         assert_eq!(std::env::var(ZENOH_RUNTIME_ENV).as_deref(), Ok("()"));
         std::env::remove_var(ZENOH_RUNTIME_ENV);
     }

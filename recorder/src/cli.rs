@@ -210,6 +210,8 @@ fn failed(e: Error) -> Code {
 /// Parses the process's arguments, runs the command, and gives its exit
 /// code.
 pub fn main() -> Code {
+    // Not on the tick's path: zenoh's own threads, whatever a parent ran.
+    protocol::zenoh_threads::set(protocol::zenoh_threads::Layout::Zenoh);
     let cli = Cli::parse();
     protocol::log::init("recorder", cli.log.log_format, "info");
     match cli.cmd {

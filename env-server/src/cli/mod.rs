@@ -6,6 +6,7 @@ use clap::{Args, Parser, Subcommand};
 use protocol::exit::Code;
 use protocol::log::LogArgs;
 use protocol::net::{shutdown_signal, NetArgs};
+use protocol::zenoh_threads::Layout;
 use protocol::EndReason;
 use runtime::error::{Error, Result};
 use runtime::launch::{self, LaunchConfig};
@@ -317,17 +318,28 @@ fn load(path: &std::path::Path) -> Result<Manifest> {
     Ok(Manifest::load(path)?)
 }
 
+/// zenoh's threads for a subcommand (`protocol::zenoh_threads` says why):
+/// the world's process as a hub, the pong as the agent it stands for, the
+/// rest (routers, the launcher, sweeps, tools) zenoh's own.
+fn layout(cmd: &Cmd) -> Layout {
+    match cmd {
+        Cmd::Serve(_)
+        | Cmd::Bench(_)
+        | Cmd::BenchScale(_)
+        | Cmd::BenchRouters(_)
+        | Cmd::BenchWatch(_)
+        | Cmd::BenchEngines(_) => Layout::Hub,
+        Cmd::BenchPong { .. } => Layout::Agent,
+        _ => Layout::Zenoh,
+    }
+}
+
 /// Parses the process's arguments, runs the command, and gives its exit
 /// code: a [`Usage`] error is [`Code::Usage`], any other failure
 /// [`Code::Failure`].
 pub fn main() -> Code {
     let cli = Cli::parse();
-    // The pong stands for an agent, so it runs zenoh's threads as an
-    // agent does; the env-server itself keeps zenoh's own layout
-    // (`protocol::zenoh_threads` says why).
-    if matches!(cli.cmd, Cmd::BenchPong { .. }) {
-        protocol::zenoh_threads::one_pool();
-    }
+    protocol::zenoh_threads::set(layout(&cli.cmd));
     protocol::log::init(
         "env-server",
         cli.log.log_format,

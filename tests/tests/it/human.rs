@@ -33,8 +33,13 @@ fn a_person_plays_a_slot_from_a_terminal_and_a_closed_terminal_is_a_leave() {
     );
     let player = format!("player-{world}");
     let agent = bin("agent");
-    let cmd =
-        format!("{} --world {world} --slot wanderer --connect tcp/127.0.0.1:{port} human --think 1", agent.display());
+    // The person's agent logs to a file in the temporary directory: the
+    // scratch one, so runs leave nothing in /tmp.
+    let cmd = format!(
+        "TMPDIR={} {} --world {world} --slot wanderer --connect tcp/127.0.0.1:{port} human --think 1",
+        s.path("").display(),
+        agent.display()
+    );
     start(&player, &cmd, PLAYER_SIZE);
     // Exactly the observation: the wanderer's view, as the world encodes it.
     let shown = wait_for(
@@ -109,9 +114,15 @@ fn a_person_plays_a_slot_from_a_terminal_and_a_closed_terminal_is_a_leave() {
 /// Too small a terminal gets a message, not a torn screen.
 #[test]
 fn a_terminal_too_small_for_the_player_says_so() {
+    let s = Scratch::new("human-small");
     let name = format!("small-{}", std::process::id());
     let agent = bin("agent");
-    let cmd = format!("{} --world {} --slot x --wait 30 human", agent.display(), world("small"));
+    let cmd = format!(
+        "TMPDIR={} {} --world {} --slot x --wait 30 human",
+        s.path("").display(),
+        agent.display(),
+        world("small")
+    );
     start(&name, &cmd, (40, 10));
     let s = wait_for(&name, "the size message", |x| x.contains("Too small"), Duration::from_secs(20));
     assert!(s.contains("needs 60×16"), "{s}");
