@@ -1,6 +1,7 @@
 //! The Python package (`python/`), in a test binary of its own (it loads
-//! both cores): built into the tests' venv with maturin
-//! (`maturin develop`: the workspace's own target directory and profile),
+//! both cores): its extension built by cargo into this workspace's target
+//! directory, with the features `cargo test --workspace` resolved, and put
+//! beside the package's Python sources (where `maturin develop` puts it),
 //! then its pytest suite — the in-process PettingZoo and Gymnasium envs on
 //! every world with their API tests, a Python agent over zenoh recording
 //! what the in-process env records (`recorder diff`), a Python deceiver
@@ -12,47 +13,60 @@ use std::process::Command;
 use std::sync::OnceLock;
 use std::time::Duration;
 
-/// The tests' Python with numpy, Gymnasium, PettingZoo, pytest and maturin
-/// (pinned) and `empathy_runtime` built from this checkout.
+/// The tests' Python with numpy, Gymnasium, PettingZoo and pytest (pinned),
+/// and `empathy_runtime`'s extension built from this checkout.
 fn python_with_bindings() -> std::path::PathBuf {
     static PY: OnceLock<std::path::PathBuf> = OnceLock::new();
     PY.get_or_init(|| {
         let py = python();
         let venv = py.parent().and_then(|b| b.parent()).expect("the venv").to_path_buf();
-        let marker = venv.join(".ready-numpy-2.2.6-gymnasium-1.2.0-pettingzoo-1.25.0-pytest-8.4.2-maturin-1.9.4");
+        let marker = venv.join(".ready-numpy-2.2.6-gymnasium-1.2.0-pettingzoo-1.25.0-pytest-8.4.2");
         if !marker.exists() {
             let ok = Command::new(&py)
                 .args(["-m", "pip", "install", "-q"])
-                .args(["numpy==2.2.6", "gymnasium==1.2.0", "pettingzoo==1.25.0", "pytest==8.4.2", "maturin==1.9.4"])
+                .args(["numpy==2.2.6", "gymnasium==1.2.0", "pettingzoo==1.25.0", "pytest==8.4.2"])
                 .status()
                 .expect("pip")
                 .success();
-            assert!(ok, "cannot install numpy, gymnasium, pettingzoo, pytest and maturin from PyPI");
+            assert!(ok, "cannot install numpy, gymnasium, pettingzoo and pytest from PyPI");
             std::fs::write(&marker, "").expect("marker");
         }
-        // The cargo target directory is the one these tests were built in.
-        let cargo_target = target_dir().parent().expect("target/").to_path_buf();
-        // At the lowest priority: a cold build of the bindings (pyo3, the
-        // crate) beside the tests that time zenoh links starved them on CI.
-        let out = Command::new("nice")
-            .args(["-n", "19"])
-            .arg(venv.join("bin/maturin"))
-            .args(["develop", "-q", "--manifest-path"])
-            .arg(repo().join("python/Cargo.toml"))
-            .env("VIRTUAL_ENV", &venv)
-            .env("PATH", format!("{}:{}", venv.join("bin").display(), std::env::var("PATH").unwrap_or_default()))
-            .env("CARGO_TARGET_DIR", &cargo_target)
-            .output()
-            .expect("maturin");
-        assert!(
-            out.status.success(),
-            "maturin develop failed:\n{}{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        );
+        build_extension();
         py
     })
     .clone()
+}
+
+/// Builds the extension (`lib_native.so`) and copies it to
+/// `python/empathy_runtime/_native.abi3.so`, the file `maturin develop`
+/// writes. Not maturin: it builds the crate alone, whose features differ
+/// from the workspace's (nix turns on libc's `extra_traits`), and so
+/// compiled zenoh and everything under it a second time (about 4 minutes
+/// of CI). Selecting the whole workspace with a test target resolves the
+/// features as `cargo test --workspace` did, so only pyo3 and the crate
+/// itself are compiled here.
+fn build_extension() {
+    let dir = target_dir();
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut c = Command::new("nice");
+    // At the lowest priority, as a cold build beside other work.
+    c.args(["-n", "19"]).arg(cargo).args(["build", "-q", "--workspace", "--lib", "--test", "python"]);
+    if dir.file_name().is_some_and(|n| n == "release") {
+        c.arg("--release");
+    }
+    let out = c.current_dir(repo()).env("CARGO_TARGET_DIR", dir.parent().expect("target/")).output().expect("cargo");
+    assert!(
+        out.status.success(),
+        "building the extension failed:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let to = repo().join("python/empathy_runtime/_native.abi3.so");
+    // A new file, not written over the old: a Python that has the old one
+    // loaded keeps its mapping.
+    let tmp = to.with_extension("so.new");
+    std::fs::copy(dir.join("lib_native.so"), &tmp).expect("copy the extension");
+    std::fs::rename(&tmp, &to).expect("install the extension");
 }
 
 /// Runs `args` with the bindings' Python in `python/`, the binaries'
@@ -64,6 +78,8 @@ fn run_py(args: &[&str], timeout: Duration) -> String {
     let mut child = Command::new(py)
         .args(args)
         .current_dir(repo().join("python"))
+        // The package from its sources, as `maturin develop` installs it.
+        .env("PYTHONPATH", repo().join("python"))
         .env("EMPATHY_BIN_DIR", target_dir())
         .stdout(std::fs::File::create(&log).expect("log"))
         .stderr(std::process::Stdio::from(std::fs::File::create(s.path("err")).expect("log")))

@@ -25,8 +25,13 @@ fn a_small_sweep_clears_drifts_only_with_empathy() {
         "self_experience.steps=120",
         "--jobs",
         "2",
+        // The zenoh twin holds the first 20 episodes, as reproduce-all's
+        // hold their first 100: the whole session over zenoh was most of
+        // this test's time.
+        "--check-episodes",
+        "20",
     ];
-    // About 2 minutes on a quiet machine, several times that beside other work.
+    // Under a minute on a quiet machine, several times that beside other work.
     let out = sweep(&s, &base, &args, Duration::from_secs(900));
     let docs = report(&s, "snowdrift", &out, &["--late", "40"]);
     let md = std::fs::read_to_string(docs.join("snowdrift.md")).expect("the report");
