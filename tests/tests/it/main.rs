@@ -28,3 +28,4 @@ mod soak;
 mod strangers;
 mod tunnel;
 mod watch;
+mod zenoh_threads;
