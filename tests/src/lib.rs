@@ -98,6 +98,12 @@ pub fn demo_manifest(scratch: &Scratch, world: &str, port: u16, episodes: u32, t
     path
 }
 
+/// [`Demo::start`]'s `reach` when every process but the env-server
+/// connects straight to the env-server's `endpoint`.
+pub fn straight_to(endpoint: &str) -> impl Fn(&str) -> Vec<String> + '_ {
+    move |name| if name == "env-server" { vec![] } else { vec!["--connect".to_string(), endpoint.to_string()] }
+}
+
 /// The demo world's four processes (scenarios/rescue-demo.toml: the
 /// env-server, agents `helper` and `wanderer`, a recorder writing `rec`),
 /// each started with the arguments `reach` gives for its name

@@ -12,9 +12,7 @@ use std::time::Duration;
 const LONG: Duration = Duration::from_secs(60);
 
 fn start(s: &Scratch, manifest: &str, world: &str, endpoint: &str, rec: &str) -> Demo {
-    let reach =
-        |name: &str| if name == "env-server" { vec![] } else { vec!["--connect".to_string(), endpoint.to_string()] };
-    let pop = Demo::start(s, std::path::Path::new(manifest), world, std::path::Path::new(rec), reach);
+    let pop = Demo::start(s, std::path::Path::new(manifest), world, std::path::Path::new(rec), straight_to(endpoint));
     pop.recorder.wait_for_event("recording", LONG);
     pop
 }

@@ -30,9 +30,7 @@ fn the_world_reads_and_accepts_on_one_pool_and_the_agent_runs_zenoh_on_one() {
     // Long enough to be read mid-session; the processes are killed after.
     let manifest = demo_manifest(&s, &world, port, 100_000, "");
     let endpoint = format!("tcp/127.0.0.1:{port}");
-    let reach =
-        |name: &str| if name == "env-server" { vec![] } else { vec!["--connect".to_string(), endpoint.clone()] };
-    let w = Demo::start(&s, &manifest, &world, &s.path("rec.mcap"), reach);
+    let w = Demo::start(&s, &manifest, &world, &s.path("rec.mcap"), straight_to(&endpoint));
     w.server.wait_for_event("started", LONG);
     let set = |v: &[&str]| v.iter().map(|p| p.to_string()).collect::<BTreeSet<_>>();
     // The world's process: `acc`, `app` and `net` handed over to `rx`,
