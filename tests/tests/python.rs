@@ -1,7 +1,7 @@
 //! The Python package (`python/`), in a test binary of its own (it loads
-//! both cores): its extension built by cargo into this workspace's target
-//! directory, with the features `cargo test --workspace` resolved, and put
-//! beside the package's Python sources (where `maturin develop` puts it),
+//! both cores): its extension, built by `cargo test --workspace` with the
+//! other tests' features (a dev-dependency of this crate), put beside the
+//! package's Python sources (where `maturin develop` puts it),
 //! then its pytest suite — the in-process PettingZoo and Gymnasium envs on
 //! every world with their API tests, a Python agent over zenoh recording
 //! what the in-process env records (`recorder diff`), a Python deceiver
@@ -31,41 +31,32 @@ fn python_with_bindings() -> std::path::PathBuf {
             assert!(ok, "cannot install numpy, gymnasium, pettingzoo and pytest from PyPI");
             std::fs::write(&marker, "").expect("marker");
         }
-        build_extension();
+        install_extension();
         py
     })
     .clone()
 }
 
-/// Builds the extension (`lib_native.so`) and copies it to
+/// Copies the extension (`lib_native.so`) to
 /// `python/empathy_runtime/_native.abi3.so`, the file `maturin develop`
-/// writes. Not maturin: it builds the crate alone, whose features differ
-/// from the workspace's (nix turns on libc's `extra_traits`), and so
-/// compiled zenoh and everything under it a second time (about 4 minutes
-/// of CI). Selecting the whole workspace with a test target resolves the
-/// features as `cargo test --workspace` did, so only pyo3 and the crate
-/// itself are compiled here.
-fn build_extension() {
-    let dir = target_dir();
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let mut c = Command::new("nice");
-    // At the lowest priority, as a cold build beside other work.
-    c.args(["-n", "19"]).arg(cargo).args(["build", "-q", "--workspace", "--lib", "--test", "python"]);
-    if dir.file_name().is_some_and(|n| n == "release") {
-        c.arg("--release");
-    }
-    let out = c.current_dir(repo()).env("CARGO_TARGET_DIR", dir.parent().expect("target/")).output().expect("cargo");
+/// writes. cargo has built it, with the workspace's features, for this very
+/// test binary: it is a dev-dependency of this crate (tests/Cargo.toml),
+/// and so it comes out of the same `cargo test --workspace` build as the
+/// binaries the tests run. (Built alone, by maturin or `-p`, the crate
+/// resolves other features, and zenoh and everything under it compiled a
+/// second time: about 4 minutes of CI.)
+fn install_extension() {
+    let built = target_dir().join("deps/lib_native.so");
     assert!(
-        out.status.success(),
-        "building the extension failed:\n{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
+        built.is_file(),
+        "{} is missing: run the tests with `cargo test --workspace` (or `-p integration-tests`), which builds it",
+        built.display()
     );
     let to = repo().join("python/empathy_runtime/_native.abi3.so");
     // A new file, not written over the old: a Python that has the old one
     // loaded keeps its mapping.
     let tmp = to.with_extension("so.new");
-    std::fs::copy(dir.join("lib_native.so"), &tmp).expect("copy the extension");
+    std::fs::copy(&built, &tmp).expect("copy the extension");
     std::fs::rename(&tmp, &to).expect("install the extension");
 }
 
