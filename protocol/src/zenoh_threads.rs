@@ -39,7 +39,7 @@
 //! left alone.
 
 /// The environment variable zenoh reads its runtimes' layout from.
-pub const ZENOH_RUNTIME_ENV: &str = "ZENOH_RUNTIME";
+pub use zenoh_runtime::ZENOH_RUNTIME_ENV;
 
 /// Every zenoh pool handed over to `tx` (one worker thread).
 pub const ONE_POOL: &str = "(rx: (handover: tx), app: (handover: tx), acc: (handover: tx), net: (handover: tx))";
@@ -69,12 +69,23 @@ impl Layout {
     }
 }
 
-/// What `ZENOH_RUNTIME` should be for `layout`, given its value now:
-/// `Ok(value)` to set (`None`: unset), `Err(())` to leave the user's alone.
-fn choose(layout: Layout, now: Option<&str>) -> Result<Option<&'static str>, ()> {
-    match now {
-        Some(v) if v != ONE_POOL && v != HUB => Err(()),
-        _ => Ok(layout.ron()),
+/// What [`set`] does to `ZENOH_RUNTIME`.
+#[derive(Debug, PartialEq, Eq)]
+enum Change {
+    Set(&'static str),
+    /// zenoh's own layout: no variable.
+    Unset,
+    /// The user's own value.
+    Keep,
+}
+
+/// What `ZENOH_RUNTIME` should become for `layout`, given its value now
+/// (one of ours is inherited from a parent; any other is the user's).
+fn choose(layout: Layout, now: Option<&str>) -> Change {
+    match (now, layout.ron()) {
+        (Some(v), _) if v != ONE_POOL && v != HUB => Change::Keep,
+        (_, Some(v)) => Change::Set(v),
+        (_, None) => Change::Unset,
     }
 }
 
@@ -83,9 +94,9 @@ fn choose(layout: Layout, now: Option<&str>) -> Result<Option<&'static str>, ()>
 pub fn set(layout: Layout) {
     let now = std::env::var(ZENOH_RUNTIME_ENV).ok();
     match choose(layout, now.as_deref()) {
-        Err(()) => {}
-        Ok(Some(v)) => std::env::set_var(ZENOH_RUNTIME_ENV, v),
-        Ok(None) => std::env::remove_var(ZENOH_RUNTIME_ENV),
+        Change::Keep => {}
+        Change::Set(v) => std::env::set_var(ZENOH_RUNTIME_ENV, v),
+        Change::Unset => std::env::remove_var(ZENOH_RUNTIME_ENV),
     }
 }
 
@@ -96,17 +107,17 @@ mod tests {
     #[test]
     fn each_role_takes_its_layout_over_an_inherited_one() {
         for inherited in [None, Some(ONE_POOL), Some(HUB)] {
-            assert_eq!(choose(Layout::Agent, inherited), Ok(Some(ONE_POOL)));
-            assert_eq!(choose(Layout::Hub, inherited), Ok(Some(HUB)));
-            assert_eq!(choose(Layout::Zenoh, inherited), Ok(None));
+            assert_eq!(choose(Layout::Agent, inherited), Change::Set(ONE_POOL));
+            assert_eq!(choose(Layout::Hub, inherited), Change::Set(HUB));
+            assert_eq!(choose(Layout::Zenoh, inherited), Change::Unset);
         }
     }
 
     #[test]
     fn a_layout_the_user_chose_is_left_alone() {
         for layout in [Layout::Agent, Layout::Hub, Layout::Zenoh] {
-            assert_eq!(choose(layout, Some("()")), Err(()));
-            assert_eq!(choose(layout, Some("(rx: (worker_threads: 4))")), Err(()));
+            assert_eq!(choose(layout, Some("()")), Change::Keep);
+            assert_eq!(choose(layout, Some("(rx: (worker_threads: 4))")), Change::Keep);
         }
     }
 

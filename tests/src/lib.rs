@@ -214,10 +214,16 @@ pub struct Proc {
 
 impl Proc {
     pub fn spawn(scratch: &Scratch, name: &str, bin_name: &str, args: &[&str]) -> Proc {
+        Proc::spawn_with_env(scratch, name, bin_name, args, &[])
+    }
+
+    /// [`Proc::spawn`] with variables added to the inherited environment.
+    pub fn spawn_with_env(scratch: &Scratch, name: &str, bin_name: &str, args: &[&str], env: &[(&str, &str)]) -> Proc {
         let stdout = scratch.path(&format!("{name}.out"));
         let stderr = scratch.path(&format!("{name}.err"));
         let child = Command::new(bin(bin_name))
             .args(args)
+            .envs(env.iter().copied())
             // Structured events on stderr, which launched children inherit:
             // tests read events and exit codes, never the wording.
             .env("EMPATHY_LOG_FORMAT", "json")

@@ -49,24 +49,16 @@ fn a_zenoh_runtime_the_user_set_is_left_alone() {
     let s = Scratch::new("zenoh-threads-user");
     let world = world("threadsuser");
     let manifest = demo_manifest(&s, &world, free_port(), 10, "");
-    let mut server = std::process::Command::new(bin("env-server"))
-        .arg("serve")
-        .arg(&manifest)
-        .env("ZENOH_RUNTIME", "()")
-        .stdin(std::process::Stdio::null())
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("env-server");
+    let m = manifest.to_str().expect("a UTF-8 path");
+    let server = Proc::spawn_with_env(&s, "server", "env-server", &["serve", m], &[("ZENOH_RUNTIME", "()")]);
     // It listens at once and waits for its agents; the acceptor starts
     // with the listener.
     let until = std::time::Instant::now() + LONG;
-    let mut seen = pools(server.id());
+    let mut seen = pools(server.pid());
     while !seen.contains("acc") && std::time::Instant::now() < until {
         std::thread::sleep(Duration::from_millis(50));
-        seen = pools(server.id());
+        seen = pools(server.pid());
     }
-    let _ = server.kill();
-    let _ = server.wait();
+    drop(server);
     assert!(seen.contains("acc") && seen.contains("app"), "zenoh's own pools: {seen:?}");
 }
