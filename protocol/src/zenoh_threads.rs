@@ -27,8 +27,12 @@
 //! dropped TCP link blocks in `close(2)` for zenoh's `SO_LINGER` (10 s by
 //! default, which made the hub's session close time out behind a dead
 //! link). The second is cut to 1 s at build time (`.cargo/config.toml`,
-//! `TCP_LINGER_TIMEOUT`); the first is bounded by zenoh and reached only
-//! by a link that has stopped reading.
+//! `TCP_LINGER_TIMEOUT`). The first needs routing, and the world's process
+//! routes nothing in our modes: as a `peer` it forwards nothing for other
+//! peers (zenoh's peers do not), and as a `client` its router does the
+//! routing. Its own callbacks never block (`runtime::server`'s inbox
+//! drops and counts on a full lane). A zenoh file that made it a router
+//! would bring the wait back.
 //!
 //! zenoh reads the layout from `ZENOH_RUNTIME` once, at its first use, and
 //! offers no other way to set it; setting the environment is only sound
