@@ -15,6 +15,13 @@
 //! whole long session's twin is most of a sweep's wall time; the engines'
 //! agreement on a session's first episodes is the same proof, on fewer
 //! ticks.
+//!
+//! A twin listens on a port of the host that runs it. A capped twin's
+//! manifest takes a port free there when the twin starts, since both of its
+//! runs read that manifest. A whole-session twin must record the plan's
+//! manifest as it is, port included, so it can only check that port first:
+//! a plan is written on one host and its shards may run on others
+//! (`sweep-shard`), where another process may hold it.
 
 use super::over_zenoh::launch_command;
 use super::{Check, Run, SweepConfig};
@@ -107,7 +114,18 @@ fn check_one(cfg: &SweepConfig, run: &Run, stop: &AtomicBool) -> Result<Check> {
     let whole = Manifest::load(&run.manifest)?;
     let capped = cfg.check_episodes.filter(|&n| n < whole.world.episodes);
     let (manifest, local) = match capped {
-        None => (run.manifest.clone(), run.recording.clone()),
+        None => {
+            let ep = &whole.network.endpoint;
+            crate::launch::check_listenable(ep).map_err(|e| Error::Twin {
+                run: run.name.clone(),
+                how: format!(
+                    "the plan's endpoint {ep} is not free on this host ({e}); a whole-session twin records the \
+                     plan's manifest as it is, so free that port, or check with --check-episodes N, whose twins \
+                     take a free port when they start"
+                ),
+            })?;
+            (run.manifest.clone(), run.recording.clone())
+        }
         Some(n) => capped_local(run, &whole, n, &dir, stop)?,
     };
     let m = Manifest::load(&manifest)?;
@@ -177,12 +195,16 @@ fn check_one(cfg: &SweepConfig, run: &Run, stop: &AtomicBool) -> Result<Check> {
 
 /// The first `n` task episodes of `run` (manifest `whole`) as a manifest of
 /// their own beside the twin, its brains saved there too (not over the
-/// sweep's), and that session run in-process: its manifest and recording.
+/// sweep's), on a port free on this host now (the plan's was picked where
+/// the plan was written), and that session run in-process: its manifest
+/// and recording.
 fn capped_local(run: &Run, whole: &Manifest, n: u32, dir: &Path, stop: &AtomicBool) -> Result<(PathBuf, PathBuf)> {
     let text = std::fs::read_to_string(&run.manifest).map_err(Error::io("read", &run.manifest))?;
     let mut doc: toml::Value =
         toml::from_str(&text).map_err(|e| Error::usage(format!("{}: {}", run.manifest.display(), e.message())))?;
     toml_path::set(&mut doc, "world.episodes", toml::Value::Integer(i64::from(n)), Missing::Create)?;
+    let endpoint = format!("tcp/127.0.0.1:{}", super::plan::free_port()?);
+    toml_path::set(&mut doc, "network.endpoint", toml::Value::String(endpoint), Missing::Create)?;
     for (i, slot) in whole.slots.iter().enumerate() {
         if slot.save_brain.is_some() {
             let to = dir.join(format!("{}.slot{i}.brain", run.name));

@@ -123,3 +123,52 @@ fn shards_run_apart_in_any_order_resume_and_merge_into_the_one_machine_sweep() {
     // Every results page reads the merged directory as a one-machine sweep's.
     assert_eq!(recording::sweep_dir::recordings(&sharded).expect("the plan").len(), 6);
 }
+
+/// The loopback ports of every run's manifest in `dir` (picked when the
+/// plan was written).
+fn planned_ports(dir: &Path) -> Vec<u16> {
+    let mut ports = Vec::new();
+    for e in std::fs::read_dir(dir.join("manifests")).expect("manifests").flatten() {
+        let text = std::fs::read_to_string(e.path()).expect("manifest");
+        let ep = text.lines().find_map(|l| l.strip_prefix("endpoint = \"tcp/127.0.0.1:")).expect("an endpoint");
+        ports.push(ep.trim_end_matches('"').parse().expect("a port"));
+    }
+    ports
+}
+
+#[test]
+fn a_shard_on_a_host_where_the_plans_ports_are_taken_checks_on_ports_of_its_own() {
+    let sc = Scratch::new("shard-ports");
+    let capped = sc.path("capped");
+    let whole = sc.path("whole");
+    plan(&sc, &capped);
+    plan(&sc, &whole);
+    // Another process on the shard's host holds every port the plans name.
+    let held: Vec<std::net::TcpListener> = [&capped, &whole]
+        .iter()
+        .flat_map(|d| planned_ports(d))
+        .map(|p| std::net::TcpListener::bind(("127.0.0.1", p)).expect("hold a planned port"))
+        .collect();
+    assert_eq!(held.len(), 12);
+
+    let shard = |dir: &Path, extra: &[&str]| {
+        let mut args = vec!["sweep-shard", s(dir), "--shard", "1/1", "--jobs", "1", "--check", "1"];
+        args.extend_from_slice(extra);
+        let name = format!("shard-{}", dir.file_name().and_then(|n| n.to_str()).unwrap_or("x"));
+        run(&sc, &name, "env-server", &args, LONG)
+    };
+    // A capped twin's manifest takes a port free here when it starts.
+    let (status, _, err) = shard(&capped, &["--check-episodes", "5"]);
+    assert!(status.success(), "{err}");
+    let (status, out, err) = run(&sc, "merge", "env-server", &["sweep-merge", s(&capped)], LONG);
+    assert!(status.success(), "{err}\n{out}");
+    let done = Done::read(&capped).expect("sweep-done.json");
+    assert_eq!((done.checked.len(), done.failed.len()), (1, 0), "{done:?}");
+    assert!(done.checked.iter().all(|c| c.matched), "{done:?}");
+
+    // A whole-session twin must record the plan's port: it says so.
+    let (status, _, err) = shard(&whole, &[]);
+    assert!(!status.success(), "a twin on a taken port cannot run");
+    assert!(err.contains("is not free on this host") && err.contains("--check-episodes"), "{err}");
+    drop(held);
+}
