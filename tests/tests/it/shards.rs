@@ -129,9 +129,8 @@ fn shards_run_apart_in_any_order_resume_and_merge_into_the_one_machine_sweep() {
 fn planned_ports(dir: &Path) -> Vec<u16> {
     let mut ports = Vec::new();
     for e in std::fs::read_dir(dir.join("manifests")).expect("manifests").flatten() {
-        let text = std::fs::read_to_string(e.path()).expect("manifest");
-        let ep = text.lines().find_map(|l| l.strip_prefix("endpoint = \"tcp/127.0.0.1:")).expect("an endpoint");
-        ports.push(ep.trim_end_matches('"').parse().expect("a port"));
+        let m = worlds::Manifest::load(&e.path()).expect("a planned manifest");
+        ports.push(protocol::endpoint::TcpEndpoint::parse(&m.network.endpoint).expect("a TCP endpoint").port);
     }
     ports
 }
